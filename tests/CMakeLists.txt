@@ -1,0 +1,22 @@
+# tests/: mirrors the source folders. Labels: unit (also run under ASan/UBSan), oracle (KDL,
+# MuJoCo), regen (model regeneration), bench-smoke (benchmarks run once).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(icub_test_support STATIC tools/alloc_counter.cpp tools/random_state.cpp)
+target_include_directories(icub_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(icub_test_support PUBLIC icub_model GTest::gtest PRIVATE icub_flags)
+
+# icub_add_test(name SOURCES ... [DEPS ...] [LABELS ...])
+function(icub_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE icub_test_support GTest::gtest_main icub_flags ${ARG_DEPS})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(model)
+add_subdirectory(architecture)
+if(ICUB_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
