@@ -18,6 +18,7 @@ PACKAGES=(
   liborocos-kdl-dev    # oracle: KDL dynamics
   libkdl-parser-dev    # oracle: URDF -> KDL tree
   libmujoco-dev        # oracle: MuJoCo kinematics and dynamics
+  libtinyxml2-dev      # oracle: URDF text edits for MuJoCo and KDL
   libcli11-dev         # command-line parsing of the executables
   libyaml-cpp-dev      # configuration files
   # Tests and benchmarks
