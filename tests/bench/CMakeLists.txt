@@ -1,0 +1,74 @@
+# tests/bench: Google Benchmark timings of model/ beside MuJoCo 2.2.2 and KDL 1.5 on the same
+# reduced iCub model, in the same run (DESIGN.md section 9). See README.md here.
+#   model_bench                the benchmark binary (Google Benchmark flags)
+#   bench-table                builds and runs it (ICUB_BENCH_REPETITIONS repetitions) and prints
+#                              the table, also written to <build>/tests/bench/model_bench_table.md
+#   bench-callgrind            instructions per call under valgrind (stable on a loaded machine),
+#                              written to <build>/tests/bench/model_bench_callgrind.md
+#   ctest -L bench-smoke       runs every benchmark once, briefly: no timing thresholds
+find_package(benchmark REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
+
+set(ICUB_BENCH_REPETITIONS 10 CACHE STRING "Repetitions per benchmark for the bench-table target")
+set(ICUB_BENCH_MIN_TIME 0.1 CACHE STRING "Seconds per repetition for the bench-table target")
+
+# The oracle columns need tests/model/oracle's icub_oracle_models (defined before this folder).
+if(ICUB_ORACLES AND TARGET icub_oracle_models)
+  set(_icub_bench_oracles ON)
+else()
+  set(_icub_bench_oracles OFF)
+  if(ICUB_ORACLES)
+    message(WARNING "tests/bench: ICUB_ORACLES is ON but there is no icub_oracle_models target; "
+                    "model_bench is built without the MuJoCo and KDL columns")
+  endif()
+endif()
+
+add_executable(model_bench model_bench.cpp model_bench_ours.cpp)
+target_link_libraries(model_bench
+  PRIVATE icub_test_support icub_model benchmark::benchmark icub_flags)
+if(_icub_bench_oracles)
+  target_sources(model_bench PRIVATE model_bench_mujoco.cpp model_bench_kdl.cpp)
+  target_link_libraries(model_bench PRIVATE icub_oracle_models)
+  target_compile_definitions(model_bench PRIVATE ICUB_BENCH_ORACLES=1)
+else()
+  target_compile_definitions(model_bench PRIVATE ICUB_BENCH_ORACLES=0)
+endif()
+
+set(_icub_bench_table ${CMAKE_CURRENT_SOURCE_DIR}/bench_table.py)
+if(Python3_Interpreter_FOUND)
+  add_custom_target(bench-table
+    COMMAND ${Python3_EXECUTABLE} ${_icub_bench_table}
+            --bench $<TARGET_FILE:model_bench>
+            --repetitions ${ICUB_BENCH_REPETITIONS} --min-time ${ICUB_BENCH_MIN_TIME}
+            --json ${CMAKE_CURRENT_BINARY_DIR}/model_bench.json
+            --markdown ${CMAKE_CURRENT_BINARY_DIR}/model_bench_table.md
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    COMMENT "Running model_bench (${ICUB_BENCH_REPETITIONS} repetitions) and printing the table"
+    USES_TERMINAL
+    VERBATIM)
+  add_dependencies(bench-table model_bench)
+
+  find_program(ICUB_VALGRIND valgrind)
+  if(ICUB_VALGRIND)
+    add_custom_target(bench-callgrind
+      COMMAND ${Python3_EXECUTABLE} ${_icub_bench_table} --bench $<TARGET_FILE:model_bench>
+              --callgrind --markdown ${CMAKE_CURRENT_BINARY_DIR}/model_bench_callgrind.md
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+      COMMENT "Counting model_bench's instructions per call under callgrind"
+      USES_TERMINAL
+      VERBATIM)
+    add_dependencies(bench-callgrind model_bench)
+  endif()
+
+  # Every benchmark runs once and gives a finite time; timing is never a pass/fail test here.
+  add_test(NAME bench.model_smoke
+           COMMAND ${Python3_EXECUTABLE} ${_icub_bench_table}
+                   --bench $<TARGET_FILE:model_bench> --smoke --min-time 0.01
+                   --expect-oracles ${_icub_bench_oracles}
+                   --json ${CMAKE_CURRENT_BINARY_DIR}/model_bench_smoke.json)
+else()
+  message(WARNING "tests/bench: no Python 3 interpreter: no bench-table target; "
+                  "bench.model_smoke runs model_bench without checking its output")
+  add_test(NAME bench.model_smoke COMMAND model_bench --benchmark_min_time=0.01)
+endif()
+set_tests_properties(bench.model_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
