@@ -122,11 +122,15 @@ struct Inertia {
     return {m * x.v - h.cross(x.w), I * x.w + h.cross(x.v)};
   }
   // The same inertia expressed in frame A, given X_AB (this inertia in B).
+  // Rotate, then shift the origin by p: I_A = R I R^T - (S(a) S(p) + S(p) S(a)) - m S(p)^2 with
+  // a = R h, written out with S(x) S(y) = y x^T - (x . y) E.
   Inertia expressed_in_parent(const Se3& X) const noexcept {
-    const Vec3 Rh = X.R * h;
-    const Mat3 Sp = skew(X.p);
-    const Mat3 SRh = skew(Rh);
-    return {m, Rh + m * X.p, X.R * I * X.R.transpose() - (SRh * Sp + Sp * SRh) - m * Sp * Sp};
+    const Vec3 a = X.R * h;
+    const Vec3& p = X.p;
+    const Mat3 ap = a * p.transpose();
+    Mat3 I_A = X.R * I * X.R.transpose() - ap - ap.transpose() - m * p * p.transpose();
+    I_A.diagonal().array() += 2.0 * a.dot(p) + m * p.squaredNorm();
+    return {m, a + m * p, I_A};
   }
   Mat6 matrix() const noexcept {
     Mat6 M;
