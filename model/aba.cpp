@@ -33,10 +33,9 @@ Vec6 force_to_parent(const Se3& X, const Vec6& f) noexcept {
   return F.to_vector();
 }
 
-}  // namespace
-
-const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
-                          const VelocityVector& v, const VelocityVector& tau) noexcept {
+const VelocityVector& aba_impl(const Model& model, Data& data, const ConfigVector& q,
+                               const VelocityVector& v, const VelocityVector& tau,
+                               const BodyForces* f_ext_W) noexcept {
   detail::joint_placements(model, data, q);
   const Mat3& R = data.X_WB[0].R;
 
@@ -53,6 +52,10 @@ const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
     const Inertia& I = model.inertia[b];
     data.IA[b] = I.matrix();
     data.pA[b] = cross(data.v[b], I * data.v[b]).to_vector();
+    if (f_ext_W != nullptr) {
+      if (b > 0) data.X_WB[b] = data.X_WB[model.parent[b]] * data.X_PB[b];
+      data.pA[b] -= data.X_WB[b].act_inv((*f_ext_W)[b]).to_vector();
+    }
   }
 
   // Articulated inertias, leaves to root.
@@ -91,6 +94,19 @@ const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
   data.ddq.head<3>() = R * (a_lin + vB.w.cross(vB.v));
   data.ddq.segment<3>(3) = R * data.a[0].w;
   return data.ddq;
+}
+
+}  // namespace
+
+const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
+                          const VelocityVector& v, const VelocityVector& tau) noexcept {
+  return aba_impl(model, data, q, v, tau, nullptr);
+}
+
+const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
+                          const VelocityVector& v, const VelocityVector& tau,
+                          const BodyForces& f_ext_W) noexcept {
+  return aba_impl(model, data, q, v, tau, &f_ext_W);
 }
 
 }  // namespace icub::model

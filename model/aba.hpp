@@ -12,4 +12,13 @@ namespace icub::model {
 const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
                           const VelocityVector& v, const VelocityVector& tau) noexcept;
 
+// Spatial force on each body: world axes, moment about the world origin (so a force f_W at a
+// world point p_W is {f_W, p_W x f_W}).
+using BodyForces = std::array<Force, kNumBodies>;
+
+// Accelerations with external forces on the bodies (contacts, pushes). Also writes data.X_WB.
+const VelocityVector& aba(const Model& model, Data& data, const ConfigVector& q,
+                          const VelocityVector& v, const VelocityVector& tau,
+                          const BodyForces& f_ext_W) noexcept;
+
 }  // namespace icub::model

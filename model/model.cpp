@@ -1,6 +1,9 @@
 #include "model/model.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "model/torque_limits.hpp"
 
 namespace icub::model {
 namespace {
@@ -63,6 +66,10 @@ Model make_model() noexcept {
     m.velocity_limit_radps[j] = l.velocity_radps;
     m.damping_Nmsprad[j] = l.damping_Nmsprad;
     m.friction_Nm[j] = l.friction_Nm;
+    m.torque_limit_Nm[j] = l.effort_Nm;
+    for (const ConfiguredTorqueLimit& c : kConfiguredTorqueLimits) {
+      if (c.joint == kJointNames[j]) m.torque_limit_Nm[j] = std::min(l.effort_Nm, c.limit_Nm);
+    }
   }
   return m;
 }

@@ -88,6 +88,7 @@ struct Model {
   JointVector velocity_limit_radps = JointVector::Zero();
   JointVector damping_Nmsprad = JointVector::Zero();
   JointVector friction_Nm = JointVector::Zero();
+  JointVector torque_limit_Nm = JointVector::Zero();  // min(effort, configured): model/torque_limits.hpp
 
   Vec3 gravity_W{0.0, 0.0, -9.81};  // m/s^2, world
   double total_mass_kg = 0.0;

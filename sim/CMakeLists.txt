@@ -1,2 +1,2 @@
-# sim/: the rigid-body simulator of iCub and its virtual boards. [M2]
-icub_add_library(icub_sim INTERFACE DEPS icub_model icub_firmware_if)
+# sim/: the rigid-body simulator of iCub and (later, [M5]) its virtual boards.
+icub_add_library(icub_sim SOURCES simulator.cpp contact.cpp posture_hold.cpp DEPS icub_model)

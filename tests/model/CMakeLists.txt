@@ -1,6 +1,7 @@
 icub_add_test(model_facts_test SOURCES model_facts_test.cpp LABELS unit)
 icub_add_test(dynamics_consistency_test SOURCES dynamics_consistency_test.cpp LABELS unit)
 icub_add_test(allocation_test SOURCES allocation_test.cpp LABELS unit)
+icub_add_test(torque_limits_test SOURCES torque_limits_test.cpp LABELS unit)
 if(ICUB_ORACLES)
   add_subdirectory(oracle)
 endif()

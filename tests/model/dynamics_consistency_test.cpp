@@ -80,6 +80,33 @@ TEST(DynamicsConsistency, AbaInvertsRnea) {
   }
 }
 
+TEST(DynamicsConsistency, ExternalForcesActLikeJacobianTransposeTorques) {
+  const Model& m = icub_model();
+  Data d;
+  RandomState rs(31);
+  FrameJacobian J;
+  for (int i = 0; i < kSamples; ++i) {
+    const ConfigVector q = rs.configuration();
+    const VelocityVector v = rs.velocity(2.0);
+    const VelocityVector tau = rs.velocity(5.0);
+    // A force and a moment at a random frame of interest, in world axes.
+    const Frame frame = static_cast<Frame>(i % kNumFrames);
+    const Vec3 f_W(rs.uniform(-50, 50), rs.uniform(-50, 50), rs.uniform(-50, 50));
+    const Vec3 n_W(rs.uniform(-5, 5), rs.uniform(-5, 5), rs.uniform(-5, 5));
+    forward_kinematics(m, d, q);
+    frame_jacobian(m, d, frame, J);
+    const Vec3 p_W = frame_pose(d, frame).p;
+    Vec6 wrench;
+    wrench << f_W, n_W;
+    const VelocityVector expected = aba(m, d, q, v, tau + J.transpose() * wrench);
+    BodyForces f_ext{};
+    f_ext[m.frame_body[index(frame)]] = {f_W, n_W + p_W.cross(f_W)};
+    const VelocityVector got = aba(m, d, q, v, tau, f_ext);
+    EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + expected.cwiseAbs().maxCoeff()))
+        << "sample " << i;
+  }
+}
+
 TEST(DynamicsConsistency, GravityIsHeldByTheRootAtRest) {
   const Model& m = icub_model();
   Data d;

@@ -1,0 +1,83 @@
+// The fixed-step rigid-body simulator of iCub: the plant of every SIL run (DESIGN.md section 5).
+//
+// Lockstep use: set_torque_command(), step() (one controller period = SimConfig::substeps physics
+// steps), then read state() / the sensors. Semi-implicit Euler on the floating-base dynamics of
+// model::aba, contact at the 8 foot-box corners, joint damping, Coulomb friction and stops, and
+// first-order actuators saturated at the shared torque-limit table. Deterministic: the same
+// inputs give the same bits. configure (the constructor, reset) may allocate; step() does not.
+#pragma once
+
+#include <array>
+
+#include "model/aba.hpp"
+#include "model/data.hpp"
+#include "model/foot_geometry.hpp"
+#include "sim/contact.hpp"
+#include "sim/push.hpp"
+#include "sim/sim_config.hpp"
+
+namespace icub::sim {
+
+inline constexpr int kNumContacts = 8;  // 4 corners per foot
+inline constexpr int kMaxPushes = 8;
+
+// Ground truth after a step: the simulator's exact state.
+struct SimState {
+  double time_s = 0.0;
+  model::ConfigVector q = model::neutral_configuration();
+  model::VelocityVector v = model::VelocityVector::Zero();   // mixed
+  model::VelocityVector vdot = model::VelocityVector::Zero();// mixed, last physics step
+  model::JointVector tau_command_Nm = model::JointVector::Zero();  // saturated command
+  model::JointVector tau_actuator_Nm = model::JointVector::Zero();// torque the actuators apply
+  model::JointVector tau_friction_Nm = model::JointVector::Zero();// damping + Coulomb + stops
+  std::array<ContactPoint, kNumContacts> contacts{};          // left corners 0-3, right 4-7
+  model::Vec3 push_force_W = model::Vec3::Zero();             // sum of active pushes, N
+};
+
+class Simulator {
+ public:
+  // model: the plant's model (possibly perturbed from the controller's, see model_mismatch.hpp).
+  Simulator(const model::Model& model, const SimConfig& config);
+
+  // Initial state; clears contacts, actuator states and pushes' history.
+  void reset(const model::ConfigVector& q, const model::VelocityVector& v) noexcept;
+  // Places the robot so that the lower foot's contact plane touches z = 0 (feet flat when the
+  // posture puts the soles parallel to the ground) and resets with zero velocity.
+  void reset_standing(const model::JointVector& q_joints) noexcept;
+
+  // Joint torque setpoints, N m, joint order; saturated at model.torque_limit_Nm.
+  void set_torque_command(const model::JointVector& tau_Nm) noexcept;
+  // Adds a push; returns false when kMaxPushes are already scheduled.
+  bool add_push(const Push& push) noexcept;
+  void clear_pushes() noexcept { num_pushes_ = 0; }
+
+  // Advances one controller period.
+  void step() noexcept;
+
+  const SimState& state() const noexcept { return state_; }
+  const model::Model& model() const noexcept { return model_; }
+  const SimConfig& config() const noexcept { return config_; }
+  // Kinematics and dynamics of the last physics step (body placements, velocities,
+  // accelerations in model::Data conventions).
+  const model::Data& data() const noexcept { return data_; }
+  // External forces of the last physics step (contacts and pushes), model::BodyForces layout.
+  const model::BodyForces& external_forces() const noexcept { return f_ext_W_; }
+  // Contact corner k in its sole frame.
+  static model::Vec3 contact_corner(int k) noexcept {
+    return model::foot_corner(static_cast<model::Foot>(k / 4), k % 4);
+  }
+
+ private:
+  void physics_step(double dt) noexcept;
+
+  model::Model model_;
+  SimConfig config_;
+  model::Data data_;
+  SimState state_;
+  model::BodyForces f_ext_W_{};
+  model::JointVector damping_Nmsprad_ = model::JointVector::Zero();
+  std::array<Push, kMaxPushes> pushes_{};
+  int num_pushes_ = 0;
+};
+
+}  // namespace icub::sim
