@@ -50,4 +50,33 @@ struct RawLockedJoint {
   double value;  // rad (revolute) or m (prismatic)
 };
 
+// A six-axis force/torque sensor: a URDF fixed joint between two links of one body. It measures
+// the wrench that the parent side applies to the child side; the child side's own inertia (the
+// links below the sensor in the same body) is part of what it measures, so it is given here to
+// compensate for it. Bodies moved by controlled joints below the child side act on the sensor
+// through those joints; child_bodies lists them.
+struct RawFtSensor {
+  const char* name;        // URDF name of the sensor's fixed joint
+  const char* frame_link;  // the joint's child link; the sensor frame S is this link's frame
+  int body;                // index of the body both links belong to
+  RawTransform X_BS;       // sensor frame in the body frame
+  double mass;             // kg, the child-side links of this body (not crossing controlled joints)
+  double p_SCom[3];        // their centre of mass, sensor frame, m
+  double I_Com[6];         // their inertia about that CoM, sensor axes: xx, xy, xz, yy, yz, zz
+  unsigned child_bodies;   // bit b set: body b's path to the root crosses the sensor joint
+};
+
+// A URDF link whose <inertia> diagonal (ixx, iyy, izz) is exactly the placeholder value: an
+// isotropic I_diag * E that the source inflated (Gazebo stability), lumped into `body`. Isotropic
+// means the same in every axes, so these numbers are enough to replace it: add
+// (I_new - I_diag * E), in body axes, about p_BCom. The link's products of inertia (ixy, ixz,
+// iyz), if any, are not part of the placeholder and stay in the body.
+struct RawPlaceholderLink {
+  const char* link;  // URDF link name
+  int body;          // index of the body it is lumped into (or is)
+  double mass;       // kg, the link's own mass
+  double p_BCom[3];  // the link's centre of mass, body frame, m
+  double I_diag;     // kg m^2, each diagonal entry of the placeholder
+};
+
 }  // namespace icub::model

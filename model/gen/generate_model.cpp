@@ -48,6 +48,13 @@ const std::vector<std::string> kDefaultFrames = {"l_sole",    "r_sole",    "l_fo
                                                  "r_foot_ft", "l_leg_ft",  "r_leg_ft",
                                                  "imu_frame", "root_link", "chest"};
 
+// The six-axis F/T sensors of the iCub legs (fixed joints).
+const std::vector<std::string> kDefaultFtSensors = {"l_foot_ft_sensor", "r_foot_ft_sensor",
+                                                    "l_leg_ft_sensor", "r_leg_ft_sensor"};
+
+// The inertia the source gives small links for Gazebo's stability: diag(0.01, 0.01, 0.01).
+const char* const kDefaultPlaceholderInertia = "0.01";
+
 // An error whose message is complete ("<file>: ..." or "--option ...").
 struct Failure {
   std::string message;
@@ -109,6 +116,18 @@ std::pair<std::string, double> parse_lock(const std::string& arg) {
   return {name, value};
 }
 
+double parse_placeholder_inertia(const std::string& text) {
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE ||
+      !std::isfinite(value) || value < 0.0) {
+    throw Failure{"--placeholder-inertia '" + text +
+                  "': expected a finite number >= 0 (kg m^2; 0 disables)"};
+  }
+  return value;
+}
+
 urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& path, const std::string& xml,
                                          std::vector<std::string>& warnings) {
   CaptureLog capture;
@@ -146,6 +165,8 @@ int run(int argc, char** argv) {
   std::string joints_file;
   std::vector<std::string> lock_args;
   std::vector<std::string> frames = kDefaultFrames;
+  std::vector<std::string> ft_sensors = kDefaultFtSensors;
+  std::string placeholder_text = kDefaultPlaceholderInertia;
   std::string header_path;
   std::string reduced_urdf_path;
   std::string source_name;
@@ -165,6 +186,14 @@ int run(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--frames", frames, "frame links, comma-separated")
       ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--ft-sensors", ft_sensors,
+                 "F/T sensor fixed joints, comma-separated ('' for none)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--placeholder-inertia", placeholder_text,
+                 "list the links whose inertia diagonal is exactly this value (kg m^2) as "
+                 "placeholders; 0 disables")
       ->capture_default_str();
   app.add_option("--header", header_path, "output C++ header")->required();
   app.add_option("--reduced-urdf", reduced_urdf_path, "output reduced URDF");
@@ -191,6 +220,13 @@ int run(int argc, char** argv) {
     }
     for (const std::string& arg : lock_args) spec.locks.push_back(parse_lock(arg));
     spec.frames = frames;
+    // "--ft-sensors ''" means none.
+    if (ft_sensors.size() == 1 && ft_sensors[0].empty()) ft_sensors.clear();
+    for (const std::string& name : ft_sensors) {
+      if (name.empty()) throw Failure{"--ft-sensors: empty joint name in the list"};
+    }
+    spec.ft_sensors = ft_sensors;
+    spec.placeholder_inertia = parse_placeholder_inertia(placeholder_text);
 
     const std::string bytes = read_file(urdf_path);
     const gen::Provenance source{
@@ -235,9 +271,11 @@ int run(int argc, char** argv) {
     char summary[256];
     std::snprintf(
         summary, sizeof summary,
-        "icub-model-gen: %s: %zu joints, %zu bodies, %zu frames, %zu locked joints, mass %.6f kg\n",
+        "icub-model-gen: %s: %zu joints, %zu bodies, %zu frames, %zu locked joints, %zu F/T "
+        "sensors, %zu placeholder inertias, mass %.6f kg\n",
         source.source_name.c_str(), reduced.bodies.size() - 1, reduced.bodies.size(),
-        reduced.frames.size(), reduced.locked.size(), lumped);
+        reduced.frames.size(), reduced.locked.size(), reduced.ft_sensors.size(),
+        reduced.placeholders.size(), lumped);
     std::cout << summary;
     return 0;
   } catch (const Failure& f) {

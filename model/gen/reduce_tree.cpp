@@ -85,6 +85,74 @@ struct LinkPlacement {
   Transform X_BL;  // link frame in its body frame
 };
 
+// One link's <inertial> in a frame F: mass, centre of mass and inertia about it, F axes.
+struct Piece {
+  double m;
+  Vec3 c;
+  Mat3 I;
+};
+
+Piece inertial_piece(const urdf::Inertial& in, const Transform& X_FL) {
+  const Transform X_FI = X_FL * pose_to_transform(in.origin);
+  Mat3 I_I;
+  I_I(0, 0) = in.ixx;
+  I_I(0, 1) = in.ixy;
+  I_I(0, 2) = in.ixz;
+  I_I(1, 0) = in.ixy;
+  I_I(1, 1) = in.iyy;
+  I_I(1, 2) = in.iyz;
+  I_I(2, 0) = in.ixz;
+  I_I(2, 1) = in.iyz;
+  I_I(2, 2) = in.izz;
+  return {in.mass, X_FI.p, X_FI.R * I_I * transpose(X_FI.R)};
+}
+
+struct Lumped {
+  double mass = 0.0;
+  Vec3 com;
+  std::array<double, 6> inertia{};  // about com: xx, xy, xz, yy, yz, zz
+};
+
+// Mass sum, mass-weighted CoM, inertias shifted to it (parallel axes), symmetrised.
+Lumped lump(const std::vector<Piece>& pieces) {
+  double m = 0.0;
+  Vec3 mc{0.0, 0.0, 0.0};
+  for (const Piece& piece : pieces) {
+    m += piece.m;
+    mc = mc + piece.m * piece.c;
+  }
+  // A single piece keeps its CoM bit for bit (so a reduced URDF regenerates to itself).
+  Vec3 com{0.0, 0.0, 0.0};
+  if (pieces.size() == 1) {
+    com = pieces[0].c;
+  } else if (m > 0.0) {
+    com = {mc.x / m, mc.y / m, mc.z / m};
+  }
+  Mat3 I = zero_mat3();
+  for (const Piece& piece : pieces) {
+    const Vec3 d = piece.c - com;
+    const double d2 = dot(d, d);
+    Mat3 shift;
+    shift(0, 0) = piece.m * (d2 - d.x * d.x);
+    shift(0, 1) = -piece.m * d.x * d.y;
+    shift(0, 2) = -piece.m * d.x * d.z;
+    shift(1, 0) = shift(0, 1);
+    shift(1, 1) = piece.m * (d2 - d.y * d.y);
+    shift(1, 2) = -piece.m * d.y * d.z;
+    shift(2, 0) = shift(0, 2);
+    shift(2, 1) = shift(1, 2);
+    shift(2, 2) = piece.m * (d2 - d.z * d.z);
+    I = I + piece.I + shift;
+  }
+  Lumped out;
+  out.mass = m;
+  out.com = com;
+  // Symmetrise: the upper triangle, averaged with the lower one.
+  out.inertia = {I(0, 0), 0.5 * (I(0, 1) + I(1, 0)), 0.5 * (I(0, 2) + I(2, 0)),
+                 I(1, 1), 0.5 * (I(1, 2) + I(2, 1)), I(2, 2)};
+  return out;
+}
+
 }  // namespace
 
 ReducedModel reduce_tree(const urdf::ModelInterface& urdf, const ReductionSpec& spec) {
@@ -242,13 +310,11 @@ ReducedModel reduce_tree(const urdf::ModelInterface& urdf, const ReductionSpec& 
     body.parent = pb;
   }
 
-  // Lump inertials: mass sum, mass-weighted CoM, rotated and shifted inertias.
-  for (ReducedBody& body : out.bodies) {
-    struct Piece {
-      double m;
-      Vec3 c;
-      Mat3 I;  // about the piece's CoM, body axes
-    };
+  // Lump inertials: mass sum, mass-weighted CoM, rotated and shifted inertias. Note the links
+  // whose inertia diagonal is the placeholder value on the way.
+  const double placeholder = spec.placeholder_inertia;
+  for (std::size_t b = 0; b < out.bodies.size(); ++b) {
+    ReducedBody& body = out.bodies[b];
     std::vector<Piece> pieces;
     for (const std::string& link_name : body.links) {
       const urdf::Link& link = *urdf.links_.at(link_name);
@@ -256,54 +322,20 @@ ReducedModel reduce_tree(const urdf::ModelInterface& urdf, const ReductionSpec& 
       const urdf::Inertial& in = *link.inertial;
       out.urdf_total_mass += in.mass;
       if (in.mass < 0.0) out.warnings.push_back("link " + quoted(link_name) + ": negative mass");
-      const Transform X_BI = placement.at(link_name).X_BL * pose_to_transform(in.origin);
-      Mat3 I_I;
-      I_I(0, 0) = in.ixx;
-      I_I(0, 1) = in.ixy;
-      I_I(0, 2) = in.ixz;
-      I_I(1, 0) = in.ixy;
-      I_I(1, 1) = in.iyy;
-      I_I(1, 2) = in.iyz;
-      I_I(2, 0) = in.ixz;
-      I_I(2, 1) = in.iyz;
-      I_I(2, 2) = in.izz;
-      pieces.push_back({in.mass, X_BI.p, X_BI.R * I_I * transpose(X_BI.R)});
+      pieces.push_back(inertial_piece(in, placement.at(link_name).X_BL));
+      if (placeholder > 0.0 && in.ixx == placeholder && in.iyy == placeholder &&
+          in.izz == placeholder) {
+        out.placeholders.push_back(
+            {link_name, static_cast<int>(b), in.mass, pieces.back().c, placeholder});
+      }
     }
-    double m = 0.0;
-    Vec3 mc{0.0, 0.0, 0.0};
-    for (const Piece& piece : pieces) {
-      m += piece.m;
-      mc = mc + piece.m * piece.c;
-    }
-    // A single piece keeps its CoM bit for bit (so a reduced URDF regenerates to itself).
-    Vec3 com{0.0, 0.0, 0.0};
-    if (pieces.size() == 1) {
-      com = pieces[0].c;
-    } else if (m > 0.0) {
-      com = {mc.x / m, mc.y / m, mc.z / m};
-    }
-    Mat3 I = zero_mat3();
-    for (const Piece& piece : pieces) {
-      const Vec3 d = piece.c - com;
-      const double d2 = dot(d, d);
-      Mat3 shift;
-      shift(0, 0) = piece.m * (d2 - d.x * d.x);
-      shift(0, 1) = -piece.m * d.x * d.y;
-      shift(0, 2) = -piece.m * d.x * d.z;
-      shift(1, 0) = shift(0, 1);
-      shift(1, 1) = piece.m * (d2 - d.y * d.y);
-      shift(1, 2) = -piece.m * d.y * d.z;
-      shift(2, 0) = shift(0, 2);
-      shift(2, 1) = shift(1, 2);
-      shift(2, 2) = piece.m * (d2 - d.z * d.z);
-      I = I + piece.I + shift;
-    }
-    body.mass = m;
-    body.com = com;
-    // Symmetrise: the upper triangle, averaged with the lower one.
-    body.inertia = {I(0, 0), 0.5 * (I(0, 1) + I(1, 0)), 0.5 * (I(0, 2) + I(2, 0)),
-                    I(1, 1), 0.5 * (I(1, 2) + I(2, 1)), I(2, 2)};
+    const Lumped lumped = lump(pieces);
+    body.mass = lumped.mass;
+    body.com = lumped.com;
+    body.inertia = lumped.inertia;
   }
+  std::sort(out.placeholders.begin(), out.placeholders.end(),
+            [](const PlaceholderLink& a, const PlaceholderLink& b) { return a.link < b.link; });
 
   // Frames of interest.
   std::set<std::string> frame_names;
@@ -320,6 +352,80 @@ ReducedModel reduce_tree(const urdf::ModelInterface& urdf, const ReductionSpec& 
     frame.X_BF = it->second.X_BL;
     frame.is_body = out.bodies[static_cast<std::size_t>(frame.body)].name == name;
     out.frames.push_back(frame);
+  }
+
+  // F/T sensors: fixed joints inside a body. The child side is the sensor joint's child link and
+  // everything below it up to the controlled joints, placed in the sensor frame (the child link
+  // frame) by the same fixed and locked transforms as the bodies.
+  std::set<std::string> sensor_names;
+  for (const std::string& name : spec.ft_sensors) {
+    if (!sensor_names.insert(name).second)
+      throw GenError("F/T sensor " + quoted(name) + " is listed twice");
+    const auto it = urdf.joints_.find(name);
+    if (it == urdf.joints_.end()) {
+      throw GenError("F/T sensor " + quoted(name) + " is not a <joint> of the URDF");
+    }
+    const urdf::Joint& joint = *it->second;
+    if (joint.type != urdf::Joint::FIXED) {
+      throw GenError("F/T sensor " + quoted(name) + " is a " + joint_type_name(joint.type) +
+                     " joint; an F/T sensor must be a fixed joint");
+    }
+    const auto parent = placement.find(joint.parent_link_name);
+    const auto child = placement.find(joint.child_link_name);
+    if (parent == placement.end() || child == placement.end() ||
+        parent->second.body != child->second.body) {
+      throw GenError("F/T sensor " + quoted(name) + ": links " + quoted(joint.parent_link_name) +
+                     " and " + quoted(joint.child_link_name) + " are not in the same body");
+    }
+    FtSensor sensor;
+    sensor.name = name;
+    sensor.frame_link = joint.child_link_name;
+    sensor.body = child->second.body;
+    sensor.X_BS = child->second.X_BL;
+
+    std::vector<Piece> pieces;
+    std::set<std::string> side;
+    std::vector<std::pair<urdf::LinkConstSharedPtr, Transform>> stack_s;
+    stack_s.emplace_back(urdf.links_.at(joint.child_link_name), Transform{});
+    while (!stack_s.empty()) {
+      const auto [link, X_SL] = stack_s.back();
+      stack_s.pop_back();
+      sensor.links.push_back(link->name);
+      side.insert(link->name);
+      if (link->inertial) pieces.push_back(inertial_piece(*link->inertial, X_SL));
+      std::vector<std::pair<urdf::LinkConstSharedPtr, Transform>> next;
+      for (const urdf::JointSharedPtr& j : sorted_child_joints(*link)) {
+        if (controlled.count(j->name) != 0) continue;
+        double value = 0.0;
+        if (is_movable(j->type)) {
+          const auto lk = lock_values.find(j->name);
+          if (lk != lock_values.end()) value = lk->second;
+        }
+        next.emplace_back(urdf.links_.at(j->child_link_name),
+                          X_SL * locked_joint_transform(*j, value));
+      }
+      for (auto n = next.rbegin(); n != next.rend(); ++n) stack_s.push_back(*n);
+    }
+    const Lumped lumped = lump(pieces);
+    sensor.mass = lumped.mass;
+    sensor.com = lumped.com;
+    sensor.inertia = lumped.inertia;
+
+    // Bodies below: hung from a child-side link, or from a body below (parents come first).
+    std::vector<bool> below(out.bodies.size(), false);
+    for (std::size_t k = 0; k < nj; ++k) {
+      const std::size_t b = k + 1;
+      below[b] = side.count(joint_parent_link[k]) != 0 ||
+                 below[static_cast<std::size_t>(out.bodies[b].parent)];
+      if (!below[b]) continue;
+      if (b >= 32) {
+        throw GenError("F/T sensor " + quoted(name) + ": body " + std::to_string(b) + " (" +
+                       quoted(out.bodies[b].name) +
+                       ") is below it, beyond the 32 bits of the child_bodies mask");
+      }
+      sensor.child_bodies |= std::uint32_t{1} << b;
+    }
+    out.ft_sensors.push_back(std::move(sensor));
   }
   return out;
 }

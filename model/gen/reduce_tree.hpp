@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -62,11 +63,35 @@ struct LockedJoint {
   double value = 0.0;
 };
 
+// A force/torque sensor: a fixed joint inside one body, with the inertia of its child side.
+struct FtSensor {
+  std::string name;        // URDF fixed joint
+  std::string frame_link;  // its child link: the sensor frame
+  int body = 0;
+  Transform X_BS;  // sensor frame in the body frame
+  double mass = 0.0;
+  Vec3 com;                         // sensor frame
+  std::array<double, 6> inertia{};  // about the CoM, sensor axes: xx, xy, xz, yy, yz, zz
+  std::vector<std::string> links;   // the child-side links of the body (frame link first)
+  std::uint32_t child_bodies = 0;   // bit b: body b hangs below the sensor
+};
+
+// A link whose <inertia> diagonal is exactly the placeholder value.
+struct PlaceholderLink {
+  std::string link;
+  int body = 0;
+  double mass = 0.0;
+  Vec3 com;  // body frame
+  double I_diag = 0.0;
+};
+
 struct ReducedModel {
   std::string robot_name;
   std::vector<ReducedBody> bodies;
   std::vector<ReducedFrame> frames;
-  std::vector<LockedJoint> locked;  // sorted by joint name
+  std::vector<LockedJoint> locked;            // sorted by joint name
+  std::vector<FtSensor> ft_sensors;           // in spec order
+  std::vector<PlaceholderLink> placeholders;  // sorted by link name
   std::vector<std::string> warnings;
   double urdf_total_mass = 0.0;  // sum of every URDF <mass>, for the lumping check
 };
@@ -75,6 +100,8 @@ struct ReductionSpec {
   std::vector<std::string> joints;                    // controlled joints, parents first
   std::vector<std::pair<std::string, double>> locks;  // joint name, locked value
   std::vector<std::string> frames;                    // frame link names
+  std::vector<std::string> ft_sensors;                // F/T sensor fixed joints
+  double placeholder_inertia = 0.0;  // ixx = iyy = izz of a placeholder inertia; 0: none
 };
 
 // Throws GenError on any inconsistency between the spec and the URDF.

@@ -1,5 +1,6 @@
 #include "model/gen/write_header.hpp"
 
+#include <cstdio>
 #include <sstream>
 
 namespace icub::model::gen {
@@ -16,6 +17,21 @@ std::string vec(const Vec3& v) {
   s += ", ";
   s += d(v.z);
   s += "}";
+  return s;
+}
+
+std::string mask(std::uint32_t bits) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%08xu", static_cast<unsigned>(bits));
+  return buf;
+}
+
+// Inertia {xx, xy, xz, yy, yz, zz} initialiser over three lines.
+std::string inertia(const std::array<double, 6>& I, const std::string& indent) {
+  std::string s = "{";
+  s += d(I[0]) + ", " + d(I[1]) + ", " + d(I[2]) + ",\n";
+  s += indent + " " + d(I[3]) + ", " + d(I[4]) + ",\n";
+  s += indent + " " + d(I[5]) + "}";
   return s;
 }
 
@@ -53,7 +69,9 @@ std::string header_text(const ReducedModel& model, const Provenance& source) {
   o << "inline constexpr int kNumJoints = " << nj << ";\n";
   o << "inline constexpr int kNumBodies = " << model.bodies.size() << ";\n";
   o << "inline constexpr int kNumFrames = " << model.frames.size() << ";\n";
-  o << "inline constexpr int kNumLockedJoints = " << model.locked.size() << ";\n\n";
+  o << "inline constexpr int kNumLockedJoints = " << model.locked.size() << ";\n";
+  o << "inline constexpr int kNumFtSensors = " << model.ft_sensors.size() << ";\n";
+  o << "inline constexpr int kNumPlaceholderLinks = " << model.placeholders.size() << ";\n\n";
 
   o << "// Controlled joints, in generalised-coordinate order; joint i moves body i + 1.\n";
   o << "inline constexpr const char* kJointNames[kNumJoints > 0 ? kNumJoints : 1] = {\n";
@@ -77,10 +95,7 @@ std::string header_text(const ReducedModel& model, const Provenance& source) {
     o << indent << vec(body.axis) << ",\n";
     o << indent << d(body.mass) << ",\n";
     o << indent << vec(body.com) << ",\n";
-    const auto& I = body.inertia;
-    o << indent << "{" << d(I[0]) << ", " << d(I[1]) << ", " << d(I[2]) << ",\n";
-    o << indent << " " << d(I[3]) << ", " << d(I[4]) << ",\n";
-    o << indent << " " << d(I[5]) << "}},\n";
+    o << indent << inertia(body.inertia, indent) << "},\n";
   }
   o << "};\n\n";
 
@@ -114,6 +129,50 @@ std::string header_text(const ReducedModel& model, const Provenance& source) {
   if (model.locked.empty()) o << "    {\"\", 0.0},\n";
   for (const LockedJoint& l : model.locked) {
     o << "    {" << cpp_string_literal(l.name) << ", " << d(l.value) << "},\n";
+  }
+  o << "};\n\n";
+
+  o << "// F/T sensors (fixed joints inside a body), in --ft-sensors order: {name, frame_link,\n"
+       "// body, X_BS {R, p}, mass, p_SCom, I_Com {xx, xy, xz, yy, yz, zz}, child_bodies}. The\n"
+       "// sensor frame S is frame_link's frame. mass, p_SCom and I_Com (S axes) lump the body's\n"
+       "// links on the child side of the sensor; child_bodies has bit b set for each body b\n"
+       "// hanging below it.\n";
+  o << "inline constexpr RawFtSensor kFtSensors[kNumFtSensors > 0 ? kNumFtSensors : 1] = {\n";
+  if (model.ft_sensors.empty()) {
+    o << "    {\"\", \"\", 0, {{1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}, {0.0, 0.0, 0.0}},\n"
+         "     0.0, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, 0x00000000u},\n";
+  }
+  for (const FtSensor& s : model.ft_sensors) {
+    o << "    // " << s.name << " on body " << s.body << " ("
+      << model.bodies[static_cast<std::size_t>(s.body)].name << "), " << s.links.size()
+      << (s.links.size() == 1 ? " link" : " links") << " on the child side; bodies below:";
+    if (s.child_bodies == 0) o << " none";
+    for (std::size_t b = 0; b < model.bodies.size() && b < 32; ++b) {
+      if ((s.child_bodies >> b) & 1u) o << " " << b;
+    }
+    o << "\n";
+    o << "    {" << cpp_string_literal(s.name) << ", " << cpp_string_literal(s.frame_link) << ", "
+      << s.body << ",\n";
+    o << indent << transform(s.X_BS, indent) << ",\n";
+    o << indent << d(s.mass) << ",\n";
+    o << indent << vec(s.com) << ",\n";
+    o << indent << inertia(s.inertia, indent) << ",\n";
+    o << indent << mask(s.child_bodies) << "},\n";
+  }
+  o << "};\n\n";
+
+  o << "// Links whose <inertia> diagonal ixx = iyy = izz is exactly the placeholder value\n"
+       "// (--placeholder-inertia), by name: {link, body, mass, p_BCom, I_diag}. The isotropic\n"
+       "// I_diag * E of each is part of its body's inertia; its products of inertia, if any, are\n"
+       "// not part of the placeholder.\n";
+  o << "inline constexpr RawPlaceholderLink\n"
+       "    kPlaceholderLinks[kNumPlaceholderLinks > 0 ? kNumPlaceholderLinks : 1] = {\n";
+  if (model.placeholders.empty()) o << "    {\"\", 0, 0.0, {0.0, 0.0, 0.0}, 0.0},\n";
+  for (const PlaceholderLink& p : model.placeholders) {
+    o << "    // " << p.link << " on body " << p.body << " ("
+      << model.bodies[static_cast<std::size_t>(p.body)].name << ")\n";
+    o << "    {" << cpp_string_literal(p.link) << ", " << p.body << ", " << d(p.mass) << ",\n";
+    o << indent << vec(p.com) << ", " << d(p.I_diag) << "},\n";
   }
   o << "};\n\n";
   o << "}  // namespace icub::model::generated\n"

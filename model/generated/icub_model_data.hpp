@@ -21,6 +21,8 @@ inline constexpr int kNumJoints = 23;
 inline constexpr int kNumBodies = 24;
 inline constexpr int kNumFrames = 9;
 inline constexpr int kNumLockedJoints = 9;
+inline constexpr int kNumFtSensors = 4;
+inline constexpr int kNumPlaceholderLinks = 18;
 
 // Controlled joints, in generalised-coordinate order; joint i moves body i + 1.
 inline constexpr const char* kJointNames[kNumJoints > 0 ? kNumJoints : 1] = {
@@ -438,6 +440,124 @@ inline constexpr RawLockedJoint kLockedJoints[kNumLockedJoints > 0 ? kNumLockedJ
     {"r_wrist_pitch", 0.0},
     {"r_wrist_prosup", 0.0},
     {"r_wrist_yaw", 0.0},
+};
+
+// F/T sensors (fixed joints inside a body), in --ft-sensors order: {name, frame_link,
+// body, X_BS {R, p}, mass, p_SCom, I_Com {xx, xy, xz, yy, yz, zz}, child_bodies}. The
+// sensor frame S is frame_link's frame. mass, p_SCom and I_Com (S axes) lump the body's
+// links on the child side of the sensor; child_bodies has bit b set for each body b
+// hanging below it.
+inline constexpr RawFtSensor kFtSensors[kNumFtSensors > 0 ? kNumFtSensors : 1] = {
+    // l_foot_ft_sensor on body 17 (l_ankle_2), 29 links on the child side; bodies below: none
+    {"l_foot_ft_sensor", "l_foot", 17,
+     {{1.0, 0.0, 0.0,
+       0.0, -1.0, -1.2246467991473532e-16,
+       0.0, 1.2246467991473532e-16, -1.0},
+      {-0.0035000000000000031, 0.0, -0.060499999999999998}},
+     0.38296799999999998,
+     {0.033666899999999993, -0.0053734999999999894, -0.0011639999999999429},
+     {0.00027384600000000001, -5.792730000000041e-05, 7.6497199999994938e-06,
+      0.0012124200000000001, -3.6953300000002232e-07,
+      0.00141712},
+     0x00000000u},
+    // r_foot_ft_sensor on body 23 (r_ankle_2), 29 links on the child side; bodies below: none
+    {"r_foot_ft_sensor", "r_foot", 23,
+     {{1.0, 0.0, 0.0,
+       0.0, -1.0, -1.2246467991473532e-16,
+       0.0, 1.2246467991473532e-16, -1.0},
+      {-0.0035000000000000031, 0.0, -0.060499999999999998}},
+     0.38286599999999998,
+     {0.033600099999999994, 0.0053718999999999989, -0.0011469999999998981},
+     {0.00027359899999999991, 5.7875899999999586e-05, 7.8032499999994937e-06,
+      0.0012094600000000001, 3.7458500000002911e-07,
+      0.00141439},
+     0x00000000u},
+    // l_leg_ft_sensor on body 13 (l_hip_2), 2 links on the child side; bodies below: 14 15 16 17
+    {"l_leg_ft_sensor", "l_hip_3", 13,
+     {{1.0, 0.0, 0.0,
+       0.0, -1.0, -1.2246467991473532e-16,
+       0.0, 1.2246467991473532e-16, -1.0},
+      {-0.00083019999999999622, 7.5199999999997491e-05, -0.074299999999999949}},
+     0.12621199999999999,
+     {-0.00012290000000000217, -0.00028229999999999922, 0.0087180000000000313},
+     {0.01, 4.4146299999998806e-09, -3.323380000000012e-08,
+      0.01, 2.6790099999999998e-07,
+      0.01},
+     0x0003c000u},
+    // r_leg_ft_sensor on body 19 (r_hip_2), 2 links on the child side; bodies below: 20 21 22 23
+    {"r_leg_ft_sensor", "r_hip_3", 19,
+     {{1.0, 0.0, 0.0,
+       0.0, -1.0, -1.2246467991473532e-16,
+       0.0, 1.2246467991473532e-16, -1.0},
+      {-0.00093629999999999408, 1.3899999999969492e-05, -0.074299999999999949}},
+     0.12621199999999999,
+     {-0.00012300000000000505, -0.00028229999999999922, 0.0087180000000000313},
+     {0.01, 4.4146299999998806e-09, -3.323380000000012e-08,
+      0.01, 2.6790099999999998e-07,
+      0.01},
+     0x00f00000u},
+};
+
+// Links whose <inertia> diagonal ixx = iyy = izz is exactly the placeholder value
+// (--placeholder-inertia), by name: {link, body, mass, p_BCom, I_diag}. The isotropic
+// I_diag * E of each is part of its body's inertia; its products of inertia, if any, are
+// not part of the placeholder.
+inline constexpr RawPlaceholderLink
+    kPlaceholderLinks[kNumPlaceholderLinks > 0 ? kNumPlaceholderLinks : 1] = {
+    // l_ankle_2 on body 17 (l_ankle_2)
+    {"l_ankle_2", 17, 0.26512200000000002,
+     {0.0011446999999999985, 3.5999999999924981e-06, -0.038519999999999999}, 0.01},
+    // l_elbow_1 on body 7 (l_elbow_1)
+    {"l_elbow_1", 7, 0.267903,
+     {0.0067391293284286523, 0.030301900000000007, -0.0046576923615362009}, 0.01},
+    // l_hand on body 7 (l_elbow_1)
+    {"l_hand", 7, 0.247806,
+     {0.2060239069878749, 0.020137400000000083, 0.04529105171511788}, 0.01},
+    // l_hip_3 on body 13 (l_hip_2)
+    {"l_hip_3", 13, 0.12621199999999999,
+     {-0.00095309999999999839, 0.00035749999999999563, -0.083017999999999981}, 0.01},
+    // l_shoulder_1 on body 4 (l_shoulder_1)
+    {"l_shoulder_1", 4, 0.114882,
+     {-0.0089850000000000069, -3.3000000000005247e-05, -0.0088997999999999994}, 0.01},
+    // l_shoulder_2 on body 5 (l_shoulder_2)
+    {"l_shoulder_2", 5, 0.23816200000000001,
+     {0.021474595127247476, 0.00026895789968721384, -0.019410736153453706}, 0.01},
+    // l_shoulder_3 on body 6 (l_shoulder_3)
+    {"l_shoulder_3", 6, 0.35913,
+     {0.026798412222026474, -1.5999999999988246e-05, 0.014695680617730612}, 0.01},
+    // l_wrist_1 on body 7 (l_elbow_1)
+    {"l_wrist_1", 7, 0.036215200000000003,
+     {0.14090867927742107, 0.032828900000000064, 0.024347770291813051}, 0.01},
+    // neck_1 on body 3 (chest)
+    {"neck_1", 3, 0.12579299999999999,
+     {7.0560990735000009e-05, 0.179364, -0.0010724000000000011}, 0.01},
+    // neck_2 on body 3 (chest)
+    {"neck_2", 3, 0.17708699999999999,
+     {-8.8573009265000002e-05, 0.21752199999999997, 0.0065664999999999994}, 0.01},
+    // r_ankle_2 on body 23 (r_ankle_2)
+    {"r_ankle_2", 23, 0.26512200000000002,
+     {0.0011445999999999956, 3.5999999999924981e-06, -0.038519999999999999}, 0.01},
+    // r_elbow_1 on body 11 (r_elbow_1)
+    {"r_elbow_1", 11, 0.267903,
+     {-0.0067391293284286558, 0.018801899999999996, -0.0046576923615362009}, 0.01},
+    // r_hand on body 11 (r_elbow_1)
+    {"r_hand", 11, 0.24828900000000001,
+     {-0.20600169599306528, 0.0086072000000000787, 0.045022347208811112}, 0.01},
+    // r_hip_3 on body 19 (r_hip_2)
+    {"r_hip_3", 19, 0.12621199999999999,
+     {-0.0010592999999999991, 0.00029619999999996763, -0.083017999999999981}, 0.01},
+    // r_shoulder_1 on body 8 (r_shoulder_1)
+    {"r_shoulder_1", 8, 0.11486200000000001,
+     {-0.012265601413295815, 3.2000000000004247e-05, -0.0032106429044906071}, 0.01},
+    // r_shoulder_2 on body 9 (r_shoulder_2)
+    {"r_shoulder_2", 9, 0.23816200000000001,
+     {-0.021414170943809915, 0.00027172527255134304, -0.019440234453461297}, 0.01},
+    // r_shoulder_3 on body 10 (r_shoulder_3)
+    {"r_shoulder_3", 10, 0.35913,
+     {-0.026762076687111974, -6.999999999979245e-06, 0.014699920771321831}, 0.01},
+    // r_wrist_1 on body 11 (r_elbow_1)
+    {"r_wrist_1", 11, 0.036261500000000002,
+     {-0.14098153682013528, 0.021330900000000055, 0.024075862166760404}, 0.01},
 };
 
 }  // namespace icub::model::generated
