@@ -1,2 +1,8 @@
-# sim/: the rigid-body simulator of iCub and (later, [M5]) its virtual boards.
-icub_add_library(icub_sim SOURCES simulator.cpp contact.cpp posture_hold.cpp DEPS icub_model)
+# sim/: the rigid-body simulator of iCub (Eigen only), its sensors, and, apart from the core,
+# the scenario files (yaml-cpp). The virtual CAN boards come with [M5].
+icub_add_library(icub_sim
+  SOURCES simulator.cpp contact.cpp posture_hold.cpp sensors.cpp model_mismatch.cpp fall_detector.cpp
+  DEPS icub_model)
+
+find_package(yaml-cpp REQUIRED)
+icub_add_library(icub_sim_scenario SOURCES scenario.cpp DEPS icub_sim yaml-cpp)

@@ -111,19 +111,31 @@ void Simulator::physics_step(double dt) noexcept {
     if (c.in_contact) f_ext_W_[b] += model::Force{c.force_W, p_W.cross(c.force_W)};
   }
 
-  // Pushes.
+  // Pushes: the mean force of the rectangular profile over this sub-step [t, t + dt), so that the
+  // impulse delivered is F * duration exactly, whatever the window's alignment with the sub-steps
+  // (sampling the profile at t would add or drop a whole sub-step where the accumulated t lands
+  // just below a window end).
   state_.push_force_W.setZero();
+  const double t0 = state_.time_s;
   for (int i = 0; i < num_pushes_; ++i) {
     const Push& p = pushes_[i];
-    const Vec3 f = p.force_at(state_.time_s);
-    if (f.isZero(0.0)) continue;
+    const double overlap = std::min(t0 + dt, p.start_s + p.duration_s) - std::max(t0, p.start_s);
+    if (!(overlap > 0.0)) continue;
+    const Vec3 f = (p.force_N * overlap / dt) * p.direction_W;
     const Vec3 p_W = data_.X_WB[p.body].act(model_.R_BA[p.body].transpose() * p.p_BPoint);
     f_ext_W_[p.body] += model::Force{f, p_W.cross(f)};
     state_.push_force_W += f;
   }
 
-  // Joint friction and stops, then the dynamics.
+  // Actuators: exact first-order lag towards the saturated command, advanced over this step
+  // before the dynamics, so that the torque the step applies is tau_actuator_Nm (the state then
+  // reports the torque behind its vdot) and a zero time constant applies the command at once.
   const JointParams& jp = config_.joints;
+  const double T = jp.actuator_time_constant_s;
+  const double alpha = T > 0.0 ? 1.0 - std::exp(-dt / T) : 1.0;
+  state_.tau_actuator_Nm += alpha * (state_.tau_command_Nm - state_.tau_actuator_Nm);
+
+  // Joint friction and stops, then the dynamics.
   for (int j = 0; j < model::kNumJoints; ++j) {
     const double qj = q[7 + j];
     const double qd = v[6 + j];
@@ -146,10 +158,6 @@ void Simulator::physics_step(double dt) noexcept {
   v += dt * state_.vdot;
   integrate_configuration(q, v, dt);
 
-  // Actuators: exact first-order lag towards the saturated command.
-  const double T = jp.actuator_time_constant_s;
-  const double alpha = T > 0.0 ? 1.0 - std::exp(-dt / T) : 1.0;
-  state_.tau_actuator_Nm += alpha * (state_.tau_command_Nm - state_.tau_actuator_Nm);
   state_.time_s += dt;
 }
 

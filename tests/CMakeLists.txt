@@ -16,6 +16,7 @@ function(icub_add_test name)
 endfunction()
 
 add_subdirectory(model)
+add_subdirectory(sim)
 add_subdirectory(architecture)
 if(ICUB_BUILD_BENCHMARKS)
   add_subdirectory(bench)

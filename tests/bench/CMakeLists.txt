@@ -72,3 +72,51 @@ else()
   add_test(NAME bench.model_smoke COMMAND model_bench --benchmark_min_time=0.01)
 endif()
 set_tests_properties(bench.model_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
+
+# The simulator standing on 8 contacts beside MuJoCo with its own contacts (sim_bench.cpp):
+#   sim_bench                  the benchmark binary (Google Benchmark flags, --icub_iterations)
+#   bench-sim-table            builds and runs it and prints the real-time factors, also written
+#                              to <build>/tests/bench/sim_bench_table.md
+#   bench-sim-callgrind        instructions per controller period under valgrind
+#   ctest -L bench-smoke       bench.sim_smoke runs it once, briefly: no timing thresholds
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE icub_sim benchmark::benchmark icub_flags)
+if(_icub_bench_oracles)
+  target_link_libraries(sim_bench PRIVATE icub_oracle_models)
+  target_compile_definitions(sim_bench PRIVATE ICUB_BENCH_ORACLES=1)
+else()
+  target_compile_definitions(sim_bench PRIVATE ICUB_BENCH_ORACLES=0)
+endif()
+
+set(_icub_sim_bench_table ${CMAKE_CURRENT_SOURCE_DIR}/sim_bench_table.py)
+if(Python3_Interpreter_FOUND)
+  add_custom_target(bench-sim-table
+    COMMAND ${Python3_EXECUTABLE} ${_icub_sim_bench_table}
+            --bench $<TARGET_FILE:sim_bench>
+            --repetitions ${ICUB_BENCH_REPETITIONS} --min-time ${ICUB_BENCH_MIN_TIME}
+            --json ${CMAKE_CURRENT_BINARY_DIR}/sim_bench.json
+            --markdown ${CMAKE_CURRENT_BINARY_DIR}/sim_bench_table.md
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    COMMENT "Running sim_bench (${ICUB_BENCH_REPETITIONS} repetitions) and printing the table"
+    USES_TERMINAL
+    VERBATIM)
+  add_dependencies(bench-sim-table sim_bench)
+  if(ICUB_VALGRIND)
+    add_custom_target(bench-sim-callgrind
+      COMMAND ${Python3_EXECUTABLE} ${_icub_sim_bench_table} --bench $<TARGET_FILE:sim_bench>
+              --callgrind --markdown ${CMAKE_CURRENT_BINARY_DIR}/sim_bench_callgrind.md
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+      COMMENT "Counting sim_bench's instructions per controller period under callgrind"
+      USES_TERMINAL
+      VERBATIM)
+    add_dependencies(bench-sim-callgrind sim_bench)
+  endif()
+  add_test(NAME bench.sim_smoke
+           COMMAND ${Python3_EXECUTABLE} ${_icub_sim_bench_table}
+                   --bench $<TARGET_FILE:sim_bench> --smoke --min-time 0.01
+                   --expect-oracles ${_icub_bench_oracles}
+                   --json ${CMAKE_CURRENT_BINARY_DIR}/sim_bench_smoke.json)
+else()
+  add_test(NAME bench.sim_smoke COMMAND sim_bench --benchmark_min_time=0.01)
+endif()
+set_tests_properties(bench.sim_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
