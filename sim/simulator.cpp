@@ -43,6 +43,7 @@ void Simulator::reset(const model::ConfigVector& q, const model::VelocityVector&
   state_.v = v;
   f_ext_W_ = {};
   model::forward_kinematics(model_, data_, q, v);
+  data_.a = {};  // no stale accelerations from a previous run before the first step
 }
 
 void Simulator::reset_standing(const model::JointVector& q_joints) noexcept {

@@ -31,7 +31,7 @@ struct SimState {
   model::JointVector tau_actuator_Nm = model::JointVector::Zero();// torque the actuators apply
   model::JointVector tau_friction_Nm = model::JointVector::Zero();// damping + Coulomb + stops
   std::array<ContactPoint, kNumContacts> contacts{};          // left corners 0-3, right 4-7
-  model::Vec3 push_force_W = model::Vec3::Zero();             // sum of active pushes, N
+  model::Vec3 push_force_W = model::Vec3::Zero();  // pushes' mean force over the last sub-step, N
 };
 
 class Simulator {

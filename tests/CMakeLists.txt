@@ -1,5 +1,6 @@
-# tests/: mirrors the source folders. Labels: unit (also run under ASan/UBSan), oracle (KDL,
-# MuJoCo), regen (model regeneration), bench-smoke (benchmarks run once).
+# tests/: mirrors the source folders. Labels: unit (also run under ASan/UBSan), sim (longer
+# simulator runs, release only), oracle (KDL, MuJoCo), regen (model regeneration), bench-smoke
+# (benchmarks run once).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
