@@ -8,6 +8,7 @@
 
 #include "model/centroidal.hpp"
 #include "model/kinematics.hpp"
+#include "model/postures.hpp"
 
 namespace icub::hil {
 namespace {
@@ -20,13 +21,9 @@ std::string fmt(const char* f, auto... args) {
   return buf;
 }
 
-// The home posture of the iCub balancing controllers in simulation (deg), joint order.
 model::ConfigVector home_configuration() {
-  const double home_deg[model::kNumJoints] = {-3, 0, 0,  -35.97, 29.97, 0.06, 50, -35.97, 29.97,
-                                              0.06, 50, 12, 5, 0, -10, -1.6, -5, 12, 5, 0, -10,
-                                              -1.6, -5};
   model::ConfigVector q = model::neutral_configuration();
-  for (int j = 0; j < model::kNumJoints; ++j) q[7 + j] = home_deg[j] / kDeg;
+  q.tail<model::kNumJoints>() = model::home_posture_rad();
   return q;
 }
 

@@ -536,16 +536,6 @@ model::ConfigVector move_rigidly(const model::ConfigVector& q0, const Eigen::Vec
 
 // ---------------------------------------------------------------------------------------------
 
-model::JointVector home_posture_rad() noexcept {
-  // torso pitch, roll, yaw; each arm; each leg (hip pitch, roll, yaw, knee, ankle pitch, roll).
-  const double home_deg[model::kNumJoints] = {-3,    0,    0,  -35.97, 29.97, 0.06, 50,  -35.97,
-                                              29.97, 0.06, 50, 12,     5,     0,    -10, -1.6,
-                                              -5,    12,   5,  0,      -10,   -1.6, -5};
-  model::JointVector q;
-  for (int j = 0; j < model::kNumJoints; ++j) q[j] = home_deg[j] * kDegToRad;
-  return q;
-}
-
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
   const Reader r(source);
   YAML::Node root;

@@ -68,6 +68,7 @@
 #include <vector>
 
 #include "model/data.hpp"
+#include "model/postures.hpp"
 #include "sim/fall_detector.hpp"
 #include "sim/model_mismatch.hpp"
 #include "sim/posture_hold.hpp"
@@ -80,7 +81,7 @@ namespace icub::sim {
 
 // The home posture of the iCub balancing controllers in simulation (reference README), rad,
 // model::kJointNames order.
-model::JointVector home_posture_rad() noexcept;
+using model::home_posture_rad;
 
 enum class GravityCompensation : int {
   kLive,    // PostureHold's contact-consistent gravity compensation at the current state

@@ -18,6 +18,7 @@
 #include <benchmark/benchmark.h>
 
 #include "model/model.hpp"
+#include "model/postures.hpp"
 #include "sim/posture_hold.hpp"
 #include "sim/simulator.hpp"
 
@@ -41,15 +42,6 @@ long g_fixed_iterations = 0;  // --icub_iterations, 0: Google Benchmark decides
 constexpr double kSettle_s = 1.0;        // simulated before timing
 constexpr double kMaxBaseDrop_m = 0.02;  // after timing: still standing
 
-// The home posture of the iCub balancing controllers (shared/reference/icub/README.md).
-JointVector home_joints() {
-  const double deg[model::kNumJoints] = {-3,    0,    0,  -35.97, 29.97, 0.06, 50,  -35.97,
-                                         29.97, 0.06, 50, 12,     5,     0,    -10, -1.6,
-                                         -5,    12,   5,  0,      -10,   -1.6, -5};
-  JointVector q;
-  for (int j = 0; j < model::kNumJoints; ++j) q[j] = deg[j] * std::numbers::pi / 180.0;
-  return q;
-}
 
 // The standing scene both simulators start from: our simulator placed by reset_standing (soles
 // flat on z = 0), and the PD law tau = tau_g + kp (q_ref - q) - kd qdot with tau_g the contact-
@@ -60,7 +52,7 @@ JointVector home_joints() {
 // it.
 struct Scene {
   sim::SimConfig config;
-  JointVector q_ref = home_joints();
+  JointVector q_ref = model::home_posture_rad();
   JointVector tau_g = JointVector::Zero();
   model::ConfigVector q0;
   sim::PostureHoldGains gains{600.0, 6.0};

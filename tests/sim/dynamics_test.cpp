@@ -27,6 +27,7 @@
 
 #include "model/centroidal.hpp"
 #include "model/kinematics.hpp"
+#include "model/postures.hpp"
 #include "sim/posture_hold.hpp"
 #include "sim/simulator.hpp"
 
@@ -44,16 +45,6 @@ constexpr double kV0 = 1.0;            // m/s
 constexpr double kL0 = 1.0;            // m
 constexpr double kIdentityTol = 1e-9;  // normalised units (the figure)
 
-// The home posture of the iCub balancing controllers (shared/reference/icub/README.md), joint
-// order, within every joint's limits.
-JointVector home_joints() {
-  const double deg[model::kNumJoints] = {-3,    0,    0,  -35.97, 29.97, 0.06, 50,  -35.97,
-                                         29.97, 0.06, 50, 12,     5,     0,    -10, -1.6,
-                                         -5,    12,   5,  0,      -10,   -1.6, -5};
-  JointVector q;
-  for (int j = 0; j < model::kNumJoints; ++j) q[j] = deg[j] * std::numbers::pi / 180.0;
-  return q;
-}
 
 // Home posture floating at 1 m, turned by a fixed rotation, with a seeded random velocity
 // (components uniform in [-scale, scale]).
@@ -62,7 +53,7 @@ void floating_start(ConfigVector& q, VelocityVector& v, std::uint64_t seed, doub
   q.head<3>() << 0.1, -0.2, 1.0;
   const Eigen::Quaterniond quat(Eigen::AngleAxisd(0.7, Vec3(1.0, 2.0, 3.0).normalized()));
   q.segment<4>(3) << quat.x(), quat.y(), quat.z(), quat.w();
-  q.tail<model::kNumJoints>() = home_joints();
+  q.tail<model::kNumJoints>() = model::home_posture_rad();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-scale, scale);
   for (int i = 0; i < model::kNv; ++i) v[i] = u(rng);
@@ -379,8 +370,8 @@ TEST(SimDynamics, ComAccelerationIsGravity) {
 TEST(SimDynamics, MomentumRateEqualsContactWrenchesAndWeightWhileStanding) {
   const SimConfig cfg = one_physics_step_per_call(0.25e-3);
   auto sim = std::make_unique<Simulator>(model::icub_model(), cfg);
-  sim->reset_standing(home_joints());
-  PostureHold hold(sim->model(), home_joints());
+  sim->reset_standing(model::home_posture_rad());
+  PostureHold hold(sim->model(), model::home_posture_rad());
   Centroidal cen(sim->model());
   Worst residual;
   double largest_external = 0.0;

@@ -26,6 +26,7 @@
 #include <gtest/gtest.h>
 
 #include "model/kinematics.hpp"
+#include "model/postures.hpp"
 #include "sim/simulator.hpp"
 #include "tests/tools/oracle_models.hpp"
 #include "tests/tools/random_state.hpp"
@@ -82,14 +83,6 @@ ConfigVector from_mujoco(const testing::MujocoLayout& layout, const mjData* d) {
   return q;
 }
 
-JointVector home_joints() {
-  const double deg[model::kNumJoints] = {-3,    0,    0,  -35.97, 29.97, 0.06, 50,  -35.97,
-                                         29.97, 0.06, 50, 12,     5,     0,    -10, -1.6,
-                                         -5,    12,   5,  0,      -10,   -1.6, -5};
-  JointVector q;
-  for (int j = 0; j < model::kNumJoints; ++j) q[j] = deg[j] * std::numbers::pi / 180.0;
-  return q;
-}
 
 // Per state: the simulator's vdot (one physics step from reset(q, v) with the torque command)
 // against MuJoCo's qacc from mj_forward, on random states within the joint limits (so stops would
@@ -161,7 +154,7 @@ TEST(SimMujoco, TrajectoriesAgreeWithMatchedIntegrators) {
   q0.head<3>() << 0.0, 0.0, 1.0;
   const Eigen::Quaterniond quat0(Eigen::AngleAxisd(0.3, Vec3(0.2, 1.0, 0.1).normalized()));
   q0.segment<4>(3) << quat0.x(), quat0.y(), quat0.z(), quat0.w();
-  q0.tail<model::kNumJoints>() = home_joints();
+  q0.tail<model::kNumJoints>() = model::home_posture_rad();
   VelocityVector v0;
   std::mt19937_64 rng(502);
   std::uniform_real_distribution<double> u(0.0, 1.0);

@@ -1,6 +1,7 @@
 // The simulated sensors (sim/sensors.hpp): the F/T sensors' frame and the foot weight they see,
 // the IMU's specific force, both checked statically and against finite differences of the
 // simulated motion; noise, bias and quantisation statistics; determinism; no heap in sample().
+#include "model/postures.hpp"
 #include "sim/sensors.hpp"
 
 #include <algorithm>
@@ -27,15 +28,6 @@ using model::Vec3;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kG = 9.81;
 
-// The home posture of the iCub balancing controllers in simulation (deg, joint order).
-model::JointVector home_joints() {
-  const double deg[model::kNumJoints] = {-3,    0,    0,  -35.97, 29.97, 0.06, 50,  -35.97,
-                                         29.97, 0.06, 50, 12,     5,     0,    -10, -1.6,
-                                         -5,    12,   5,  0,      -10,   -1.6, -5};
-  model::JointVector q;
-  for (int j = 0; j < model::kNumJoints; ++j) q[j] = deg[j] * kDeg;
-  return q;
-}
 
 SensorConfig noiseless() {
   SensorConfig c;
@@ -63,8 +55,8 @@ void stand(Simulator& sim, PostureHold& hold, int n) {
 const Simulator& settled_standing() {
   static const std::unique_ptr<Simulator> sim = [] {
     auto s = std::make_unique<Simulator>(model::icub_model(), SimConfig{});
-    s->reset_standing(home_joints());
-    PostureHold hold(model::icub_model(), home_joints());
+    s->reset_standing(model::home_posture_rad());
+    PostureHold hold(model::icub_model(), model::home_posture_rad());
     stand(*s, hold, 1999);
     return s;
   }();
@@ -74,7 +66,7 @@ const Simulator& settled_standing() {
 // A robot in the air (no contact), tumbling with base and joint velocities, no torques.
 void start_tumbling(Simulator& sim, double joint_speed_radps) {
   model::ConfigVector q = model::neutral_configuration();
-  q.tail<model::kNumJoints>() = home_joints();
+  q.tail<model::kNumJoints>() = model::home_posture_rad();
   q[2] = 1.0;
   model::VelocityVector v = model::VelocityVector::Zero();
   v.head<3>() << 0.1, -0.05, 0.5;
@@ -171,8 +163,8 @@ TEST(SensorModel, SimulatorDataHoldsGravityShiftedAccelerations) {
   SimConfig cfg;
   cfg.joints.actuator_time_constant_s = 0.0;  // the applied torque is the command
   Simulator sim(m, cfg);
-  sim.reset_standing(home_joints());
-  PostureHold hold(m, home_joints());
+  sim.reset_standing(model::home_posture_rad());
+  PostureHold hold(m, model::home_posture_rad());
   stand(sim, hold, 150);  // still moving: accelerations, velocities and contact forces all matter
   const SensorModel sensors(m, noiseless());
   const model::Data& d = sim.data();
@@ -203,7 +195,7 @@ TEST(SensorModel, SimulatorDataHoldsGravityShiftedAccelerations) {
 TEST(SensorModel, StandingFootFtSeesContactMinusFootWeight) {
   const model::Model& m = model::icub_model();
   Simulator sim = settled_standing();
-  PostureHold hold(m, home_joints());
+  PostureHold hold(m, model::home_posture_rad());
   stand(sim, hold, 1);  // 2 s
   SensorModel sensors(m, noiseless());
   SensorReadings r;
@@ -264,7 +256,7 @@ TEST(SensorModel, FreeFallReadsZero) {
   cfg.contact_enabled = false;
   Simulator sim(m, cfg);
   model::ConfigVector q = model::neutral_configuration();
-  q.tail<model::kNumJoints>() = home_joints();
+  q.tail<model::kNumJoints>() = model::home_posture_rad();
   q[2] = 2.0;
   sim.reset(q, model::VelocityVector::Zero());
   sim.set_torque_command(model::JointVector::Zero());
@@ -413,8 +405,8 @@ TEST(SensorModel, PerturbedFootMassScalesTheLoad) {
     I.I *= kScale;
   }
   Simulator sim(plant, SimConfig{});
-  sim.reset_standing(home_joints());
-  PostureHold hold(plant, home_joints());
+  sim.reset_standing(model::home_posture_rad());
+  PostureHold hold(plant, model::home_posture_rad());
   stand(sim, hold, 1000);
   SensorModel sensors(plant, noiseless());
   SensorReadings r;
@@ -441,7 +433,7 @@ TEST(SensorModel, PerturbedFootMassScalesTheLoad) {
 TEST(SensorModel, StandingImuReadsGravityUp) {
   const model::Model& m = model::icub_model();
   Simulator sim = settled_standing();
-  PostureHold hold(m, home_joints());
+  PostureHold hold(m, model::home_posture_rad());
   SensorReadings r;
   SensorModel sensors(m, noiseless());
   const int imu = model::index(model::Frame::kImu);
@@ -495,8 +487,8 @@ TEST(SensorModel, StandingImuReadsGravityUp) {
 TEST(SensorModel, NoiseAndBiasStatisticsMatchSettings) {
   const model::Model& m = model::icub_model();
   Simulator sim(m, SimConfig{});
-  sim.reset_standing(home_joints());
-  PostureHold hold(m, home_joints());
+  sim.reset_standing(model::home_posture_rad());
+  PostureHold hold(m, model::home_posture_rad());
   stand(sim, hold, 10);
   SensorConfig c = noiseless();
   c.seed = 7;
@@ -642,8 +634,8 @@ TEST(SensorModel, EncodersAreQuantisedToOneIcubDegree) {
 TEST(SensorModel, SameSeedSameBitsOtherSeedOtherBits) {
   const model::Model& m = model::icub_model();
   Simulator sim(m, SimConfig{});
-  sim.reset_standing(home_joints());
-  PostureHold hold(m, home_joints());
+  sim.reset_standing(model::home_posture_rad());
+  PostureHold hold(m, model::home_posture_rad());
   SensorConfig c;  // the default noise
   c.seed = 42;
   SensorModel a(m, c), b(m, c);
@@ -670,8 +662,8 @@ TEST(SensorModel, SampleDoesNotAllocate) {
   if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "sanitised build: ASan owns malloc";
   const model::Model& m = model::icub_model();
   auto sim = std::make_unique<Simulator>(m, SimConfig{});
-  sim->reset_standing(home_joints());
-  auto hold = std::make_unique<PostureHold>(m, home_joints());
+  sim->reset_standing(model::home_posture_rad());
+  auto hold = std::make_unique<PostureHold>(m, model::home_posture_rad());
   SensorConfig c;
   c.imu_orientation_rad.bias = 0.01;
   c.imu_heading_rad = 0.3;
