@@ -178,29 +178,6 @@ std::string contact_urdf() {
   return text;
 }
 
-// mj_loadXML from text through an in-memory file (as testing::load_mujoco_model does).
-testing::MujocoModel load_from_text(const std::string& text) {
-  constexpr const char* kName = "sim_bench_model.urdf";
-  struct VfsDeleter {
-    void operator()(mjVFS* v) const {
-      mj_deleteVFS(v);
-      delete v;
-    }
-  };
-  std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), kName, static_cast<int>(text.size())) != 0)
-    throw std::runtime_error("sim_bench: cannot create the MuJoCo in-memory file");
-  const int index = mj_findFileVFS(vfs.get(), kName);
-  if (index < 0) throw std::runtime_error("sim_bench: MuJoCo in-memory file not found");
-  std::memcpy(vfs->filedata[index], text.data(), text.size());
-  char error[1024] = "";
-  testing::MujocoModel m(mj_loadXML(kName, vfs.get(), error, sizeof error));
-  if (!m)
-    throw std::runtime_error(std::string("sim_bench: MuJoCo cannot load the model: ") + error);
-  return m;
-}
-
 struct MujocoScene {
   testing::MujocoModel m;
   testing::MujocoLayout layout;
@@ -209,7 +186,7 @@ struct MujocoScene {
 const MujocoScene& mujoco_scene() {
   static const MujocoScene s = [] {
     MujocoScene out;
-    out.m = load_from_text(contact_urdf());
+    out.m = testing::load_mujoco_text(contact_urdf(), "sim_bench contact scene");
     out.layout = testing::mujoco_layout(out.m.get());
     // MuJoCo's own contact model with its defaults (soft constraints, solref 0.02 1, pyramidal
     // cone, Newton solver, friction 1), at our physics step with its Euler integrator.

@@ -318,9 +318,7 @@ std::string mujoco_urdf(const std::string& urdf_text, const std::string& source)
   return print(doc);
 }
 
-MujocoModel load_mujoco_model(const std::string& urdf_path) {
-  const std::string text = mujoco_urdf(read_text_file(urdf_path), urdf_path);
-
+MujocoModel load_mujoco_text(const std::string& text, const std::string& source) {
   // In-memory file: mjVFS holds fixed arrays of about 2 MB, so keep it off the stack.
   constexpr const char* kVfsName = "oracle_model.urdf";
   struct VfsDeleter {
@@ -332,16 +330,20 @@ MujocoModel load_mujoco_model(const std::string& urdf_path) {
   std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   if (mj_makeEmptyFileVFS(vfs.get(), kVfsName, static_cast<int>(text.size())) != 0) {
-    fail(urdf_path, "cannot create the MuJoCo in-memory file");
+    fail(source, "cannot create the MuJoCo in-memory file");
   }
   const int index = mj_findFileVFS(vfs.get(), kVfsName);
-  if (index < 0) fail(urdf_path, "MuJoCo in-memory file not found");
+  if (index < 0) fail(source, "MuJoCo in-memory file not found");
   std::memcpy(vfs->filedata[index], text.data(), text.size());
 
   char error[1024] = "";
   MujocoModel m(mj_loadXML(kVfsName, vfs.get(), error, sizeof error));
-  if (!m) fail(urdf_path, std::string("MuJoCo cannot load it: ") + error);
+  if (!m) fail(source, std::string("MuJoCo cannot load it: ") + error);
   return m;
+}
+
+MujocoModel load_mujoco_model(const std::string& urdf_path) {
+  return load_mujoco_text(mujoco_urdf(read_text_file(urdf_path), urdf_path), urdf_path);
 }
 
 MujocoLayout mujoco_layout(const mjModel* m) {

@@ -101,6 +101,10 @@ using MujocoData = std::unique_ptr<mjData, MujocoDataDeleter>;
 // MJCF round trip). Throws std::runtime_error naming the file with MuJoCo's message.
 MujocoModel load_mujoco_model(const std::string& urdf_path = reduced_urdf_path());
 
+// Loads URDF (or MJCF) text into MuJoCo through an in-memory file, without the edits above;
+// errors name `source`.
+MujocoModel load_mujoco_text(const std::string& text, const std::string& source);
+
 // Where our coordinates live in MuJoCo's vectors.
 struct MujocoLayout {
   int free_qpos = 0;                          // qpos address of the free joint (7 entries)
