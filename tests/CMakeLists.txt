@@ -18,6 +18,7 @@ endfunction()
 
 add_subdirectory(model)
 add_subdirectory(sim)
+add_subdirectory(control)
 add_subdirectory(architecture)
 if(ICUB_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -120,3 +120,13 @@ else()
   add_test(NAME bench.sim_smoke COMMAND sim_bench --benchmark_min_time=0.01)
 endif()
 set_tests_properties(bench.sim_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
+
+# The contact-wrench QP, one foot (6 variables, 12 rows) and two feet (12, 24), cold and warm
+# started (control_bench.cpp):
+#   control_bench              the benchmark binary (Google Benchmark flags, --icub_iterations)
+#   ctest -L bench-smoke       bench.control_smoke runs it once, briefly (it exits 1 unless every
+#                              problem of its set is optimal): no timing thresholds
+add_executable(control_bench control_bench.cpp)
+target_link_libraries(control_bench PRIVATE icub_control benchmark::benchmark icub_flags)
+add_test(NAME bench.control_smoke COMMAND control_bench --benchmark_min_time=0.01)
+set_tests_properties(bench.control_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)

@@ -1,0 +1,42 @@
+// What the controller writes each tick: joint torque setpoints and its own status. Fixed size.
+#pragma once
+
+#include <cstdint>
+
+#include "model/model.hpp"
+
+namespace icub::control {
+
+// Phases of the balancing state machine (control/balance_state_machine.hpp).
+enum class Phase : std::uint8_t {
+  kStartup,  // waiting for the estimator (IMU heading, gyro bias)
+  kTwoFeetBalance,
+  kShiftComToLeft,  // CoM reference moves over the left foot
+  kUnloadRight,     // right foot's normal force ramps to zero
+  kLiftRight,       // right foot rises
+  kOneFootBalance,  // on the left foot
+  kSafeStop,        // joint damping and position hold; never zero torque
+};
+
+const char* phase_name(Phase phase) noexcept;
+
+// Fault bits (Command::faults). Sticky until the controller is reset.
+enum FaultBit : std::uint32_t {
+  kFaultNone = 0,
+  kFaultInvalidJoint = 1u << 0,  // non-finite or out-of-range joint position or velocity
+  kFaultInvalidImu = 1u << 1,
+  kFaultInvalidFt = 1u << 2,
+  kFaultStaleSensor = 1u << 3,   // a source older than its allowance
+  kFaultQpInfeasible = 1u << 4,  // contact-wrench QP infeasible or capped
+  kFaultTorqueSolve = 1u << 5,   // non-finite torque solution
+  kFaultFall = 1u << 6,          // CoM or base outside the recoverable range
+};
+
+struct Command {
+  model::JointVector tau_Nm =
+      model::JointVector::Zero();  // setpoints, within model::torque_limit_Nm
+  Phase phase = Phase::kStartup;
+  std::uint32_t faults = kFaultNone;  // FaultBit mask
+};
+
+}  // namespace icub::control
