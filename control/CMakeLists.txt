@@ -1,3 +1,9 @@
 # control/: the controller, pure computation over model/ (no firmware_if, sim or hil). [M3], [M4]
 # Sources are added as the stages land.
-icub_add_library(icub_control INTERFACE DEPS icub_model)
+icub_add_library(icub_control
+  SOURCES
+    contact_wrench_problem.cpp
+    controller.cpp
+    estimator.cpp
+    whole_body_torques.cpp
+  DEPS icub_model)

@@ -10,3 +10,19 @@ target_compile_definitions(qp_solver_test PRIVATE
 if(Python3_Interpreter_FOUND)
   target_compile_definitions(qp_solver_test PRIVATE ICUB_PYTHON3="${Python3_EXECUTABLE}")
 endif()
+
+# The contact-wrench problem (eq. 5) and the torque problem (eq. 6) on their own.
+icub_add_test(contact_wrench_problem_test SOURCES contact_wrench_problem_test.cpp DEPS icub_control
+              LABELS unit)
+icub_add_test(whole_body_torques_test SOURCES whole_body_torques_test.cpp DEPS icub_control
+              LABELS unit)
+
+# The state estimator against the simulator's truth through its sensor models (standing, motion,
+# lift-off/touchdown, faults, no heap, config). Starts from sim::settled_standing_configuration.
+icub_add_test(estimator_test SOURCES estimator_test.cpp DEPS icub_control icub_sim icub_sim_scenario
+              LABELS unit)
+
+
+# The balancing controller around the simulator (label sim: seconds of simulated time).
+icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim icub_sim_scenario
+              LABELS sim)

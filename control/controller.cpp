@@ -1,0 +1,382 @@
+#include "control/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "model/centroidal.hpp"
+#include "model/crba.hpp"
+#include "model/foot_geometry.hpp"
+#include "model/jacobian.hpp"
+#include "model/kinematics.hpp"
+#include "model/rnea.hpp"
+
+namespace icub::control {
+
+const char* phase_name(Phase phase) noexcept {
+  switch (phase) {
+    case Phase::kStartup:
+      return "startup";
+    case Phase::kTwoFeetBalance:
+      return "two_feet_balance";
+    case Phase::kShiftComToLeft:
+      return "shift_com_to_left";
+    case Phase::kUnloadRight:
+      return "unload_right";
+    case Phase::kLiftRight:
+      return "lift_right";
+    case Phase::kOneFootBalance:
+      return "one_foot_balance";
+    case Phase::kSafeStop:
+      return "safe_stop";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+constexpr std::uint32_t kInputFaults =
+    kFaultInvalidJoint | kFaultInvalidImu | kFaultInvalidFt | kFaultStaleSensor;
+
+// The contact frame of a sole: its axes, origin on the contact plane below the sole origin.
+model::Vec3 contact_origin(const model::Se3& X_WSole) noexcept {
+  return X_WSole.p + X_WSole.R * model::Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m);
+}
+
+// Rotation vector of R_a R_b^T (world), the orientation error of b towards a.
+model::Vec3 rotation_error(const model::Mat3& R_a, const model::Mat3& R_b) noexcept {
+  const Eigen::AngleAxisd aa(R_a * R_b.transpose());
+  return aa.angle() * aa.axis();
+}
+
+// The legs are the last 12 joints (model::kJointNames: torso 3, arms 4 + 4, legs 6 + 6).
+model::JointVector posture_weights(const PosturalGains& g) noexcept {
+  model::JointVector w = model::JointVector::Constant(g.weight_upper_body);
+  w.tail<12>().setConstant(g.weight_legs);
+  return w;
+}
+
+}  // namespace
+
+Controller::Controller(const model::Model& model, const ControllerConfig& config)
+    : model_(model),
+      config_(config),
+      estimator_(model, config.estimator),
+      wrench_problem_(config.contact),
+      torques_(posture_weights(config.postural)) {
+  activate();
+}
+
+void Controller::activate() noexcept {
+  estimator_.reset();
+  wrench_problem_.reset_warm_start();
+  command_ = Command{};
+  diag_ = ControllerDiagnostics{};
+  tick_ = 0;
+  phase_start_tick_ = 0;
+  one_foot_requested_ = false;
+  safe_stop_requested_ = false;
+  initialised_ = false;
+  com_offset_p_.setZero();
+  com_offset_v_.setZero();
+  com_offset_a_.setZero();
+  com_error_integral_.setZero();
+  h_ang_integral_.setZero();
+  tau_last_good_.setZero();
+  invalid_input_ticks_ = 0;
+}
+
+void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
+                                const model::Vec3& a) noexcept {
+  com_offset_p_ = p;
+  com_offset_v_ = v;
+  com_offset_a_ = a;
+}
+
+void Controller::enter(Phase phase) noexcept {
+  if (phase == Phase::kSafeStop) q_hold_ = estimator_.state().q.tail<model::kNumJoints>();
+  command_.phase = phase;
+  phase_start_tick_ = tick_;
+}
+
+void Controller::saturate(model::JointVector& tau) const noexcept {
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double limit = model_.torque_limit_Nm[j];
+    tau[j] = std::isfinite(tau[j]) ? std::clamp(tau[j], -limit, limit) : 0.0;
+  }
+}
+
+// The CoM target over the left foot: the configured point of its sole frame, at the height of
+// the initial CoM above the contact plane.
+model::Vec3 Controller::com_over_left_foot() const noexcept {
+  const SequenceConfig& seq = config_.sequence;
+  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  model::Vec3 p = X_WL.p + X_WL.R * model::Vec3(seq.com_target_x_m, seq.com_target_y_m, 0.0);
+  p.z() = com_initial_W_.z();
+  return p;
+}
+
+// Phase transitions and the CoM reference of this tick.
+void Controller::update_references() noexcept {
+  const EstimatedState& est = estimator_.state();
+  const SequenceConfig& seq = config_.sequence;
+  double t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
+
+  switch (command_.phase) {
+    case Phase::kStartup:
+      if (est.ready) enter(Phase::kTwoFeetBalance);
+      break;
+    case Phase::kTwoFeetBalance:
+      if (one_foot_requested_) {
+        com_shift_.from = diag_.p_WCom_ref;
+        com_shift_.to = com_over_left_foot();
+        com_shift_.duration_s = seq.shift_duration_s;
+        enter(Phase::kShiftComToLeft);
+      }
+      break;
+    case Phase::kShiftComToLeft:
+      if (t >= seq.shift_duration_s) {
+        unload_start_force_N_ = std::max(diag_.wrenches.w_C[kRight](2), 0.0);
+        enter(Phase::kUnloadRight);
+      }
+      break;
+    case Phase::kUnloadRight:
+      if (t >= seq.unload_duration_s) {
+        swing_start_W_ = model::frame_pose(data_, model::Frame::kRightSole);
+        enter(Phase::kLiftRight);
+      }
+      break;
+    case Phase::kLiftRight:
+      if (t >= seq.lift_duration_s) enter(Phase::kOneFootBalance);
+      break;
+    case Phase::kOneFootBalance:
+    case Phase::kSafeStop:
+      break;
+  }
+  t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
+  diag_.phase_time_s = t;
+
+  switch (command_.phase) {
+    case Phase::kStartup:
+    case Phase::kTwoFeetBalance:
+      diag_.p_WCom_ref = com_initial_W_ + com_offset_p_;
+      diag_.v_WCom_ref = com_offset_v_;
+      diag_.a_WCom_ref = com_offset_a_;
+      break;
+    case Phase::kShiftComToLeft:
+      // The target follows the stance foot's estimate: odometry drift moves both alike.
+      com_shift_.to = com_over_left_foot();
+      com_shift_.sample(t, diag_.p_WCom_ref, diag_.v_WCom_ref, diag_.a_WCom_ref);
+      break;
+    default:
+      diag_.p_WCom_ref = com_over_left_foot();
+      diag_.v_WCom_ref.setZero();
+      diag_.a_WCom_ref.setZero();
+      break;
+  }
+}
+
+bool Controller::balance(const SensorState& sensors) noexcept {
+  (void)sensors;
+  const EstimatedState& est = estimator_.state();
+  const double dt = config_.period_s;
+  const double h_sole = model::kSoleAboveContactPlane_m;
+  const double t = diag_.phase_time_s;
+
+  // Kinematics at the estimate (the estimator ran forward_kinematics(q, v) and the centroidal
+  // quantities on data_); Jacobians and Jdot v before crba/rnea reuse the workspace.
+  SoleJacobians J;
+  SoleVector Jdot_v;
+  model::FrameJacobian J_sole;
+  std::array<model::Se3, 2> X_WSole;
+  std::array<model::Vec6, 2> v_Sole;
+  for (int i = 0; i < 2; ++i) {
+    const model::Frame frame = model::sole_frame(static_cast<model::Foot>(i));
+    model::frame_jacobian(model_, data_, frame, J_sole);
+    J.middleRows<6>(6 * i) = J_sole;
+    Jdot_v.segment<6>(6 * i) = model::frame_jdot_v(model_, data_, frame);
+    X_WSole[i] = model::frame_pose(data_, frame);
+    v_Sole[i] = model::frame_velocity(model_, data_, frame);
+  }
+  const double mass = data_.mass_kg;
+  diag_.h_W = data_.h_G;
+  const model::MassMatrix& M = model::crba(model_, data_, est.q);
+  const model::VelocityVector& h = model::nonlinear_effects(model_, data_, est.q, est.v);
+
+  // Desired momentum rate (gravity included: it is the total rate the wrenches must produce).
+  const MomentumGains& mg = config_.momentum;
+  const model::Vec3 com_error = diag_.p_WCom_ref - est.p_WCom;
+  com_error_integral_ += com_error * dt;
+  diag_.hdot_desired_W.head<3>() =
+      mass * (diag_.a_WCom_ref + mg.com_kd_1ps * (diag_.v_WCom_ref - est.v_WCom) +
+              mg.com_kp_1ps2 * com_error + mg.com_ki_1ps3 * com_error_integral_);
+  const model::Vec3 h_ang = data_.h_G.tail<3>();
+  h_ang_integral_ += h_ang * dt;
+  const model::Mat3 R_WB =
+      Eigen::Quaterniond(est.q[6], est.q[3], est.q[4], est.q[5]).toRotationMatrix();
+  double k_orientation = mg.base_orientation_kp_Nmprad;
+  if (command_.phase == Phase::kStartup || command_.phase == Phase::kTwoFeetBalance) {
+    k_orientation = mg.base_orientation_kp_two_feet_Nmprad;
+  } else if (command_.phase == Phase::kShiftComToLeft) {
+    const double s = min_jerk(t, config_.sequence.shift_duration_s).s;
+    k_orientation = (1.0 - s) * mg.base_orientation_kp_two_feet_Nmprad + s * k_orientation;
+  }
+  diag_.hdot_desired_W.tail<3>() = -mg.angular_kd_1ps * h_ang -
+                                   mg.angular_ki_1ps2 * h_ang_integral_ +
+                                   k_orientation * rotation_error(base_orientation_ref_, R_WB);
+
+  // Contacts of this phase.
+  std::array<FootContact, 2>& feet = diag_.contacts;
+  for (int i = 0; i < 2; ++i) {
+    feet[i].active = true;
+    feet[i].R_WC = X_WSole[i].R;
+    feet[i].p_WC = contact_origin(X_WSole[i]);
+    feet[i].f_min_N = config_.contact.min_normal_force_N;
+    feet[i].f_max_N = std::numeric_limits<double>::infinity();
+  }
+  const bool swinging =
+      command_.phase == Phase::kLiftRight || command_.phase == Phase::kOneFootBalance;
+  if (command_.phase == Phase::kUnloadRight) {
+    const MinJerkProfile s = min_jerk(t, config_.sequence.unload_duration_s);
+    feet[kRight].f_max_N = unload_start_force_N_ * (1.0 - s.s);
+    feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
+  }
+  if (swinging) feet[kRight].active = false;
+
+  const ContactWrenchSolution& sol =
+      wrench_problem_.solve(feet, diag_.hdot_desired_W, mass, model_.gravity_W, est.p_WCom);
+  diag_.wrenches = sol;
+  diag_.hdot_qp_W = sol.hdot_W;
+  if (sol.status != QpStatus::kOptimal) return false;
+
+  // Sole wrenches (world axes, about the sole origins) and the QP's CoPs.
+  SoleVector f_W = SoleVector::Zero();
+  double fz_sum = 0.0;
+  diag_.cop_qp_global_W.setZero();
+  for (int i = 0; i < 2; ++i) {
+    if (!feet[i].active) continue;
+    const model::Mat3& R = feet[i].R_WC;
+    const model::Vec3 force_W = R * sol.w_C[i].head<3>();
+    const model::Vec3 r_W = R * model::Vec3(0.0, 0.0, -h_sole);
+    f_W.segment<3>(6 * i) = force_W;
+    f_W.segment<3>(6 * i + 3) = R * sol.w_C[i].tail<3>() + r_W.cross(force_W);
+    diag_.cop_qp_W[i] = feet[i].p_WC + R * model::Vec3(sol.cop_C[i].x(), sol.cop_C[i].y(), 0.0);
+    diag_.cop_qp_global_W += sol.w_C[i](2) * diag_.cop_qp_W[i];
+    fz_sum += sol.w_C[i](2);
+  }
+  if (fz_sum > 0.0) diag_.cop_qp_global_W /= fz_sum;
+
+  // Sole accelerations: in contact, zero plus a damping of the sole's estimated motion (the
+  // constraint alone has no feedback, and a lightly loaded foot rolls on an edge when the
+  // torques miss); the swing task for a lifted right sole.
+  SoleVector a_des = SoleVector::Zero();
+  for (int i = 0; i < 2; ++i) {
+    if (!feet[i].active) continue;
+    const ContactFeedbackGains& cg = config_.contact_feedback;
+    a_des.segment<6>(6 * i) = -cg.kd_1ps * v_Sole[i];
+    a_des.segment<3>(6 * i + 3) +=
+        cg.kp_1ps2 * rotation_error(contact_orientation_ref_[i], X_WSole[i].R);
+  }
+  if (swinging) {
+    const MinJerkProfile s = command_.phase == Phase::kLiftRight
+                                 ? min_jerk(t, config_.sequence.lift_duration_s)
+                                 : MinJerkProfile{1.0, 0.0, 0.0};
+    const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
+    const model::Vec3 p_ref = swing_start_W_.p + s.s * lift;
+    const model::Vec3 v_ref = s.ds * lift;
+    const model::Vec3 a_ref = s.dds * lift;
+    diag_.p_WSwing_ref = p_ref;
+    const SwingGains& sg = config_.swing;
+    a_des.segment<3>(6) = a_ref + sg.kd_1ps * (v_ref - v_Sole[kRight].head<3>()) +
+                          sg.kp_1ps2 * (p_ref - X_WSole[kRight].p);
+    a_des.segment<3>(9) = sg.kp_1ps2 * rotation_error(swing_start_W_.R, X_WSole[kRight].R) -
+                          sg.kd_1ps * v_Sole[kRight].tail<3>();
+  }
+
+  // Postural torques: gravity and contact compensation plus an inertia-scaled joint PD.
+  const auto qj = est.q.tail<model::kNumJoints>();
+  const auto vj = est.v.tail<model::kNumJoints>();
+  const PosturalGains& pg = config_.postural;
+  const model::JointVector qddot_posture = -pg.kp_1ps2 * (qj - q_posture_ref_) - pg.kd_1ps * vj;
+  constexpr int nj = model::kNumJoints;
+  model::JointVector tau0 = h.tail<nj>();
+  tau0.noalias() -= J.rightCols<nj>().transpose() * f_W;
+  tau0.noalias() += M.bottomRightCorner<nj, nj>() * qddot_posture;
+  diag_.tau_posture_Nm = tau0;
+  model::JointVector tau;
+  if (!torques_.compute(M, h, J, Jdot_v, f_W, a_des, tau0, tau)) return false;
+  // Viscous friction compensation on the legs only (see FrictionCompensation).
+  tau.tail<12>() += config_.friction.viscous_fraction *
+                    model_.damping_Nmsprad.tail<12>().cwiseProduct(vj.tail<12>());
+  diag_.tau_unsaturated_Nm = tau;
+  command_.tau_Nm = tau;
+  return true;
+}
+
+void Controller::safe_stop_torques(const SensorState& sensors) noexcept {
+  (void)sensors;
+  const EstimatedState& est = estimator_.state();
+  const SafetyConfig& s = config_.safety;
+  command_.tau_Nm = tau_last_good_ +
+                    s.hold_kp_Nmprad * (q_hold_ - est.q.tail<model::kNumJoints>()) -
+                    s.hold_kd_Nmsprad * est.v.tail<model::kNumJoints>();
+}
+
+const Command& Controller::update(const SensorState& sensors) noexcept {
+  estimator_.update(sensors, data_);
+  const EstimatedState& est = estimator_.state();
+  const SafetyConfig& safety = config_.safety;
+  command_.faults |= est.faults;
+
+  if (!initialised_) {
+    com_initial_W_ = est.p_WCom;
+    diag_.p_WCom_ref = est.p_WCom;
+    q_posture_ref_ = est.q.tail<model::kNumJoints>();
+    q_hold_ = q_posture_ref_;
+    base_orientation_ref_ =
+        Eigen::Quaterniond(est.q[6], est.q[3], est.q[4], est.q[5]).toRotationMatrix();
+    // Feet flat on the contact plane, with the heading they have.
+    for (int i = 0; i < 2; ++i) {
+      const model::Mat3& R =
+          model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(i))).R;
+      contact_orientation_ref_[i] =
+          Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), model::Vec3::UnitZ()).toRotationMatrix();
+    }
+    initialised_ = true;
+    enter(Phase::kStartup);
+  }
+
+  // Safety checks that end in the safe stop.
+  invalid_input_ticks_ = (est.faults & kInputFaults) ? invalid_input_ticks_ + 1 : 0;
+  const Eigen::Quaterniond quat(est.q[6], est.q[3], est.q[4], est.q[5]);
+  const double up = quat.toRotationMatrix()(2, 2);
+  const bool fallen =
+      est.com_height_m < safety.min_com_height_m || up < std::cos(safety.max_tilt_rad);
+  if (fallen) command_.faults |= kFaultFall;
+  if (command_.phase != Phase::kSafeStop &&
+      (safe_stop_requested_ || fallen || invalid_input_ticks_ > safety.max_invalid_input_ticks)) {
+    enter(Phase::kSafeStop);
+  }
+
+  update_references();
+
+  if (command_.phase == Phase::kSafeStop) {
+    safe_stop_torques(sensors);
+  } else if (balance(sensors)) {
+    diag_.consecutive_failures = 0;
+    saturate(command_.tau_Nm);
+    tau_last_good_ = command_.tau_Nm;
+  } else {
+    // Hold the last good torques for a bounded number of ticks, then stop safely.
+    command_.faults |=
+        diag_.wrenches.status != QpStatus::kOptimal ? kFaultQpInfeasible : kFaultTorqueSolve;
+    command_.tau_Nm = tau_last_good_;
+    if (++diag_.consecutive_failures > safety.max_failed_ticks) enter(Phase::kSafeStop);
+  }
+  saturate(command_.tau_Nm);
+  ++tick_;
+  return command_;
+}
+
+}  // namespace icub::control

@@ -1,0 +1,111 @@
+// The balancing controller: one tick of DESIGN.md section 3 (estimation, momentum control with
+// the contact-wrench QP, whole-body torques, the set-up state machine, safety).
+//
+// Lifecycle (ros2_control's words): the constructor configures (validates, may allocate);
+// activate() starts from the first tick; update() runs every period and is noexcept, allocation-
+// free and bounded; requests (one-foot balance, safe stop) are taken at the next update().
+#pragma once
+
+#include "control/command.hpp"
+#include "control/contact_wrench_problem.hpp"
+#include "control/controller_config.hpp"
+#include "control/estimator.hpp"
+#include "control/min_jerk.hpp"
+#include "control/sensor_state.hpp"
+#include "control/whole_body_torques.hpp"
+#include "model/data.hpp"
+
+namespace icub::control {
+
+// What the tick computed, for logs and tests (world frame, SI).
+struct ControllerDiagnostics {
+  double phase_time_s = 0.0;
+  model::Vec3 p_WCom_ref = model::Vec3::Zero();
+  model::Vec3 v_WCom_ref = model::Vec3::Zero();
+  model::Vec3 a_WCom_ref = model::Vec3::Zero();
+  model::Vec6 h_W = model::Vec6::Zero();             // centroidal momentum (about the CoM)
+  model::Vec6 hdot_desired_W = model::Vec6::Zero();  // PID law, gravity included
+  model::Vec6 hdot_qp_W = model::Vec6::Zero();       // what the QP's wrenches give
+  std::array<FootContact, 2> contacts{};
+  ContactWrenchSolution wrenches;
+  std::array<model::Vec3, 2> cop_qp_W{
+      model::Vec3::Zero(),
+      model::Vec3::Zero()};  // per foot, on the contact plane (valid when active)
+  model::Vec3 cop_qp_global_W = model::Vec3::Zero();
+  model::Vec3 p_WSwing_ref = model::Vec3::Zero();  // right sole reference while it swings
+  model::JointVector tau_unsaturated_Nm = model::JointVector::Zero();
+  model::JointVector tau_posture_Nm = model::JointVector::Zero();  // tau_0 of the torque problem
+  int consecutive_failures = 0;
+};
+
+class Controller {
+ public:
+  Controller(const model::Model& model, const ControllerConfig& config);
+
+  // Starts over: phase kStartup, estimator reset, references taken from the first tick.
+  void activate() noexcept;
+  const Command& update(const SensorState& sensors) noexcept;
+
+  // Two-feet balance -> CoM over the left foot -> unload -> lift -> one-foot balance.
+  void request_one_foot_balance() noexcept { one_foot_requested_ = true; }
+  void request_safe_stop() noexcept { safe_stop_requested_ = true; }
+  // In two-feet balance, the CoM reference is the initial CoM plus this offset (world, m, m/s,
+  // m/s^2): for tracking tests and operators.
+  void set_com_offset(const model::Vec3& p, const model::Vec3& v, const model::Vec3& a) noexcept;
+  // Contact parameters from the next tick on (e.g. a lower friction coefficient). Not validated:
+  // contradictory bounds make the QP infeasible, handled as a solver fault (held torques, then
+  // the safe stop).
+  void set_contact_parameters(const ContactParameters& params) noexcept {
+    wrench_problem_.set_parameters(params);
+  }
+
+  Phase phase() const noexcept { return command_.phase; }
+  const Command& command() const noexcept { return command_; }
+  const EstimatedState& estimate() const noexcept { return estimator_.state(); }
+  const ControllerDiagnostics& diagnostics() const noexcept { return diag_; }
+  const ControllerConfig& config() const noexcept { return config_; }
+  const model::Data& data() const noexcept { return data_; }
+
+ private:
+  void enter(Phase phase) noexcept;
+  void update_references() noexcept;
+  model::Vec3 com_over_left_foot() const noexcept;
+  bool balance(const SensorState& sensors) noexcept;
+  void safe_stop_torques(const SensorState& sensors) noexcept;
+  void saturate(model::JointVector& tau) const noexcept;
+
+  const model::Model& model_;
+  ControllerConfig config_;
+  Estimator estimator_;
+  ContactWrenchProblem wrench_problem_;
+  WholeBodyTorques torques_;
+  model::Data data_;
+  Command command_;
+  ControllerDiagnostics diag_;
+
+  // State machine.
+  long tick_ = 0;
+  long phase_start_tick_ = 0;
+  bool one_foot_requested_ = false;
+  bool safe_stop_requested_ = false;
+  bool initialised_ = false;
+  model::Vec3 com_initial_W_ = model::Vec3::Zero();
+  model::Vec3 com_offset_p_ = model::Vec3::Zero(), com_offset_v_ = model::Vec3::Zero(),
+              com_offset_a_ = model::Vec3::Zero();
+  MinJerkSegment<model::Vec3> com_shift_;
+  double unload_start_force_N_ = 0.0;
+  model::Se3 swing_start_W_;
+  model::Mat3 base_orientation_ref_ = model::Mat3::Identity();
+  std::array<model::Mat3, 2> contact_orientation_ref_{model::Mat3::Identity(),
+                                                      model::Mat3::Identity()};
+  model::JointVector q_posture_ref_ = model::JointVector::Zero();
+  model::Vec3 com_error_integral_ = model::Vec3::Zero();
+  model::Vec3 h_ang_integral_ = model::Vec3::Zero();
+
+  // Safety.
+  model::JointVector tau_last_good_ = model::JointVector::Zero();
+  model::JointVector q_hold_ = model::JointVector::Zero();
+  int invalid_input_ticks_ = 0;
+};
+
+}  // namespace icub::control

@@ -1,0 +1,101 @@
+// Parameters of the balancing controller (control/controller.hpp). Defaults are the ones tuned in
+// simulation for the 1 kHz profile; docs/ARCHITECTURE.md says where they come from.
+#pragma once
+
+#include "control/contact_wrench_problem.hpp"
+#include "control/estimator.hpp"
+
+namespace icub::control {
+
+// Desired momentum rate (paper II-D): linear from a PID on the CoM with the reference's
+// acceleration as feed-forward; angular from a damping on the angular momentum about the CoM, a
+// stiffness on the base's orientation error and, optionally, the angular momentum's integral
+// (Nava et al. 2016). The orientation term stands in for the integral: with the soles and the
+// momentum fixed nothing else holds the base's orientation, and in simulation the pelvis rolled
+// until the hip and ankle rolls hit their limits while the CoM moved over one foot.
+struct MomentumGains {
+  double com_kp_1ps2 = 50.0;                 // 1/s^2 (times the mass)
+  double com_kd_1ps = 14.0;                  // 1/s
+  double com_ki_1ps3 = 0.0;                  // 1/s^3
+  double angular_kd_1ps = 4.0;               // 1/s on h_ang
+  double base_orientation_kp_Nmprad = 50.0;  // N m per rad of base orientation error
+  // The same on two feet, where the stance holds the base better: the stiffer value there costs
+  // CoP tracking (the QP's CoP led the measured one by 4.5 mm on a lateral sway). Gain scheduled
+  // by phase as the iCub balancing controllers do, blended over the CoM shift.
+  double base_orientation_kp_two_feet_Nmprad = 10.0;
+  double angular_ki_1ps2 = 0.0;  // 1/s^2 on the integral of h_ang
+};
+
+// Postural task in the null space of the contact and momentum tasks: joint accelerations
+// -kp (q - q_ref) - kd qdot (control/whole_body_torques.hpp).
+struct PosturalGains {
+  double kp_1ps2 = 10.0;
+  double kd_1ps = 6.0;
+  // Weights of the postural objective: the legs meet the contact and swing tasks, the torso and
+  // arms (much heavier weight) keep their posture.
+  double weight_legs = 1.0;
+  double weight_upper_body = 100.0;
+};
+
+// Feedback on a sole in contact: its acceleration task is -kd v - kp (orientation error to the
+// foot lying flat), instead of zero: the contact constraint alone does not correct a foot that
+// starts to roll.
+struct ContactFeedbackGains {
+  double kp_1ps2 = 25.0;
+  // No velocity term: the sole velocities are those of the legged odometry, which takes the
+  // base velocity from the same feet, and a damping on them made the torques chatter (8 N m per
+  // tick at the hips in simulation).
+  double kd_1ps = 0.0;
+};
+
+// Feed-forward compensation of the legs' viscous friction, tau += fraction * D qdot with D the
+// model's damping (URDF <dynamics damping>, 1 N m s/rad on iCub): uncompensated, it bends the
+// wrench distribution between the feet (a 20 N error on the lighter foot while the CoM shifts).
+// Legs only: on the light arm joints, cancelling the damping with the filtered (9 ms late)
+// velocity leaves them without damping at the frequencies that matter, and they oscillate.
+struct FrictionCompensation {
+  double viscous_fraction = 0.0;
+};
+
+// Motion task of a sole out of contact (its position and orientation).
+struct SwingGains {
+  double kp_1ps2 = 400.0;
+  double kd_1ps = 40.0;
+};
+
+// The paper's set-up sequence: two feet -> CoM over the left foot -> unload -> lift -> one foot.
+struct SequenceConfig {
+  double shift_duration_s = 2.0;   // CoM moves over the left foot (minimum jerk)
+  double unload_duration_s = 1.0;  // right foot's normal force ramps to zero
+  double lift_duration_s = 1.0;    // right foot rises (minimum jerk)
+  double lift_height_m = 0.05;
+  // Where the CoM goes, in the left sole frame (x, y): the centre of the control rectangle.
+  double com_target_x_m = 0.025;
+  double com_target_y_m = 0.0;
+};
+
+// Safe stop: joint position hold around the posture at entry, with the last good torques as
+// feed-forward, and damping. Never zero torque: boards in idle drop the robot.
+struct SafetyConfig {
+  double hold_kp_Nmprad = 60.0;
+  double hold_kd_Nmsprad = 3.0;
+  int max_failed_ticks = 20;         // consecutive QP or torque failures before the safe stop
+  int max_invalid_input_ticks = 20;  // consecutive ticks with invalid inputs before the safe stop
+  double min_com_height_m = 0.35;    // below: fall
+  double max_tilt_rad = 0.6;         // base tilt beyond: fall
+};
+
+struct ControllerConfig {
+  double period_s = 0.001;
+  EstimatorConfig estimator;
+  ContactParameters contact;
+  MomentumGains momentum;
+  PosturalGains postural;
+  ContactFeedbackGains contact_feedback;
+  SwingGains swing;
+  FrictionCompensation friction;
+  SequenceConfig sequence;
+  SafetyConfig safety;
+};
+
+}  // namespace icub::control

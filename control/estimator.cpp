@@ -1,0 +1,436 @@
+#include "control/estimator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "control/command.hpp"
+#include "model/centroidal.hpp"
+#include "model/jacobian.hpp"
+#include "model/kinematics.hpp"
+
+namespace icub::control {
+
+using model::Mat3;
+using model::Vec3;
+
+namespace {
+
+constexpr std::array<model::Frame, 2> kFtFrames = {model::Frame::kLeftFootFt,
+                                                   model::Frame::kRightFootFt};
+constexpr std::array<const char*, 2> kFtSensorNames = {"l_foot_ft_sensor", "r_foot_ft_sensor"};
+
+void require(bool ok, const char* field, const char* expected) {
+  if (!ok) {
+    throw std::invalid_argument(std::string("EstimatorConfig.") + field + ": expected " + expected);
+  }
+}
+
+double wrap_angle(double a) noexcept { return std::atan2(std::sin(a), std::cos(a)); }
+
+// Heading of a rotation: the twist angle about world z (R = Rz(yaw) R_swing with R_swing about a
+// horizontal axis). Defined for every tilt short of upside down, unlike the projected x axis.
+double yaw_of(const Eigen::Quaterniond& q) noexcept {
+  return wrap_angle(2.0 * std::atan2(q.z(), q.w()));
+}
+
+Eigen::Quaterniond quat_exp(const Vec3& r) noexcept {
+  const double angle = r.norm();
+  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z());
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, r / angle));
+}
+
+// Rotation vector of q (shortest rotation).
+Vec3 quat_log(const Eigen::Quaterniond& q) noexcept {
+  const double sign = q.w() < 0.0 ? -1.0 : 1.0;
+  const Vec3 u = sign * q.vec();
+  const double s = u.norm();
+  if (s < 1e-12) return 2.0 * u;
+  return (2.0 * std::atan2(s, sign * q.w()) / s) * u;
+}
+
+Eigen::Quaterniond rot_z(double angle) noexcept {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, Vec3::UnitZ()));
+}
+
+}  // namespace
+
+Estimator::Estimator(const model::Model& model, const EstimatorConfig& config)
+    : model_(model), config_(config) {
+  const EstimatorConfig& c = config;
+  require(std::isfinite(c.period_s) && c.period_s > 0.0, "period_s", "> 0 (s)");
+  require(std::isfinite(c.joint_velocity_cutoff_hz) && c.joint_velocity_cutoff_hz > 0.0 &&
+              c.joint_velocity_cutoff_hz < 0.5 / c.period_s,
+          "joint_velocity_cutoff_hz", "> 0 and below the Nyquist frequency 0.5 / period_s (Hz)");
+  require(std::isfinite(c.gyro_bias_window_s) && c.gyro_bias_window_s >= c.period_s,
+          "gyro_bias_window_s", ">= period_s (s)");
+  require(std::isfinite(c.orientation_time_constant_s) && c.orientation_time_constant_s > 0.0,
+          "orientation_time_constant_s", "> 0 (s)");
+  require(std::isfinite(c.contact_off_N) && c.contact_off_N > 0.0, "contact_off_N", "> 0 (N)");
+  require(std::isfinite(c.contact_on_N) && c.contact_on_N > c.contact_off_N, "contact_on_N",
+          "> contact_off_N (N)");
+  require(
+      c.initial_heading_foot == model::Foot::kLeft || c.initial_heading_foot == model::Foot::kRight,
+      "initial_heading_foot", "model::Foot::kLeft or kRight");
+  require(c.initial_xy_m.allFinite(), "initial_xy_m", "finite x, y (m)");
+  require(std::isfinite(c.initial_yaw_rad), "initial_yaw_rad", "a finite angle (rad)");
+  require(std::isfinite(c.max_stale_s) && c.max_stale_s > 0.0, "max_stale_s", "> 0 (s)");
+  require(std::isfinite(c.joint_limit_margin_rad) && c.joint_limit_margin_rad >= 0.0,
+          "joint_limit_margin_rad", ">= 0 (rad)");
+  require(std::isfinite(c.max_joint_speed_radps) && c.max_joint_speed_radps > 0.0,
+          "max_joint_speed_radps", "> 0 (rad/s)");
+  require(std::isfinite(c.quaternion_norm_tolerance) && c.quaternion_norm_tolerance > 0.0 &&
+              c.quaternion_norm_tolerance < 0.5,
+          "quaternion_norm_tolerance", "in (0, 0.5)");
+  require(std::isfinite(c.min_com_height_m) && c.min_com_height_m > 0.0, "min_com_height_m",
+          "> 0 (m)");
+  if (!(model.gravity_W.z() < 0.0) || !model.gravity_W.allFinite()) {
+    throw std::invalid_argument("model.gravity_W: expected a finite vector with z < 0 (z up)");
+  }
+
+  // The loads below the foot F/T sensors.
+  for (int f = 0; f < 2; ++f) {
+    const model::RawFtSensor* raw = nullptr;
+    for (int i = 0; i < model::generated::kNumFtSensors; ++i) {  // NOLINT(modernize-loop-convert)
+      if (std::string_view(kFtSensorNames[f]) == model::generated::kFtSensors[i].name) {
+        raw = &model::generated::kFtSensors[i];
+      }
+    }
+    if (raw == nullptr || raw->body != model.frame_body[model::index(kFtFrames[f])]) {
+      throw std::invalid_argument(std::string("model::generated::kFtSensors: expected ") +
+                                  kFtSensorNames[f] +
+                                  " on the body of its foot_ft frame (regenerate with the default "
+                                  "--ft-sensors)");
+    }
+    load_[f].mass_kg = raw->mass;
+    load_[f].p_SCom = Vec3(raw->p_SCom[0], raw->p_SCom[1], raw->p_SCom[2]);
+  }
+
+  // Each section's pole sits at cutoff / sqrt(sqrt(2) - 1), so that the cascade is -3 dB at the
+  // cutoff; exact discretisation of the pole.
+  const double pole_radps =
+      2.0 * std::numbers::pi * c.joint_velocity_cutoff_hz / std::sqrt(std::sqrt(2.0) - 1.0);
+  velocity_alpha_ = 1.0 - std::exp(-pole_radps * c.period_s);
+  orientation_gain_ = 1.0 - std::exp(-c.period_s / c.orientation_time_constant_s);
+  bias_window_ticks_ =
+      std::max(1, static_cast<int>(std::lround(c.gyro_bias_window_s / c.period_s)));
+  reset();
+}
+
+double Estimator::joint_velocity_delay_s() const noexcept {
+  return 2.0 * (1.0 - velocity_alpha_) / velocity_alpha_ * config_.period_s;
+}
+
+void Estimator::reset() noexcept {
+  have_joints_ = false;
+  // Until a joint reports, its position is 0 clamped to its range.
+  q_joints_ = model::JointVector::Zero().cwiseMax(model_.q_lower_rad).cwiseMin(model_.q_upper_rad);
+  qdot_raw_.setZero();
+  qdot_stage1_.setZero();
+  qdot_filtered_.setZero();
+  for (int f = 0; f < 2; ++f) {
+    ft_force_S_[f].setZero();
+    ft_torque_S_[f].setZero();
+    anchor_W_[f].setZero();
+  }
+  q_EI_.setIdentity();
+  gyro_I_.setZero();
+  imu_samples_ = 0;
+  gyro_sum_.setZero();
+  heading_cos_sum_ = 0.0;
+  heading_sin_sum_ = 0.0;
+  heading_offset_rad_ = 0.0;
+  imu_sample_good_ = false;
+  filter_ticks_ = 0;
+  q_EI_filtered_.setIdentity();
+  gyro_stage1_.setZero();
+  gyro_filtered_.setZero();
+  q_WI_.setIdentity();
+  p_WB_.setZero();
+  v_WB_.setZero();
+  plane_z_ = 0.0;
+  state_ = EstimatedState{};
+  state_.q.tail<model::kNumJoints>() = q_joints_;
+}
+
+// Takes this tick's samples that pass the checks, keeps the last good ones otherwise, and runs
+// the joint-velocity filter.
+void Estimator::accept_inputs(const SensorState& s) noexcept {
+  std::uint32_t faults = kFaultNone;
+  const double max_age = config_.max_stale_s;
+  const double margin = config_.joint_limit_margin_rad;
+
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const SourceStatus& st = s.joint_status[j];
+    if (!(st.age_s <= max_age)) faults |= kFaultStaleSensor;
+    const double q = s.joint_position_rad[j];
+    const double qd = s.joint_velocity_radps[j];
+    const bool ok = st.valid && std::isfinite(q) && std::isfinite(qd) &&
+                    q >= model_.q_lower_rad[j] - margin && q <= model_.q_upper_rad[j] + margin &&
+                    std::abs(qd) <= config_.max_joint_speed_radps;
+    if (ok) {
+      q_joints_[j] = q;
+      qdot_raw_[j] = qd;
+    } else {
+      faults |= kFaultInvalidJoint;
+    }
+  }
+  if (!have_joints_) {
+    qdot_stage1_ = qdot_raw_;  // start settled: no transient from zero
+    qdot_filtered_ = qdot_raw_;
+    have_joints_ = true;
+  }
+  qdot_stage1_ += velocity_alpha_ * (qdot_raw_ - qdot_stage1_);
+  qdot_filtered_ += velocity_alpha_ * (qdot_stage1_ - qdot_filtered_);
+
+  for (int f = 0; f < 2; ++f) {
+    const FtMeasurement& ft = s.foot_ft[f];
+    if (!(ft.status.age_s <= max_age)) faults |= kFaultStaleSensor;
+    if (ft.status.valid && ft.force_N.allFinite() && ft.torque_Nm.allFinite()) {
+      ft_force_S_[f] = ft.force_N;
+      ft_torque_S_[f] = ft.torque_Nm;
+    } else {
+      faults |= kFaultInvalidFt;
+    }
+  }
+
+  // The accelerometer is not used, so it is not checked.
+  const ImuMeasurement& imu = s.imu;
+  if (!(imu.status.age_s <= max_age)) faults |= kFaultStaleSensor;
+  const double norm = imu.orientation_xyzw.norm();
+  imu_sample_good_ = imu.status.valid && imu.orientation_xyzw.allFinite() &&
+                     imu.angular_velocity_radps.allFinite() &&
+                     std::abs(norm - 1.0) <= config_.quaternion_norm_tolerance;
+  if (imu_sample_good_) {
+    const Eigen::Vector4d& x = imu.orientation_xyzw;
+    q_EI_ = Eigen::Quaterniond(x[3], x[0], x[1], x[2]);
+    q_EI_.normalize();
+    gyro_I_ = imu.angular_velocity_radps;
+  } else {
+    faults |= kFaultInvalidImu;
+  }
+  state_.faults = faults;
+}
+
+// Heading offset and gyro bias (averaged over the window before ready), then R_WI from the
+// complementary filter, kept in the IMU's earth frame E so that the heading offset stays apart.
+// Its gain starts at 1/n, the running mean of the orientation while the robot stands still, and
+// falls to the steady gain.
+void Estimator::update_orientation(const Eigen::Quaterniond& q_BI,
+                                   const Eigen::Quaterniond& q_BHeadingSole) noexcept {
+  if (!state_.ready && imu_sample_good_) {
+    const double offset =
+        wrap_angle(yaw_of(q_EI_ * q_BI.conjugate() * q_BHeadingSole) - config_.initial_yaw_rad);
+    heading_cos_sum_ += std::cos(offset);
+    heading_sin_sum_ += std::sin(offset);
+    heading_offset_rad_ = std::atan2(heading_sin_sum_, heading_cos_sum_);
+    gyro_sum_ += gyro_I_;
+    ++imu_samples_;
+    state_.gyro_bias_radps = gyro_sum_ / static_cast<double>(imu_samples_);
+    if (imu_samples_ >= bias_window_ticks_) state_.ready = true;
+  }
+  if (imu_samples_ == 0) {
+    q_WI_ = rot_z(-heading_offset_rad_) * q_EI_;  // no good sample yet
+    return;
+  }
+  const Vec3 omega_I = gyro_I_ - state_.gyro_bias_radps;
+  if (filter_ticks_ == 0) {
+    q_EI_filtered_ = q_EI_;
+    gyro_stage1_ = omega_I;
+    gyro_filtered_ = omega_I;
+  } else {
+    const double gain = std::max(orientation_gain_, 1.0 / static_cast<double>(filter_ticks_ + 1));
+    const Eigen::Quaterniond q_pred = q_EI_filtered_ * quat_exp(omega_I * config_.period_s);
+    q_EI_filtered_ = q_pred * quat_exp(gain * quat_log(q_pred.conjugate() * q_EI_));
+    q_EI_filtered_.normalize();
+  }
+  if (filter_ticks_ < std::numeric_limits<int>::max()) ++filter_ticks_;
+  q_WI_ = rot_z(-heading_offset_rad_) * q_EI_filtered_;
+  q_WI_.normalize();
+  // The angular velocity's low-pass: the same as the joints' (see the header).
+  gyro_stage1_ += velocity_alpha_ * (omega_I - gyro_stage1_);
+  gyro_filtered_ += velocity_alpha_ * (gyro_stage1_ - gyro_filtered_);
+}
+
+// Anchors and base position from the configured initial pose (robot standing on both feet).
+void Estimator::initialise_pose(const Mat3& R_WB,
+                                const std::array<model::Se3, 2>& X_BSole) noexcept {
+  std::array<Vec3, 2> r_W{};  // sole origins relative to the base, world axes
+  double z_min = 1e300;
+  for (int f = 0; f < 2; ++f) {
+    r_W[f] = R_WB * X_BSole[f].p;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 corner_B = X_BSole[f].act(model::foot_corner(static_cast<model::Foot>(f), k));
+      z_min = std::min(z_min, (R_WB * corner_B).z());
+    }
+  }
+  const Vec3 mid = 0.5 * (r_W[0] + r_W[1]);
+  p_WB_ = Vec3(config_.initial_xy_m.x() - mid.x(), config_.initial_xy_m.y() - mid.y(), -z_min);
+  for (int f = 0; f < 2; ++f) anchor_W_[f] = p_WB_ + r_W[f];
+}
+
+void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
+  accept_inputs(sensors);
+  const double dt = config_.period_s;
+  constexpr int kNj = model::kNumJoints;
+
+  // Kinematics relative to the base: base at the identity, joints moving.
+  model::ConfigVector q = model::neutral_configuration();
+  q.tail<kNj>() = q_joints_;
+  model::VelocityVector v = model::VelocityVector::Zero();
+  v.tail<kNj>() = qdot_filtered_;
+  model::forward_kinematics(model_, data_B_, q, v);
+  const model::Se3& X_BI = model::frame_pose(data_B_, model::Frame::kImu);
+  std::array<model::Se3, 2> X_BSole{};
+  std::array<Vec3, 2> pdot_BSole{};     // sole origins' velocity relative to the base, base axes
+  std::array<Vec3, 2> omega_BSole_B{};  // soles' angular velocity relative to the base, base axes
+  for (int f = 0; f < 2; ++f) {
+    const model::Frame sole = model::sole_frame(static_cast<model::Foot>(f));
+    X_BSole[f] = model::frame_pose(data_B_, sole);
+    const model::Vec6 v_BSole = model::frame_velocity(model_, data_B_, sole);
+    pdot_BSole[f] = v_BSole.head<3>();
+    omega_BSole_B[f] = v_BSole.tail<3>();
+  }
+  const Vec3 omega_BI_B = model::frame_velocity(model_, data_B_, model::Frame::kImu).tail<3>();
+
+  // Orientation and angular velocity.
+  const bool was_ready = state_.ready;
+  const Eigen::Quaterniond q_BI(X_BI.R);
+  update_orientation(q_BI,
+                     Eigen::Quaterniond(X_BSole[static_cast<int>(config_.initial_heading_foot)].R));
+  Eigen::Quaterniond q_WB = q_WI_ * q_BI.conjugate();
+  q_WB.normalize();
+  if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
+  const Mat3 R_WB = q_WB.toRotationMatrix();
+  const Mat3 R_WI = q_WI_.toRotationMatrix();
+  Vec3 omega_WB = R_WI * gyro_filtered_ - R_WB * omega_BI_B;
+
+  // Foot wrenches about the contact point below each sole origin, and contact hysteresis.
+  const Vec3 g_B = R_WB.transpose() * model_.gravity_W;
+  std::array<bool, 2> was{}, is{};
+  std::array<Vec3, 2> p_BContact{};
+  for (int f = 0; f < 2; ++f) {
+    FootEstimate& foot = state_.feet[f];
+    const model::Se3& X_BS = model::frame_pose(data_B_, kFtFrames[f]);
+    const Vec3 weight_B = load_[f].mass_kg * g_B;
+    const Vec3 force_B = X_BS.R * ft_force_S_[f] - weight_B;
+    const Vec3 torque_S_B =
+        X_BS.R * ft_torque_S_[f] - (X_BS.R * load_[f].p_SCom).cross(weight_B);  // about S
+    p_BContact[f] = X_BSole[f].act(Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m));
+    const Vec3 torque_B = torque_S_B + (X_BS.p - p_BContact[f]).cross(force_B);
+    const Vec3 force_sole = X_BSole[f].R.transpose() * force_B;
+    const Vec3 torque_sole = X_BSole[f].R.transpose() * torque_B;
+    foot.force_W = R_WB * force_B;
+    foot.torque_W = R_WB * torque_B;
+    foot.normal_force_N = force_sole.z();
+    was[f] = foot.in_contact;
+    is[f] = was[f] ? foot.normal_force_N > config_.contact_off_N
+                   : foot.normal_force_N > config_.contact_on_N;
+    foot.in_contact = is[f];
+    if (is[f]) {
+      foot.cop_sole = Eigen::Vector2d(-torque_sole.y(), torque_sole.x()) / foot.normal_force_N;
+    } else {
+      foot.cop_sole.setZero();
+    }
+  }
+
+  // Base angular velocity: with a foot in contact, from the contact constraint (the sole does not
+  // turn: omega_WB = -R_WB omega_BSole), weighted by the feet's normal forces so that a lightly
+  // loaded foot that starts to roll counts little. The gyro (bias from the start-up window) only
+  // in flight: a bias estimated while the robot still moves would otherwise turn into a steady
+  // drift of the posture.
+  {
+    Vec3 sum = Vec3::Zero();
+    double weight = 0.0;
+    for (int f = 0; f < 2; ++f) {
+      if (!is[f]) continue;
+      const double w = std::max(state_.feet[f].normal_force_N, 1.0);
+      sum += w * (-(R_WB * omega_BSole_B[f]));
+      weight += w;
+    }
+    if (weight > 0.0 && config_.angular_velocity_from_contacts) omega_WB = sum / weight;
+  }
+
+  // Base position: initial pose until ready, then legged odometry.
+  if (!state_.ready || !was_ready) {
+    initialise_pose(R_WB, X_BSole);
+  } else {
+    // The estimate of the previous contact set, at this tick's kinematics.
+    Vec3 p_prev = Vec3::Zero();
+    int n_prev = 0;
+    for (int f = 0; f < 2; ++f) {
+      if (!was[f]) continue;
+      p_prev += anchor_W_[f] - R_WB * X_BSole[f].p;
+      ++n_prev;
+    }
+    p_prev = n_prev > 0 ? Vec3(p_prev / static_cast<double>(n_prev)) : Vec3(p_WB_ + v_WB_ * dt);
+    if (is != was) {
+      // Touchdown or lift-off: (re-)anchor every foot in contact where it gives p_prev.
+      for (int f = 0; f < 2; ++f) {
+        if (is[f]) anchor_W_[f] = p_prev + R_WB * X_BSole[f].p;
+      }
+    }
+    p_WB_ = p_prev;
+  }
+
+  // Base linear velocity: contact constraint of the feet in contact, else the last one.
+  {
+    Vec3 sum = Vec3::Zero();
+    double weight = 0.0;
+    for (int f = 0; f < 2; ++f) {
+      if (!is[f]) continue;
+      const double w = std::max(state_.feet[f].normal_force_N, 1.0);
+      sum += w * (-omega_WB.cross(R_WB * X_BSole[f].p) - R_WB * pdot_BSole[f]);
+      weight += w;
+    }
+    if (weight > 0.0) v_WB_ = sum / weight;
+  }
+
+  // Full state, and the kinematics and centroidal quantities the controller reuses.
+  q.head<3>() = p_WB_;
+  q.segment<4>(3) = q_WB.coeffs();
+  v.head<3>() = v_WB_;
+  v.segment<3>(3) = omega_WB;
+  state_.q = q;
+  state_.v = v;
+  model::forward_kinematics(model_, data, q, v);
+  model::centroidal_map(model_, data);
+  model::centroidal_bias(model_, data);
+  state_.p_WCom = data.p_WCom;
+  state_.v_WCom = data.v_WCom;
+
+  // Contact plane, CoPs, anchors of the feet in the air.
+  double plane_sum = 0.0, force_sum = 0.0;
+  int n_contact = 0;
+  Vec3 cop_sum = Vec3::Zero();
+  for (int f = 0; f < 2; ++f) {
+    FootEstimate& foot = state_.feet[f];
+    const model::Se3& X_WSole =
+        model::frame_pose(data, model::sole_frame(static_cast<model::Foot>(f)));
+    const Vec3 p_WContact = p_WB_ + R_WB * p_BContact[f];
+    foot.cop_W = p_WContact + X_WSole.R * Vec3(foot.cop_sole.x(), foot.cop_sole.y(), 0.0);
+    if (is[f]) {
+      foot.anchor_W = anchor_W_[f];
+      plane_sum += p_WContact.z();
+      force_sum += foot.normal_force_N;
+      cop_sum += foot.normal_force_N * foot.cop_W;
+      ++n_contact;
+    } else {
+      foot.anchor_W = X_WSole.p;
+    }
+  }
+  if (n_contact > 0) plane_z_ = plane_sum / static_cast<double>(n_contact);
+  state_.cop_W = n_contact > 0 ? Vec3(cop_sum / force_sum)
+                               : Vec3(state_.p_WCom.x(), state_.p_WCom.y(), plane_z_);
+
+  // LIP quantities.
+  state_.com_height_m = std::max(state_.p_WCom.z() - plane_z_, config_.min_com_height_m);
+  state_.omega0 = std::sqrt(-model_.gravity_W.z() / state_.com_height_m);
+  state_.icp_W = state_.p_WCom.head<2>() + state_.v_WCom.head<2>() / state_.omega0;
+}
+
+}  // namespace icub::control
