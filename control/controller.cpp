@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "model/centroidal.hpp"
 #include "model/crba.hpp"
@@ -50,6 +52,70 @@ model::Vec3 rotation_error(const model::Mat3& R_a, const model::Mat3& R_b) noexc
   return aa.angle() * aa.axis();
 }
 
+void require(bool ok, const char* field, const char* expected) {
+  if (!ok) {
+    throw std::invalid_argument(std::string("ControllerConfig.") + field + ": expected " +
+                                expected);
+  }
+}
+
+bool finite_nonneg(double x) noexcept { return std::isfinite(x) && x >= 0.0; }
+bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
+
+// Configure-time checks; the estimator checks its own section.
+void validate(const ControllerConfig& c) {
+  require(finite_pos(c.period_s), "period_s", "> 0 (s)");
+  require(std::abs(c.period_s - c.estimator.period_s) < 1e-12, "estimator.period_s",
+          "equal to period_s");
+  const ContactParameters& p = c.contact;
+  require(finite_pos(p.friction_coefficient), "contact.friction_coefficient", "> 0");
+  require(finite_pos(p.torsional_coefficient), "contact.torsional_coefficient", "> 0 (m)");
+  require(finite_nonneg(p.min_normal_force_N), "contact.min_normal_force_N", ">= 0 (N)");
+  const model::FootRectangle& r = p.cop_rectangle;
+  require(std::isfinite(r.x_min) && std::isfinite(r.x_max) && r.x_min < 0.0 && r.x_max > 0.0,
+          "contact.cop_rectangle.x_min/x_max", "x_min < 0 < x_max (m, around the sole origin)");
+  require(std::isfinite(r.y_min) && std::isfinite(r.y_max) && r.y_min < 0.0 && r.y_max > 0.0,
+          "contact.cop_rectangle.y_min/y_max", "y_min < 0 < y_max (m, around the sole origin)");
+  require(finite_pos(p.weight_linear) && finite_pos(p.weight_angular), "contact.weight_*", "> 0");
+  require(finite_pos(p.regularisation_force) && finite_pos(p.regularisation_moment),
+          "contact.regularisation_*", "> 0 (the Hessian must be positive definite)");
+  const MomentumGains& m = c.momentum;
+  require(
+      finite_nonneg(m.com_kp_1ps2) && finite_nonneg(m.com_kd_1ps) && finite_nonneg(m.com_ki_1ps3),
+      "momentum.com_*", ">= 0");
+  require(finite_nonneg(m.angular_kd_1ps) && finite_nonneg(m.angular_ki_1ps2) &&
+              finite_nonneg(m.base_orientation_kp_Nmprad) &&
+              finite_nonneg(m.base_orientation_kp_two_feet_Nmprad),
+          "momentum.angular_* / base_orientation_*", ">= 0");
+  require(finite_nonneg(c.postural.kp_1ps2) && finite_nonneg(c.postural.kd_1ps), "postural.k*",
+          ">= 0");
+  require(finite_pos(c.postural.weight_legs) && finite_pos(c.postural.weight_upper_body),
+          "postural.weight_*", "> 0");
+  require(finite_nonneg(c.contact_feedback.kp_1ps2) && finite_nonneg(c.contact_feedback.kd_1ps),
+          "contact_feedback.k*", ">= 0");
+  require(finite_nonneg(c.swing.kp_1ps2) && finite_nonneg(c.swing.kd_1ps), "swing.k*", ">= 0");
+  require(finite_nonneg(c.friction.viscous_fraction) && c.friction.viscous_fraction <= 1.0,
+          "friction.viscous_fraction", "in [0, 1]");
+  const SequenceConfig& q = c.sequence;
+  require(finite_pos(q.shift_duration_s) && finite_pos(q.unload_duration_s) &&
+              finite_pos(q.lift_duration_s),
+          "sequence.*_duration_s", "> 0 (s)");
+  require(std::isfinite(q.lift_height_m) && q.lift_height_m >= 0.0 && q.lift_height_m < 0.3,
+          "sequence.lift_height_m", "in [0, 0.3) (m)");
+  require(std::isfinite(q.com_target_x_m) && std::isfinite(q.com_target_y_m) &&
+              q.com_target_x_m > r.x_min && q.com_target_x_m < r.x_max &&
+              q.com_target_y_m > r.y_min && q.com_target_y_m < r.y_max,
+          "sequence.com_target_*", "inside contact.cop_rectangle (m)");
+  const SafetyConfig& f = c.safety;
+  require(finite_nonneg(f.hold_kp_Nmprad) && finite_nonneg(f.hold_kd_Nmsprad), "safety.hold_k*",
+          ">= 0");
+  require(f.max_failed_ticks >= 0 && f.max_invalid_input_ticks >= 0, "safety.max_*_ticks", ">= 0");
+  require(finite_pos(f.min_com_height_m) && finite_pos(f.max_tilt_rad),
+          "safety.min_com_height_m "
+          "/ max_tilt_rad",
+          "> 0");
+}
+
 // The legs are the last 12 joints (model::kJointNames: torso 3, arms 4 + 4, legs 6 + 6).
 model::JointVector posture_weights(const PosturalGains& g) noexcept {
   model::JointVector w = model::JointVector::Constant(g.weight_upper_body);
@@ -61,7 +127,7 @@ model::JointVector posture_weights(const PosturalGains& g) noexcept {
 
 Controller::Controller(const model::Model& model, const ControllerConfig& config)
     : model_(model),
-      config_(config),
+      config_((validate(config), config)),
       estimator_(model, config.estimator),
       wrench_problem_(config.contact),
       torques_(posture_weights(config.postural)) {

@@ -40,6 +40,8 @@ struct ControllerDiagnostics {
 
 class Controller {
  public:
+  // Validates config (std::invalid_argument naming the ControllerConfig or EstimatorConfig
+  // field) and may allocate. model must outlive the controller.
   Controller(const model::Model& model, const ControllerConfig& config);
 
   // Starts over: phase kStartup, estimator reset, references taken from the first tick.

@@ -26,3 +26,7 @@ icub_add_test(estimator_test SOURCES estimator_test.cpp DEPS icub_control icub_s
 # The balancing controller around the simulator (label sim: seconds of simulated time).
 icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim icub_sim_scenario
               LABELS sim)
+
+# The Controller's real-time and safety contract: no heap, faults, config errors (label unit).
+icub_add_test(controller_test SOURCES controller_test.cpp DEPS icub_control icub_sim
+              icub_sim_scenario LABELS unit)

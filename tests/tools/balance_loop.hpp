@@ -44,7 +44,13 @@ class BalanceLoop {
 
   // One controller period: read, update, write, simulate.
   const control::Command& step() noexcept {
+    return step([](control::SensorState&) {});
+  }
+  // The same with the SensorState edited before the controller sees it (fault injection).
+  template <class Tamper>
+  const control::Command& step(Tamper&& tamper) noexcept {
     to_sensor_state(readings_, sim_.state().time_s, state_);
+    tamper(state_);
     const control::Command& command = controller_.update(state_);
     sim_.set_torque_command(command.tau_Nm);
     sim_.step();
