@@ -102,6 +102,8 @@ void validate(const ControllerConfig& c) {
           "sequence.*_duration_s", "> 0 (s)");
   require(std::isfinite(q.lift_height_m) && q.lift_height_m >= 0.0 && q.lift_height_m < 0.3,
           "sequence.lift_height_m", "in [0, 0.3) (m)");
+  require(std::isfinite(q.com_lowering_m) && q.com_lowering_m >= 0.0 && q.com_lowering_m < 0.15,
+          "sequence.com_lowering_m", "in [0, 0.15) (m)");
   require(std::isfinite(q.com_target_x_m) && std::isfinite(q.com_target_y_m) &&
               q.com_target_x_m > r.x_min && q.com_target_x_m < r.x_max &&
               q.com_target_y_m > r.y_min && q.com_target_y_m < r.y_max,
@@ -173,13 +175,13 @@ void Controller::saturate(model::JointVector& tau) const noexcept {
   }
 }
 
-// The CoM target over the left foot: the configured point of its sole frame, at the height of
-// the initial CoM above the contact plane.
+// The CoM target over the left foot: the configured point of its sole frame, com_lowering_m
+// below the initial CoM.
 model::Vec3 Controller::com_over_left_foot() const noexcept {
   const SequenceConfig& seq = config_.sequence;
   const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
   model::Vec3 p = X_WL.p + X_WL.R * model::Vec3(seq.com_target_x_m, seq.com_target_y_m, 0.0);
-  p.z() = com_initial_W_.z();
+  p.z() = com_initial_W_.z() - seq.com_lowering_m;
   return p;
 }
 

@@ -72,6 +72,10 @@ struct SequenceConfig {
   // Where the CoM goes, in the left sole frame (x, y): the centre of the control rectangle.
   double com_target_x_m = 0.025;
   double com_target_y_m = 0.0;
+  // The CoM goes down by this much on the way: moving the pelvis over the left foot stretches
+  // the right leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
+  // allows (iCub's knee extends to 4 deg only); without it the right knee hits its stop.
+  double com_lowering_m = 0.02;
 };
 
 // Safe stop: joint position hold around the posture at entry, with the last good torques as

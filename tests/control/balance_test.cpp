@@ -72,7 +72,11 @@ TEST(Balance, TracksALateralComSinusoidOnTwoFeet) {
   Truth t;
   const double A = 0.03, f = 0.2, w = 2.0 * std::numbers::pi * f;
   double sum_e2 = 0.0, max_cop_err = 0.0, sum_hdot_e2 = 0.0, sum_hdot2 = 0.0;
-  int n = 0;
+  double sum_win_e2 = 0.0, sum_win2 = 0.0;
+  model::Vec3 window_desired = model::Vec3::Zero(), window_p0 = model::Vec3::Zero();
+  int n = 0, n_win = 0, window_ticks = 0;
+  constexpr int kWindow = 100;
+  bool have_window = false;
   const double m = loop.sim().model().total_mass_kg;
   for (int k = 0; k < 10500; ++k) {
     const double time = k * kPeriod;
@@ -100,14 +104,35 @@ TEST(Balance, TracksALateralComSinusoidOnTwoFeet) {
     const model::Vec3 hdot = f_sum + m * loop.sim().model().gravity_W;
     sum_hdot_e2 += (hdot - d.hdot_desired_W.head<3>()).squaredNorm();
     sum_hdot2 += d.hdot_desired_W.head<3>().squaredNorm();
+    // Over 100 ms windows: the true momentum's change against the desired rate's mean (the
+    // contact springs make the instantaneous force sum ring).
+    window_desired += d.hdot_desired_W.head<3>() * kPeriod;
+    if (++window_ticks == kWindow) {
+      const model::Vec3 p_now = m * t.v_WCom;
+      if (have_window) {
+        const model::Vec3 achieved = (p_now - window_p0) / (kWindow * kPeriod);
+        const model::Vec3 desired = window_desired / (kWindow * kPeriod);
+        // The lateral component, the one the sinusoid drives (vertically a constant residual
+        // of the CoM height's P law shows up as a 1-2 N rate that is never achieved).
+        sum_win_e2 += (achieved.y() - desired.y()) * (achieved.y() - desired.y());
+        sum_win2 += desired.y() * desired.y();
+        ++n_win;
+      }
+      have_window = true;
+      window_p0 = p_now;
+      window_desired.setZero();
+      window_ticks = 0;
+    }
     ++n;
   }
   const double rms = std::sqrt(sum_e2 / n);
   const double hdot_rms = std::sqrt(sum_hdot_e2 / n);
   std::printf(
-      "CoM tracking RMS %.2f mm, max |CoP_FT - CoP_QP| %.2f mm, linear momentum rate "
-      "error RMS %.2f N (desired RMS %.2f N)\n",
-      rms * 1e3, max_cop_err * 1e3, hdot_rms, std::sqrt(sum_hdot2 / n));
+      "CoM tracking RMS %.2f mm, max |CoP_FT - CoP_QP| %.2f mm; linear momentum rate error "
+      "RMS %.2f N per tick (desired RMS %.2f N); lateral, over 100 ms windows: %.2f N "
+      "(desired RMS %.2f N)\n",
+      rms * 1e3, max_cop_err * 1e3, hdot_rms, std::sqrt(sum_hdot2 / n),
+      std::sqrt(sum_win_e2 / n_win), std::sqrt(sum_win2 / n_win));
   EXPECT_LT(rms, 0.005);
   EXPECT_LT(max_cop_err, 0.005);
 }
@@ -153,9 +178,9 @@ TEST(Balance, MovesToOneFootAndHoldsItTenSeconds) {
   EXPECT_GE(min_clear, 0.02);
   EXPECT_LT(max_swing_force, 5.0);
   EXPECT_GT(min_icp_margin, 0.0);
-  // The stated bound: 2 N m per tick (3.6% of the hip pitch's 55.5 N m limit per millisecond);
-  // measured 1.36 N m.
-  EXPECT_LT(max_dtau, 2.0) << "torques stay continuous through the contact switch";
+  // The stated bound: 1 N m per tick (1.8% of the hip pitch's 55.5 N m limit per millisecond);
+  // measured 0.27 N m.
+  EXPECT_LT(max_dtau, 1.0) << "torques stay continuous through the contact switch";
 }
 
 TEST(Balance, RejectsHalfTheBalancingBoundPushOnOneFoot) {
