@@ -1,8 +1,26 @@
-# hil/: executables and the real-time runner. Until the SIL exists [M6], icub-sil prints the model
-# by default; `icub-sil sim` runs simulator scenarios. The scenario command is a library so that
-# tests run its code path (tests/sim/determinism_test.cpp).
+# hil/: executables and the real-time runner. Until the SIL over CAN exists [M6], icub-sil runs
+# the balancing controller around the simulator in one process by default (`icub-sil balance`);
+# `icub-sil sim` runs simulator scenarios, `icub-sil model-summary` prints the model. The commands
+# are libraries so that tests run their code paths (tests/sim/determinism_test.cpp,
+# tests/hil/balance_command_test.cpp).
 find_package(CLI11 CONFIG REQUIRED)
+find_package(Python3 COMPONENTS Interpreter)
+
+# The in-process closed loop (header only: the controller's tests and benchmarks use it too).
+icub_add_library(icub_hil_inprocess INTERFACE DEPS icub_control icub_sim icub_sim_scenario)
+
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
+icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp DEPS icub_hil_inprocess)
+# The plot runs hil/plot_balance.py with the interpreter found here; without one, --plot warns.
+target_compile_definitions(icub_hil_balance_command PRIVATE
+  ICUB_PLOT_BALANCE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_balance.py")
+if(Python3_Interpreter_FOUND)
+  target_compile_definitions(icub_hil_balance_command PRIVATE
+    ICUB_PYTHON3="${Python3_EXECUTABLE}")
+else()
+  message(WARNING "hil: no Python 3 interpreter: `icub-sil balance --plot` will only warn")
+endif()
+
 add_executable(icub-sil main.cpp model_summary.cpp)
 target_link_libraries(icub-sil PRIVATE icub_model icub_control icub_sim icub_sim_scenario
-                      icub_hil_sim_command icub_flags CLI11::CLI11)
+                      icub_hil_sim_command icub_hil_balance_command icub_flags CLI11::CLI11)

@@ -1,7 +1,6 @@
 #include "hil/sim_command.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "hil/csv_row.hpp"
 #include "sim/sensors.hpp"
 
 namespace icub::hil {
@@ -65,31 +65,7 @@ std::vector<std::string> csv_columns() {
   return c;
 }
 
-// Appends numbers to one CSV row.
-class Row {
- public:
-  explicit Row(int precision) : precision_(precision) { text_.reserve(8192); }
-  void clear() { text_.clear(); }
-  void add(double x) {
-    char buf[40];
-    const auto res =
-        std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, precision_);
-    if (!text_.empty()) text_ += ',';
-    text_.append(buf, res.ptr);
-  }
-  void add(const model::Vec3& v) {
-    for (int i = 0; i < 3; ++i) add(v[i]);
-  }
-  template <typename V>
-  void add_all(const V& v) {
-    for (Eigen::Index i = 0; i < v.size(); ++i) add(v[i]);
-  }
-  const std::string& text() const { return text_; }
-
- private:
-  int precision_;
-  std::string text_;
-};
+using Row = CsvRow;
 
 }  // namespace
 
