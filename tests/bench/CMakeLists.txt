@@ -121,12 +121,51 @@ else()
 endif()
 set_tests_properties(bench.sim_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
 
-# The contact-wrench QP, one foot (6 variables, 12 rows) and two feet (12, 24), cold and warm
-# started (control_bench.cpp):
+# The momentum controller (control_bench.cpp): the contact-wrench QP, one foot (6 variables,
+# 12 rows) and two feet (12, 24), cold and warm started, on synthetic problems; one whole
+# controller tick and its estimator and wrench-problem stages, replaying SensorStates recorded
+# from the controller balancing the simulator (two feet, the set-up sequence, one foot):
 #   control_bench              the benchmark binary (Google Benchmark flags, --icub_iterations)
-#   ctest -L bench-smoke       bench.control_smoke runs it once, briefly (it exits 1 unless every
-#                              problem of its set is optimal): no timing thresholds
+#   bench-control-table        builds and runs it and prints the table, also written to
+#                              <build>/tests/bench/control_bench_table.md
+#   bench-control-callgrind    instructions per tick / solve under valgrind
+#   ctest -L bench-smoke       bench.control_smoke runs it once, briefly (the binary exits 1
+#                              unless every problem of its QP set is optimal and the recorded
+#                              sequence replays identically): no timing thresholds
 add_executable(control_bench control_bench.cpp)
-target_link_libraries(control_bench PRIVATE icub_control benchmark::benchmark icub_flags)
-add_test(NAME bench.control_smoke COMMAND control_bench --benchmark_min_time=0.01)
+target_link_libraries(control_bench
+  PRIVATE icub_control icub_sim icub_sim_scenario icub_test_support benchmark::benchmark
+          icub_flags)
+
+set(_icub_control_bench_table ${CMAKE_CURRENT_SOURCE_DIR}/control_bench_table.py)
+if(Python3_Interpreter_FOUND)
+  add_custom_target(bench-control-table
+    COMMAND ${Python3_EXECUTABLE} ${_icub_control_bench_table}
+            --bench $<TARGET_FILE:control_bench>
+            --repetitions ${ICUB_BENCH_REPETITIONS} --min-time ${ICUB_BENCH_MIN_TIME}
+            --json ${CMAKE_CURRENT_BINARY_DIR}/control_bench.json
+            --markdown ${CMAKE_CURRENT_BINARY_DIR}/control_bench_table.md
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    COMMENT "Running control_bench (${ICUB_BENCH_REPETITIONS} repetitions) and printing the table"
+    USES_TERMINAL
+    VERBATIM)
+  add_dependencies(bench-control-table control_bench)
+  if(ICUB_VALGRIND)
+    add_custom_target(bench-control-callgrind
+      COMMAND ${Python3_EXECUTABLE} ${_icub_control_bench_table}
+              --bench $<TARGET_FILE:control_bench>
+              --callgrind --markdown ${CMAKE_CURRENT_BINARY_DIR}/control_bench_callgrind.md
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+      COMMENT "Counting control_bench's instructions per tick and per solve under callgrind"
+      USES_TERMINAL
+      VERBATIM)
+    add_dependencies(bench-control-callgrind control_bench)
+  endif()
+  add_test(NAME bench.control_smoke
+           COMMAND ${Python3_EXECUTABLE} ${_icub_control_bench_table}
+                   --bench $<TARGET_FILE:control_bench> --smoke --min-time 0.01
+                   --json ${CMAKE_CURRENT_BINARY_DIR}/control_bench_smoke.json)
+else()
+  add_test(NAME bench.control_smoke COMMAND control_bench --benchmark_min_time=0.01)
+endif()
 set_tests_properties(bench.control_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)

@@ -1,6 +1,8 @@
-// control_bench: the contact-wrench QP of the momentum controller (control/qp_solver.hpp), one
-// foot (6 variables, 12 rows) and two feet (12 variables, 24 rows), on a fixed set of realistic
-// problems (DESIGN.md section 9: median <= 5 / 10 us, bounded iterations; issue [M3]).
+// control_bench: the momentum controller (control/), on realistic inputs.
+//
+// 1. The contact-wrench QP (control/qp_solver.hpp), one foot (6 variables, 12 rows) and two feet
+// (12 variables, 24 rows), on a fixed set of synthetic problems (DESIGN.md section 9: median
+// <= 5 / 10 us, bounded iterations; issue [M3]).
 //
 // The set: kScenarios random scenarios (foot geometry, yaw within +-0.3 rad and tilt within
 // +-0.05 rad, CoM lever ~0.5 m, regulariser 1e-6..1e-4 on forces and 1e-6..1e-2 on moments, a
@@ -11,10 +13,35 @@
 // variants keep the solver's warm start, which carries over from tick to tick and jumps once per
 // scenario. Counters: iterations and active rows per solve, averaged over the set.
 //
+// 2. One whole controller tick, Controller::update (issue [M3]: median <= 30 us), and two of its
+// stages, on SensorStates recorded from the controller balancing the simulated robot
+// (tests/tools/balance_loop.hpp, default configs): kRequestTick ticks on two feet (the first
+// 0.2 s are the estimator's start-up), then request_one_foot_balance() and the whole set-up
+// sequence (CoM shift, unload, lift) and kOneFootTicks ticks on one foot. Windows of that
+// recording, each replayed in order, tick by tick, through a copy of the object as it was at
+// the window's first tick (the controller is stateful; the copy is made before timing, and again
+// outside timing each time the window wraps):
+//   two_feet  ticks [kTwoFeetWarmup, kRequestTick): two-feet balance, the 12-variable QP
+//   unload    the right foot's normal force ramps to zero (two feet, f_max bound on the right)
+//   lift      the right foot rises: one foot in contact, swing task
+//   one_foot  the first kOneFootTicks ticks of one-foot balance, the 6-variable QP
+// BM_ControllerTick/<window>: Controller::update (estimation, references, the contact-wrench QP,
+// the whole-body torques, safety). BM_EstimatorUpdate/<window>: control::Estimator::update
+// alone. BM_ContactWrenchProblem/<window>: ContactWrenchProblem::solve on the inputs the
+// controller gave it (warm started as in the controller). Counters: window_ticks, and qp_iters
+// (QP iterations per tick, averaged over the timed ticks) where there is a QP. The inputs are
+// the simulator's, but the caches are the benchmark's: between two real ticks other work runs.
+//
 // Flags: the usual Google Benchmark ones, plus --icub_iterations=N (a fixed iteration count).
-// Before timing, every problem is solved once and must be kOptimal, else the binary exits 1
-// (so the bench-smoke ctest checks the set).
+// The binary's own messages go to stderr (stdout is Google Benchmark's: --benchmark_list_tests).
+// Before timing, every problem of the QP set is solved once and must be kOptimal, else the
+// binary exits 1 (so the bench-smoke ctest checks the set). The recording is made on first use
+// by a benchmark of part 2, and checked, else the binary exits 1: the sequence reaches one-foot
+// balance without a fault, and a replay through a fresh controller gives the recorded torques
+// bit for bit (the estimator and the wrench problem alone: their values inside the controller),
+// as do copies of the windows' starting objects.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,16 +49,27 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 
+#include "control/contact_wrench_problem.hpp"
+#include "control/controller.hpp"
+#include "control/estimator.hpp"
 #include "control/qp_solver.hpp"
+#include "model/data.hpp"
+#include "model/model.hpp"
+#include "tests/tools/balance_loop.hpp"
 
 namespace icub::bench {
 namespace {
 
+using control::Controller;
+using control::ControllerConfig;
+using control::Phase;
 using control::QpSolver;
 using control::QpStatus;
 
@@ -188,9 +226,243 @@ bool check_set(const char* name) {
     }
     max_iterations = std::max(max_iterations, std::max(cold->iterations(), warm->iterations()));
   }
-  std::printf("control_bench: %s: %zu problems, all optimal, at most %d iterations\n", name,
-              problems<Feet>().size(), max_iterations);
+  std::fprintf(stderr, "control_bench: %s: %zu problems, all optimal, at most %d iterations\n",
+               name, problems<Feet>().size(), max_iterations);
   return true;
+}
+
+// --- One controller tick, on a recorded balancing sequence ----------------------------------
+
+constexpr std::size_t kTwoFeetWarmup = 300;      // ticks before the two-feet window (start-up: 200)
+constexpr std::size_t kRequestTick = 1300;       // request_one_foot_balance() before this tick
+constexpr std::size_t kOneFootTicks = 1000;      // recorded (and timed) on one foot
+constexpr std::size_t kMaxSequenceTicks = 8000;  // from the request to one-foot balance
+
+// The inputs of one ContactWrenchProblem::solve, as the controller gave them.
+struct WrenchInputs {
+  std::array<control::FootContact, 2> feet;
+  model::Vec6 hdot_desired_W = model::Vec6::Zero();
+  model::Vec3 p_WCom = model::Vec3::Zero();
+  double mass_kg = 0.0;
+};
+
+// A window of the recording: the ticks [begin, end), timed, and each stateful object as it was
+// before tick begin.
+struct Window {
+  const char* name = "";
+  std::size_t begin = 0, end = 0;
+  std::unique_ptr<Controller> controller;
+  std::unique_ptr<control::Estimator> estimator;
+  std::unique_ptr<control::ContactWrenchProblem> wrench_problem;
+};
+
+enum WindowId : int { kTwoFeet, kUnload, kLift, kOneFoot, kNumWindows };
+constexpr const char* kWindowNames[kNumWindows] = {"two_feet", "unload", "lift", "one_foot"};
+
+struct Recording {
+  std::vector<control::SensorState> states;  // the state of tick k, as the controller got it
+  std::vector<Phase> phases;                 // the controller's phase after tick k
+  std::vector<model::JointVector> tau;       // its torques
+  std::vector<WrenchInputs> wrench_inputs;
+  std::array<Window, kNumWindows> windows;
+};
+
+[[noreturn]] void recording_failed(const char* what, std::size_t tick) {
+  std::fprintf(stderr, "control_bench: recording: %s (tick %zu)\n", what, tick);
+  std::exit(1);
+}
+
+bool same(const model::JointVector& a, const model::JointVector& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(double) * model::kNumJoints) == 0;
+}
+
+// The controller balancing the simulated robot (tests/tools/balance_loop.hpp): two feet, then
+// the set-up sequence to one foot. Then a replay of the recorded states through a fresh
+// controller, estimator and wrench problem, which must give the recorded results, taking each
+// window's starting copies.
+Recording record() {
+  Recording rec;
+  const model::Model& robot = model::icub_model();
+  {
+    auto loop = std::make_unique<testing::BalanceLoop>();
+    std::size_t one_foot_begin = 0;
+    for (std::size_t k = 0;; ++k) {
+      if (k == kRequestTick) loop->controller().request_one_foot_balance();
+      const control::Command& command = loop->step();
+      const Controller& c = loop->controller();
+      rec.states.push_back(loop->sensor_state());  // what this tick's update() got
+      rec.phases.push_back(command.phase);
+      rec.tau.push_back(command.tau_Nm);
+      WrenchInputs in;
+      in.feet = c.diagnostics().contacts;
+      in.hdot_desired_W = c.diagnostics().hdot_desired_W;
+      in.p_WCom = c.estimate().p_WCom;
+      in.mass_kg = c.data().mass_kg;
+      rec.wrench_inputs.push_back(in);
+      if (command.phase == Phase::kSafeStop || command.faults != control::kFaultNone) {
+        recording_failed("the controller faulted or stopped", k);
+      }
+      if (command.phase == Phase::kOneFootBalance && one_foot_begin == 0) one_foot_begin = k;
+      if (one_foot_begin > 0 && k + 1 == one_foot_begin + kOneFootTicks) break;
+      if (k > kRequestTick + kMaxSequenceTicks) recording_failed("no one-foot balance", k);
+    }
+  }
+  const std::size_t n = rec.states.size();
+  // Windows: two_feet by tick numbers, the others by phase.
+  auto run_of = [&](Phase phase) {
+    std::size_t b = 0;
+    while (b < n && rec.phases[b] != phase) ++b;
+    std::size_t e = b;
+    while (e < n && rec.phases[e] == phase) ++e;
+    if (b == e) recording_failed("a phase is missing", b);
+    return std::pair{b, e};
+  };
+  const auto unload = run_of(Phase::kUnloadRight);
+  const auto lift = run_of(Phase::kLiftRight);
+  const auto one_foot = run_of(Phase::kOneFootBalance);
+  const std::pair<std::size_t, std::size_t> ranges[kNumWindows] = {
+      {kTwoFeetWarmup, kRequestTick}, unload, lift, one_foot};
+  for (int w = 0; w < kNumWindows; ++w) {
+    rec.windows[w].name = kWindowNames[w];
+    rec.windows[w].begin = ranges[w].first;
+    rec.windows[w].end = ranges[w].second;
+  }
+  for (std::size_t k = kTwoFeetWarmup; k < kRequestTick; ++k) {
+    if (rec.phases[k] != Phase::kTwoFeetBalance) recording_failed("not on two feet", k);
+  }
+
+  // The replay.
+  const ControllerConfig config{};
+  auto controller = std::make_unique<Controller>(robot, config);
+  auto estimator = std::make_unique<control::Estimator>(robot, config.estimator);
+  auto wrench_problem = std::make_unique<control::ContactWrenchProblem>(config.contact);
+  auto data = std::make_unique<model::Data>();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k == kRequestTick) controller->request_one_foot_balance();
+    for (Window& w : rec.windows) {
+      if (k != w.begin) continue;
+      w.controller = std::make_unique<Controller>(*controller);
+      w.estimator = std::make_unique<control::Estimator>(*estimator);
+      w.wrench_problem = std::make_unique<control::ContactWrenchProblem>(*wrench_problem);
+    }
+    const control::Command& command = controller->update(rec.states[k]);
+    if (command.phase != rec.phases[k] || !same(command.tau_Nm, rec.tau[k])) {
+      recording_failed("the replayed controller differs from the recorded one", k);
+    }
+    estimator->update(rec.states[k], *data);
+    const control::EstimatedState& a = estimator->state();
+    const control::EstimatedState& b = controller->estimate();
+    if (std::memcmp(a.q.data(), b.q.data(), sizeof(double) * model::kNq) != 0 ||
+        std::memcmp(a.v.data(), b.v.data(), sizeof(double) * model::kNv) != 0) {
+      recording_failed("the estimator alone differs from the controller's", k);
+    }
+    const WrenchInputs& in = rec.wrench_inputs[k];
+    const control::ContactWrenchSolution& sol =
+        wrench_problem->solve(in.feet, in.hdot_desired_W, in.mass_kg, robot.gravity_W, in.p_WCom);
+    const control::ContactWrenchSolution& ref = controller->diagnostics().wrenches;
+    for (int f = 0; f < 2; ++f) {
+      if (sol.status != ref.status ||
+          std::memcmp(sol.w_C[f].data(), ref.w_C[f].data(), sizeof(double) * 6) != 0) {
+        recording_failed("the wrench problem alone differs from the controller's", k);
+      }
+    }
+  }
+  // The benchmarks run copies of the windows' starting objects: they must replay alike.
+  for (const Window& w : rec.windows) {
+    auto c = std::make_unique<Controller>(*w.controller);
+    auto e = std::make_unique<control::Estimator>(*w.estimator);
+    auto p = std::make_unique<control::ContactWrenchProblem>(*w.wrench_problem);
+    for (std::size_t k = w.begin; k < w.end; ++k) {
+      const WrenchInputs& in = rec.wrench_inputs[k];
+      e->update(rec.states[k], *data);
+      const control::ContactWrenchSolution& sol =
+          p->solve(in.feet, in.hdot_desired_W, in.mass_kg, robot.gravity_W, in.p_WCom);
+      if (!same(c->update(rec.states[k]).tau_Nm, rec.tau[k]) ||
+          std::memcmp(e->state().q.data(), c->estimate().q.data(), sizeof(double) * model::kNq) !=
+              0 ||
+          std::memcmp(sol.w_C[0].data(), c->diagnostics().wrenches.w_C[0].data(),
+                      sizeof(double) * 6) != 0) {
+        recording_failed("a copy of a window's starting object replays differently", k);
+      }
+    }
+  }
+  std::fprintf(stderr, "control_bench: recorded %zu ticks, replay identical; windows", n);
+  for (const Window& w : rec.windows)
+    std::fprintf(stderr, " %s [%zu, %zu)", w.name, w.begin, w.end);
+  std::fputc('\n', stderr);
+  return rec;
+}
+
+const Recording& recording() {
+  static const Recording rec = record();
+  return rec;
+}
+
+// Runs tick(object, k) for the window's ticks in order, wrapping to a fresh copy of the window's
+// starting object (outside timing). Returns the number of ticks run.
+template <class T, class Tick>
+long replay(benchmark::State& st, const T& start, const Window& w, Tick tick) {
+  auto object = std::make_unique<T>(start);
+  std::size_t k = w.begin;
+  long ticks = 0;
+  for (auto _ : st) {
+    if (k == w.end) {
+      st.PauseTiming();
+      object = std::make_unique<T>(start);
+      k = w.begin;
+      st.ResumeTiming();
+    }
+    tick(*object, k);
+    ++k;
+    ++ticks;
+  }
+  st.counters["window_ticks"] = static_cast<double>(w.end - w.begin);
+  return ticks;
+}
+
+double per_tick(long sum, long ticks) {
+  return static_cast<double>(sum) / static_cast<double>(std::max(1L, ticks));
+}
+
+void BM_ControllerTick(benchmark::State& st, int window) {
+  const Recording& rec = recording();
+  const Window& w = rec.windows[window];
+  long qp_iterations = 0;
+  const long ticks = replay(st, *w.controller, w, [&](Controller& c, std::size_t k) {
+    const control::Command& command = c.update(rec.states[k]);
+    benchmark::DoNotOptimize(command.tau_Nm.data());
+    benchmark::ClobberMemory();
+    qp_iterations += c.diagnostics().wrenches.iterations;
+  });
+  st.counters["qp_iters"] = per_tick(qp_iterations, ticks);
+}
+
+void BM_EstimatorUpdate(benchmark::State& st, int window) {
+  const Recording& rec = recording();
+  const Window& w = rec.windows[window];
+  auto data = std::make_unique<model::Data>();
+  replay(st, *w.estimator, w, [&](control::Estimator& e, std::size_t k) {
+    e.update(rec.states[k], *data);
+    benchmark::DoNotOptimize(e.state().q.data());
+    benchmark::ClobberMemory();
+  });
+}
+
+void BM_ContactWrenchProblem(benchmark::State& st, int window) {
+  const Recording& rec = recording();
+  const Window& w = rec.windows[window];
+  const model::Vec3 gravity_W = model::icub_model().gravity_W;
+  long qp_iterations = 0;
+  const long ticks =
+      replay(st, *w.wrench_problem, w, [&](control::ContactWrenchProblem& p, std::size_t k) {
+        const WrenchInputs& in = rec.wrench_inputs[k];
+        const control::ContactWrenchSolution& sol =
+            p.solve(in.feet, in.hdot_desired_W, in.mass_kg, gravity_W, in.p_WCom);
+        benchmark::DoNotOptimize(sol.w_C[0].data());
+        benchmark::ClobberMemory();
+        qp_iterations += sol.iterations;
+      });
+  st.counters["qp_iters"] = per_tick(qp_iterations, ticks);
 }
 
 // Removes --icub_iterations=N from argv (Google Benchmark rejects unknown flags).
@@ -221,13 +493,32 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (!check_set<1>("qp6") || !check_set<2>("qp12")) return 1;
-  for (auto* b : {benchmark::RegisterBenchmark("BM_Qp6/cold", BM_Qp<1>, false),
-                  benchmark::RegisterBenchmark("BM_Qp6/warm", BM_Qp<1>, true),
-                  benchmark::RegisterBenchmark("BM_Qp12/cold", BM_Qp<2>, false),
-                  benchmark::RegisterBenchmark("BM_Qp12/warm", BM_Qp<2>, true)}) {
+  std::vector<benchmark::internal::Benchmark*> all = {
+      benchmark::RegisterBenchmark("BM_Qp6/cold", BM_Qp<1>, false),
+      benchmark::RegisterBenchmark("BM_Qp6/warm", BM_Qp<1>, true),
+      benchmark::RegisterBenchmark("BM_Qp12/cold", BM_Qp<2>, false),
+      benchmark::RegisterBenchmark("BM_Qp12/warm", BM_Qp<2>, true)};
+  for (int w = 0; w < kNumWindows; ++w) {
+    all.push_back(benchmark::RegisterBenchmark(
+        ("BM_ControllerTick/" + std::string(kWindowNames[w])).c_str(), BM_ControllerTick, w));
+  }
+  for (int w : {kTwoFeet, kOneFoot}) {
+    all.push_back(benchmark::RegisterBenchmark(
+        ("BM_EstimatorUpdate/" + std::string(kWindowNames[w])).c_str(), BM_EstimatorUpdate, w));
+    all.push_back(benchmark::RegisterBenchmark(
+        ("BM_ContactWrenchProblem/" + std::string(kWindowNames[w])).c_str(),
+        BM_ContactWrenchProblem, w));
+  }
+  for (auto* b : all) {
     b->Unit(benchmark::kMicrosecond);
     if (g_fixed_iterations > 0) b->Iterations(g_fixed_iterations);
   }
+#if defined(__OPTIMIZE__) && defined(NDEBUG)
+  benchmark::AddCustomContext("icub_build", "optimised");
+#else
+  benchmark::AddCustomContext("icub_build",
+                              "NOT optimised (no -O or no NDEBUG): timings meaningless");
+#endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
   benchmark::RunSpecifiedBenchmarks();
