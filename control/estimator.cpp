@@ -137,6 +137,7 @@ void Estimator::reset() noexcept {
     ft_torque_S_[f].setZero();
     anchor_W_[f].setZero();
   }
+  primary_ = -1;
   q_EI_.setIdentity();
   gyro_I_.setZero();
   imu_samples_ = 0;
@@ -359,22 +360,28 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   if (!state_.ready || !was_ready) {
     initialise_pose(R_WB, X_BSole);
   } else {
-    // The estimate of the previous contact set, at this tick's kinematics.
-    Vec3 p_prev = Vec3::Zero();
-    int n_prev = 0;
+    // The primary foot of the previous tick gives this tick's estimate: its anchor seen through
+    // this tick's kinematics. With no foot in contact the base coasts.
+    int from = primary_;
+    if (from < 0 || !was[from]) from = was[0] ? 0 : (was[1] ? 1 : -1);
+    const Vec3 p_now =
+        from >= 0 ? Vec3(anchor_W_[from] - R_WB * X_BSole[from].p) : Vec3(p_WB_ + v_WB_ * dt);
+    // This tick's primary: the foot in contact that carries more, switching only when the other
+    // carries 20% more. Every other foot in contact is re-anchored where p_now puts it, every
+    // tick: a lightly loaded foot that rolls on an edge never pulls the base along, and becoming
+    // primary later costs no jump.
+    int next = primary_;
+    if (next < 0 || !is[next]) next = is[0] ? 0 : (is[1] ? 1 : -1);
+    if (next >= 0 && is[1 - next] &&
+        state_.feet[1 - next].normal_force_N > 1.2 * state_.feet[next].normal_force_N) {
+      next = 1 - next;
+    }
     for (int f = 0; f < 2; ++f) {
-      if (!was[f]) continue;
-      p_prev += anchor_W_[f] - R_WB * X_BSole[f].p;
-      ++n_prev;
+      const bool keep = f == next && f == from;  // the primary stays: its anchor holds
+      if (is[f] && !keep) anchor_W_[f] = p_now + R_WB * X_BSole[f].p;
     }
-    p_prev = n_prev > 0 ? Vec3(p_prev / static_cast<double>(n_prev)) : Vec3(p_WB_ + v_WB_ * dt);
-    if (is != was) {
-      // Touchdown or lift-off: (re-)anchor every foot in contact where it gives p_prev.
-      for (int f = 0; f < 2; ++f) {
-        if (is[f]) anchor_W_[f] = p_prev + R_WB * X_BSole[f].p;
-      }
-    }
-    p_WB_ = p_prev;
+    primary_ = next;
+    p_WB_ = p_now;
   }
 
   // Base linear velocity: contact constraint of the feet in contact, else the last one.

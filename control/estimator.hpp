@@ -37,11 +37,12 @@
 // - Base linear velocity: the contact constraint of each foot in contact (sole origin at rest:
 //   pdot_WB = -omega_WB x (p_WSole - p_WB) - R_WB pdot_BSole(qdot)), averaged over the feet. With
 //   no foot in contact the last one is kept and integrated.
-// - Base position: anchors = world positions of the sole origins of the feet in contact, p_WB =
-//   mean over those feet of anchor - R_WB p_BSole. Whenever the set of feet in contact changes,
-//   the feet touching down are anchored, and the feet staying in contact re-anchored, where they
-//   give the base estimate of the previous set: the base never jumps, whatever the disagreement
-//   between the feet.
+// - Base position: p_WB = anchor - R_WB p_BSole of the primary foot, the foot in contact that
+//   carries more (switching when the other carries 20% more). Its anchor (the world position of
+//   its sole origin) holds while it stays primary; every other foot in contact is re-anchored each
+//   tick where the estimate puts it, and a new primary starts from there: the base never jumps,
+//   and a lightly loaded foot that rolls on an edge does not drag it (averaging the two feet's
+//   anchors did, by 5.5 mm while the CoM moved over one foot).
 // - Feet: contact wrench = F/T reading (child_to_parent, sensor frame) rotated to world minus the
 //   weight wrench of the load below the sensor (model::generated::kFtSensors; dynamics of that
 //   0.38 kg neglected), moved to the contact point below the sole origin on the contact plane.
@@ -193,6 +194,7 @@ class Estimator {
   // Odometry: anchors of the sole origins (world), base position and linear velocity (world),
   // height of the contact plane under the feet last in contact.
   std::array<model::Vec3, 2> anchor_W_{};
+  int primary_ = -1;  // the foot whose anchor gives the base position (-1: none yet)
   model::Vec3 p_WB_ = model::Vec3::Zero(), v_WB_ = model::Vec3::Zero();
   double plane_z_ = 0.0;
 

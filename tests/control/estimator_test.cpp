@@ -600,11 +600,12 @@ TEST(Estimator, ContactHysteresisAndReanchoringWithoutJumps) {
   EXPECT_TRUE(contact[1]);
   EXPECT_LT(off_force, rig.est->config().contact_off_N);
   EXPECT_GT(on_force, rig.est->config().contact_on_N);
-  // Averaging the feet in double support and then taking the left one alone would have jumped by
-  // this much; re-anchoring hides it.
-  EXPECT_GT(left_reanchor, 0.5e-3);
+  // The left foot stays primary (it carries more from the start of the unloading on): its anchor
+  // holds through the right foot's lift-off and touchdown, and the right knee's 0.5 deg error
+  // does not reach the base.
+  EXPECT_EQ(left_reanchor, 0.0);
   EXPECT_LT(max_step, 0.5e-3);
-  EXPECT_LT(max_err, 3e-3);  // the knee's 0.5 deg error moves the base estimate by about 1 mm
+  EXPECT_LT(max_err, 1e-3);
 }
 
 // --- 4. faults
