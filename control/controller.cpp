@@ -245,8 +245,7 @@ void Controller::update_references() noexcept {
   }
 }
 
-bool Controller::balance(const SensorState& sensors) noexcept {
-  (void)sensors;
+bool Controller::balance() noexcept {
   const EstimatedState& est = estimator_.state();
   const double dt = config_.period_s;
   const double h_sole = model::kSoleAboveContactPlane_m;
@@ -382,8 +381,7 @@ bool Controller::balance(const SensorState& sensors) noexcept {
   return true;
 }
 
-void Controller::safe_stop_torques(const SensorState& sensors) noexcept {
-  (void)sensors;
+void Controller::safe_stop_torques() noexcept {
   const EstimatedState& est = estimator_.state();
   const SafetyConfig& s = config_.safety;
   command_.tau_Nm = tau_last_good_ +
@@ -430,8 +428,8 @@ const Command& Controller::update(const SensorState& sensors) noexcept {
   update_references();
 
   if (command_.phase == Phase::kSafeStop) {
-    safe_stop_torques(sensors);
-  } else if (balance(sensors)) {
+    safe_stop_torques();
+  } else if (balance()) {
     diag_.consecutive_failures = 0;
     saturate(command_.tau_Nm);
     tau_last_good_ = command_.tau_Nm;

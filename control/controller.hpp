@@ -72,8 +72,8 @@ class Controller {
   void enter(Phase phase) noexcept;
   void update_references() noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
-  bool balance(const SensorState& sensors) noexcept;
-  void safe_stop_torques(const SensorState& sensors) noexcept;
+  bool balance() noexcept;
+  void safe_stop_torques() noexcept;
   void saturate(model::JointVector& tau) const noexcept;
 
   const model::Model& model_;
