@@ -102,4 +102,13 @@ struct ControllerConfig {
   SafetyConfig safety;
 };
 
+// The 100 Hz profile (the paper's controller rate; DESIGN.md section 3): the same gains, every
+// period 10 ms. Tested in closed loop with the simulator at 100 Hz (tests/control/balance_test).
+inline ControllerConfig controller_config_100hz() {
+  ControllerConfig c;
+  c.period_s = 0.01;
+  c.estimator.period_s = 0.01;
+  return c;
+}
+
 }  // namespace icub::control

@@ -152,6 +152,8 @@ void validate(const BalanceOptions& o) {
     if (!ok) throw std::invalid_argument(what);
   };
   require(std::isfinite(o.duration_s) && o.duration_s >= 0.0, "--duration: expected a number > 0");
+  require(o.rate_hz == 1000 || o.rate_hz == 100,
+          "--rate: expected 1000 or 100 (Hz, the controller's profiles)");
   require(std::isfinite(o.one_foot_at_s),
           "--one-foot-at: expected a number (negative: stay on two feet)");
   require(std::isfinite(o.push_impulse_Ns) && o.push_impulse_Ns >= 0.0,
@@ -183,6 +185,12 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
   validate(o);
   InProcessLoopConfig config;
   config.sensors.seed = o.seed;
+  if (o.rate_hz == 100) {
+    // The paper's rate: the 100 Hz profile, the plant on the same 0.25 ms physics step.
+    config.controller = control::controller_config_100hz();
+    config.sim.period_s = 0.01;
+    config.sim.substeps = 40;
+  }
   const auto loop = std::make_unique<InProcessLoop>(config);
   sim::Simulator& sim = loop->sim();
   control::Controller& controller = loop->controller();

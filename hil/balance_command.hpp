@@ -62,6 +62,8 @@ struct BalanceOptions {
   double push_at_s = -1.0;        // >= 0: push start; < 0: the default described above
   std::array<double, 2> push_direction_xy{0.0, -1.0};  // world, normalised by the command
   std::uint64_t seed = 1;
+  int rate_hz =
+      1000;  // the controller's profile: 1000 or 100 Hz (control::controller_config_100hz)
   std::string csv_path;   // empty: no CSV (unless a plot needs one: then a temporary file)
   std::string plot_path;  // empty: no plot
   int every = 1;          // a CSV row every `every` controller periods, >= 1

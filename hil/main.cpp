@@ -5,7 +5,8 @@
 // accepts the balance options before any subcommand.
 //   icub-sil [balance options]
 //   icub-sil balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F]
-//            [--push-at S] [--push-direction X Y] [--seed N] [--csv FILE] [--every N]
+//            [--push-at S] [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE]
+//            [--every N]
 //            [--precision D] [--plot FILE.png] [--quiet]      (hil/balance_command.hpp)
 //   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
 //   icub-sil model-summary
@@ -44,6 +45,8 @@ void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quie
   app.add_option("--push-direction", o.push_direction_xy,
                  "Push direction in the world's x y (default 0 -1: toward the robot's right)");
   app.add_option("--seed", o.seed, "Sensor noise seed")->capture_default_str();
+  app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 (default) or 100 (the paper's)")
+      ->check(CLI::IsMember({100, 1000}));
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--every", o.every, "Log every N controller periods (default 1)")
       ->check(CLI::Range(1, 1000000));

@@ -226,6 +226,30 @@ TEST(Balance, RejectsHalfTheBalancingBoundPushOnOneFoot) {
   EXPECT_LT(settle_dev, 0.01);
 }
 
+TEST(Balance, TheHundredHertzProfileReachesAndHoldsOneFoot) {
+  BalanceLoopConfig cfg;
+  cfg.controller = controller_config_100hz();
+  cfg.sim.period_s = 0.01;
+  cfg.sim.substeps = 40;  // the same 0.25 ms physics step
+  BalanceLoop loop(cfg);
+  Truth t;
+  double min_clear = 1e9;
+  int hold = 0;
+  for (int k = 0; k < 1000 && hold < 500; ++k) {  // up to 10 s; hold 5 s
+    if (k == 50) loop.controller().request_one_foot_balance();
+    const Command& c = loop.step();
+    ASSERT_NE(c.phase, Phase::kSafeStop) << "at " << k * 0.01 << " s";
+    if (c.phase != Phase::kOneFootBalance) continue;
+    ++hold;
+    truth_of(loop.sim(), t);
+    min_clear = std::min(min_clear, foot_clearance(t, model::Foot::kRight));
+  }
+  std::printf("100 Hz: one-foot balance held %.1f s, right foot clearance >= %.1f mm\n",
+              hold * 0.01, min_clear * 1e3);
+  EXPECT_EQ(hold, 500);
+  EXPECT_GE(min_clear, 0.02);
+}
+
 TEST(Balance, OneFootHoldsWithAMismatchedPlant) {
   sim::ModelMismatch mm;
   std::mt19937_64 rng(42);
