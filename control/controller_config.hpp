@@ -11,8 +11,8 @@ namespace icub::control {
 // acceleration as feed-forward; angular from a damping on the angular momentum about the CoM, a
 // stiffness on the base's orientation error and, optionally, the angular momentum's integral
 // (Nava et al. 2016). The orientation term stands in for the integral: with the soles and the
-// momentum fixed nothing else holds the base's orientation, and in simulation the pelvis rolled
-// until the hip and ankle rolls hit their limits while the CoM moved over one foot.
+// momentum fixed nothing else holds the base's orientation; without it the pelvis rolls on one
+// foot until the stance hip roll is within 1.3 deg of its stop (simulation).
 struct MomentumGains {
   double com_kp_1ps2 = 50.0;                 // 1/s^2 (times the mass)
   double com_kd_1ps = 14.0;                  // 1/s
@@ -26,13 +26,13 @@ struct MomentumGains {
   double angular_ki_1ps2 = 0.0;  // 1/s^2 on the integral of h_ang
 };
 
-// Postural task in the null space of the contact and momentum tasks: joint accelerations
-// -kp (q - q_ref) - kd qdot (control/whole_body_torques.hpp).
+// Postural task in the null space of the sole tasks (control/whole_body_torques.hpp): tau_0 =
+// h_j - J_j^T f + M_jj (-kp (q - q_ref) - kd qdot), q_ref the posture at activation.
 struct PosturalGains {
   double kp_1ps2 = 10.0;
   double kd_1ps = 6.0;
-  // Weights of the postural objective: the legs meet the contact and swing tasks, the torso and
-  // arms (much heavier weight) keep their posture.
+  // The torque problem's metric W: the legs meet the sole tasks, the torso and arms (100x
+  // heavier) keep their postural torques.
   double weight_legs = 1.0;
   double weight_upper_body = 100.0;
 };
@@ -43,16 +43,14 @@ struct PosturalGains {
 struct ContactFeedbackGains {
   double kp_1ps2 = 25.0;
   // No velocity term: the sole velocities are those of the legged odometry, which takes the
-  // base velocity from the same feet, and a damping on them made the torques chatter (8 N m per
-  // tick at the hips in simulation).
+  // base velocity from the same feet; a damping on them made the torques chatter in simulation.
   double kd_1ps = 0.0;
 };
 
 // Feed-forward compensation of the legs' viscous friction, tau += fraction * D qdot with D the
-// model's damping (URDF <dynamics damping>, 1 N m s/rad on iCub): uncompensated, it bends the
-// wrench distribution between the feet (a 20 N error on the lighter foot while the CoM shifts).
-// Legs only: on the light arm joints, cancelling the damping with the filtered (9 ms late)
-// velocity leaves them without damping at the frequencies that matter, and they oscillate.
+// model's damping (URDF <dynamics damping>, 1 N m s/rad on iCub). Off by default: with the
+// filtered (9 ms late) velocity it makes the leg torques step by up to 1.9 N m per tick, and on
+// the light arm joints (hence legs only) it removed their damping and they oscillated.
 struct FrictionCompensation {
   double viscous_fraction = 0.0;
 };
