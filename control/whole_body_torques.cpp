@@ -18,17 +18,17 @@ bool WholeBodyTorques::compute(const model::MassMatrix& M, const model::Velocity
   // Lambda tau = rhs makes the soles accelerate as asked, with f fixed.
   model::VelocityVector h_minus_Jtf = h;
   h_minus_Jtf.noalias() -= J.transpose() * f_W;
-  TaskVector rhs = a_des - Jdot_v;
+  SoleVector rhs = a_des - Jdot_v;
   rhs.noalias() += MinvJt_.transpose() * h_minus_Jtf;
 
   // Weighted minimum: tau = tau_0 + W^-1 Lambda^T (Lambda W^-1 Lambda^T)^-1 (rhs - Lambda tau_0).
   const SoleJointMap LWinv = Lambda_ * inv_weight_.asDiagonal();
-  Eigen::Matrix<double, kNumTaskRows, kNumTaskRows> LLt;
+  Eigen::Matrix<double, kNumSoleRows, kNumSoleRows> LLt;
   LLt.noalias() = LWinv * Lambda_.transpose();
-  LLt.diagonal().array() += damping_ * LLt.trace() / kNumTaskRows;
+  LLt.diagonal().array() += damping_ * LLt.trace() / kNumSoleRows;
   LLt_llt_.compute(LLt);
   if (LLt_llt_.info() != Eigen::Success) return false;
-  TaskVector y = rhs;
+  SoleVector y = rhs;
   y.noalias() -= Lambda_ * tau_posture;
   LLt_llt_.solveInPlace(y);
   model::JointVector result = tau_posture;

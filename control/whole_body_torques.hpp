@@ -20,11 +20,9 @@
 namespace icub::control {
 
 inline constexpr int kNumSoleRows = 12;
-inline constexpr int kNumTaskRows = kNumSoleRows;
 using SoleJacobians = Eigen::Matrix<double, kNumSoleRows, model::kNv>;
 using SoleVector = Eigen::Matrix<double, kNumSoleRows, 1>;
-using TaskVector = Eigen::Matrix<double, kNumTaskRows, 1>;
-using SoleJointMap = Eigen::Matrix<double, kNumTaskRows, model::kNumJoints>;
+using SoleJointMap = Eigen::Matrix<double, kNumSoleRows, model::kNumJoints>;
 
 class WholeBodyTorques {
  public:
@@ -53,9 +51,9 @@ class WholeBodyTorques {
   model::JointVector inv_weight_;
   double damping_;
   Eigen::LLT<model::MassMatrix> M_llt_;
-  Eigen::Matrix<double, model::kNv, kNumTaskRows> MinvJt_;
+  Eigen::Matrix<double, model::kNv, kNumSoleRows> MinvJt_;
   SoleJointMap Lambda_;
-  Eigen::LLT<Eigen::Matrix<double, kNumTaskRows, kNumTaskRows>> LLt_llt_;
+  Eigen::LLT<Eigen::Matrix<double, kNumSoleRows, kNumSoleRows>> LLt_llt_;
 };
 
 }  // namespace icub::control
