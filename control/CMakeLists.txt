@@ -5,5 +5,8 @@ icub_add_library(icub_control
     contact_wrench_problem.cpp
     controller.cpp
     estimator.cpp
+    foot_placement.cpp
+    step_trigger.cpp
+    swing_trajectory.cpp
     whole_body_torques.cpp
   DEPS icub_model)

@@ -30,3 +30,12 @@ icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim i
 # The Controller's real-time and safety contract: no heap, faults, config errors (label unit).
 icub_add_test(controller_test SOURCES controller_test.cpp DEPS icub_control icub_sim
               icub_sim_scenario LABELS unit)
+
+# The stepping geometry (paper III-A, III-B): eq. 7 and 8 and the capturability bounds by hand,
+# the trigger's edge point, margin, hysteresis and debounce on seeded noise, the target clamp.
+icub_add_test(capture_point_test SOURCES capture_point_test.cpp DEPS icub_control LABELS unit)
+icub_add_test(step_trigger_test SOURCES step_trigger_test.cpp DEPS icub_control LABELS unit)
+icub_add_test(foot_placement_test SOURCES foot_placement_test.cpp DEPS icub_control LABELS unit)
+
+# The swing-foot reference of a step ([M4]).
+icub_add_test(swing_trajectory_test SOURCES swing_trajectory_test.cpp DEPS icub_control LABELS unit)
