@@ -9,8 +9,13 @@ target_include_directories(icub_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(icub_test_support PUBLIC icub_model GTest::gtest PRIVATE icub_flags)
 
 # icub_add_test(name SOURCES ... [DEPS ...] [LABELS ...])
+# Tests labelled sim only are not built when ICUB_BUILD_SIM_TESTS is OFF (the asan-ubsan preset,
+# which runs the unit label only).
 function(icub_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT ICUB_BUILD_SIM_TESTS AND "${ARG_LABELS}" STREQUAL "sim")
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE icub_test_support GTest::gtest_main icub_flags ${ARG_DEPS})
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)

@@ -26,11 +26,13 @@ target_compile_definitions(standing_short_test PRIVATE ICUB_STANDING_SHORT=1)
 icub_add_test(determinism_test SOURCES determinism_test.cpp
               DEPS icub_sim icub_sim_scenario icub_hil_sim_command LABELS unit)
 foreach(t scenario_test drop_test standing_test standing_short_test determinism_test)
-  target_compile_definitions(${t} PRIVATE ICUB_SCENARIO_DIR="${ICUB_SCENARIO_DIR}")
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE ICUB_SCENARIO_DIR="${ICUB_SCENARIO_DIR}")
+  endif()
 endforeach()
 
 # The long determinism run also runs the icub-sil executable twice.
-if(TARGET icub-sil)
+if(TARGET icub-sil AND ICUB_BUILD_SIM_TESTS)
   icub_add_test(determinism_long_test SOURCES determinism_test.cpp
                 DEPS icub_sim icub_sim_scenario icub_hil_sim_command LABELS sim)
   target_compile_definitions(determinism_long_test PRIVATE ICUB_DETERMINISM_LONG=1
