@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include "model/model.hpp"
+#include "tests/bench/bench_flags.hpp"
 #include "tests/tools/random_state.hpp"
 
 #ifndef ICUB_BENCH_ORACLES
@@ -21,22 +22,9 @@ namespace icub::bench {
 namespace {
 long g_fixed_iterations = 0;  // --icub_iterations, 0: Google Benchmark decides
 
-// Removes --icub_iterations=N from argv (Google Benchmark rejects unknown flags).
+// --icub_iterations=N (tests/bench/bench_flags.hpp).
 bool parse_own_flags(int& argc, char** argv) {
-  constexpr const char* kFlag = "--icub_iterations=";
-  int out = 1;
-  for (int k = 1; k < argc; ++k) {
-    if (std::strncmp(argv[k], kFlag, std::strlen(kFlag)) == 0) {
-      char* end = nullptr;
-      g_fixed_iterations = std::strtol(argv[k] + std::strlen(kFlag), &end, 10);
-      if (end == nullptr || *end != '\0' || g_fixed_iterations <= 0) return false;
-    } else {
-      argv[out++] = argv[k];
-    }
-  }
-  argc = out;
-  argv[argc] = nullptr;
-  return true;
+  return strip_iterations_flag(argc, argv, g_fixed_iterations);
 }
 }  // namespace
 

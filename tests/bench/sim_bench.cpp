@@ -21,6 +21,7 @@
 #include "model/postures.hpp"
 #include "sim/posture_hold.hpp"
 #include "sim/simulator.hpp"
+#include "tests/bench/bench_flags.hpp"
 
 #ifndef ICUB_BENCH_ORACLES
 #error "ICUB_BENCH_ORACLES must be 0 or 1"
@@ -41,7 +42,6 @@ long g_fixed_iterations = 0;  // --icub_iterations, 0: Google Benchmark decides
 
 constexpr double kSettle_s = 1.0;        // simulated before timing
 constexpr double kMaxBaseDrop_m = 0.02;  // after timing: still standing
-
 
 // The standing scene both simulators start from: our simulator placed by reset_standing (soles
 // flat on z = 0), and the PD law tau = tau_g + kp (q_ref - q) - kd qdot with tau_g the contact-
@@ -246,22 +246,9 @@ void mujoco_period(benchmark::State& st) {
 
 #endif  // ICUB_BENCH_ORACLES
 
-// Removes --icub_iterations=N from argv (Google Benchmark rejects unknown flags).
+// --icub_iterations=N (tests/bench/bench_flags.hpp).
 bool parse_own_flags(int& argc, char** argv) {
-  constexpr const char* kFlag = "--icub_iterations=";
-  int out = 1;
-  for (int k = 1; k < argc; ++k) {
-    if (std::strncmp(argv[k], kFlag, std::strlen(kFlag)) == 0) {
-      char* end = nullptr;
-      g_fixed_iterations = std::strtol(argv[k] + std::strlen(kFlag), &end, 10);
-      if (end == nullptr || *end != '\0' || g_fixed_iterations <= 0) return false;
-    } else {
-      argv[out++] = argv[k];
-    }
-  }
-  argc = out;
-  argv[argc] = nullptr;
-  return true;
+  return strip_iterations_flag(argc, argv, g_fixed_iterations);
 }
 
 }  // namespace
