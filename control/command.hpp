@@ -7,7 +7,7 @@
 
 namespace icub::control {
 
-// Phases of the balancing state machine (control/balance_state_machine.hpp).
+// Phases of the controller's state machine (control/controller.hpp).
 enum class Phase : std::uint8_t {
   kStartup,  // waiting for the estimator (IMU heading, gyro bias)
   kTwoFeetBalance,
@@ -15,8 +15,11 @@ enum class Phase : std::uint8_t {
   kUnloadRight,     // right foot's normal force ramps to zero
   kLiftRight,       // right foot rises
   kOneFootBalance,  // on the left foot
+  kStep,            // the right foot swings to the capture-point target ([M4])
+  kTouchdown,       // the right foot loads, the CoM goes to the middle of the feet
   kSafeStop,        // joint damping and position hold; never zero torque
 };
+inline constexpr int kNumPhases = 9;
 
 const char* phase_name(Phase phase) noexcept;
 
@@ -30,6 +33,7 @@ enum FaultBit : std::uint32_t {
   kFaultQpInfeasible = 1u << 4,  // contact-wrench QP infeasible or capped
   kFaultTorqueSolve = 1u << 5,   // non-finite torque solution
   kFaultFall = 1u << 6,          // CoM or base outside the recoverable range
+  kFaultStepTimeout = 1u << 7,   // no touchdown within StepConfig::max_late_s after the step time
 };
 
 struct Command {

@@ -28,6 +28,10 @@ const char* phase_name(Phase phase) noexcept {
       return "lift_right";
     case Phase::kOneFootBalance:
       return "one_foot_balance";
+    case Phase::kStep:
+      return "step";
+    case Phase::kTouchdown:
+      return "touchdown";
     case Phase::kSafeStop:
       return "safe_stop";
   }
@@ -44,6 +48,11 @@ constexpr std::uint32_t kInputFaults =
 // The contact frame of a sole: its axes, origin on the contact plane below the sole origin.
 model::Vec3 contact_origin(const model::Se3& X_WSole) noexcept {
   return X_WSole.p + X_WSole.R * model::Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m);
+}
+
+// The sole lying flat with the heading it has.
+model::Mat3 flat(const model::Mat3& R) noexcept {
+  return Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), model::Vec3::UnitZ()).toRotationMatrix();
 }
 
 // Rotation vector of R_a R_b^T (world), the orientation error of b towards a.
@@ -108,6 +117,32 @@ void validate(const ControllerConfig& c) {
               q.com_target_x_m > r.x_min && q.com_target_x_m < r.x_max &&
               q.com_target_y_m > r.y_min && q.com_target_y_m < r.y_max,
           "sequence.com_target_*", "inside contact.cop_rectangle (m)");
+  const StepConfig& st = c.step;
+  require(std::isfinite(st.min_swing_fraction) && st.min_swing_fraction > 0.0 &&
+              st.min_swing_fraction < 1.0,
+          "step.min_swing_fraction", "in (0, 1)");
+  require(finite_nonneg(st.cop_margin_m) && 2.0 * st.cop_margin_m < r.x_max - r.x_min &&
+              2.0 * st.cop_margin_m < r.y_max - r.y_min,
+          "step.cop_margin_m", ">= 0 and less than half of contact.cop_rectangle's sides (m)");
+  require(finite_nonneg(st.capture_lead_s), "step.capture_lead_s", ">= 0 (s)");
+  require(finite_nonneg(st.max_late_s), "step.max_late_s", ">= 0 (s)");
+  require(finite_pos(st.load_duration_s), "step.load_duration_s", "> 0 (s)");
+  require(finite_pos(st.recentre_duration_s), "step.recentre_duration_s", "> 0 (s)");
+  const SwingConfig& sw = st.swing;
+  require(std::isfinite(sw.step_time_s) && sw.step_time_s >= 0.1 && sw.step_time_s <= 2.0,
+          "step.swing.step_time_s", "in [0.1, 2] (s)");
+  require(std::isfinite(sw.swing_height_m) && sw.swing_height_m >= 0.0 && sw.swing_height_m < 0.2,
+          "step.swing.swing_height_m", "in [0, 0.2) (m)");
+  require(finite_nonneg(sw.freeze_before_landing_s) && sw.freeze_before_landing_s < sw.step_time_s,
+          "step.swing.freeze_before_landing_s", ">= 0 and < step_time_s (s)");
+  require(finite_nonneg(sw.late_descent_mps), "step.swing.late_descent_mps", ">= 0 (m/s)");
+  const StepLimits& sl = st.limits;
+  require(finite_pos(sl.max_step_length_m) && finite_nonneg(sl.min_step_length_m) &&
+              finite_nonneg(sl.min_feet_distance_m) &&
+              std::max(sl.min_step_length_m, sl.min_feet_distance_m) < sl.max_step_length_m,
+          "step.limits.*_m", ">= 0, the minimum distances below max_step_length_m (m)");
+  require(std::isfinite(sl.min_lateral_offset_m) && sl.min_lateral_offset_m <= sl.max_step_length_m,
+          "step.limits.min_lateral_offset_m", "finite and <= max_step_length_m (m)");
   const SafetyConfig& f = c.safety;
   require(finite_nonneg(f.hold_kp_Nmprad) && finite_nonneg(f.hold_kd_Nmsprad), "safety.hold_k*",
           ">= 0");
@@ -132,7 +167,9 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
       config_((validate(config), config)),
       estimator_(model, config.estimator),
       wrench_problem_(config.contact),
-      torques_(posture_weights(config.postural)) {
+      torques_(posture_weights(config.postural)),
+      trigger_(config.step.trigger),
+      step_swing_(config.step.swing) {
   activate();
 }
 
@@ -153,6 +190,7 @@ void Controller::activate() noexcept {
   h_ang_integral_.setZero();
   tau_last_good_.setZero();
   invalid_input_ticks_ = 0;
+  trigger_.reset();
 }
 
 void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
@@ -185,6 +223,42 @@ model::Vec3 Controller::com_over_left_foot() const noexcept {
   return p;
 }
 
+// The trigger fired on one foot: plan the step from the right sole's current position.
+void Controller::start_step() noexcept {
+  const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
+  diag_.step_trigger_time_s = static_cast<double>(tick_) * config_.period_s;
+  enter(Phase::kStep);
+  update_step_target(-1.0);  // the prediction at the trigger (t = 0), before the swing starts
+  step_swing_.start(X_WR.p, step_target3_W_);
+}
+
+// The capture point at touchdown, the clamped target and (t >= 0) the swing reference's next
+// sample. LIP: predicted once, at the trigger; FLIP: every tick with the measured CoP.
+void Controller::update_step_target(double t) noexcept {
+  const EstimatedState& est = estimator_.state();
+  const StepConfig& sc = config_.step;
+  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  if (t < 0.0 || sc.model == PlacementModel::kFlip) {
+    CapturePointInputs in;
+    in.icp_W = est.icp_W;
+    in.cop_W = est.cop_W.head<2>();
+    in.omega0 = est.omega0;
+    in.elapsed_s = std::max(t, 0.0);
+    in.step_time_s = sc.swing.step_time_s + sc.capture_lead_s;
+    const StepPlacement p =
+        predicted_step_target(sc.model, in, config_.contact.cop_rectangle, planar_pose_of(X_WL),
+                              model::Foot::kLeft, sc.limits);
+    if (p.target.valid) {
+      placement_ = p;
+      step_target3_W_ = model::Vec3(p.swing_sole_W.x(), p.swing_sole_W.y(), X_WL.p.z());
+    }
+  }
+  diag_.capture_point_at_touchdown_W = placement_.capture_point_W;
+  diag_.step_target_W = step_target3_W_.head<2>();
+  diag_.step_clamped = placement_.target.clamped;
+  if (t >= 0.0) step_swing_.advance(config_.period_s, step_target3_W_);
+}
+
 // Phase transitions and the CoM reference of this tick.
 void Controller::update_references() noexcept {
   const EstimatedState& est = estimator_.state();
@@ -197,6 +271,7 @@ void Controller::update_references() noexcept {
       break;
     case Phase::kTwoFeetBalance:
       if (one_foot_requested_) {
+        one_foot_requested_ = false;
         com_shift_.from = diag_.p_WCom_ref;
         com_shift_.to = com_over_left_foot();
         com_shift_.duration_s = seq.shift_duration_s;
@@ -219,6 +294,51 @@ void Controller::update_references() noexcept {
       if (t >= seq.lift_duration_s) enter(Phase::kOneFootBalance);
       break;
     case Phase::kOneFootBalance:
+      if (config_.step.enabled) {
+        trigger_.update(config_.contact.cop_rectangle,
+                        planar_pose_of(model::frame_pose(data_, model::Frame::kLeftSole)),
+                        est.icp_W);
+        diag_.support = trigger_.geometry();
+        if (trigger_.fired()) start_step();
+      }
+      break;
+    case Phase::kStep: {
+      const StepConfig& sc = config_.step;
+      const double T = sc.swing.step_time_s;
+      if (est.feet[kRight].in_contact && t >= sc.min_swing_fraction * T) {
+        // Touchdown: load the right foot, CoM to the middle of the feet's rectangle centres.
+        const model::FootRectangle& r = config_.contact.cop_rectangle;
+        const model::Vec3 centre(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max),
+                                 -model::kSoleAboveContactPlane_m);
+        const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+        const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
+        contact_orientation_ref_[kRight] = flat(X_WR.R);
+        // The CoM reference starts from the CoM's own state (it still moves) and comes to rest
+        // at the middle of the feet: a quintic, so the PD does not brake against the motion.
+        recentre_p0_ = est.p_WCom.head<2>();
+        recentre_v0_ = est.v_WCom.head<2>();
+        com_shift_.from = diag_.p_WCom_ref;
+        com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
+        com_shift_.to.z() = diag_.p_WCom_ref.z();
+        com_shift_.duration_s = sc.recentre_duration_s;
+        diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
+        enter(Phase::kTouchdown);
+      } else if (t > T + sc.max_late_s) {
+        command_.faults |= kFaultStepTimeout;
+        enter(Phase::kSafeStop);
+      }
+      break;
+    }
+    case Phase::kTouchdown:
+      if (t >= config_.step.recentre_duration_s) {
+        com_initial_W_ = com_shift_.to;
+        com_offset_p_.setZero();
+        com_offset_v_.setZero();
+        com_offset_a_.setZero();
+        trigger_.reset();
+        enter(Phase::kTwoFeetBalance);
+      }
+      break;
     case Phase::kSafeStop:
       break;
   }
@@ -237,6 +357,38 @@ void Controller::update_references() noexcept {
       com_shift_.to = com_over_left_foot();
       com_shift_.sample(t, diag_.p_WCom_ref, diag_.v_WCom_ref, diag_.a_WCom_ref);
       break;
+    case Phase::kStep:
+    {
+      // The CoM falls toward the step as a LIP about the stance CoP nearest the ICP: the
+      // horizontal force then points from that CoP through the CoM, the wrench the foot can
+      // give without a moment about the CoM. A zero horizontal force (the CoM as its own
+      // reference) would need a CoP outside the foot; the QP's compromise rolls the robot.
+      update_step_target(t);
+      const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+      const model::FootRectangle& r = config_.contact.cop_rectangle;
+      const double m = config_.step.cop_margin_m;
+      model::Vec3 icp_L =
+          X_WL.R.transpose() * (model::Vec3(est.icp_W.x(), est.icp_W.y(), X_WL.p.z()) - X_WL.p);
+      icp_L.x() = std::clamp(icp_L.x(), r.x_min + m, r.x_max - m);
+      icp_L.y() = std::clamp(icp_L.y(), r.y_min + m, r.y_max - m);
+      icp_L.z() = -model::kSoleAboveContactPlane_m;
+      const Eigen::Vector2d cop = X_WL.act(icp_L).head<2>();
+      diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
+      diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
+      diag_.v_WCom_ref.z() = 0.0;
+      diag_.a_WCom_ref.setZero();
+      diag_.a_WCom_ref.head<2>() = est.omega0 * est.omega0 * (est.p_WCom.head<2>() - cop);
+      break;
+    }
+    case Phase::kTouchdown: {
+      Eigen::Vector2d p, v, a;
+      quintic_to_rest(recentre_p0_, recentre_v0_, Eigen::Vector2d::Zero(), com_shift_.to.head<2>(),
+                      com_shift_.duration_s, t, p, v, a);
+      diag_.p_WCom_ref << p, com_shift_.to.z();
+      diag_.v_WCom_ref << v, 0.0;
+      diag_.a_WCom_ref << a, 0.0;
+      break;
+    }
     default:
       diag_.p_WCom_ref = com_over_left_foot();
       diag_.v_WCom_ref.setZero();
@@ -302,12 +454,20 @@ bool Controller::balance() noexcept {
     feet[i].f_min_N = config_.contact.min_normal_force_N;
     feet[i].f_max_N = std::numeric_limits<double>::infinity();
   }
-  const bool swinging =
-      command_.phase == Phase::kLiftRight || command_.phase == Phase::kOneFootBalance;
+  const bool swinging = command_.phase == Phase::kLiftRight ||
+                        command_.phase == Phase::kOneFootBalance || command_.phase == Phase::kStep;
   if (command_.phase == Phase::kUnloadRight) {
     const MinJerkProfile s = min_jerk(t, config_.sequence.unload_duration_s);
     feet[kRight].f_max_N = unload_start_force_N_ * (1.0 - s.s);
     feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
+  }
+  if (command_.phase == Phase::kTouchdown) {
+    // The landed foot takes load progressively: its normal-force bound ramps from zero.
+    const double s = min_jerk(t, config_.step.load_duration_s).s;
+    if (s < 1.0) {
+      feet[kRight].f_max_N = s * mass * -model_.gravity_W.z();
+      feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
+    }
   }
   if (swinging) feet[kRight].active = false;
 
@@ -346,18 +506,30 @@ bool Controller::balance() noexcept {
         cg.kp_1ps2 * rotation_error(contact_orientation_ref_[i], X_WSole[i].R);
   }
   if (swinging) {
-    const MinJerkProfile s = command_.phase == Phase::kLiftRight
-                                 ? min_jerk(t, config_.sequence.lift_duration_s)
-                                 : MinJerkProfile{1.0, 0.0, 0.0};
-    const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
-    const model::Vec3 p_ref = swing_start_W_.p + s.s * lift;
-    const model::Vec3 v_ref = s.ds * lift;
-    const model::Vec3 a_ref = s.dds * lift;
+    model::Vec3 p_ref, v_ref, a_ref;
+    model::Mat3 R_ref;
+    if (command_.phase == Phase::kStep) {
+      // The step: the swing reference, the sole flat and parallel to the stance foot.
+      const SwingSample& sw = step_swing_.sample();
+      p_ref = sw.p;
+      v_ref = sw.v;
+      a_ref = sw.a;
+      R_ref = flat(X_WSole[kLeft].R);
+    } else {
+      const MinJerkProfile s = command_.phase == Phase::kLiftRight
+                                   ? min_jerk(t, config_.sequence.lift_duration_s)
+                                   : MinJerkProfile{1.0, 0.0, 0.0};
+      const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
+      p_ref = swing_start_W_.p + s.s * lift;
+      v_ref = s.ds * lift;
+      a_ref = s.dds * lift;
+      R_ref = swing_start_W_.R;
+    }
     diag_.p_WSwing_ref = p_ref;
     const SwingGains& sg = config_.swing;
     a_des.segment<3>(6) = a_ref + sg.kd_1ps * (v_ref - v_Sole[kRight].head<3>()) +
                           sg.kp_1ps2 * (p_ref - X_WSole[kRight].p);
-    a_des.segment<3>(9) = sg.kp_1ps2 * rotation_error(swing_start_W_.R, X_WSole[kRight].R) -
+    a_des.segment<3>(9) = sg.kp_1ps2 * rotation_error(R_ref, X_WSole[kRight].R) -
                           sg.kd_1ps * v_Sole[kRight].tail<3>();
   }
 

@@ -33,6 +33,14 @@ struct ControllerDiagnostics {
       model::Vec3::Zero()};  // per foot, on the contact plane (valid when active)
   model::Vec3 cop_qp_global_W = model::Vec3::Zero();
   model::Vec3 p_WSwing_ref = model::Vec3::Zero();  // right sole reference while it swings
+  // Stepping: the trigger's geometry, the predicted capture point at touchdown and the target
+  // (the right sole origin), world xy, m.
+  SupportGeometry support;
+  Eigen::Vector2d capture_point_at_touchdown_W = Eigen::Vector2d::Zero();
+  Eigen::Vector2d step_target_W = Eigen::Vector2d::Zero();
+  bool step_clamped = false;
+  double step_trigger_time_s = -1.0;
+  double touchdown_time_s = -1.0;
   model::JointVector tau_unsaturated_Nm = model::JointVector::Zero();
   model::JointVector tau_posture_Nm = model::JointVector::Zero();  // tau_0 of the torque problem
   int consecutive_failures = 0;
@@ -71,6 +79,8 @@ class Controller {
  private:
   void enter(Phase phase) noexcept;
   void update_references() noexcept;
+  void start_step() noexcept;
+  void update_step_target(double t) noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
   bool balance() noexcept;
   void safe_stop_torques() noexcept;
@@ -97,6 +107,11 @@ class Controller {
   MinJerkSegment<model::Vec3> com_shift_;
   double unload_start_force_N_ = 0.0;
   model::Se3 swing_start_W_;
+  StepTrigger trigger_;
+  SwingTrajectory step_swing_;
+  StepPlacement placement_;
+  model::Vec3 step_target3_W_ = model::Vec3::Zero();
+  Eigen::Vector2d recentre_p0_ = Eigen::Vector2d::Zero(), recentre_v0_ = Eigen::Vector2d::Zero();
   model::Mat3 base_orientation_ref_ = model::Mat3::Identity();
   std::array<model::Mat3, 2> contact_orientation_ref_{model::Mat3::Identity(),
                                                       model::Mat3::Identity()};

@@ -2,8 +2,12 @@
 // simulation for the 1 kHz profile; docs/ARCHITECTURE.md says where they come from.
 #pragma once
 
+#include "control/capture_point.hpp"
 #include "control/contact_wrench_problem.hpp"
 #include "control/estimator.hpp"
+#include "control/foot_placement.hpp"
+#include "control/step_trigger.hpp"
+#include "control/swing_trajectory.hpp"
 
 namespace icub::control {
 
@@ -55,10 +59,12 @@ struct FrictionCompensation {
   double viscous_fraction = 0.0;
 };
 
-// Motion task of a sole out of contact (its position and orientation).
+// Motion task of a sole out of contact (its position and orientation), a critically damped
+// PD. 400 1/s^2 let the sole lag its reference by 1.4 cm
+// while landing, the touchdown came 70 ms late and the ICP ran past the new foot.
 struct SwingGains {
-  double kp_1ps2 = 400.0;
-  double kd_1ps = 40.0;
+  double kp_1ps2 = 1600.0;
+  double kd_1ps = 80.0;
 };
 
 // The paper's set-up sequence: two feet -> CoM over the left foot -> unload -> lift -> one foot.
@@ -74,6 +80,29 @@ struct SequenceConfig {
   // the right leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
   // allows (iCub's knee extends to 4 deg only); without it the right knee hits its stop.
   double com_lowering_m = 0.02;
+};
+
+// The stepping strategy on one foot (paper III, [M4]): the trigger on the ICP leaving the left
+// foot's control rectangle (the CoP's reach), the target from eq. 7 (LIP, at the trigger) or eq. 8
+// (FLIP, every tick) clamped to the reachable set, the swing reference, touchdown and recentring.
+struct StepConfig {
+  bool enabled = true;
+  PlacementModel model = PlacementModel::kFlip;
+  StepTriggerConfig trigger;
+  StepLimits limits;
+  SwingConfig swing;
+  // Touchdown is the swing foot's contact (the estimator's hysteresis) once this fraction of
+  // the step time has passed; earlier contact is taken as a stumble and ignored.
+  double min_swing_fraction = 0.4;
+  // During the swing the CoM falls about the stance CoP nearest the ICP, this far inside the
+  // control rectangle (the QP's CoP bound), m.
+  double cop_margin_m = 0.01;
+  // The capture point is predicted this long after the planned touchdown: the ICP diverges
+  // until the landed foot carries load (tracking lag, the load ramp), s.
+  double capture_lead_s = 0.1;
+  double max_late_s = 0.3;           // no touchdown by T + this: safe stop (kFaultStepTimeout)
+  double load_duration_s = 0.15;     // the landed foot's normal-force bound ramps up over this
+  double recentre_duration_s = 1.5;  // the CoM goes to the middle of the feet over this
 };
 
 // Safe stop: joint position hold around the posture at entry, with the last good torques as
@@ -97,6 +126,7 @@ struct ControllerConfig {
   SwingGains swing;
   FrictionCompensation friction;
   SequenceConfig sequence;
+  StepConfig step;
   SafetyConfig safety;
 };
 

@@ -71,7 +71,7 @@ struct BalanceOptions {
   bool progress = true;   // one line per simulated second on the error stream
 };
 
-inline constexpr int kNumPhases = 7;  // control::Phase values
+inline constexpr int kNumPhases = control::kNumPhases;
 
 struct BalanceSummary {
   double simulated_s = 0.0;
@@ -81,7 +81,8 @@ struct BalanceSummary {
   std::int64_t rows = 0;           // CSV rows (header excluded)
 
   // First entry into each phase (index: control::Phase), s; < 0: never.
-  std::array<double, kNumPhases> phase_entered_s{-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -1.0};
+  std::array<double, kNumPhases> phase_entered_s{-1.0, -1.0, -1.0, -1.0, -1.0,
+                                                 -1.0, -1.0, -1.0, -1.0};
   control::Phase final_phase = control::Phase::kStartup;
   std::uint32_t faults = 0;  // the last command's (sticky) fault mask
 

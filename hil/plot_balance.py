@@ -21,10 +21,11 @@ except ImportError as e:  # icub-sil turns this into a warning
     print(f"plot_balance.py: {e}", file=sys.stderr)
     sys.exit(3)
 
-PHASES = ["startup", "two feet", "CoM shift", "unload right", "lift right", "one foot",
-          "safe stop"]
-PHASE_COLOURS = ["#dddddd", "#e8f1fb", "#fdf1dc", "#fbe3e3", "#efe4f7", "#e2f4e2", "#ff9999"]
-SINGLE_SUPPORT = (4, 5)
+PHASES = ["startup", "two feet", "CoM shift", "unload right", "lift right", "one foot", "step",
+          "touchdown", "safe stop"]
+PHASE_COLOURS = ["#dddddd", "#e8f1fb", "#fdf1dc", "#fbe3e3", "#efe4f7", "#e2f4e2", "#fff3b0",
+                 "#d9f0f0", "#ff9999"]
+SINGLE_SUPPORT = (4, 5, 6)
 
 
 def main(argv):

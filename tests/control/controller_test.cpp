@@ -135,6 +135,15 @@ TEST(Controller, ConfigErrorsNameTheField) {
   c = ControllerConfig{};
   c.estimator.contact_on_N = 1.0;  // below contact_off_N: the estimator's own check
   EXPECT_NE(message_of(c).find("EstimatorConfig."), std::string::npos);
+  c = ControllerConfig{};
+  c.step.min_swing_fraction = 1.5;
+  EXPECT_NE(message_of(c).find("step.min_swing_fraction"), std::string::npos);
+  c = ControllerConfig{};
+  c.step.limits.min_feet_distance_m = 0.4;  // beyond max_step_length_m
+  EXPECT_NE(message_of(c).find("step.limits."), std::string::npos);
+  c = ControllerConfig{};
+  c.step.swing.step_time_s = -1.0;  // the swing trajectory's own check
+  EXPECT_NE(message_of(c).find("step_time_s"), std::string::npos);
   EXPECT_EQ(message_of(ControllerConfig{}), "");
 }
 

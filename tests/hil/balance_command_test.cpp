@@ -86,9 +86,11 @@ TEST(BalanceCommand, HoldsOneFootAndRejectsHalfTheBalancingBoundPush) {
 
   EXPECT_NEAR(s.simulated_s, 7.2, 1e-9);
   EXPECT_FALSE(s.duration_extended);
-  for (int p = 0; p < kNumPhases - 1; ++p) {
+  // The set-up sequence, all of it; the push is too small for a step.
+  for (int p = 0; p <= static_cast<int>(Phase::kOneFootBalance); ++p) {
     EXPECT_GE(s.phase_entered_s[p], 0.0) << control::phase_name(static_cast<Phase>(p));
   }
+  EXPECT_LT(s.phase_entered_s[static_cast<int>(Phase::kStep)], 0.0);
   EXPECT_LT(s.phase_entered_s[static_cast<int>(Phase::kSafeStop)], 0.0);
   EXPECT_LT(s.phase_entered_s[static_cast<int>(Phase::kOneFootBalance)], 5.0);
   EXPECT_TRUE(s.one_foot_held);
