@@ -173,6 +173,17 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
   activate();
 }
 
+bool Controller::set_step_config(const StepConfig& step) {
+  if (command_.phase == Phase::kStep || command_.phase == Phase::kTouchdown) return false;
+  ControllerConfig c = config_;
+  c.step = step;
+  validate(c);
+  config_ = c;
+  trigger_ = StepTrigger(step.trigger);
+  step_swing_ = SwingTrajectory(step.swing);
+  return true;
+}
+
 void Controller::activate() noexcept {
   estimator_.reset();
   wrench_problem_.reset_warm_start();
@@ -238,7 +249,10 @@ void Controller::update_step_target(double t) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
   const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
-  if (t < 0.0 || sc.model == PlacementModel::kFlip) {
+  // Held once the swing reference has frozen its target: the diagnostics then report the
+  // target the foot lands on.
+  const bool frozen = t >= 0.0 && step_swing_.target_frozen();
+  if (t < 0.0 || (sc.model == PlacementModel::kFlip && !frozen)) {
     CapturePointInputs in;
     in.icp_W = est.icp_W;
     in.cop_W = est.cop_W.head<2>();
@@ -357,8 +371,7 @@ void Controller::update_references() noexcept {
       com_shift_.to = com_over_left_foot();
       com_shift_.sample(t, diag_.p_WCom_ref, diag_.v_WCom_ref, diag_.a_WCom_ref);
       break;
-    case Phase::kStep:
-    {
+    case Phase::kStep: {
       // The CoM falls toward the step as a LIP about the stance CoP nearest the ICP: the
       // horizontal force then points from that CoP through the CoM, the wrench the foot can
       // give without a moment about the CoM. A zero horizontal force (the CoM as its own

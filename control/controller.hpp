@@ -69,6 +69,11 @@ class Controller {
     wrench_problem_.set_parameters(params);
   }
 
+  // Stepping parameters (step time, placement model, limits, on/off) from the next trigger on;
+  // configure time: validates (std::invalid_argument naming the field) and is refused (false,
+  // nothing changed) while a step is under way (kStep, kTouchdown).
+  bool set_step_config(const StepConfig& step);
+
   Phase phase() const noexcept { return command_.phase; }
   const Command& command() const noexcept { return command_; }
   const EstimatedState& estimate() const noexcept { return estimator_.state(); }

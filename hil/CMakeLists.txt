@@ -10,17 +10,24 @@ find_package(Python3 COMPONENTS Interpreter)
 icub_add_library(icub_hil_inprocess INTERFACE DEPS icub_control icub_sim icub_sim_scenario)
 
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
-icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp DEPS icub_hil_inprocess)
-# The plot runs hil/plot_balance.py with the interpreter found here; without one, --plot warns.
-target_compile_definitions(icub_hil_balance_command PRIVATE
-  ICUB_PLOT_BALANCE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_balance.py")
+# Output files, temporary CSVs and the plot scripts (run with the interpreter found here; without
+# one, --plot warns).
+icub_add_library(icub_hil_run_files SOURCES run_files.cpp DEPS icub_control)
+target_compile_definitions(icub_hil_run_files PRIVATE
+  ICUB_HIL_SCRIPT_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 if(Python3_Interpreter_FOUND)
-  target_compile_definitions(icub_hil_balance_command PRIVATE
-    ICUB_PYTHON3="${Python3_EXECUTABLE}")
+  target_compile_definitions(icub_hil_run_files PRIVATE ICUB_PYTHON3="${Python3_EXECUTABLE}")
 else()
-  message(WARNING "hil: no Python 3 interpreter: `icub-sil balance --plot` will only warn")
+  message(WARNING "hil: no Python 3 interpreter: the commands' --plot will only warn")
 endif()
+
+icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
+                 DEPS icub_hil_inprocess icub_hil_run_files)
+
+icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
+                 push_recovery_command.cpp DEPS icub_hil_inprocess icub_hil_run_files)
 
 add_executable(icub-sil main.cpp model_summary.cpp)
 target_link_libraries(icub-sil PRIVATE icub_model icub_control icub_sim icub_sim_scenario
-                      icub_hil_sim_command icub_hil_balance_command icub_flags CLI11::CLI11)
+                      icub_hil_sim_command icub_hil_balance_command
+                      icub_hil_push_experiment icub_flags CLI11::CLI11)

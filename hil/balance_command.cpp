@@ -1,32 +1,25 @@
 #include "hil/balance_command.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <ostream>
-#include <spawn.h>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
-#include <sys/wait.h>
-
 #include "hil/csv_row.hpp"
 #include "hil/inprocess_loop.hpp"
+#include "hil/run_files.hpp"
+#include "hil/sim_truth.hpp"
 #include "model/centroidal.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/kinematics.hpp"
-
-extern char** environ;
 
 namespace icub::hil {
 namespace {
@@ -38,85 +31,7 @@ constexpr double kPushDuration_s = 0.1;
 constexpr double kPushDelay_s = 2.0;    // default push: this long after one-foot balance
 constexpr double kSettleDelay_s = 2.0;  // the push is judged this long after its end
 constexpr double kSettleSpeed_mps = 0.01;
-constexpr double kAfterFall_s = 0.5;    // the run goes on this long after a fall, for the log
-constexpr int kScriptNoMatplotlib = 3;  // plot_balance.py's exit status without matplotlib
-
-// The simulator's truth at the current state: placements, CoM and its velocity.
-struct Truth {
-  model::Data data;
-  Eigen::Vector2d icp = Eigen::Vector2d::Zero();
-};
-
-void update_truth(const sim::Simulator& sim, Truth& t) noexcept {
-  const model::Model& m = sim.model();
-  model::forward_kinematics(m, t.data, sim.state().q, sim.state().v);
-  model::centroidal_bias(m, t.data);
-  // ICP with z0 above the contact plane z = 0.
-  const double w0 = std::sqrt(m.gravity_W.norm() / std::max(t.data.p_WCom.z(), 0.05));
-  t.icp = t.data.p_WCom.head<2>() + t.data.v_WCom.head<2>() / w0;
-}
-
-// A foot's 4 box corners on the ground (true pose), appended to pts from index n.
-void foot_corners_xy(const Truth& t, model::Foot foot, Eigen::Vector2d* pts) noexcept {
-  const model::Se3& X = model::frame_pose(t.data, model::sole_frame(foot));
-  for (int c = 0; c < 4; ++c) pts[c] = X.act(model::foot_corner(foot, c)).head<2>();
-}
-
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) noexcept {
-  return a.x() * b.y() - a.y() * b.x();
-}
-
-// Signed margin of p inside the convex hull of pts (positive inside: the distance to the nearest
-// edge; negative outside, at most the distance in magnitude). Fixed size, no heap.
-template <std::size_t N>
-double hull_margin(std::array<Eigen::Vector2d, N> pts, const Eigen::Vector2d& p) noexcept {
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  // Andrew's monotone chain, counter-clockwise.
-  std::array<Eigen::Vector2d, 2 * N> h;
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < N; ++i) {
-    while (k >= 2 && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0.0) --k;
-    h[k++] = pts[i];
-  }
-  for (std::size_t i = N - 1, lower = k + 1; i-- > 0;) {
-    while (k >= lower && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0.0) --k;
-    h[k++] = pts[i];
-  }
-  double margin = 1e9;
-  for (std::size_t i = 0; i + 1 < k; ++i) {
-    const Eigen::Vector2d e = h[i + 1] - h[i];
-    margin = std::min(margin, cross(e, p - h[i]) / e.norm());
-  }
-  return margin;
-}
-
-double lowest_corner_z(const Truth& t, model::Foot foot) noexcept {
-  const model::Se3& X = model::frame_pose(t.data, model::sole_frame(foot));
-  double z = 1e9;
-  for (int c = 0; c < 4; ++c) z = std::min(z, X.act(model::foot_corner(foot, c)).z());
-  return z;
-}
-
-std::string fault_names(std::uint32_t faults) {
-  if (faults == 0) return "none";
-  static constexpr std::pair<std::uint32_t, const char*> kNames[] = {
-      {control::kFaultInvalidJoint, "invalid_joint"},
-      {control::kFaultInvalidImu, "invalid_imu"},
-      {control::kFaultInvalidFt, "invalid_ft"},
-      {control::kFaultStaleSensor, "stale_sensor"},
-      {control::kFaultQpInfeasible, "qp_infeasible"},
-      {control::kFaultTorqueSolve, "torque_solve"},
-      {control::kFaultFall, "fall"}};
-  std::string s;
-  for (const auto& [bit, name] : kNames) {
-    if (!(faults & bit)) continue;
-    if (!s.empty()) s += '|';
-    s += name;
-  }
-  return s;
-}
+constexpr double kAfterFall_s = 0.5;  // the run goes on this long after a fall, for the log
 
 std::vector<std::string> csv_columns() {
   std::vector<std::string> c = {"time_s", "phase", "faults"};
@@ -167,16 +82,6 @@ void validate(const BalanceOptions& o) {
   require(std::isfinite(n) && n > 1e-9, "--push-direction: expected a non-zero vector X Y");
   require(o.every >= 1, "--every: expected an integer >= 1");
   require(o.precision >= 1 && o.precision <= 17, "--precision: expected an integer in 1..17");
-}
-
-// Throws unless path can be opened for writing; leaves no new file behind.
-void check_writable(const std::string& path, const char* what) {
-  const bool existed = std::filesystem::exists(path);
-  {
-    std::ofstream f(path, std::ios::binary | std::ios::app);
-    if (!f) throw std::runtime_error(path + ": cannot open the " + what + " for writing");
-  }
-  if (!existed) std::filesystem::remove(path);
 }
 
 }  // namespace
@@ -500,55 +405,22 @@ std::string format_balance_summary(const BalanceSummary& s) {
 }
 
 bool plot_balance(const std::string& csv_path, const std::string& png_path, std::ostream& err) {
-#if defined(ICUB_PYTHON3) && defined(ICUB_PLOT_BALANCE_SCRIPT)
-  const std::string python = ICUB_PYTHON3;
-  std::vector<std::string> args = {python, ICUB_PLOT_BALANCE_SCRIPT, csv_path, png_path};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) {
-    err << "icub-sil balance: warning: cannot run " << python << " (" << std::strerror(rc)
-        << "): no plot\n";
-    return false;
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error("--plot: waitpid failed");
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
-  if (WIFEXITED(status) && WEXITSTATUS(status) == kScriptNoMatplotlib) {
-    err << "icub-sil balance: warning: " << python
-        << " cannot import matplotlib (Debian: apt-get install python3-matplotlib): no plot\n";
-    return false;
-  }
-  throw std::runtime_error(std::string("--plot: ") + ICUB_PLOT_BALANCE_SCRIPT +
-                           " failed (see its message above)");
-#else
-  (void)csv_path;
-  (void)png_path;
-  err << "icub-sil balance: warning: built without a Python 3 interpreter: no plot\n";
-  return false;
-#endif
+  return run_plot_script(std::string(hil_script_dir()) + "/plot_balance.py", csv_path, png_path,
+                         "icub-sil balance", err);
 }
 
 int balance_command(const BalanceOptions& options, std::ostream& out, std::ostream& err) {
-  std::string temp_csv;
   try {
     validate(options);
     if (!options.csv_path.empty()) check_writable(options.csv_path, "CSV file");
     if (!options.plot_path.empty()) check_writable(options.plot_path, "plot file");
     std::string csv_path = options.csv_path;
     BalanceOptions run_options = options;
+    std::unique_ptr<TempCsv> temp_csv;
     if (csv_path.empty() && !options.plot_path.empty()) {
       // The plot reads a CSV: a temporary one, removed afterwards.
-      std::string pattern =
-          (std::filesystem::temp_directory_path() / "icub-sil-balance-XXXXXX.csv").string();
-      const int fd = mkstemps(pattern.data(), 4);
-      if (fd < 0) throw std::runtime_error("--plot: cannot create a temporary CSV file");
-      close(fd);
-      temp_csv = csv_path = pattern;
+      temp_csv = std::make_unique<TempCsv>("icub-sil-balance");
+      csv_path = temp_csv->path();
       run_options.every = 1;
     }
 
@@ -574,10 +446,8 @@ int balance_command(const BalanceOptions& options, std::ostream& out, std::ostre
         out << "  plot: skipped (see the warning)\n";
       }
     }
-    if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
     return summary.fall.fallen || summary.final_phase == Phase::kSafeStop ? 1 : 0;
   } catch (const std::exception& e) {
-    if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
     err << "icub-sil balance: error: " << e.what() << '\n';
     return 2;
   }

@@ -2,8 +2,8 @@
 // one process, lockstep, no CAN (hil/inprocess_loop.hpp). Stands on two feet, optionally moves
 // onto the left foot (the paper's set-up sequence), optionally takes a lateral push on the chest,
 // prints one progress line per simulated second on stderr and a summary on stdout, writes a CSV
-// log and a PNG plot (hil/plot_balance.py). The default `icub-sil` run until the push-recovery
-// SIL exists. Configure-time code: allocates, throws, does I/O; the loop's tick does not allocate.
+// log and a PNG plot (hil/plot_balance.py).
+// Configure-time code: allocates, throws, does I/O; the loop's tick does not allocate.
 //
 // Options (icub-sil balance --help):
 //   --duration S         simulated seconds (default 8; without it the run is extended to 2 s
@@ -33,7 +33,7 @@
 // CSV: a header row, then one row per logged tick from t = one period on; world frame, SI.
 // "true" values come from the simulator, "est" from the controller's estimator.
 //   time_s; phase (0 startup, 1 two_feet_balance, 2 shift_com_to_left, 3 unload_right,
-//   4 lift_right, 5 one_foot_balance, 6 safe_stop); faults (control::FaultBit mask, sticky);
+//   4 lift_right, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop); faults (control::FaultBit mask, sticky);
 //   com_{x,y,z}_m (true), com_est_{x,y,z}_m, com_ref_{x,y,z}_m; icp_{x,y}_m (true),
 //   icp_est_{x,y}_m; cop_est_{x,y}_m (global CoP from the F/T sensors), cop_qp_{x,y}_m (the
 //   contact-wrench QP's global CoP); {l,r}_fn_est_N (estimated normal forces), {l,r}_fz_N (true:

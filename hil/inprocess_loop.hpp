@@ -61,6 +61,8 @@ class InProcessLoop {
   }
 
   sim::Simulator& sim() noexcept { return sim_; }
+  const sim::Simulator& sim() const noexcept { return sim_; }
+  const control::Controller& controller() const noexcept { return controller_; }
   sim::SensorModel& sensors() noexcept { return sensors_; }
   const sim::SensorReadings& readings() const noexcept { return readings_; }
   control::SensorState& sensor_state() noexcept { return state_; }

@@ -1,13 +1,16 @@
-// icub-sil: the project's main executable. Until the push-recovery SIL over CAN exists [M6], its
-// default is the balancing controller around the simulator in one process: `icub-sil` alone runs
-// `icub-sil balance --push-j0 0.5` (moves onto the left foot from 0.5 s, a push of half the
-// balancing bound J0 on the chest toward the right 2 s after one-foot balance is reached) and
-// accepts the balance options before any subcommand.
-//   icub-sil [balance options]
+// icub-sil: the project's main executable. Until the SIL over CAN exists [M6], its default is the
+// paper's push-recovery experiment around the simulator in one process: `icub-sil` alone runs
+// `icub-sil push-recovery` (two feet -> one foot on the left -> a push on the chest toward the
+// right 1.35 s later -> a step chosen by the capture point -> rest on two feet) and accepts the
+// push-recovery options before any subcommand.
+//   icub-sil [push-recovery options]
+//   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
+//            --push-impulse NS] [--step-time S] [--seed N] [--mass-spread S] [--csv FILE]
+//            [--plot FILE.png] [--quiet]                  (hil/push_recovery_command.hpp)
+//   icub-sil push-sweep [options]                         (hil/push_sweep_command.hpp)
 //   icub-sil balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F]
 //            [--push-at S] [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE]
-//            [--every N]
-//            [--precision D] [--plot FILE.png] [--quiet]      (hil/balance_command.hpp)
+//            [--every N] [--precision D] [--plot FILE.png] [--quiet]  (hil/balance_command.hpp)
 //   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
 //   icub-sil model-summary
 #include <cstdio>
@@ -18,6 +21,7 @@
 
 #include "hil/balance_command.hpp"
 #include "hil/model_summary.hpp"
+#include "hil/push_recovery_command.hpp"
 #include "hil/sim_command.hpp"
 
 namespace {
@@ -57,54 +61,32 @@ void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quie
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
-// What the default run does, with the options given: printed before it starts.
-std::string describe_default_run(const icub::hil::BalanceOptions& o) {
-  char buf[256];
-  std::string s =
-      "icub-sil: no subcommand: `icub-sil balance --push-j0 0.5` (the options given apply): the "
-      "balancing controller around the simulated iCub, in process, no CAN. It stands on two feet";
-  if (o.one_foot_at_s >= 0.0) {
-    std::snprintf(buf, sizeof buf, ", moves onto the left foot from %.2f s", o.one_foot_at_s);
-    s += buf;
-  }
-  if (o.push_impulse_Ns > 0.0 || o.push_j0_fraction > 0.0) {
-    if (o.push_j0_fraction > 0.0) {
-      std::snprintf(buf, sizeof buf,
-                    " and takes a push of %.2f J0 (J0 = m w0 r_max, the bound of "
-                    "balancing without a step)",
-                    o.push_j0_fraction);
-    } else {
-      std::snprintf(buf, sizeof buf, " and takes a push of %.3f N s", o.push_impulse_Ns);
-    }
-    s += buf;
-    std::snprintf(buf, sizeof buf, " on the chest toward (%+.2f, %+.2f)", o.push_direction_xy[0],
-                  o.push_direction_xy[1]);
-    s += buf;
-    if (o.push_direction_xy[0] == 0.0 && o.push_direction_xy[1] < 0.0) s += " (its right)";
-    if (o.push_at_s >= 0.0) {
-      std::snprintf(buf, sizeof buf, " at %.3f s", o.push_at_s);
-      s += buf;
-    } else {
-      s += o.one_foot_at_s >= 0.0 ? ", 2 s after reaching one-foot balance" : " at 2 s";
-    }
-  }
-  s += ". `icub-sil --help`: the options and the subcommands balance, sim, model-summary.";
-  // Wrapped at 100 columns, continuation lines indented.
-  std::string out, line;
-  std::size_t start = 0;
-  while (start < s.size()) {
-    std::size_t end = s.find(' ', start);
-    if (end == std::string::npos) end = s.size();
-    if (!line.empty() && line.size() + end - start > 98) {
-      out += line + '\n';
-      line = "  ";
-    } else if (!line.empty()) {
-      line += ' ';
-    }
-    line.append(s, start, end - start);
-    start = end + 1;
-  }
-  return out + line + '\n';
+// The push-recovery options on app (the subcommand, or the main app for the default run).
+void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o, bool& quiet) {
+  app.add_option("experiment", o.experiment_path,
+                 "Experiment file (YAML, hil/push_experiment.hpp; default: the built-in paper "
+                 "experiment, as hil/scenarios/paper_push_recovery.yaml)");
+  app.add_option("--model", o.placement_model,
+                 "Foot placement model: flip (eq. 8, refined every tick) or lip (eq. 7)")
+      ->check(CLI::IsMember({"flip", "lip"}));
+  app.add_flag("--no-step", o.no_step, "Stepping disabled: balancing alone");
+  auto* j0 = app.add_option("--push-j0", o.push_j0_fraction,
+                            "Push impulse as a fraction of J0 = m w0 r_max (the bound of "
+                            "balancing alone)")
+                 ->check(CLI::NonNegativeNumber);
+  auto* impulse = app.add_option("--push-impulse", o.push_impulse_Ns, "Push impulse, N s")
+                      ->check(CLI::NonNegativeNumber);
+  impulse->excludes(j0);
+  app.add_option("--step-time", o.step_time_s, "Step time T, s (0.2 .. 2)")
+      ->check(CLI::Range(0.2, 2.0));
+  app.add_option("--seed", o.seed, "Sensor noise seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--mass-spread", o.mass_spread,
+                 "Model mismatch: every body's mass x U[1 - S, 1 + S] (seed --mass-seed)")
+      ->check(CLI::Range(0.0, 0.49));
+  app.add_option("--mass-seed", o.mass_seed, "Seed of the mass mismatch (default 42)");
+  app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
+  app.add_option("--plot", o.plot_path, "Plot the paper's figures to this PNG (matplotlib)");
+  app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
 }  // namespace
@@ -112,15 +94,19 @@ std::string describe_default_run(const icub::hil::BalanceOptions& o) {
 int main(int argc, char** argv) {
   CLI::App app{
       "iCub stepping push recovery: software-in-the-loop runner. Without a subcommand: the "
-      "balancing controller around the simulator, onto the left foot, pushed with 0.5 J0 "
-      "(`balance --push-j0 0.5`); the balance options apply."};
+      "paper's push-recovery experiment around the simulator (`push-recovery`); its options "
+      "apply."};
   app.require_subcommand(0, 1);
-
-  // The default run: `balance` with a push of half the balancing bound.
-  icub::hil::BalanceOptions default_options;
-  default_options.push_j0_fraction = 0.5;
+  icub::hil::PushRecoveryOptions default_options;
   bool default_quiet = false;
-  add_balance_options(app, default_options, default_quiet);
+  add_push_recovery_options(app, default_options, default_quiet);
+
+  icub::hil::PushRecoveryOptions push_options;
+  bool push_quiet = false;
+  auto* push = app.add_subcommand(
+      "push-recovery",
+      "The paper's push experiment: one foot, a push on the chest, a step (in process, no CAN)");
+  add_push_recovery_options(*push, push_options, push_quiet);
 
   icub::hil::BalanceOptions balance_options;
   bool balance_quiet = false;
@@ -147,7 +133,9 @@ int main(int argc, char** argv) {
   auto* summary = app.add_subcommand("model-summary", "Print the compiled-in model");
 
   CLI11_PARSE(app, argc, argv);
-  const bool default_run = !balance->parsed() && !sim->parsed() && !summary->parsed();
+
+  const bool default_run =
+      !push->parsed() && !balance->parsed() && !sim->parsed() && !summary->parsed();
   if (!default_run) {
     // The main app's options belong to the default run only.
     for (const CLI::Option* opt : app.get_options()) {
@@ -168,9 +156,13 @@ int main(int argc, char** argv) {
     balance_options.progress = !balance_quiet;
     return icub::hil::balance_command(balance_options, std::cout, std::cerr);
   }
-  // An explicit push size replaces the default one.
-  if (app.get_option("--push-impulse")->count() > 0) default_options.push_j0_fraction = 0.0;
+  if (push->parsed()) {
+    push_options.progress = !push_quiet;
+    return icub::hil::push_recovery_command(push_options, std::cout, std::cerr);
+  }
   default_options.progress = !default_quiet;
-  std::cout << describe_default_run(default_options) << std::flush;
-  return icub::hil::balance_command(default_options, std::cout, std::cerr);
+  std::cout << "icub-sil: no subcommand: `icub-sil push-recovery` (the options given apply). "
+               "`icub-sil --help` lists the subcommands.\n"
+            << std::flush;
+  return icub::hil::push_recovery_command(default_options, std::cout, std::cerr);
 }

@@ -15,150 +15,17 @@
 #include "model/crba.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/kinematics.hpp"
+#include "sim/yaml_reader.hpp"
 
 namespace icub::sim {
 
 namespace {
 
+using yaml::join;
+using yaml::optional;
+using yaml::Reader;
+
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-// ---------------------------------------------------------------------------------------------
-// YAML reading with messages "<file>:<line>:<col>: <path>: found <x>, expected <y>".
-
-std::string join(std::initializer_list<const char*> names) {
-  std::string s;
-  for (const char* n : names) {
-    if (!s.empty()) s += ", ";
-    s += n;
-  }
-  return s;
-}
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& path, const std::string& found,
-                         const std::string& expected) const {
-    std::string msg = file_;
-    const YAML::Mark mark = node.Mark();
-    if (mark.line >= 0)
-      msg += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
-    msg += ": " + path + ": found " + found + ", expected " + expected;
-    throw std::runtime_error(msg);
-  }
-
-  // Short description of what a node holds, for "found ...".
-  static std::string describe(const YAML::Node& node) {
-    switch (node.Type()) {
-      case YAML::NodeType::Null:
-        return "nothing";
-      case YAML::NodeType::Scalar:
-        return "'" + node.Scalar() + "'";
-      case YAML::NodeType::Sequence: {
-        bool scalars = node.size() <= 8;
-        for (const auto& item : node) scalars = scalars && item.IsScalar();
-        if (!scalars) return "a list of " + std::to_string(node.size()) + " items";
-        std::string s = "[";
-        for (std::size_t i = 0; i < node.size(); ++i) s += (i ? ", " : "") + node[i].Scalar();
-        return s + "]";
-      }
-      case YAML::NodeType::Map:
-        return "a map";
-      case YAML::NodeType::Undefined:
-        break;
-    }
-    return "an undefined value";
-  }
-
-  // A map whose keys are all in `known`. A missing optional section is not an error: callers
-  // only call this for present nodes.
-  void check_map(const YAML::Node& node, const std::string& path,
-                 std::initializer_list<const char*> known) const {
-    if (!node.IsMap()) {
-      fail(node, path.empty() ? "(top level)" : path, describe(node),
-           "a map with keys " + join(known));
-    }
-    for (const auto& kv : node) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : describe(kv.first);
-      bool ok = false;
-      for (const char* k : known) ok = ok || key == k;
-      if (!ok) {
-        fail(kv.first, child(path, key), "unknown key '" + key + "'", "one of " + join(known));
-      }
-    }
-  }
-
-  static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
-  double number(const YAML::Node& node, const std::string& path,
-                const char* expected = "a number") const {
-    double x = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x) || !std::isfinite(x)) {
-      fail(node, path, describe(node), expected);
-    }
-    return x;
-  }
-  double positive(const YAML::Node& node, const std::string& path) const {
-    const double x = number(node, path, "a number > 0");
-    if (!(x > 0.0)) fail(node, path, describe(node), "a number > 0");
-    return x;
-  }
-  double non_negative(const YAML::Node& node, const std::string& path) const {
-    const double x = number(node, path, "a number >= 0");
-    if (!(x >= 0.0)) fail(node, path, describe(node), "a number >= 0");
-    return x;
-  }
-  int integer_at_least(const YAML::Node& node, const std::string& path, int lo) const {
-    const std::string expected = "an integer >= " + std::to_string(lo);
-    long long x = 0;
-    if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x) || x < lo ||
-        x > 1000000000LL) {
-      fail(node, path, describe(node), expected);
-    }
-    return static_cast<int>(x);
-  }
-  std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& path) const {
-    std::uint64_t x = 0;
-    const bool negative = node.IsScalar() && !node.Scalar().empty() && node.Scalar()[0] == '-';
-    if (!node.IsScalar() || negative || !YAML::convert<std::uint64_t>::decode(node, x)) {
-      fail(node, path, describe(node), "an integer >= 0");
-    }
-    return x;
-  }
-  bool boolean(const YAML::Node& node, const std::string& path) const {
-    bool b = false;
-    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, b)) {
-      fail(node, path, describe(node), "true or false");
-    }
-    return b;
-  }
-  std::string text(const YAML::Node& node, const std::string& path) const {
-    if (!node.IsScalar()) fail(node, path, describe(node), "a string");
-    return node.Scalar();
-  }
-  model::Vec3 vec3(const YAML::Node& node, const std::string& path) const {
-    const char* expected = "a list of 3 numbers";
-    if (!node.IsSequence() || node.size() != 3) fail(node, path, describe(node), expected);
-    model::Vec3 v;
-    for (int i = 0; i < 3; ++i) {
-      v[i] = number(node[i], path + "[" + std::to_string(i) + "]", expected);
-    }
-    return v;
-  }
-
- private:
-  std::string file_;
-};
-
-// Calls read(value) when the map has the key.
-template <typename F>
-void optional(const YAML::Node& map, const char* key, F&& read) {
-  const YAML::Node n = map[key];
-  if (n.IsDefined()) read(n);
-}
 
 // ---------------------------------------------------------------------------------------------
 // Sections.
@@ -464,13 +331,16 @@ void read_fall(const Reader& r, const YAML::Node& n, FallThresholds& f) {
            [&](auto& x) { f.touch_margin_m = r.non_negative(x, "fall.touch_margin_m"); });
 }
 
-Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& source) {
+Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& source,
+                    const std::vector<std::string>& foreign_sections) {
   Scenario s;
   s.source = source;
   if (root.IsNull()) return s;  // an empty file: all defaults
-  r.check_map(root, "",
-              {"description", "duration_s", "sim", "initial", "posture_hold", "pushes", "sensors",
-               "mismatch", "fall"});
+  std::vector<std::string> known = {"description", "duration_s",   "sim",
+                                    "initial",     "posture_hold", "pushes",
+                                    "sensors",     "mismatch",     "fall"};
+  known.insert(known.end(), foreign_sections.begin(), foreign_sections.end());
+  r.check_map(root, "", known);
   const model::Model& nominal = model::icub_model();
   optional(root, "description", [&](auto& x) { s.description = r.text(x, "description"); });
   optional(root, "duration_s", [&](auto& x) { s.duration_s = r.positive(x, "duration_s"); });
@@ -536,7 +406,8 @@ model::ConfigVector move_rigidly(const model::ConfigVector& q0, const Eigen::Vec
 
 // ---------------------------------------------------------------------------------------------
 
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::vector<std::string>& foreign_sections) {
   const Reader r(source);
   YAML::Node root;
   try {
@@ -545,19 +416,21 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     throw std::runtime_error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
                              std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
-  return parse_root(r, root, source);
+  return parse_root(r, root, source, foreign_sections);
 }
 
-Scenario load_scenario(const std::string& path) {
+std::string read_text_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw std::runtime_error(path +
-                             ": cannot open the scenario file (missing or unreadable), expected a "
-                             "YAML scenario (sim/scenario.hpp)");
+    throw std::runtime_error(path + ": cannot open the " + what + " (missing or unreadable)");
   }
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_scenario(text.str(), path);
+  return text.str();
+}
+
+Scenario load_scenario(const std::string& path) {
+  return parse_scenario(read_text_file(path, "scenario file (YAML, sim/scenario.hpp)"), path);
 }
 
 model::ConfigVector settled_standing_configuration(const model::Model& plant,

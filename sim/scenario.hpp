@@ -124,8 +124,15 @@ struct Scenario {
 // Reads and validates a scenario file (configure time). Throws std::runtime_error naming the
 // file, the field and what was expected.
 Scenario load_scenario(const std::string& path);
-// The same from YAML text; source names it in messages.
-Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+// The same from YAML text; source names it in messages. foreign_sections: further top-level keys
+// that another reader owns (hil's experiment files add an `experiment` section); they are
+// accepted and not read here.
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
+                        const std::vector<std::string>& foreign_sections = {});
+
+// The whole text of a configure-time file; throws std::runtime_error "<path>: cannot open the
+// <what> (missing or unreadable)".
+std::string read_text_file(const std::string& path, const char* what);
 
 // The initial configuration the scenario asks for on the given plant (see "Standing placement").
 model::ConfigVector initial_configuration(const Scenario& scenario, const model::Model& plant);

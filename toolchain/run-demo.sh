@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The demo: installs the dependencies, builds the release preset and runs the software-in-the-loop
-# executable build/release/hil/icub-sil: by default the balancing controller around the simulator
-# with a push (hil/main.cpp), logging to build/demo/balance.csv and plotting build/demo/balance.png.
-# Extra arguments go to icub-sil unchanged instead (no default files then):
+# executable build/release/hil/icub-sil: by default the paper's push-recovery experiment
+# (hil/scenarios/paper_push_recovery.yaml: one foot, a lateral push on the chest, a step) around the
+# simulator, logging to build/demo/push_recovery.csv and plotting the paper's figures to
+# build/demo/push_recovery.png. Extra arguments go to icub-sil unchanged instead (no default files
+# then):
 #   toolchain/run-demo.sh --help
-#   toolchain/run-demo.sh balance --push-impulse 2 --csv push.csv
+#   toolchain/run-demo.sh push-recovery --model lip --no-step --csv push.csv
 # Environment: ICUB_JOBS (parallel build jobs, default nproc), ICUB_SKIP_DEPS=1.
 set -euo pipefail
 
@@ -30,13 +32,14 @@ fi
 
 DEMO_DIR=build/demo
 mkdir -p "${DEMO_DIR}"
-rm -f "${DEMO_DIR}/balance.csv" "${DEMO_DIR}/balance.png"
-ARGS=(--csv "${DEMO_DIR}/balance.csv" --plot "${DEMO_DIR}/balance.png")
+rm -f "${DEMO_DIR}/push_recovery.csv" "${DEMO_DIR}/push_recovery.png"
+ARGS=(push-recovery hil/scenarios/paper_push_recovery.yaml
+      --csv "${DEMO_DIR}/push_recovery.csv" --plot "${DEMO_DIR}/push_recovery.png")
 echo "+ ${SIL} ${ARGS[*]}"
 status=0
 "${SIL}" "${ARGS[@]}" || status=$?
-echo "run-demo: log ${DEMO_DIR}/balance.csv (columns: hil/balance_command.hpp)"
-if [[ -s "${DEMO_DIR}/balance.png" ]]; then
-  echo "run-demo: plot ${DEMO_DIR}/balance.png"
+echo "run-demo: log ${DEMO_DIR}/push_recovery.csv (columns: hil/push_recovery_command.hpp)"
+if [[ -s "${DEMO_DIR}/push_recovery.png" ]]; then
+  echo "run-demo: plot ${DEMO_DIR}/push_recovery.png"
 fi
 exit "${status}"

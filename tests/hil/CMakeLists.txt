@@ -4,3 +4,12 @@
 # plot (skipped without python3 + matplotlib).
 icub_add_test(balance_command_test SOURCES balance_command_test.cpp
               DEPS icub_hil_balance_command LABELS sim)
+
+# The paper's push experiment ([M4]): FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
+# allocations, file errors; the experiment file is read from the source tree.
+icub_add_test(push_experiment_test SOURCES push_experiment_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET push_experiment_test)
+  target_compile_definitions(push_experiment_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
+endif()

@@ -1,0 +1,207 @@
+#include "hil/push_experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hil/csv_row.hpp"
+#include "hil/push_runner.hpp"
+#include "hil/run_files.hpp"
+#include "sim/yaml_reader.hpp"
+
+namespace icub::hil {
+namespace {
+
+using control::Phase;
+using sim::yaml::optional;
+using sim::yaml::Reader;
+
+void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
+  const std::string path = "experiment.push";
+  r.check_map(n, path,
+              {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
+               "point_m"});
+  optional(n, "after_one_foot_s", [&](auto& x) {
+    e.push_after_one_foot_s = r.non_negative(x, path + ".after_one_foot_s");
+  });
+  const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
+  if (j0 && ns) {
+    r.fail(n["impulse_Ns"], path, "both j0_fraction and impulse_Ns", "one of them");
+  }
+  optional(n, "j0_fraction", [&](auto& x) {
+    e.push_j0_fraction = r.non_negative(x, path + ".j0_fraction");
+    e.push_impulse_Ns = 0.0;
+  });
+  optional(n, "impulse_Ns", [&](auto& x) {
+    e.push_impulse_Ns = r.non_negative(x, path + ".impulse_Ns");
+    e.push_j0_fraction = 0.0;
+  });
+  optional(n, "duration_s",
+           [&](auto& x) { e.push_duration_s = r.positive(x, path + ".duration_s"); });
+  optional(n, "direction", [&](const YAML::Node& x) {
+    const char* expected = "a non-zero list of 2 numbers (world x, y)";
+    if (!x.IsSequence() || x.size() != 2)
+      r.fail(x, path + ".direction", Reader::describe(x), expected);
+    const double dx = r.number(x[0], path + ".direction[0]"),
+                 dy = r.number(x[1], path + ".direction[1]");
+    const double len = std::hypot(dx, dy);
+    if (!(len > 1e-9)) r.fail(x, path + ".direction", Reader::describe(x), expected);
+    e.push_direction_xy = {dx / len, dy / len};
+  });
+  optional(n, "link", [&](const YAML::Node& x) {
+    e.push_link = r.text(x, path + ".link");
+    // The scenario reader resolves link names: reuse it on a one-push scenario.
+    const std::string probe = "pushes:\n  - {link: " + e.push_link +
+                              ", direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
+    try {
+      e.push_body = sim::parse_scenario(probe, "").pushes.at(0).push.body;
+    } catch (const std::runtime_error& err) {
+      const std::string m = err.what();
+      const auto k = m.find("expected ");
+      r.fail(x, path + ".link", "'" + e.push_link + "'",
+             k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
+    }
+  });
+  optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m"); });
+}
+
+void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
+  const std::string path = "experiment";
+  r.check_map(n, path,
+              {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
+               "settle_s", "max_duration_s"});
+  optional(n, "one_foot_at_s",
+           [&](auto& x) { e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s"); });
+  optional(n, "rate_hz", [&](const YAML::Node& x) {
+    e.rate_hz = r.integer_at_least(x, path + ".rate_hz", 1);
+    if (e.rate_hz != 1000 && e.rate_hz != 100)
+      r.fail(x, path + ".rate_hz", Reader::describe(x), "1000 or 100");
+  });
+  optional(n, "push", [&](auto& x) { read_push(r, x, e); });
+  optional(n, "stepping", [&](auto& x) { e.stepping = r.boolean(x, path + ".stepping"); });
+  optional(n, "placement_model", [&](const YAML::Node& x) {
+    const std::string m = r.text(x, path + ".placement_model");
+    if (m == "flip") {
+      e.placement_model = control::PlacementModel::kFlip;
+    } else if (m == "lip") {
+      e.placement_model = control::PlacementModel::kLip;
+    } else {
+      r.fail(x, path + ".placement_model", Reader::describe(x), "flip or lip");
+    }
+  });
+  optional(n, "step_time_s", [&](const YAML::Node& x) {
+    e.step_time_s = r.positive(x, path + ".step_time_s");
+    if (e.step_time_s < 0.2 || e.step_time_s > 2.0)
+      r.fail(x, path + ".step_time_s", Reader::describe(x), "a step time in [0.2, 2] s");
+  });
+  optional(n, "settle_s", [&](auto& x) { e.settle_s = r.positive(x, path + ".settle_s"); });
+  optional(n, "max_duration_s",
+           [&](auto& x) { e.max_duration_s = r.positive(x, path + ".max_duration_s"); });
+}
+
+}  // namespace
+
+PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source) {
+  PushExperiment e;
+  e.scenario = sim::parse_scenario(yaml_text, source, {"experiment"});
+  e.source = source;
+  if (!e.scenario.description.empty()) e.description = e.scenario.description;
+  const Reader r(source);
+  const YAML::Node root = YAML::Load(yaml_text);  // parsed without error just above
+  if (root.IsMap() && root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
+  return e;
+}
+
+PushExperiment load_push_experiment(const std::string& path) {
+  return parse_push_experiment(
+      sim::read_text_file(path, "experiment file (YAML, hil/push_experiment.hpp)"), path);
+}
+
+control::ControllerConfig experiment_controller_config(const PushExperiment& e) {
+  control::ControllerConfig c =
+      e.rate_hz == 100 ? control::controller_config_100hz() : control::ControllerConfig{};
+  c.step.enabled = e.stepping;
+  c.step.model = e.placement_model;
+  c.step.swing.step_time_s = e.step_time_s;
+  return c;
+}
+
+PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::ostream* progress) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto runner = std::make_unique<PushRunner>(e);
+  if (csv != nullptr) runner->write_csv_header(*csv);
+  runner->run_setup(csv, progress);
+  PushResult r = runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, csv, progress);
+  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
+  r.wall_s = wall.count();
+  return r;
+}
+
+std::string format_push_result(const PushExperiment& e, const PushResult& r) {
+  std::string out;
+  char buf[512];
+  auto add = [&](const char* fmt, auto... args) {
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    out += buf;
+  };
+  add("push recovery: %s%s%s\n", e.description.c_str(), e.source.empty() ? "" : " (",
+      e.source.empty() ? "" : (e.source + ")").c_str());
+  add("  %.3f s simulated in %.2f s; controller %d Hz, stepping %s, placement %s, T %.2f s\n",
+      r.simulated_s, r.wall_s, e.rate_hz, e.stepping ? "on" : "off",
+      e.placement_model == control::PlacementModel::kFlip ? "FLIP (eq. 8)" : "LIP (eq. 7)",
+      e.step_time_s);
+  if (r.one_foot_reached_s < 0.0) {
+    add("  one-foot balance never reached: no push\n");
+  } else {
+    add("  one-foot balance at %.3f s; push %.3f N s (%.2f J0; J0 %.3f, J1 %.3f N s) toward "
+        "(%+.2f, %+.2f) at %.3f s for %.2f s\n",
+        r.one_foot_reached_s, r.impulse_Ns, r.impulse_Ns / r.j0_Ns, r.j0_Ns, r.j1_Ns,
+        e.push_direction_xy[0], e.push_direction_xy[1], r.push_start_s, e.push_duration_s);
+  }
+  if (r.triggered) {
+    add("  trigger: %.3f s (%.3f s after the push started)\n", r.trigger_s,
+        r.trigger_s - r.push_start_s);
+  } else {
+    add("  trigger: never\n");
+  }
+  if (r.touched_down) {
+    add("  touchdown: %.3f s (%.3f s after the trigger)\n", r.touchdown_s,
+        r.touchdown_s - r.trigger_s);
+    add("  step: length %.3f m from the stance sole, travel %.3f m; landed %.1f mm from the "
+        "final target%s\n",
+        r.step_length_m, r.step_travel_m, 1e3 * r.landing_error_m,
+        r.target_clamped ? " (target clamped to the reachable set)" : "");
+    add("  capture point at touchdown: predicted (%+.3f, %+.3f) m at the trigger, (%+.3f, %+.3f) "
+        "m at the end of the swing; actual ICP (%+.3f, %+.3f) m, %.1f mm %s the feet's hull\n",
+        r.predicted_cp_at_trigger_W.x(), r.predicted_cp_at_trigger_W.y(), r.predicted_cp_last_W.x(),
+        r.predicted_cp_last_W.y(), r.icp_at_touchdown_W.x(), r.icp_at_touchdown_W.y(),
+        1e3 * std::abs(r.icp_margin_at_touchdown_m),
+        r.icp_margin_at_touchdown_m >= 0.0 ? "inside" : "outside");
+  } else if (r.triggered) {
+    add("  touchdown: never\n");
+  }
+  if (r.judged) {
+    add("  at %.3f s: CoM speed %.2f mm/s, CoM %.1f mm %s the support\n", r.judged_at_s,
+        1e3 * r.settle_speed_mps, 1e3 * std::abs(r.com_margin_m),
+        r.com_margin_m >= 0.0 ? "inside" : "outside");
+  }
+  if (r.fall.fallen) {
+    add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,
+        r.fall.body >= 0 ? ", body " : "",
+        r.fall.body >= 0 ? model::generated::kBodies[r.fall.body].name : "");
+  } else {
+    add("  fall: no (only the soles touched the ground)\n");
+  }
+  add("  faults: %s; final phase: %s\n", fault_names(r.faults).c_str(),
+      control::phase_name(r.final_phase));
+  add("  recovered: %s\n", r.recovered ? "yes" : "NO");
+  return out;
+}
+
+}  // namespace icub::hil

@@ -1,0 +1,95 @@
+#include "hil/push_recovery_command.hpp"
+
+#include <fstream>
+#include <memory>
+#include <ostream>
+#include <random>
+#include <stdexcept>
+
+#include "hil/push_experiment.hpp"
+#include "hil/run_files.hpp"
+
+namespace icub::hil {
+
+namespace {
+
+PushExperiment experiment_of(const PushRecoveryOptions& o) {
+  PushExperiment e =
+      o.experiment_path.empty() ? PushExperiment{} : load_push_experiment(o.experiment_path);
+  if (!o.placement_model.empty()) {
+    if (o.placement_model == "flip") {
+      e.placement_model = control::PlacementModel::kFlip;
+    } else if (o.placement_model == "lip") {
+      e.placement_model = control::PlacementModel::kLip;
+    } else {
+      throw std::invalid_argument("--model: expected flip or lip, found '" + o.placement_model +
+                                  "'");
+    }
+  }
+  if (o.no_step) e.stepping = false;
+  if (o.push_j0_fraction >= 0.0 && o.push_impulse_Ns >= 0.0) {
+    throw std::invalid_argument("--push-j0 and --push-impulse: give one of them");
+  }
+  if (o.push_j0_fraction >= 0.0) {
+    e.push_j0_fraction = o.push_j0_fraction;
+    e.push_impulse_Ns = 0.0;
+  }
+  if (o.push_impulse_Ns >= 0.0) {
+    e.push_impulse_Ns = o.push_impulse_Ns;
+    e.push_j0_fraction = 0.0;
+  }
+  if (o.step_time_s > 0.0) {
+    if (o.step_time_s < 0.2 || o.step_time_s > 2.0)
+      throw std::invalid_argument("--step-time: expected a step time in [0.2, 2] s");
+    e.step_time_s = o.step_time_s;
+  }
+  if (o.seed >= 0) e.scenario.sensors.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.mass_spread >= 0.0) {
+    if (o.mass_spread >= 0.5)
+      throw std::invalid_argument("--mass-spread: expected a number in [0, 0.5)");
+    std::mt19937_64 rng(o.mass_seed);
+    std::uniform_real_distribution<double> u(1.0 - o.mass_spread, 1.0 + o.mass_spread);
+    for (double& m : e.scenario.mismatch.mass_scale) m *= u(rng);
+  }
+  return e;
+}
+
+}  // namespace
+
+int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::ostream& err) {
+  constexpr const char* kName = "icub-sil push-recovery";
+  try {
+    const PushExperiment e = experiment_of(o);
+    if (!o.csv_path.empty()) check_writable(o.csv_path, "CSV file");
+    if (!o.plot_path.empty()) check_writable(o.plot_path, "plot file");
+    std::unique_ptr<TempCsv> temp;
+    std::string csv_path = o.csv_path;
+    if (csv_path.empty() && !o.plot_path.empty()) {
+      temp = std::make_unique<TempCsv>("icub-sil-push-recovery");
+      csv_path = temp->path();
+    }
+    std::unique_ptr<std::ofstream> csv;
+    if (!csv_path.empty()) {
+      csv = std::make_unique<std::ofstream>(csv_path, std::ios::binary | std::ios::trunc);
+      if (!*csv) throw std::runtime_error(csv_path + ": cannot open the CSV file for writing");
+    }
+    const PushResult r = run_push_experiment(e, csv.get(), o.progress ? &err : nullptr);
+    if (csv) {
+      csv->close();
+      if (!*csv) throw std::runtime_error(csv_path + ": error while writing the CSV file");
+    }
+    out << format_push_result(e, r);
+    if (!o.csv_path.empty()) out << "  CSV: " << o.csv_path << " (" << r.rows << " rows)\n";
+    if (!o.plot_path.empty()) {
+      const bool ok = run_plot_script(std::string(hil_script_dir()) + "/plot_push_recovery.py",
+                                      csv_path, o.plot_path, kName, err);
+      out << "  plot: " << (ok ? o.plot_path : std::string("skipped (see the warning)")) << '\n';
+    }
+    return r.recovered ? 0 : 1;
+  } catch (const std::exception& ex) {
+    err << kName << ": error: " << ex.what() << '\n';
+    return 2;
+  }
+}
+
+}  // namespace icub::hil

@@ -1,0 +1,294 @@
+#include "hil/push_runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "hil/csv_row.hpp"
+#include "hil/run_files.hpp"
+#include "sim/model_mismatch.hpp"
+
+namespace icub::hil {
+namespace {
+
+using control::Phase;
+
+constexpr double kSettleSpeed_mps = 0.01;  // "at rest": the 1 cm/s
+constexpr double kAfterFall_s = 0.5;       // the log goes on this long after a fall
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+InProcessLoopConfig loop_config(const PushExperiment& e) {
+  InProcessLoopConfig c;
+  c.sim = e.scenario.sim;
+  c.sensors = e.scenario.sensors;
+  c.controller = experiment_controller_config(e);
+  if (e.rate_hz == 100) {
+    // The paper's rate: the plant on the same 0.25 ms physics step.
+    c.sim.period_s = 0.01;
+    c.sim.substeps = 40;
+  }
+  return c;
+}
+
+Eigen::Vector2d xy(const model::Se3& X) noexcept { return X.p.head<2>(); }
+
+void box_extent(const Truth& t, model::Foot foot, double& x_min, double& x_max, double& y_min,
+                double& y_max) noexcept {
+  Eigen::Vector2d c[4];
+  foot_corners_xy(t, foot, c);
+  x_min = x_max = c[0].x();
+  y_min = y_max = c[0].y();
+  for (const Eigen::Vector2d& p : c) {
+    x_min = std::min(x_min, p.x());
+    x_max = std::max(x_max, p.x());
+    y_min = std::min(y_min, p.y());
+    y_max = std::max(y_max, p.y());
+  }
+}
+
+}  // namespace
+
+PushRunner::PushRunner(const PushExperiment& e)
+    : e_(e), loop_(loop_config(e), sim::perturbed_model(model::icub_model(), e.scenario.mismatch)) {
+  update_truth(loop_.sim(), truth_);
+  omega0_start_ = truth_.omega0;
+  com_height_start_m_ = truth_.data.p_WCom.z();
+}
+
+void PushRunner::set_stepping(bool enabled, control::PlacementModel model, double step_time_s) {
+  control::StepConfig s = loop_.controller().config().step;
+  s.enabled = enabled;
+  s.model = model;
+  s.swing.step_time_s = step_time_s;
+  loop_.controller().set_step_config(s);
+  e_.stepping = enabled;
+  e_.placement_model = model;
+  e_.step_time_s = step_time_s;
+}
+
+void PushRunner::bounds(std::array<double, 2> d, double& r_max_m, double& j0_Ns,
+                        double& j1_Ns) const noexcept {
+  const control::ControllerConfig& c = loop_.controller().config();
+  const model::FootRectangle& rect = c.contact.cop_rectangle;
+  // The CoP's reach from the one-foot CoM target along d, in the left sole's frame.
+  const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
+  const double n = std::hypot(d[0], d[1]);
+  const Eigen::Vector2d d_L =
+      (X_WL.R.transpose() * model::Vec3(d[0] / n, d[1] / n, 0.0)).head<2>().normalized();
+  const Eigen::Vector2d o(c.sequence.com_target_x_m, c.sequence.com_target_y_m);
+  double s = std::numeric_limits<double>::infinity();
+  if (d_L.x() > 1e-12) s = std::min(s, (rect.x_max - o.x()) / d_L.x());
+  if (d_L.x() < -1e-12) s = std::min(s, (rect.x_min - o.x()) / d_L.x());
+  if (d_L.y() > 1e-12) s = std::min(s, (rect.y_max - o.y()) / d_L.y());
+  if (d_L.y() < -1e-12) s = std::min(s, (rect.y_min - o.y()) / d_L.y());
+  r_max_m = s;
+  const double m = loop_.sim().model().total_mass_kg;
+  j0_Ns = control::j0_balance_bound(m, omega0_start_, r_max_m);
+  j1_Ns = control::j1_one_step_bound(m, omega0_start_, r_max_m, c.step.limits.max_step_length_m,
+                                     c.step.swing.step_time_s);
+}
+
+double PushRunner::default_impulse_Ns() const noexcept {
+  if (e_.push_j0_fraction > 0.0) {
+    double r = 0.0, j0 = 0.0, j1 = 0.0;
+    bounds(e_.push_direction_xy, r, j0, j1);
+    return e_.push_j0_fraction * j0;
+  }
+  return e_.push_impulse_Ns;
+}
+
+void PushRunner::write_csv_header(std::ostream& csv) const {
+  std::vector<std::string> c = {"time_s", "phase", "faults"};
+  auto add = [&](const std::string& prefix, const char* axes, const char* unit) {
+    for (const char* a = axes; *a; ++a) c.push_back(prefix + "_" + *a + unit);
+  };
+  add("com", "xyz", "_m");
+  add("com_ref", "xyz", "_m");
+  add("icp", "xy", "_m");
+  add("icp_est", "xy", "_m");
+  add("cop_est", "xy", "_m");
+  add("cp_pred", "xy", "_m");
+  add("target", "xy", "_m");
+  add("l_sole", "xy", "_m");
+  add("r_sole", "xyz", "_m");
+  add("swing_ref", "xyz", "_m");
+  for (const char* f : {"l_foot", "r_foot"}) {
+    for (const char* k : {"_x_min_m", "_x_max_m", "_y_min_m", "_y_max_m"}) {
+      c.push_back(std::string(f) + k);
+    }
+  }
+  for (const char* k : {"l_fz_N", "r_fz_N", "push_fx_N", "push_fy_N", "max_abs_tau_Nm"}) {
+    c.push_back(k);
+  }
+  for (std::size_t i = 0; i < c.size(); ++i) csv << (i ? "," : "") << c[i];
+  csv << '\n';
+}
+
+void PushRunner::tick(std::ostream* csv, std::ostream* progress) noexcept {
+  const control::Command& cmd = loop_.step();
+  const sim::Simulator& sim = loop_.sim();
+  const double t = sim.state().time_s;
+  update_truth(sim, truth_);
+  const control::Controller& controller = loop_.controller();
+  const control::ControllerDiagnostics& diag = controller.diagnostics();
+  r_.final_phase = cmd.phase;
+  r_.faults = cmd.faults;
+  r_.simulated_s = t;
+  if (cmd.phase == Phase::kSafeStop && r_.safe_stop_s < 0.0) r_.safe_stop_s = t;
+  if (cmd.phase == Phase::kOneFootBalance && r_.one_foot_reached_s < 0.0) {
+    r_.one_foot_reached_s = t;
+  }
+  const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
+  const model::Se3& X_WR = model::frame_pose(truth_.data, model::Frame::kRightSole);
+
+  // The step, as it happens.
+  if (cmd.phase == Phase::kStep) {
+    if (!r_.triggered) {
+      r_.triggered = true;
+      r_.trigger_s = t;
+      r_.swing_start_W = xy(X_WR);
+      r_.predicted_cp_at_trigger_W = diag.capture_point_at_touchdown_W;
+    }
+    r_.predicted_cp_last_W = diag.capture_point_at_touchdown_W;
+    r_.final_target_W = diag.step_target_W;
+    r_.target_clamped = diag.step_clamped;
+  }
+  if (cmd.phase == Phase::kTouchdown && !r_.touched_down) {
+    r_.touched_down = true;
+    r_.touchdown_s = t;
+    r_.landed_W = xy(X_WR);
+    r_.icp_at_touchdown_W = truth_.icp;
+    r_.icp_margin_at_touchdown_m = icp_margin_two_feet(truth_);
+    r_.step_length_m = (r_.landed_W - xy(X_WL)).norm();
+    r_.step_travel_m = (r_.landed_W - r_.swing_start_W).norm();
+    r_.landing_error_m = (r_.landed_W - r_.final_target_W).norm();
+  }
+
+  if (!r_.fall.fallen) {
+    const sim::FallStatus f = sim::detect_fall(sim.model(), truth_.data, e_.scenario.fall);
+    if (f.fallen) {
+      r_.fall = f;
+      r_.fall_time_s = t;
+    }
+  }
+
+  // Rest: after the touchdown when a step was taken, else after the push.
+  if (!r_.judged && r_.push_applied) {
+    const bool stepped = r_.touched_down;
+    const double at = stepped ? r_.touchdown_s + e_.settle_s : push_end_s_ + e_.settle_s;
+    if ((stepped || !r_.triggered) && t + 0.5 * controller.config().period_s >= at) {
+      r_.judged = true;
+      r_.judged_at_s = t;
+      r_.settle_speed_mps = truth_.data.v_WCom.head<2>().norm();
+      const Eigen::Vector2d com = truth_.data.p_WCom.head<2>();
+      r_.com_margin_m =
+          stepped ? margin_two_feet(truth_, com) : margin_one_foot(truth_, model::Foot::kLeft, com);
+      r_.recovered = r_.settle_speed_mps < kSettleSpeed_mps && r_.com_margin_m > 0.0 &&
+                     !r_.fall.fallen && r_.safe_stop_s < 0.0;
+    }
+  }
+
+  if (csv != nullptr) {
+    const control::EstimatedState& est = controller.estimate();
+    const bool stepping = cmd.phase == Phase::kStep || cmd.phase == Phase::kTouchdown;
+    CsvRow& row = row_;
+    row.clear();
+    row.add(t);
+    row.add(static_cast<double>(static_cast<int>(cmd.phase)));
+    row.add(static_cast<double>(cmd.faults));
+    row.add(truth_.data.p_WCom);
+    row.add(diag.p_WCom_ref);
+    row.add_all(truth_.icp);
+    row.add_all(est.icp_W);
+    row.add_all(est.cop_W.head<2>());
+    const Eigen::Vector2d nan2(kNaN, kNaN);
+    row.add_all(cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2);
+    row.add_all(stepping ? diag.step_target_W : nan2);
+    row.add_all(xy(X_WL));
+    row.add(X_WR.p);
+    row.add(cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN));
+    for (model::Foot f : {model::Foot::kLeft, model::Foot::kRight}) {
+      double a, b, c, d;
+      box_extent(truth_, f, a, b, c, d);
+      row.add(a);
+      row.add(b);
+      row.add(c);
+      row.add(d);
+    }
+    double fz[2] = {0.0, 0.0};
+    for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
+    row.add(fz[0]);
+    row.add(fz[1]);
+    row.add(sim.state().push_force_W.x());
+    row.add(sim.state().push_force_W.y());
+    row.add(cmd.tau_Nm.cwiseAbs().maxCoeff());
+    *csv << row.text() << '\n';
+    ++r_.rows;
+  }
+
+  if (progress != nullptr && t + 1e-9 >= next_progress_s_) {
+    char line[256];
+    std::snprintf(
+        line, sizeof line,
+        "[push-recovery] t %6.3f s  %-17s  CoM (%+.4f, %+.4f) m  ICP (%+.4f, %+.4f) m%s\n", t,
+        control::phase_name(cmd.phase), truth_.data.p_WCom.x(), truth_.data.p_WCom.y(),
+        truth_.icp.x(), truth_.icp.y(), r_.fall.fallen ? "  FALLEN" : "");
+    *progress << line << std::flush;
+    next_progress_s_ += 1.0;
+  }
+}
+
+bool PushRunner::run_setup(std::ostream* csv, std::ostream* progress) {
+  const double period = loop_.controller().config().period_s;
+  while (time_s() + 0.5 * period < e_.max_duration_s) {
+    if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
+      loop_.controller().request_one_foot_balance();
+      one_foot_requested_s_ = time_s();
+    }
+    if (r_.fall.fallen || r_.safe_stop_s >= 0.0) return false;
+    if (r_.one_foot_reached_s >= 0.0 &&
+        time_s() + 0.5 * period >= r_.one_foot_reached_s + e_.push_after_one_foot_s) {
+      return true;
+    }
+    tick(csv, progress);
+  }
+  return false;
+}
+
+PushResult PushRunner::run_push(double impulse_Ns, std::array<double, 2> d, std::ostream* csv,
+                                std::ostream* progress) {
+  const double n = std::hypot(d[0], d[1]);
+  d = {d[0] / n, d[1] / n};
+  bounds(d, r_.r_max_m, r_.j0_Ns, r_.j1_Ns);
+  r_.omega0 = omega0_start_;
+  r_.impulse_Ns = impulse_Ns;
+  const double period = loop_.controller().config().period_s;
+  const bool ready = r_.one_foot_reached_s >= 0.0 && !r_.fall.fallen && r_.safe_stop_s < 0.0;
+  if (ready && impulse_Ns > 0.0) {
+    sim::Push push;
+    push.body = e_.push_body;
+    push.p_BPoint = e_.push_point_m;
+    push.direction_W = model::Vec3(d[0], d[1], 0.0);
+    push.duration_s = e_.push_duration_s;
+    push.force_N = impulse_Ns / e_.push_duration_s;
+    push.start_s = time_s();
+    r_.push_applied = loop_.sim().add_push(push);
+    r_.push_start_s = push.start_s;
+    push_end_s_ = push.start_s + push.duration_s;
+  }
+  while (ready && r_.push_applied && time_s() + 0.5 * period < e_.max_duration_s) {
+    if (r_.judged) break;
+    if (r_.fall.fallen && time_s() >= r_.fall_time_s + kAfterFall_s) break;
+    // A step that ended in the safe stop is over: nothing more to judge.
+    if (r_.safe_stop_s >= 0.0 && time_s() >= r_.safe_stop_s + kAfterFall_s) break;
+    tick(csv, progress);
+  }
+  if (csv != nullptr) csv->flush();
+  return r_;
+}
+
+}  // namespace icub::hil

@@ -1,0 +1,61 @@
+// The engine of the push experiments (hil/push_experiment.hpp): the set-up (two feet -> one foot
+// -> the wait before the push) and the push with its judgement, split so that a sweep runs the
+// set-up once and copies the runner (a snapshot of the simulator, the sensors' noise state and
+// the controller) for every trial. Configure time allocates; the ticks do not.
+#pragma once
+
+#include <array>
+#include <iosfwd>
+#include <memory>
+
+#include "hil/csv_row.hpp"
+#include "hil/inprocess_loop.hpp"
+#include "hil/push_experiment.hpp"
+#include "hil/sim_truth.hpp"
+
+namespace icub::hil {
+
+class PushRunner {
+ public:
+  explicit PushRunner(const PushExperiment& e);
+  PushRunner(const PushRunner&) = default;  // a snapshot: the copy runs on from the same state
+
+  // Runs until one-foot balance has lasted e.push_after_one_foot_s (true), or the set-up failed
+  // (false: fall, safe stop or max_duration_s; run_push() then reports it without a push).
+  bool run_setup(std::ostream* csv, std::ostream* progress);
+
+  // Changes the stepping parameters before run_push() (sweeps): on/off, placement model, T.
+  void set_stepping(bool enabled, control::PlacementModel model, double step_time_s);
+
+  // Pushes now (impulse, N s, over e.push_duration_s, world xy direction, normalised here) and
+  // runs until the result is judged, the robot has fallen (plus 0.5 s for the log), or
+  // max_duration_s.
+  PushResult run_push(double impulse_Ns, std::array<double, 2> direction_xy, std::ostream* csv,
+                      std::ostream* progress);
+
+  // The experiment's own impulse: j0_fraction x J0 toward its direction, or impulse_Ns.
+  double default_impulse_Ns() const noexcept;
+  // J0 and J1 toward a direction (DESIGN.md section 9) with the current step time.
+  void bounds(std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
+              double& j1_Ns) const noexcept;
+
+  void write_csv_header(std::ostream& csv) const;
+  const InProcessLoop& loop() const noexcept { return loop_; }
+
+ private:
+  void tick(std::ostream* csv, std::ostream* progress) noexcept;
+  double time_s() const noexcept { return loop_.sim().state().time_s; }
+
+  PushExperiment e_;
+  InProcessLoop loop_;
+  Truth truth_;
+  double omega0_start_ = 0.0;
+  double com_height_start_m_ = 0.0;
+  PushResult r_;
+  double one_foot_requested_s_ = -1.0;
+  double next_progress_s_ = 1.0;
+  double push_end_s_ = -1.0;
+  CsvRow row_{10};  // reserved once: filling it does not allocate
+};
+
+}  // namespace icub::hil

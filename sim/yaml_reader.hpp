@@ -1,0 +1,164 @@
+// YAML reading for the configure-time files (scenarios, experiments) with messages that name the
+// file, the position, the field and what was expected:
+//   "<file>:<line>:<col>: <field path>: found <what>, expected <what>".
+// Configure-time only: allocates and throws std::runtime_error.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <yaml-cpp/yaml.h>
+
+#include "model/spatial.hpp"
+
+namespace icub::sim::yaml {
+
+// "a, b, c".
+template <class Names>
+std::string join(const Names& names) {
+  std::string s;
+  for (const auto& n : names) {
+    if (!s.empty()) s += ", ";
+    s += n;
+  }
+  return s;
+}
+inline std::string join(std::initializer_list<const char*> names) {
+  return join<std::initializer_list<const char*>>(names);
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& path, const std::string& found,
+                         const std::string& expected) const {
+    std::string msg = file_;
+    const YAML::Mark mark = node.Mark();
+    if (mark.line >= 0)
+      msg += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+    msg += ": " + path + ": found " + found + ", expected " + expected;
+    throw std::runtime_error(msg);
+  }
+
+  // Short description of what a node holds, for "found ...".
+  static std::string describe(const YAML::Node& node) {
+    switch (node.Type()) {
+      case YAML::NodeType::Null:
+        return "nothing";
+      case YAML::NodeType::Scalar:
+        return "'" + node.Scalar() + "'";
+      case YAML::NodeType::Sequence: {
+        bool scalars = node.size() <= 8;
+        for (const auto& item : node) scalars = scalars && item.IsScalar();
+        if (!scalars) return "a list of " + std::to_string(node.size()) + " items";
+        std::string s = "[";
+        for (std::size_t i = 0; i < node.size(); ++i) s += (i ? ", " : "") + node[i].Scalar();
+        return s + "]";
+      }
+      case YAML::NodeType::Map:
+        return "a map";
+      case YAML::NodeType::Undefined:
+        break;
+    }
+    return "an undefined value";
+  }
+
+  // A map whose keys are all in `known`. A missing optional section is not an error: callers
+  // only call this for present nodes.
+  template <class Names>
+  void check_map(const YAML::Node& node, const std::string& path, const Names& known) const {
+    if (!node.IsMap()) {
+      fail(node, path.empty() ? "(top level)" : path, describe(node),
+           "a map with keys " + join(known));
+    }
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : describe(kv.first);
+      bool ok = false;
+      for (const auto& k : known) ok = ok || key == k;
+      if (!ok) {
+        fail(kv.first, child(path, key), "unknown key '" + key + "'", "one of " + join(known));
+      }
+    }
+  }
+  void check_map(const YAML::Node& node, const std::string& path,
+                 std::initializer_list<const char*> known) const {
+    check_map<std::initializer_list<const char*>>(node, path, known);
+  }
+
+  static std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+  double number(const YAML::Node& node, const std::string& path,
+                const char* expected = "a number") const {
+    double x = 0.0;
+    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x) || !std::isfinite(x)) {
+      fail(node, path, describe(node), expected);
+    }
+    return x;
+  }
+  double positive(const YAML::Node& node, const std::string& path) const {
+    const double x = number(node, path, "a number > 0");
+    if (!(x > 0.0)) fail(node, path, describe(node), "a number > 0");
+    return x;
+  }
+  double non_negative(const YAML::Node& node, const std::string& path) const {
+    const double x = number(node, path, "a number >= 0");
+    if (!(x >= 0.0)) fail(node, path, describe(node), "a number >= 0");
+    return x;
+  }
+  int integer_at_least(const YAML::Node& node, const std::string& path, int lo) const {
+    const std::string expected = "an integer >= " + std::to_string(lo);
+    long long x = 0;
+    if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x) || x < lo ||
+        x > 1000000000LL) {
+      fail(node, path, describe(node), expected);
+    }
+    return static_cast<int>(x);
+  }
+  std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& path) const {
+    std::uint64_t x = 0;
+    const bool negative = node.IsScalar() && !node.Scalar().empty() && node.Scalar()[0] == '-';
+    if (!node.IsScalar() || negative || !YAML::convert<std::uint64_t>::decode(node, x)) {
+      fail(node, path, describe(node), "an integer >= 0");
+    }
+    return x;
+  }
+  bool boolean(const YAML::Node& node, const std::string& path) const {
+    bool b = false;
+    if (!node.IsScalar() || !YAML::convert<bool>::decode(node, b)) {
+      fail(node, path, describe(node), "true or false");
+    }
+    return b;
+  }
+  std::string text(const YAML::Node& node, const std::string& path) const {
+    if (!node.IsScalar()) fail(node, path, describe(node), "a string");
+    return node.Scalar();
+  }
+  model::Vec3 vec3(const YAML::Node& node, const std::string& path) const {
+    const char* expected = "a list of 3 numbers";
+    if (!node.IsSequence() || node.size() != 3) fail(node, path, describe(node), expected);
+    model::Vec3 v;
+    for (int i = 0; i < 3; ++i) {
+      v[i] = number(node[i], path + "[" + std::to_string(i) + "]", expected);
+    }
+    return v;
+  }
+
+ private:
+  std::string file_;
+};
+
+// Calls read(value) when the map has the key.
+template <typename F>
+void optional(const YAML::Node& map, const char* key, F&& read) {
+  const YAML::Node n = map[key];
+  if (n.IsDefined()) read(n);
+}
+
+}  // namespace icub::sim::yaml

@@ -1,0 +1,185 @@
+// The paper's push experiment ([M4], hil/push_experiment.hpp) from its experiment file: one foot,
+// a lateral push toward the swing foot 1.35 s later. With FLIP and with LIP, nominal and with
+// masses x U[0.9, 1.1]: the trigger fires, the right sole lands within 1 cm of the final target,
+// the ICP at touchdown is inside the new support polygon, only the soles touch the ground, and
+// the robot is at rest 2 s after touchdown (CoM between the feet, under 1 cm/s). The same push
+// with stepping disabled falls. Fixed lateral impulses that stepping recovers and balancing
+// alone falls at. Zero heap allocations over a whole recovery run. File errors name the field.
+#include "hil/push_experiment.hpp"
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "hil/push_recovery_command.hpp"
+#include "hil/push_runner.hpp"
+#include "tests/tools/alloc_counter.hpp"
+
+namespace icub::hil {
+namespace {
+
+PushExperiment paper() {
+  return load_push_experiment(std::string(ICUB_HIL_SCENARIO_DIR) + "/paper_push_recovery.yaml");
+}
+
+void expect_recovered_by_a_step(const PushExperiment& e, const PushResult& r) {
+  std::printf("%s", format_push_result(e, r).c_str());
+  ASSERT_TRUE(r.push_applied);
+  EXPECT_TRUE(r.triggered);
+  ASSERT_TRUE(r.touched_down);
+  EXPECT_GT(r.trigger_s, r.push_start_s);
+  EXPECT_LT(r.landing_error_m, 0.01);
+  EXPECT_GT(r.icp_margin_at_touchdown_m, 0.0);
+  EXPECT_FALSE(r.fall.fallen) << sim::to_string(r.fall.reason);  // only the soles touched
+  EXPECT_LT(r.safe_stop_s, 0.0);
+  ASSERT_TRUE(r.judged);
+  EXPECT_NEAR(r.judged_at_s, r.touchdown_s + 2.0, 2e-3);
+  EXPECT_LT(r.settle_speed_mps, 0.01);
+  EXPECT_GT(r.com_margin_m, 0.0);  // between the feet
+  EXPECT_EQ(r.final_phase, control::Phase::kTwoFeetBalance);
+  EXPECT_TRUE(r.recovered);
+}
+
+PushExperiment with_mass_mismatch(PushExperiment e, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.9, 1.1);
+  for (double& m : e.scenario.mismatch.mass_scale) m = u(rng);
+  return e;
+}
+
+TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
+  const PushExperiment e = paper();
+  EXPECT_EQ(e.placement_model, control::PlacementModel::kFlip);
+  EXPECT_DOUBLE_EQ(e.push_after_one_foot_s, 1.35);
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  expect_recovered_by_a_step(e, r);
+  EXPECT_NEAR(r.push_start_s, r.one_foot_reached_s + 1.35, 2e-3);
+  EXPECT_GT(r.impulse_Ns, 1.5 * r.j0_Ns);  // beyond what balancing alone takes
+}
+
+TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
+  PushExperiment e = paper();
+  e.placement_model = control::PlacementModel::kLip;
+  expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+}
+
+TEST(PushExperiment, RecoversWithMassMismatch) {
+  for (control::PlacementModel m :
+       {control::PlacementModel::kFlip, control::PlacementModel::kLip}) {
+    PushExperiment e = with_mass_mismatch(paper(), 42);
+    e.placement_model = m;
+    SCOPED_TRACE(m == control::PlacementModel::kFlip ? "FLIP" : "LIP");
+    expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+  }
+}
+
+TEST(PushExperiment, TheSamePushWithSteppingDisabledFalls) {
+  PushExperiment e = paper();
+  e.stepping = false;
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, r).c_str());
+  EXPECT_TRUE(r.push_applied);
+  EXPECT_FALSE(r.triggered);
+  EXPECT_TRUE(r.fall.fallen);
+  EXPECT_FALSE(r.recovered);
+}
+
+// Fixed lateral impulses, each from the same one-foot snapshot: balancing alone keeps 1.0 J0 and
+// falls from 1.1 J0 on; stepping recovers 1.1, 1.6 and 2.0 J0. The target is 2x what
+// balancing alone takes (about 2.1 J0 here); these impulses show 1.8x of the first impulse that
+// balancing alone falls at (`icub-sil push-sweep` finds the limits by bisection).
+TEST(PushExperiment, SteppingRecoversPushesBalancingAloneFallsAt) {
+  const PushExperiment e = paper();
+  auto setup = std::make_unique<PushRunner>(e);
+  ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
+  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
+  setup->bounds(e.push_direction_xy, r_max, j0, j1);
+  EXPECT_NEAR(r_max, 0.02, 1e-9);
+  auto trial = [&](double j0_fraction, bool stepping) {
+    auto run = std::make_unique<PushRunner>(*setup);
+    run->set_stepping(stepping, e.placement_model, e.step_time_s);
+    const PushResult r = run->run_push(j0_fraction * j0, e.push_direction_xy, nullptr, nullptr);
+    std::printf("%.2f J0, stepping %s: %s\n", j0_fraction, stepping ? "on" : "off",
+                r.recovered ? "recovered" : (r.fall.fallen ? "fell" : "not recovered"));
+    return r;
+  };
+  EXPECT_TRUE(trial(1.0, false).recovered);
+  for (double f : {1.1, 1.6, 2.0}) {
+    SCOPED_TRACE(f);
+    const PushResult off = trial(f, false);
+    EXPECT_FALSE(off.recovered);
+    EXPECT_TRUE(off.fall.fallen);
+    const PushResult on = trial(f, true);
+    EXPECT_TRUE(on.recovered);
+    EXPECT_TRUE(on.touched_down);
+  }
+}
+
+TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
+  if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
+  const PushExperiment e = paper();
+  auto runner = std::make_unique<PushRunner>(e);
+  const double impulse = runner->default_impulse_Ns();
+  PushResult r;
+  std::size_t allocations = 0;
+  {
+    const testing::AllocationGuard guard;
+    runner->run_setup(nullptr, nullptr);
+    r = runner->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+    allocations = guard.count();
+  }
+  EXPECT_TRUE(r.recovered);
+  EXPECT_GT(r.simulated_s, 7.0);
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST(PushExperiment, FileErrorsNameTheField) {
+  auto message_of = [](const std::string& text) {
+    try {
+      parse_push_experiment(text, "e.yaml");
+    } catch (const std::runtime_error& ex) {
+      return std::string(ex.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message_of("experiment:\n  placement_model: zmp\n")
+                .find("e.yaml:2:20: experiment.placement_model: found 'zmp', expected flip or lip"),
+            std::string::npos);
+  EXPECT_NE(
+      message_of("experiment:\n  push: {direction: [0, 0]}\n").find("experiment.push.direction"),
+      std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  push: {link: nose}\n").find("experiment.push.link"),
+            std::string::npos);
+  EXPECT_NE(
+      message_of("experiment:\n  push: {j0_fraction: 1, impulse_Ns: 2}\n").find("one of them"),
+      std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  steping: true\n").find("unknown key 'steping'"),
+            std::string::npos);
+  EXPECT_NE(message_of("pushes: 3\n").find("pushes"), std::string::npos);  // the scenario's part
+  EXPECT_NE(message_of("experiment:\n  rate_hz: 500\n").find("1000 or 100"), std::string::npos);
+  EXPECT_EQ(message_of(""), "");
+}
+
+TEST(PushRecoveryCommand, WritesTheSummaryAndNamesBadFiles) {
+  PushRecoveryOptions o;
+  o.experiment_path = "/nonexistent/experiment.yaml";
+  o.progress = false;
+  std::ostringstream out, err;
+  EXPECT_EQ(push_recovery_command(o, out, err), 2);
+  EXPECT_NE(err.str().find("/nonexistent/experiment.yaml: cannot open the experiment file"),
+            std::string::npos);
+  o.experiment_path.clear();
+  o.placement_model = "zmp";
+  err.str("");
+  EXPECT_EQ(push_recovery_command(o, out, err), 2);
+  EXPECT_NE(err.str().find("--model"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace icub::hil
