@@ -25,7 +25,7 @@ icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
                  DEPS icub_hil_inprocess icub_hil_run_files)
 
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
-                 push_recovery_command.cpp DEPS icub_hil_inprocess icub_hil_run_files)
+                 push_recovery_command.cpp push_sweep_command.cpp DEPS icub_hil_inprocess icub_hil_run_files)
 
 add_executable(icub-sil main.cpp model_summary.cpp)
 target_link_libraries(icub-sil PRIVATE icub_model icub_control icub_sim icub_sim_scenario

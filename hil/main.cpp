@@ -22,6 +22,7 @@
 #include "hil/balance_command.hpp"
 #include "hil/model_summary.hpp"
 #include "hil/push_recovery_command.hpp"
+#include "hil/push_sweep_command.hpp"
 #include "hil/sim_command.hpp"
 
 namespace {
@@ -108,6 +109,29 @@ int main(int argc, char** argv) {
       "The paper's push experiment: one foot, a push on the chest, a step (in process, no CAN)");
   add_push_recovery_options(*push, push_options, push_quiet);
 
+  icub::hil::PushSweepOptions sweep_options;
+  bool sweep_quiet = false;
+  auto* sweep = app.add_subcommand(
+      "push-sweep",
+      "The largest push recovered per direction and step time, stepping on and off (bisection)");
+  sweep->add_option("experiment", sweep_options.experiment_path,
+                    "Experiment file for the set-up (default: the built-in paper experiment)");
+  sweep
+      ->add_option("--directions", sweep_options.directions,
+                   "Push directions: lateral forward backward diagonal (default: all)")
+      ->check(CLI::IsMember({"lateral", "forward", "backward", "diagonal"}));
+  sweep
+      ->add_option("--step-times", sweep_options.step_times_s,
+                   "Step times, s (default 0.3 0.4 0.5 0.6)")
+      ->check(CLI::Range(0.2, 2.0));
+  sweep
+      ->add_option("--resolution", sweep_options.resolution_Ns,
+                   "Bisection resolution, N s (default 0.1)")
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--csv", sweep_options.csv_path, "Write the table to this CSV file");
+  sweep->add_option("--plot", sweep_options.plot_path, "Plot the table to this PNG (matplotlib)");
+  sweep->add_flag("--quiet", sweep_quiet, "No progress lines on stderr");
+
   icub::hil::BalanceOptions balance_options;
   bool balance_quiet = false;
   auto* balance = app.add_subcommand(
@@ -134,8 +158,8 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
 
-  const bool default_run =
-      !push->parsed() && !balance->parsed() && !sim->parsed() && !summary->parsed();
+  const bool default_run = !push->parsed() && !sweep->parsed() && !balance->parsed() &&
+                           !sim->parsed() && !summary->parsed();
   if (!default_run) {
     // The main app's options belong to the default run only.
     for (const CLI::Option* opt : app.get_options()) {
@@ -155,6 +179,10 @@ int main(int argc, char** argv) {
   if (balance->parsed()) {
     balance_options.progress = !balance_quiet;
     return icub::hil::balance_command(balance_options, std::cout, std::cerr);
+  }
+  if (sweep->parsed()) {
+    sweep_options.progress = !sweep_quiet;
+    return icub::hil::push_sweep_command(sweep_options, std::cout, std::cerr);
   }
   if (push->parsed()) {
     push_options.progress = !push_quiet;
