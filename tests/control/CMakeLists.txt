@@ -39,3 +39,9 @@ icub_add_test(foot_placement_test SOURCES foot_placement_test.cpp DEPS icub_cont
 
 # The swing-foot reference of a step ([M4]).
 icub_add_test(swing_trajectory_test SOURCES swing_trajectory_test.cpp DEPS icub_control LABELS unit)
+
+# The stepping references' inverse kinematics ([M4]): random reachable targets, joint limits,
+# unreachable and invalid inputs, the base for a CoM, no heap; and the minimum-jerk filter of the
+# CoM reference against the min-jerk profile and the continuous system.
+icub_add_test(leg_ik_test SOURCES leg_ik_test.cpp DEPS icub_control LABELS unit)
+icub_add_test(min_jerk_filter_test SOURCES min_jerk_filter_test.cpp DEPS icub_control LABELS unit)
