@@ -169,3 +169,25 @@ else()
   add_test(NAME bench.control_smoke COMMAND control_bench --benchmark_min_time=0.01)
 endif()
 set_tests_properties(bench.control_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
+
+# The stepping references' inverse kinematics (ik_bench.cpp, control/leg_ik.hpp): one leg, both
+# legs and the base for a CoM along one step at 1 kHz, warm (from the previous tick's solution)
+# and cold (from the home posture):
+#   ik_bench                   the benchmark binary (Google Benchmark flags, --icub_iterations)
+#   bench-ik                   builds and runs it, ICUB_BENCH_REPETITIONS repetitions, and prints
+#                              the mean, median and spread of each
+#   ctest -L bench-smoke       bench.ik_smoke runs it once, briefly (the binary exits 1 unless
+#                              every tick of its set converges from both starts): no timing
+#                              thresholds
+add_executable(ik_bench ik_bench.cpp)
+target_link_libraries(ik_bench PRIVATE icub_control benchmark::benchmark icub_flags)
+add_custom_target(bench-ik
+  COMMAND $<TARGET_FILE:ik_bench> --benchmark_repetitions=${ICUB_BENCH_REPETITIONS}
+          --benchmark_min_time=${ICUB_BENCH_MIN_TIME} --benchmark_report_aggregates_only=true
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  COMMENT "Running ik_bench (${ICUB_BENCH_REPETITIONS} repetitions)"
+  USES_TERMINAL
+  VERBATIM)
+add_dependencies(bench-ik ik_bench)
+add_test(NAME bench.ik_smoke COMMAND ik_bench --benchmark_min_time=0.01)
+set_tests_properties(bench.ik_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)

@@ -25,6 +25,10 @@
 //   unload    the right foot's normal force ramps to zero (two feet, f_max bound on the right)
 //   lift      the right foot rises: one foot in contact, swing task
 //   one_foot  the first kOneFootTicks ticks of one-foot balance, the 6-variable QP
+//   step      after a lateral push on the chest (kPushImpulse_Ns): the swing to the capture point
+//   touchdown the landed foot loads, the CoM goes to the middle of the feet
+// BM_ControllerTickDistribution/stepping: every tick of step + touchdown timed alone (p50, p99,
+// p99.9, max: the issue's [M4] budget, median <= 50 us, p99.9 <= 100 us).
 // BM_ControllerTick/<window>: Controller::update (estimation, references, the contact-wrench QP,
 // the whole-body torques, safety). BM_EstimatorUpdate/<window>: control::Estimator::update
 // alone. BM_ContactWrenchProblem/<window>: ContactWrenchProblem::solve on the inputs the
@@ -42,6 +46,7 @@
 // as do copies of the windows' starting objects.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -238,6 +243,11 @@ constexpr std::size_t kTwoFeetWarmup = 300;      // ticks before the two-feet wi
 constexpr std::size_t kRequestTick = 1300;       // request_one_foot_balance() before this tick
 constexpr std::size_t kOneFootTicks = 1000;      // recorded (and timed) on one foot
 constexpr std::size_t kMaxSequenceTicks = 8000;  // from the request to one-foot balance
+// Then a lateral push on the chest toward the right (the paper's experiment, 1.8 J0), the step
+// and the recentring, recorded until two-feet balance has lasted kAfterStepTicks.
+constexpr double kPushImpulse_Ns = 4.97;
+constexpr std::size_t kAfterStepTicks = 200;
+constexpr std::size_t kMaxStepTicks = 6000;
 
 // The inputs of one ContactWrenchProblem::solve, as the controller gave them.
 struct WrenchInputs {
@@ -257,8 +267,9 @@ struct Window {
   std::unique_ptr<control::ContactWrenchProblem> wrench_problem;
 };
 
-enum WindowId : int { kTwoFeet, kUnload, kLift, kOneFoot, kNumWindows };
-constexpr const char* kWindowNames[kNumWindows] = {"two_feet", "unload", "lift", "one_foot"};
+enum WindowId : int { kTwoFeet, kUnload, kLift, kOneFoot, kStep, kTouchdown, kNumWindows };
+constexpr const char* kWindowNames[kNumWindows] = {"two_feet", "unload", "lift",
+                                                   "one_foot", "step",   "touchdown"};
 
 struct Recording {
   std::vector<control::SensorState> states;  // the state of tick k, as the controller got it
@@ -286,7 +297,8 @@ Recording record() {
   const model::Model& robot = model::icub_model();
   {
     auto loop = std::make_unique<testing::BalanceLoop>();
-    std::size_t one_foot_begin = 0;
+    std::size_t one_foot_begin = 0, push_tick = 0, after_step = 0;
+    bool touched_down = false;
     for (std::size_t k = 0;; ++k) {
       if (k == kRequestTick) loop->controller().request_one_foot_balance();
       const control::Command& command = loop->step();
@@ -304,8 +316,23 @@ Recording record() {
         recording_failed("the controller faulted or stopped", k);
       }
       if (command.phase == Phase::kOneFootBalance && one_foot_begin == 0) one_foot_begin = k;
-      if (one_foot_begin > 0 && k + 1 == one_foot_begin + kOneFootTicks) break;
-      if (k > kRequestTick + kMaxSequenceTicks) recording_failed("no one-foot balance", k);
+      if (one_foot_begin > 0 && k + 1 == one_foot_begin + kOneFootTicks) {
+        sim::Push push;
+        push.direction_W = -model::Vec3::UnitY();
+        push.duration_s = 0.1;
+        push.force_N = kPushImpulse_Ns / push.duration_s;
+        push.start_s = loop->sim().state().time_s;
+        loop->sim().add_push(push);
+        push_tick = k;
+      }
+      if (command.phase == Phase::kTouchdown) touched_down = true;
+      if (touched_down && command.phase == Phase::kTwoFeetBalance &&
+          ++after_step == kAfterStepTicks)
+        break;
+      if (one_foot_begin == 0 && k > kRequestTick + kMaxSequenceTicks) {
+        recording_failed("no one-foot balance", k);
+      }
+      if (push_tick > 0 && k > push_tick + kMaxStepTicks) recording_failed("no recovery step", k);
     }
   }
   const std::size_t n = rec.states.size();
@@ -321,8 +348,10 @@ Recording record() {
   const auto unload = run_of(Phase::kUnloadRight);
   const auto lift = run_of(Phase::kLiftRight);
   const auto one_foot = run_of(Phase::kOneFootBalance);
+  const auto step = run_of(Phase::kStep);
+  const auto touchdown = run_of(Phase::kTouchdown);
   const std::pair<std::size_t, std::size_t> ranges[kNumWindows] = {
-      {kTwoFeetWarmup, kRequestTick}, unload, lift, one_foot};
+      {kTwoFeetWarmup, kRequestTick}, unload, lift, one_foot, step, touchdown};
   for (int w = 0; w < kNumWindows; ++w) {
     rec.windows[w].name = kWindowNames[w];
     rec.windows[w].begin = ranges[w].first;
@@ -438,6 +467,44 @@ void BM_ControllerTick(benchmark::State& st, int window) {
   st.counters["qp_iters"] = per_tick(qp_iterations, ticks);
 }
 
+// The per-tick latency distribution over the step and touchdown windows together (the issue's
+// p99.9 while stepping): each benchmark iteration replays both windows once through fresh copies
+// and times every tick with the steady clock; counters p50_us, p99_us, p999_us and max_us over
+// all ticks of all iterations. A wall-clock report, never a pass/fail check.
+void BM_ControllerTickDistribution(benchmark::State& st) {
+  const Recording& rec = recording();
+  const Window& a = rec.windows[kStep];
+  const Window& b = rec.windows[kTouchdown];
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  for (auto _ : st) {
+    st.PauseTiming();
+    auto c = std::make_unique<Controller>(*a.controller);
+    st.ResumeTiming();
+    for (std::size_t k = a.begin; k < b.end; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const control::Command& command = c->update(rec.states[k]);
+      benchmark::DoNotOptimize(command.tau_Nm.data());
+      benchmark::ClobberMemory();
+      const auto t1 = std::chrono::steady_clock::now();
+      if (us.size() < us.capacity()) {
+        us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      }
+    }
+  }
+  std::sort(us.begin(), us.end());
+  auto q = [&](double f) {
+    return us.empty() ? 0.0
+                      : us[std::min(us.size() - 1,
+                                    static_cast<std::size_t>(f * static_cast<double>(us.size())))];
+  };
+  st.counters["ticks"] = static_cast<double>(us.size());
+  st.counters["p50_us"] = q(0.5);
+  st.counters["p99_us"] = q(0.99);
+  st.counters["p999_us"] = q(0.999);
+  st.counters["max_us"] = us.empty() ? 0.0 : us.back();
+}
+
 void BM_EstimatorUpdate(benchmark::State& st, int window) {
   const Recording& rec = recording();
   const Window& w = rec.windows[window];
@@ -490,6 +557,8 @@ int main(int argc, char** argv) {
     all.push_back(benchmark::RegisterBenchmark(
         ("BM_ControllerTick/" + std::string(kWindowNames[w])).c_str(), BM_ControllerTick, w));
   }
+  all.push_back(benchmark::RegisterBenchmark("BM_ControllerTickDistribution/stepping",
+                                             BM_ControllerTickDistribution));
   for (int w : {kTwoFeet, kOneFoot}) {
     all.push_back(benchmark::RegisterBenchmark(
         ("BM_EstimatorUpdate/" + std::string(kWindowNames[w])).c_str(), BM_EstimatorUpdate, w));

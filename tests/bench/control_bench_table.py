@@ -31,12 +31,16 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_table  # noqa: E402  (the model benchmark's script: run, parse, callgrind, markdown)
 
 WINDOWS = [("two_feet", "two-feet balance"), ("unload", "unloading the right foot"),
-           ("lift", "lifting the right foot"), ("one_foot", "one-foot balance")]
+           ("lift", "lifting the right foot"), ("one_foot", "one-foot balance"),
+           ("step", "stepping (the swing)"), ("touchdown", "touchdown and recentring")]
 STAGED = ["two_feet", "one_foot"]  # windows with estimator and wrench-problem benchmarks
-TICK_TARGET_US = 30.0
+TICK_TARGET_US = {"step": 50.0, "touchdown": 50.0}  # [M4]; the others [M3]'s 30 us
+DISTRIBUTION = "BM_ControllerTickDistribution/stepping"
+DISTRIBUTION_TARGETS_US = {"p50_us": 50.0, "p999_us": 100.0}
 QP_ROWS = [("6 variables, 12 rows (one foot)", "BM_Qp6", 5.0),
            ("12 variables, 24 rows (two feet)", "BM_Qp12", 10.0)]
-COUNTERS = ["qp_iters", "window_ticks", "iters", "active"]
+COUNTERS = ["qp_iters", "window_ticks", "iters", "active", "ticks", "p50_us", "p99_us",
+            "p999_us", "max_us"]
 
 
 def tick(w):
@@ -54,6 +58,7 @@ def wrench(w):
 def expected_names():
     names = [q + "/" + s for _, q, _ in QP_ROWS for s in ("cold", "warm")]
     names += [tick(w) for w, _ in WINDOWS]
+    names.append(DISTRIBUTION)
     for w in STAGED:
         names += [estimator(w), wrench(w)]
     return names
@@ -99,8 +104,8 @@ def report(context, stats, cnt, time_key, timed=True):
                      fmt(rest, timed),
                      "%.2f" % c["qp_iters"] if "qp_iters" in c else "n/a",
                      "%.0f" % c["window_ticks"] if "window_ticks" in c else "n/a",
-                     "<= %g" % TICK_TARGET_US if timed else "-",
-                     verdict(t, TICK_TARGET_US, timed)])
+                     "<= %g" % TICK_TARGET_US.get(w, 30.0) if timed else "-",
+                     verdict(t, TICK_TARGET_US.get(w, 30.0), timed)])
     header = ["controller tick", "tick (%s)" % unit, "estimator (%s)" % unit,
               "wrench problem (%s)" % unit, "rest (%s)" % unit, "QP iterations per tick",
               "ticks", "target (us)", "verdict"]
@@ -135,6 +140,17 @@ def report(context, stats, cnt, time_key, timed=True):
               "whole-body torques, references and safety.", "",
               bench_table.markdown(qp_header, qp_rows), ""]
     if timed:
+        c = cnt.get(DISTRIBUTION, {})
+        dist_rows = [[k.replace("_us", ""), "%.1f" % c[k] if k in c else "n/a",
+                      "<= %g" % DISTRIBUTION_TARGETS_US[k] if k in DISTRIBUTION_TARGETS_US else "-",
+                      verdict(c.get(k), DISTRIBUTION_TARGETS_US.get(k), True)
+                      if k in DISTRIBUTION_TARGETS_US else "-"]
+                     for k in ("p50_us", "p99_us", "p999_us", "max_us")]
+        lines += ["Per-tick wall-clock distribution while stepping (%s ticks of step + touchdown, "
+                  "each timed alone; a loaded machine's preemptions land in the tail):" %
+                  ("%.0f" % c["ticks"] if "ticks" in c else "n/a"), "",
+                  bench_table.markdown(["quantile", "tick (us)", "target (us)", "verdict"],
+                                       dist_rows), ""]
         detail_rows = []
         for name in sorted(stats):
             s = stats[name]
