@@ -169,7 +169,9 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
       wrench_problem_(config.contact),
       torques_(posture_weights(config.postural)),
       trigger_(config.step.trigger),
-      step_swing_(config.step.swing) {
+      step_swing_(config.step.swing),
+      leg_ik_(model),
+      com_filter_(config.step.com_filter_duration_s, config.period_s) {
   activate();
 }
 
@@ -181,6 +183,7 @@ bool Controller::set_step_config(const StepConfig& step) {
   config_ = c;
   trigger_ = StepTrigger(step.trigger);
   step_swing_ = SwingTrajectory(step.swing);
+  com_filter_ = MinJerkFilter<Eigen::Vector2d>(step.com_filter_duration_s, config_.period_s);
   return true;
 }
 
@@ -273,6 +276,26 @@ void Controller::update_step_target(double t) noexcept {
   if (t >= 0.0) step_swing_.advance(config_.period_s, step_target3_W_);
 }
 
+// At touchdown: the resting posture for the CoM recentred between the feet (the base placed by
+// IK for that CoM, the pelvis upright, the landed sole flat where it is) and the CoM reference's
+// filter, started from the CoM's own state and aimed at that posture's CoM (forward kinematics
+// of the joint references).
+void Controller::rest_posture(const model::Se3& X_WL, const model::Mat3& R_WR_flat,
+                              const model::Se3& X_WR) noexcept {
+  const EstimatedState& est = estimator_.state();
+  const StepConfig& sc = config_.step;
+  const model::Se3 X_WRoot_guess{base_orientation_ref_, est.q.head<3>()};
+  const model::Se3 X_WR_flat{R_WR_flat, X_WR.p};
+  model::JointVector q_rest = q_posture_ref_;
+  diag_.rest_posture = leg_ik_.solve_base_for_com(com_shift_.to, X_WRoot_guess, X_WL, X_WR_flat,
+                                                  q_posture_ref_, q_rest);
+  const bool usable = diag_.rest_posture.valid && diag_.rest_posture.com_residual_W.norm() < 0.01;
+  if (sc.posture_from_ik && usable) q_posture_ref_ = q_rest;
+  com_filter_target_ = usable ? Eigen::Vector2d(diag_.rest_posture.p_WCom.head<2>())
+                              : Eigen::Vector2d(com_shift_.to.head<2>());
+  com_filter_.reset(est.p_WCom.head<2>(), est.v_WCom.head<2>());
+}
+
 // Phase transitions and the CoM reference of this tick.
 void Controller::update_references() noexcept {
   const EstimatedState& est = estimator_.state();
@@ -335,6 +358,7 @@ void Controller::update_references() noexcept {
         com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
         com_shift_.to.z() = diag_.p_WCom_ref.z();
         com_shift_.duration_s = sc.recentre_duration_s;
+        if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, flat(X_WR.R), X_WR);
         diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
         enter(Phase::kTouchdown);
       } else if (t > T + sc.max_late_s) {
@@ -346,6 +370,7 @@ void Controller::update_references() noexcept {
     case Phase::kTouchdown:
       if (t >= config_.step.recentre_duration_s) {
         com_initial_W_ = com_shift_.to;
+        if (config_.step.com_from_ik_filter) com_initial_W_.head<2>() = com_filter_target_;
         com_offset_p_.setZero();
         com_offset_v_.setZero();
         com_offset_a_.setZero();
@@ -378,6 +403,12 @@ void Controller::update_references() noexcept {
       // reference) would need a CoP outside the foot; the QP's compromise rolls the robot.
       update_step_target(t);
       const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+      if (config_.step.posture_from_ik) {
+        // The legs' posture for the stance sole and the swing reference with the pelvis upright.
+        const model::Se3 X_WRoot{base_orientation_ref_, est.q.head<3>()};
+        const model::Se3 X_WR{flat(X_WL.R), step_swing_.sample().p};
+        diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WL, X_WR, q_posture_ref_, q_posture_ref_);
+      }
       const model::FootRectangle& r = config_.contact.cop_rectangle;
       const double m = config_.step.cop_margin_m;
       model::Vec3 icp_L =
@@ -395,8 +426,15 @@ void Controller::update_references() noexcept {
     }
     case Phase::kTouchdown: {
       Eigen::Vector2d p, v, a;
-      quintic_to_rest(recentre_p0_, recentre_v0_, Eigen::Vector2d::Zero(), com_shift_.to.head<2>(),
-                      com_shift_.duration_s, t, p, v, a);
+      if (config_.step.com_from_ik_filter) {
+        const MinJerkFilterOutput<Eigen::Vector2d>& f = com_filter_.step(com_filter_target_);
+        p = f.p;
+        v = f.v;
+        a = f.a;
+      } else {
+        quintic_to_rest(recentre_p0_, recentre_v0_, Eigen::Vector2d::Zero(),
+                        com_shift_.to.head<2>(), com_shift_.duration_s, t, p, v, a);
+      }
       diag_.p_WCom_ref << p, com_shift_.to.z();
       diag_.v_WCom_ref << v, 0.0;
       diag_.a_WCom_ref << a, 0.0;

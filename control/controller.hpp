@@ -10,7 +10,9 @@
 #include "control/contact_wrench_problem.hpp"
 #include "control/controller_config.hpp"
 #include "control/estimator.hpp"
+#include "control/leg_ik.hpp"
 #include "control/min_jerk.hpp"
+#include "control/min_jerk_filter.hpp"
 #include "control/sensor_state.hpp"
 #include "control/whole_body_torques.hpp"
 #include "model/data.hpp"
@@ -41,6 +43,10 @@ struct ControllerDiagnostics {
   bool step_clamped = false;
   double step_trigger_time_s = -1.0;
   double touchdown_time_s = -1.0;
+  // The legs' IK for the postural references (StepConfig::posture_from_ik): the last solve's
+  // statuses (swing: every tick of kStep; touchdown: the resting posture).
+  LegsIkResult leg_ik;
+  BaseForComResult rest_posture;
   model::JointVector tau_unsaturated_Nm = model::JointVector::Zero();
   model::JointVector tau_posture_Nm = model::JointVector::Zero();  // tau_0 of the torque problem
   int consecutive_failures = 0;
@@ -86,6 +92,8 @@ class Controller {
   void update_references() noexcept;
   void start_step() noexcept;
   void update_step_target(double t) noexcept;
+  void rest_posture(const model::Se3& X_WL, const model::Mat3& R_WR_flat,
+                    const model::Se3& X_WR) noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
   bool balance() noexcept;
   void safe_stop_torques() noexcept;
@@ -114,6 +122,9 @@ class Controller {
   model::Se3 swing_start_W_;
   StepTrigger trigger_;
   SwingTrajectory step_swing_;
+  LegIk leg_ik_;
+  MinJerkFilter<Eigen::Vector2d> com_filter_;
+  Eigen::Vector2d com_filter_target_ = Eigen::Vector2d::Zero();
   StepPlacement placement_;
   model::Vec3 step_target3_W_ = model::Vec3::Zero();
   Eigen::Vector2d recentre_p0_ = Eigen::Vector2d::Zero(), recentre_v0_ = Eigen::Vector2d::Zero();

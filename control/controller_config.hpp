@@ -102,7 +102,18 @@ struct StepConfig {
   double capture_lead_s = 0.1;
   double max_late_s = 0.3;           // no touchdown by T + this: safe stop (kFaultStepTimeout)
   double load_duration_s = 0.15;     // the landed foot's normal-force bound ramps up over this
-  double recentre_duration_s = 1.5;  // the CoM goes to the middle of the feet over this
+  double recentre_duration_s = 1.8;  // the CoM goes to the middle of the feet over this
+  // The legs' postural references from inverse kinematics (control/leg_ik.hpp) with the pelvis
+  // upright: during the swing, for the stance sole and the swing reference; at touchdown, the
+  // resting posture with the base placed for the recentred CoM. Off: the postural references
+  // stay the one-foot posture (the pelvis rests rolled after a wide step).
+  bool posture_from_ik = true;
+  // At touchdown the CoM reference is the minimum-jerk filter's response (control/
+  // min_jerk_filter.hpp, from the CoM's own position and velocity) to the CoM of that resting
+  // posture (forward kinematics of the joint references); off: a quintic to the middle of the
+  // feet. The filter reaches 90% at this time, s.
+  bool com_from_ik_filter = true;
+  double com_filter_duration_s = 1.0;
 };
 
 // Safe stop: joint position hold around the posture at entry, with the last good torques as

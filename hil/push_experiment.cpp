@@ -187,9 +187,9 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
     add("  touchdown: never\n");
   }
   if (r.judged) {
-    add("  at %.3f s: CoM speed %.2f mm/s, CoM %.1f mm %s the support\n", r.judged_at_s,
-        1e3 * r.settle_speed_mps, 1e3 * std::abs(r.com_margin_m),
-        r.com_margin_m >= 0.0 ? "inside" : "outside");
+    add("  at %.3f s: CoM speed %.2f mm/s, CoM %.1f mm %s the support, base tilt %.1f deg\n",
+        r.judged_at_s, 1e3 * r.settle_speed_mps, 1e3 * std::abs(r.com_margin_m),
+        r.com_margin_m >= 0.0 ? "inside" : "outside", r.base_tilt_deg);
   }
   if (r.fall.fallen) {
     add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,

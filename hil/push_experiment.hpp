@@ -111,6 +111,7 @@ struct PushResult {
   double judged_at_s = -1.0;
   double settle_speed_mps = 0.0;  // true CoM horizontal speed then
   double com_margin_m = 0.0;      // the CoM's margin inside the hull of the feet in contact then
+  double base_tilt_deg = 0.0;     // root_link's z axis to the world's z then
   bool recovered = false;         // judged, at rest, CoM inside the support, no fall/safe stop
 
   sim::FallStatus fall;       // the first fall (base low or tilted, or a link other than the soles

@@ -184,6 +184,7 @@ void PushRunner::tick(std::ostream* csv, std::ostream* progress) noexcept {
       r_.judged = true;
       r_.judged_at_s = t;
       r_.settle_speed_mps = truth_.data.v_WCom.head<2>().norm();
+      r_.base_tilt_deg = sim::detect_fall(sim.model(), truth_.data, e_.scenario.fall).tilt_deg;
       const Eigen::Vector2d com = truth_.data.p_WCom.head<2>();
       r_.com_margin_m =
           stepped ? margin_two_feet(truth_, com) : margin_one_foot(truth_, model::Foot::kLeft, com);
