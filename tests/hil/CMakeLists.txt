@@ -13,3 +13,12 @@ if(TARGET push_experiment_test)
   target_compile_definitions(push_experiment_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
 endif()
+
+# The controller's reactions to a step that goes wrong ([M4]): early, late and missing touchdown
+# (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
+icub_add_test(step_reactions_test SOURCES step_reactions_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET step_reactions_test)
+  target_compile_definitions(step_reactions_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
+endif()
