@@ -5,7 +5,8 @@
 // push-recovery options before any subcommand.
 //   icub-sil [push-recovery options]
 //   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
-//            --push-impulse NS] [--step-time S] [--seed N] [--mass-spread S] [--csv FILE]
+//            --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100] [--mass-spread S]
+//            [--csv FILE]
 //            [--plot FILE.png] [--quiet]                  (hil/push_recovery_command.hpp)
 //   icub-sil push-sweep [options]                         (hil/push_sweep_command.hpp)
 //   icub-sil balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F]
@@ -81,6 +82,8 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   app.add_option("--step-time", o.step_time_s, "Step time T, s (0.2 .. 2)")
       ->check(CLI::Range(0.2, 2.0));
   app.add_option("--seed", o.seed, "Sensor noise seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 or 100 (the paper's)")
+      ->check(CLI::IsMember({100, 1000}));
   app.add_option("--mass-spread", o.mass_spread,
                  "Model mismatch: every body's mass x U[1 - S, 1 + S] (seed --mass-seed)")
       ->check(CLI::Range(0.0, 0.49));

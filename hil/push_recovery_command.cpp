@@ -43,6 +43,11 @@ PushExperiment experiment_of(const PushRecoveryOptions& o) {
       throw std::invalid_argument("--step-time: expected a step time in [0.2, 2] s");
     e.step_time_s = o.step_time_s;
   }
+  if (o.rate_hz != 0) {
+    if (o.rate_hz != 1000 && o.rate_hz != 100)
+      throw std::invalid_argument("--rate: expected 1000 or 100 (Hz)");
+    e.rate_hz = o.rate_hz;
+  }
   if (o.seed >= 0) e.scenario.sensors.seed = static_cast<std::uint64_t>(o.seed);
   if (o.mass_spread >= 0.0) {
     if (o.mass_spread >= 0.5)

@@ -31,6 +31,7 @@ struct PushRecoveryOptions {
   double push_j0_fraction = -1.0;  // >= 0: overrides the file's push (fraction of J0)
   double push_impulse_Ns = -1.0;   // >= 0: overrides the file's push (N s)
   double step_time_s = -1.0;       // > 0: overrides the file's T
+  int rate_hz = 0;                 // 1000 or 100: overrides the file's controller rate
   std::int64_t seed = -1;          // >= 0: overrides the file's sensor seed
   double mass_spread = -1.0;       // >= 0: every body's mass x U[1 - s, 1 + s] (seed below)
   std::uint64_t mass_seed = 42;

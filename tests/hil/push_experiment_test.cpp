@@ -69,6 +69,12 @@ TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
   expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
 }
 
+TEST(PushExperiment, ThePaperExperimentRecoversAtThePapers100Hz) {
+  PushExperiment e = paper();
+  e.rate_hz = 100;
+  expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+}
+
 TEST(PushExperiment, RecoversWithMassMismatch) {
   for (control::PlacementModel m :
        {control::PlacementModel::kFlip, control::PlacementModel::kLip}) {
