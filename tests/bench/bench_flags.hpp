@@ -1,4 +1,5 @@
-// The benchmarks' own command-line flag, shared by model_bench, sim_bench and control_bench.
+// The benchmarks' own command-line flag, shared by model_bench, sim_bench, control_bench and
+// ik_bench.
 #pragma once
 
 #include <cstdlib>

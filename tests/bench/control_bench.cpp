@@ -68,6 +68,7 @@
 #include "model/data.hpp"
 #include "model/model.hpp"
 #include "tests/bench/bench_flags.hpp"
+#include "tests/bench/bench_main.hpp"
 #include "tests/tools/balance_loop.hpp"
 
 namespace icub::bench {
@@ -566,19 +567,7 @@ int main(int argc, char** argv) {
         ("BM_ContactWrenchProblem/" + std::string(kWindowNames[w])).c_str(),
         BM_ContactWrenchProblem, w));
   }
-  for (auto* b : all) {
-    b->Unit(benchmark::kMicrosecond);
-    if (g_fixed_iterations > 0) b->Iterations(g_fixed_iterations);
-  }
-#if defined(__OPTIMIZE__) && defined(NDEBUG)
-  benchmark::AddCustomContext("icub_build", "optimised");
-#else
-  benchmark::AddCustomContext("icub_build",
-                              "NOT optimised (no -O or no NDEBUG): timings meaningless");
-#endif
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  apply_common(all, g_fixed_iterations);
+  add_build_context();
+  return run_benchmarks(argc, argv);
 }

@@ -225,6 +225,9 @@ def main():
         n1, n2 = args.callgrind_iterations
         if not 0 < n1 < n2:
             p.error("--callgrind-iterations wants 0 < N1 < N2")
+        if not args.filter:
+            # One iteration of the distribution replays 2300 ticks: a wall-clock report only.
+            args.filter = "-" + DISTRIBUTION
         stats = bench_table.callgrind_counts(args.bench, args)
         text = report({}, stats, {}, time_key, timed=False)
         text += ("\n(Ir(%d) - Ir(%d)) / %d. Instruction counts are not times, but they are "

@@ -35,6 +35,7 @@
 #include "model/kinematics.hpp"
 #include "model/postures.hpp"
 #include "tests/bench/bench_flags.hpp"
+#include "tests/bench/bench_main.hpp"
 
 namespace icub::bench {
 namespace {
@@ -225,19 +226,7 @@ int main(int argc, char** argv) {
     all.push_back(
         benchmark::RegisterBenchmark(("BM_BaseForCom/" + start).c_str(), BM_BaseForCom, warm));
   }
-  for (auto* b : all) {
-    b->Unit(benchmark::kMicrosecond);
-    if (g_fixed_iterations > 0) b->Iterations(g_fixed_iterations);
-  }
-#if defined(__OPTIMIZE__) && defined(NDEBUG)
-  benchmark::AddCustomContext("icub_build", "optimised");
-#else
-  benchmark::AddCustomContext("icub_build",
-                              "NOT optimised (no -O or no NDEBUG): timings meaningless");
-#endif
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  apply_common(all, g_fixed_iterations);
+  add_build_context();
+  return run_benchmarks(argc, argv);
 }

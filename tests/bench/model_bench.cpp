@@ -12,6 +12,7 @@
 
 #include "model/model.hpp"
 #include "tests/bench/bench_flags.hpp"
+#include "tests/bench/bench_main.hpp"
 #include "tests/tools/random_state.hpp"
 
 #ifndef ICUB_BENCH_ORACLES
@@ -69,17 +70,8 @@ int main(int argc, char** argv) {
 #else
   benchmark::AddCustomContext("icub_oracles", "OFF");
 #endif
-#if defined(__OPTIMIZE__) && defined(NDEBUG)
-  benchmark::AddCustomContext("icub_build", "optimised");
-#else
-  benchmark::AddCustomContext("icub_build",
-                              "NOT optimised (no -O or no NDEBUG): timings meaningless");
-#endif
+  bench::add_build_context();
   benchmark::AddCustomContext("icub_nv", std::to_string(icub::model::kNv));
   benchmark::AddCustomContext("icub_states", std::to_string(bench::kNumStates));
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return bench::run_benchmarks(argc, argv);
 }

@@ -22,6 +22,7 @@
 #include "sim/posture_hold.hpp"
 #include "sim/simulator.hpp"
 #include "tests/bench/bench_flags.hpp"
+#include "tests/bench/bench_main.hpp"
 
 #ifndef ICUB_BENCH_ORACLES
 #error "ICUB_BENCH_ORACLES must be 0 or 1"
@@ -270,18 +271,9 @@ int main(int argc, char** argv) {
 #else
   benchmark::AddCustomContext("icub_oracles", "OFF");
 #endif
-#if defined(__OPTIMIZE__) && defined(NDEBUG)
-  benchmark::AddCustomContext("icub_build", "optimised");
-#else
-  benchmark::AddCustomContext("icub_build",
-                              "NOT optimised (no -O or no NDEBUG): timings meaningless");
-#endif
+  bench::add_build_context();
   const icub::sim::SimConfig config = bench::scene().config;
   benchmark::AddCustomContext("icub_period_s", std::to_string(config.period_s));
   benchmark::AddCustomContext("icub_substeps", std::to_string(config.substeps));
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return bench::run_benchmarks(argc, argv);
 }
