@@ -143,6 +143,8 @@ void validate(const ControllerConfig& c) {
           "step.limits.*_m", ">= 0, the minimum distances below max_step_length_m (m)");
   require(std::isfinite(sl.min_lateral_offset_m) && sl.min_lateral_offset_m <= sl.max_step_length_m,
           "step.limits.min_lateral_offset_m", "finite and <= max_step_length_m (m)");
+  require(finite_pos(sl.max_forward_m) && finite_pos(sl.max_backward_m),
+          "step.limits.max_forward_m / max_backward_m", "> 0 (m)");
   const SafetyConfig& f = c.safety;
   require(finite_nonneg(f.hold_kp_Nmprad) && finite_nonneg(f.hold_kd_Nmsprad), "safety.hold_k*",
           ">= 0");

@@ -11,13 +11,15 @@ constexpr double kTolerance_m = 1e-9;  // on a constraint's boundary / inside it
 
 struct Region {
   double r_min = 0.0, r_max = 0.0, y_min = 0.0;
+  double x_min = -1e9, x_max = 1e9;  // the reach along the stance x axis
   bool half_plane = true;
 
   // q in the swing-side frame: stance frame with y pointing to the swing foot's side.
   bool contains(const Eigen::Vector2d& q) const noexcept {
     const double r = q.norm();
     return r <= r_max + kTolerance_m && r >= r_min - kTolerance_m &&
-           (!half_plane || q.y() >= y_min - kTolerance_m);
+           (!half_plane || q.y() >= y_min - kTolerance_m) && q.x() <= x_max + kTolerance_m &&
+           q.x() >= x_min - kTolerance_m;
   }
 };
 
@@ -27,7 +29,9 @@ bool limits_valid(const StepLimits& l) noexcept {
          std::isfinite(l.min_feet_distance_m) && std::isfinite(l.min_lateral_offset_m) &&
          l.min_step_length_m >= 0.0 && l.min_feet_distance_m >= 0.0 &&
          r_min <= l.max_step_length_m && l.max_step_length_m > 0.0 &&
-         (l.allow_crossing || l.min_lateral_offset_m <= l.max_step_length_m);
+         (l.allow_crossing || l.min_lateral_offset_m <= l.max_step_length_m) &&
+         std::isfinite(l.max_forward_m) && std::isfinite(l.max_backward_m) &&
+         l.max_forward_m > 0.0 && l.max_backward_m > 0.0;
 }
 
 // The point of the region nearest to q: q itself, or one on its boundary, which is made of arcs
@@ -41,7 +45,7 @@ Eigen::Vector2d nearest_in(const Region& region, const Eigen::Vector2d& q) noexc
   if (!(r > kTolerance_m)) {
     return {0.0, region.half_plane ? std::max(region.r_min, region.y_min) : region.r_min};
   }
-  std::array<Eigen::Vector2d, 8> candidates;
+  std::array<Eigen::Vector2d, 24> candidates;
   int n = 0;
   const Eigen::Vector2d u = q / r;
   candidates[n++] = region.r_max * u;
@@ -54,6 +58,18 @@ Eigen::Vector2d nearest_in(const Region& region, const Eigen::Vector2d& q) noexc
       const double x = std::sqrt(radius * radius - region.y_min * region.y_min);
       candidates[n++] = Eigen::Vector2d(x, region.y_min);
       candidates[n++] = Eigen::Vector2d(-x, region.y_min);
+    }
+  }
+  // The reach lines x = x_min, x_max: the perpendicular foot, and their intersections with the
+  // circles and with the crossing line.
+  for (const double x : {region.x_min, region.x_max}) {
+    candidates[n++] = Eigen::Vector2d(x, q.y());
+    if (region.half_plane) candidates[n++] = Eigen::Vector2d(x, region.y_min);
+    for (const double radius : {region.r_min, region.r_max}) {
+      if (radius < std::abs(x)) continue;
+      const double y = std::sqrt(radius * radius - x * x);
+      candidates[n++] = Eigen::Vector2d(x, y);
+      candidates[n++] = Eigen::Vector2d(x, -y);
     }
   }
   Eigen::Vector2d best = candidates[2];
@@ -84,6 +100,8 @@ StepTarget clamp_step_target(const Eigen::Vector2d& target_W, const PlanarPose& 
   region.r_max = limits.max_step_length_m;
   region.y_min = limits.min_lateral_offset_m;
   region.half_plane = !limits.allow_crossing;
+  region.x_min = -limits.max_backward_m;
+  region.x_max = limits.max_forward_m;
 
   if (!pose_ok || !limits_ok || !target_W.allFinite()) {
     // Fallback: beside the stance foot, at the smallest admissible lateral distance.
@@ -108,6 +126,8 @@ StepTarget clamp_step_target(const Eigen::Vector2d& target_W, const PlanarPose& 
     out.max_length_active = r >= region.r_max - kTolerance_m;
     out.min_distance_active = r <= region.r_min + kTolerance_m;
     out.crossing_active = region.half_plane && q_clamped.y() <= region.y_min + kTolerance_m;
+    out.reach_active = q_clamped.x() >= region.x_max - kTolerance_m ||
+                       q_clamped.x() <= region.x_min + kTolerance_m;
     out.p_stance = Eigen::Vector2d(q_clamped.x(), side * q_clamped.y());
     out.p_W = X_WStance.to_world(out.p_stance);
   } else {

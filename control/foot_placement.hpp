@@ -31,6 +31,14 @@ struct StepLimits {
   // (a little crossing); must not exceed max_step_length_m. Ignored when allow_crossing.
   double min_lateral_offset_m = 0.1;
   bool allow_crossing = false;
+  // The leg's reach along the stance foot's x axis (forward, backward), m, from the stance
+  // point, both > 0; within max_step_length_m, a step of 0.25 m forward is beyond iCub's leg at
+  // the one-foot CoM height (simulated: the sole stayed 2 cm above the ground; IK, control/
+  // leg_ik.hpp, misses it by 38-43 mm with the pelvis in place). IK reaches 0.15 m with the pelvis
+  // in place and 0.20 m with it 5 cm toward the step, where it is by touchdown (a 1.1 J0 lateral
+  // push that drifts forward lands at x = 0.20 m, 1.2 mm from its target).
+  double max_forward_m = 0.2;
+  double max_backward_m = 0.2;
 };
 
 // A clamped step target.
@@ -49,6 +57,7 @@ struct StepTarget {
   bool max_length_active = false;
   bool min_distance_active = false;  // max(min_step_length_m, min_feet_distance_m)
   bool crossing_active = false;
+  bool reach_active = false;  // max_forward_m or max_backward_m
 };
 
 // The point of the reachable set nearest to target_W (Euclidean, on the ground plane).

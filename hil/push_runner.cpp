@@ -86,10 +86,14 @@ void PushRunner::bounds(std::array<double, 2> d, double& r_max_m, double& j0_Ns,
   if (d_L.y() > 1e-12) s = std::min(s, (rect.y_max - o.y()) / d_L.y());
   if (d_L.y() < -1e-12) s = std::min(s, (rect.y_min - o.y()) / d_L.y());
   r_max_m = s;
+  // l_max toward d: the largest step, within the leg's forward / backward reach.
+  const control::StepLimits& lim = c.step.limits;
+  double l_max = lim.max_step_length_m;
+  if (d_L.x() > 1e-12) l_max = std::min(l_max, lim.max_forward_m / d_L.x());
+  if (d_L.x() < -1e-12) l_max = std::min(l_max, lim.max_backward_m / -d_L.x());
   const double m = loop_.sim().model().total_mass_kg;
   j0_Ns = control::j0_balance_bound(m, omega0_start_, r_max_m);
-  j1_Ns = control::j1_one_step_bound(m, omega0_start_, r_max_m, c.step.limits.max_step_length_m,
-                                     c.step.swing.step_time_s);
+  j1_Ns = control::j1_one_step_bound(m, omega0_start_, r_max_m, l_max, c.step.swing.step_time_s);
 }
 
 double PushRunner::default_impulse_Ns() const noexcept {

@@ -1,4 +1,5 @@
-// Foot placement (paper III-B): the target clamp for each constraint on rotated stance feet, the
+// Foot placement (paper III-B): the target clamp for each constraint (step length, clearance,
+// crossing, the leg's forward and backward reach) on rotated stance feet, the
 // nearest-point property of the clamp, the LIP / FLIP targets, invalid inputs, no heap.
 #include "control/foot_placement.hpp"
 
@@ -42,9 +43,17 @@ void expect_flags(const StepTarget& t, Flags f) {
 // Stance poses the cases run on: straight, turned, turned the other way round.
 const PlanarPose kStances[] = {{{0.0, 0.0}, 0.0}, {{0.1, 0.05}, 0.5}, {{-0.3, 0.2}, -2.4}};
 
+// The annulus and the crossing line alone: the leg's forward / backward reach out of the way.
+StepLimits radial() {
+  StepLimits l;
+  l.max_forward_m = 1.0;
+  l.max_backward_m = 1.0;
+  return l;
+}
+
 // Clamp a target given in the stance frame; checks the world result against the stance-frame one.
 StepTarget clamp_in_stance(const Eigen::Vector2d& s, const PlanarPose& X, Foot stance,
-                           const StepLimits& limits = {}) {
+                           const StepLimits& limits = radial()) {
   const StepTarget t = clamp_step_target(X.to_world(s), X, stance, limits);
   expect_near(t.p_W, X.to_world(t.p_stance));
   EXPECT_EQ(t.yaw_rad, X.yaw_rad);  // kept parallel
@@ -86,7 +95,7 @@ TEST(ClampStepTarget, TooClose) {
     expect_flags(t, {true, false, true, false});
     expect_near(t.p_stance, Eigen::Vector2d(0.05, -0.1) * (0.12 / std::hypot(0.05, 0.1)));
     // A minimum step length above the clearance is the one enforced.
-    StepLimits longer;
+    StepLimits longer = radial();
     longer.min_step_length_m = 0.15;
     t = clamp_in_stance({0.0, -0.13}, X, Foot::kLeft, longer);
     expect_flags(t, {true, false, true, false});
@@ -130,7 +139,7 @@ TEST(ClampStepTarget, Crossing) {
 }
 
 TEST(ClampStepTarget, AllowedCrossing) {
-  StepLimits cross;
+  StepLimits cross = radial();
   cross.allow_crossing = true;
   for (const PlanarPose& X : kStances) {
     StepTarget t = clamp_in_stance({0.05, 0.2}, X, Foot::kLeft, cross);
@@ -149,7 +158,7 @@ TEST(ClampStepTarget, AllowedCrossing) {
     EXPECT_LE(t.p_stance.y(), -0.1 + 1e-12);
   }
   // A negative lateral offset lets the foot cross by that much.
-  StepLimits slight;
+  StepLimits slight = radial();
   slight.min_lateral_offset_m = -0.02;
   const StepTarget t = clamp_in_stance({0.2, 0.05}, kStances[1], Foot::kLeft, slight);
   expect_flags(t, {true, false, false, true});
@@ -160,16 +169,41 @@ TEST(ClampStepTarget, AllowedCrossing) {
 bool reachable(const Eigen::Vector2d& s, const StepLimits& l) {
   const double r = s.norm();
   return r <= l.max_step_length_m + 1e-9 && r >= l.min_feet_distance_m - 1e-9 &&
-         (l.allow_crossing || s.y() <= -l.min_lateral_offset_m + 1e-9);
+         (l.allow_crossing || s.y() <= -l.min_lateral_offset_m + 1e-9) &&
+         s.x() <= l.max_forward_m + 1e-9 && s.x() >= -l.max_backward_m - 1e-9;
+}
+
+TEST(ClampStepTarget, ForwardAndBackwardReach) {
+  const StepLimits limits;  // the defaults: 0.2 m forward and backward
+  for (const PlanarPose& X : kStances) {
+    // Straight back onto the reach lines, the lateral offset kept.
+    StepTarget t = clamp_in_stance({0.25, -0.15}, X, Foot::kLeft, limits);
+    expect_flags(t, {true, false, false, false});
+    EXPECT_TRUE(t.reach_active);
+    expect_near(t.p_stance, {0.2, -0.15});
+    t = clamp_in_stance({-0.25, -0.15}, X, Foot::kLeft, limits);
+    EXPECT_TRUE(t.reach_active);
+    expect_near(t.p_stance, {-0.2, -0.15});
+    // Beyond both the reach and the step length: the corner of the line x = 0.2 and the
+    // 0.3 m circle, (0.2, -sqrt(0.3^2 - 0.2^2)).
+    t = clamp_in_stance({0.3, -0.25}, X, Foot::kLeft, limits);
+    expect_flags(t, {true, true, false, false});
+    EXPECT_TRUE(t.reach_active);
+    expect_near(t.p_stance, {0.2, -std::sqrt(0.09 - 0.04)});
+    // Right stance foot, mirrored.
+    t = clamp_in_stance({0.25, 0.15}, X, Foot::kRight, limits);
+    expect_near(t.p_stance, {0.2, 0.15});
+  }
 }
 
 TEST(ClampStepTarget, IsTheNearestReachablePoint) {
   std::mt19937_64 rng(21);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   // Reachable sample points on a 2 mm grid.
-  for (const bool crossing : {false, true}) {
-    StepLimits limits;
-    limits.allow_crossing = crossing;
+  for (const int set : {0, 1, 2}) {
+    // The annulus with and without the crossing line, and the defaults (the reach lines too).
+    StepLimits limits = set < 2 ? radial() : StepLimits{};
+    limits.allow_crossing = set == 1;
     std::vector<Eigen::Vector2d> grid;
     for (double x = -0.3; x <= 0.3; x += 0.002) {
       for (double y = -0.3; y <= 0.3; y += 0.002) {
@@ -216,6 +250,9 @@ TEST(ClampStepTarget, InvalidInputs) {
   EXPECT_FALSE(clamp_step_target(X.to_world({0.0, -0.2}), X, Foot::kLeft, bad).valid);
   bad = StepLimits{};
   bad.min_step_length_m = -0.1;
+  EXPECT_FALSE(clamp_step_target(X.to_world({0.0, -0.2}), X, Foot::kLeft, bad).valid);
+  bad = StepLimits{};
+  bad.max_forward_m = 0.0;  // no reach forward
   EXPECT_FALSE(clamp_step_target(X.to_world({0.0, -0.2}), X, Foot::kLeft, bad).valid);
   // A bad stance pose.
   EXPECT_FALSE(clamp_step_target({0.0, -0.2}, PlanarPose{{0.0, 0.0}, kNaN}, Foot::kLeft, {}).valid);
