@@ -353,7 +353,8 @@ void Controller::update_references() noexcept {
         const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
         contact_orientation_ref_[kRight] = flat(X_WR.R);
         // The CoM reference starts from the CoM's own state (it still moves) and comes to rest
-        // at the middle of the feet: a quintic, so the PD does not brake against the motion.
+        // at the middle of the feet (the min-jerk filter toward the resting posture's CoM, or a
+        // quintic), so the PD does not brake against the motion.
         recentre_p0_ = est.p_WCom.head<2>();
         recentre_v0_ = est.v_WCom.head<2>();
         com_shift_.from = diag_.p_WCom_ref;

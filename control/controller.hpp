@@ -1,5 +1,7 @@
-// The balancing controller: one tick of DESIGN.md section 3 (estimation, momentum control with
-// the contact-wrench QP, whole-body torques, the set-up state machine, safety).
+// The balancing and stepping controller: one tick of DESIGN.md section 3 (estimation, momentum
+// control with the contact-wrench QP, whole-body torques, the set-up state machine, the step on
+// one foot when the ICP leaves the stance foot: trigger, capture-point target, swing, touchdown,
+// recentring; safety).
 //
 // Lifecycle (ros2_control's words): the constructor configures (validates, may allocate);
 // activate() starts from the first tick; update() runs every period and is noexcept, allocation-
