@@ -125,6 +125,8 @@ void validate(const ControllerConfig& c) {
               2.0 * st.cop_margin_m < r.y_max - r.y_min,
           "step.cop_margin_m", ">= 0 and less than half of contact.cop_rectangle's sides (m)");
   require(finite_nonneg(st.capture_lead_s), "step.capture_lead_s", ">= 0 (s)");
+  require(finite_nonneg(st.trigger_angular_momentum_gain), "step.trigger_angular_momentum_gain",
+          ">= 0");
   require(finite_nonneg(st.max_late_s), "step.max_late_s", ">= 0 (s)");
   require(finite_pos(st.load_duration_s), "step.load_duration_s", "> 0 (s)");
   require(finite_pos(st.recentre_duration_s), "step.recentre_duration_s", "> 0 (s)");
@@ -334,9 +336,17 @@ void Controller::update_references() noexcept {
       break;
     case Phase::kOneFootBalance:
       if (config_.step.enabled) {
+        // The ICP with the centroidal angular momentum L as an equivalent CoM velocity,
+        // x_cp + k (L x e_z) / (m z0 w0): balancing turns part of a push into trunk rotation,
+        // which the ICP alone does not see (forward pushes pitched the pelvis past the fall limit
+        // with the ICP still inside the foot).
+        const model::Vec3 L = data_.h_G.tail<3>();
+        const double scale = config_.step.trigger_angular_momentum_gain /
+                             (data_.mass_kg * est.com_height_m * est.omega0);
+        diag_.trigger_icp_W = est.icp_W + scale * Eigen::Vector2d(L.y(), -L.x());
         trigger_.update(config_.contact.cop_rectangle,
                         planar_pose_of(model::frame_pose(data_, model::Frame::kLeftSole)),
-                        est.icp_W);
+                        diag_.trigger_icp_W);
         diag_.support = trigger_.geometry();
         if (trigger_.fired()) start_step();
       }

@@ -40,6 +40,7 @@ struct ControllerDiagnostics {
   // Stepping: the trigger's geometry, the predicted capture point at touchdown and the target
   // (the right sole origin), world xy, m.
   SupportGeometry support;
+  Eigen::Vector2d trigger_icp_W = Eigen::Vector2d::Zero();  // what the trigger watches, world xy
   Eigen::Vector2d capture_point_at_touchdown_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d step_target_W = Eigen::Vector2d::Zero();
   bool step_clamped = false;

@@ -100,6 +100,12 @@ struct StepConfig {
   // The capture point is predicted this long after the planned touchdown: the ICP diverges
   // until the landed foot carries load (tracking lag, the load ramp), s.
   double capture_lead_s = 0.1;
+  // The trigger watches the ICP plus this times the angular momentum's equivalent, (L x e_z) /
+  // (m z0 w0) (control/controller.cpp); 0, the default: the ICP alone, as in the paper. At 1 the
+  // sweep's forward steps fire (forward 11.1 instead of 10.5 N s at T 0.3-0.4 s, backward
+  // 11.2-13.2 instead of 10.0) but lateral at T 0.4 s and diagonal at T 0.3 s lose 4% and 20%
+  // (docs/ARCHITECTURE.md): not yet a default.
+  double trigger_angular_momentum_gain = 0.0;
   double max_late_s = 0.3;           // no touchdown by T + this: safe stop (kFaultStepTimeout)
   double load_duration_s = 0.15;     // the landed foot's normal-force bound ramps up over this
   double recentre_duration_s = 1.8;  // the CoM goes to the middle of the feet over this

@@ -75,7 +75,7 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   const std::string path = "experiment";
   r.check_map(n, path,
               {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
-               "settle_s", "max_duration_s"});
+               "trigger_angular_momentum_gain", "settle_s", "max_duration_s"});
   optional(n, "one_foot_at_s",
            [&](auto& x) { e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s"); });
   optional(n, "rate_hz", [&](const YAML::Node& x) {
@@ -99,6 +99,9 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     e.step_time_s = r.positive(x, path + ".step_time_s");
     if (e.step_time_s < 0.2 || e.step_time_s > 2.0)
       r.fail(x, path + ".step_time_s", Reader::describe(x), "a step time in [0.2, 2] s");
+  });
+  optional(n, "trigger_angular_momentum_gain", [&](auto& x) {
+    e.trigger_angular_momentum_gain = r.non_negative(x, path + ".trigger_angular_momentum_gain");
   });
   optional(n, "settle_s", [&](auto& x) { e.settle_s = r.positive(x, path + ".settle_s"); });
   optional(n, "max_duration_s",
@@ -129,6 +132,7 @@ control::ControllerConfig experiment_controller_config(const PushExperiment& e) 
   c.step.enabled = e.stepping;
   c.step.model = e.placement_model;
   c.step.swing.step_time_s = e.step_time_s;
+  c.step.trigger_angular_momentum_gain = e.trigger_angular_momentum_gain;
   return c;
 }
 

@@ -142,6 +142,9 @@ TEST(Controller, ConfigErrorsNameTheField) {
   c.step.limits.min_feet_distance_m = 0.4;  // beyond max_step_length_m
   EXPECT_NE(message_of(c).find("step.limits."), std::string::npos);
   c = ControllerConfig{};
+  c.step.trigger_angular_momentum_gain = -1.0;
+  EXPECT_NE(message_of(c).find("step.trigger_angular_momentum_gain"), std::string::npos);
+  c = ControllerConfig{};
   c.step.swing.step_time_s = -1.0;  // the swing trajectory's own check
   EXPECT_NE(message_of(c).find("step_time_s"), std::string::npos);
   EXPECT_EQ(message_of(ControllerConfig{}), "");

@@ -133,6 +133,29 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   EXPECT_TRUE(twice.recovered);
 }
 
+// A forward push the ICP trigger sees too late (balancing turns it into trunk pitch; the step
+// comes 0.44 s after the push and the robot falls): with the angular momentum in the trigger
+// (StepConfig::trigger_angular_momentum_gain) the step comes 0.1 s after the push and recovers.
+TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
+  PushExperiment e = paper();
+  e.push_direction_xy = {1.0, 0.0};
+  e.push_j0_fraction = 0.0;
+  e.push_impulse_Ns = 11.0;  // beyond balancing alone's 10.5 N s forward
+  const PushResult icp_only = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, icp_only).c_str());
+  EXPECT_FALSE(icp_only.recovered);
+  if (icp_only.triggered) {
+    EXPECT_GT(icp_only.trigger_s - icp_only.push_start_s, 0.3);  // late
+  }
+  e.trigger_angular_momentum_gain = 1.0;
+  const PushResult with_l = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, with_l).c_str());
+  EXPECT_TRUE(with_l.triggered);
+  EXPECT_LT(with_l.trigger_s - with_l.push_start_s, 0.15);
+  EXPECT_TRUE(with_l.touched_down);
+  EXPECT_TRUE(with_l.recovered);
+}
+
 TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
   if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
   const PushExperiment e = paper();
