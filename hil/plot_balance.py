@@ -9,17 +9,14 @@ forces; the right foot's clearance. The push is marked on every panel.
 Exit status: 0 written, 3 matplotlib or numpy missing (icub-sil then warns and skips), 1 other
 errors.
 """
+import os
 import sys
 
-try:
-    import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common  # noqa: E402
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-except ImportError as e:  # icub-sil turns this into a warning
-    print(f"plot_balance.py: {e}", file=sys.stderr)
-    sys.exit(3)
+plt = plot_common.pyplot("plot_balance.py")
+import numpy as np  # noqa: E402
 
 PHASES = ["startup", "two feet", "CoM shift", "unload right", "lift right", "one foot", "step",
           "touchdown", "safe stop"]
@@ -109,8 +106,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main(sys.argv))
-    except Exception as e:  # a clear one-line message for icub-sil's error
-        print(f"plot_balance.py: error: {e}", file=sys.stderr)
-        sys.exit(1)
+    plot_common.run(main, "plot_balance.py")

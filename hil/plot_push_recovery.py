@@ -12,18 +12,15 @@ tick during the swing (x and y) against the actual ICP at touchdown, with the st
 Exit status: 0 written, 3 matplotlib or numpy missing (icub-sil then warns and skips), 1 other
 errors.
 """
+import os
 import sys
 
-try:
-    import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common  # noqa: E402
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
-    import numpy as np
-except ImportError as e:  # icub-sil turns this into a warning
-    print(f"plot_push_recovery.py: {e}", file=sys.stderr)
-    sys.exit(3)
+plt = plot_common.pyplot("plot_push_recovery.py")
+from matplotlib.patches import Rectangle  # noqa: E402
+import numpy as np  # noqa: E402
 
 STEP, TOUCHDOWN, ONE_FOOT = 6, 7, 5
 CONTACT_N = 5.0  # a foot carrying more than this is part of the support
@@ -147,8 +144,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main(sys.argv))
-    except (OSError, ValueError, KeyError) as e:
-        print(f"plot_push_recovery.py: {e}", file=sys.stderr)
-        sys.exit(1)
+    plot_common.run(main, "plot_push_recovery.py")

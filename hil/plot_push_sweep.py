@@ -9,16 +9,13 @@ Exit status: 0 written, 3 matplotlib or numpy missing (icub-sil then warns and s
 errors.
 """
 import csv
+import os
 import sys
 
-try:
-    import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_common  # noqa: E402
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError as e:  # icub-sil turns this into a warning
-    print(f"plot_push_sweep.py: {e}", file=sys.stderr)
-    sys.exit(3)
+plt = plot_common.pyplot("plot_push_sweep.py")
 
 
 def main(argv):
@@ -51,8 +48,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main(sys.argv))
-    except (OSError, ValueError, KeyError) as e:
-        print(f"plot_push_sweep.py: {e}", file=sys.stderr)
-        sys.exit(1)
+    plot_common.run(main, "plot_push_sweep.py")
