@@ -6,7 +6,9 @@ the paper's figures.
 
 Panels: (1) the ICP's y with the support hull's lateral extent (the feet in contact) and the
 push, trigger and touchdown instants; (2) the capture point at touchdown as predicted tick by
-tick during the swing (x and y) against the actual ICP at touchdown, with the step target;
+tick during the swing (x and y; for the planned touchdown plus StepConfig::capture_lead_s, with
+the CoP held on the stance foot, so beyond the ICP the landed foot then stops) against the
+actual ICP at touchdown, with the step target;
 (3) the CoM and ICP seen from above with the feet before the push and after the landing;
 (4) the swing foot's y and height against its reference.
 Exit status: 0 written, 3 matplotlib or numpy missing (icub-sil then warns and skips), 1 other
@@ -91,7 +93,7 @@ def main(argv):
         ts = t[sw]
         for axis, colour in (("x", "C0"), ("y", "C1")):
             a2.plot(ts, d["cp_pred_" + axis + "_m"][sw], color=colour,
-                    label=f"predicted CP at touchdown, {axis}")
+                    label=f"predicted CP (touchdown + lead, stance CoP), {axis}")
             a2.plot(ts, d["target_" + axis + "_m"][sw], color=colour, ls=":",
                     label=f"step target (right sole), {axis}")
             if ev["touchdown"] is not None:
@@ -103,7 +105,7 @@ def main(argv):
         a2.text(0.5, 0.5, "no step taken", ha="center", va="center", transform=a2.transAxes)
     a2.set_xlabel("time (s)")
     a2.set_ylabel("m")
-    a2.set_title("capture point at touchdown: predicted vs actual")
+    a2.set_title("capture point at touchdown: predicted tick by tick vs actual")
     a2.legend(fontsize=7)
 
     # (3) CoM and ICP from above, with the feet.
