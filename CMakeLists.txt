@@ -16,6 +16,7 @@ option(ICUB_BUILD_TESTS "Build the test suite" ON)
 option(ICUB_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(ICUB_ORACLES "Build the KDL and MuJoCo oracle tests and benchmarks" ON)
 option(ICUB_BUILD_SIM_TESTS "Build the tests labelled sim (seconds of simulated time)" ON)
+option(ICUB_BUILD_APPS "Build icub-sil and the command libraries behind it (hil/)" ON)
 # Host tools (URDF generator, oracles) are not built when cross-compiling the embedded libraries.
 if(CMAKE_CROSSCOMPILING)
   set(_icub_host_default OFF)

@@ -1,8 +1,9 @@
 # hil/: executables and the real-time runner. Until the SIL over CAN exists [M6], icub-sil runs
-# the balancing controller around the simulator in one process by default (`icub-sil balance`);
-# `icub-sil sim` runs simulator scenarios, `icub-sil model-summary` prints the model. The commands
-# are libraries so that tests run their code paths (tests/sim/determinism_test.cpp,
-# tests/hil/balance_command_test.cpp).
+# the paper's push-recovery experiment around the simulator in one process by default
+# (`icub-sil push-recovery`); `push-sweep`, `balance`, `sim` and `model-summary` are its other
+# subcommands. The commands are libraries so that tests run their code paths. With
+# ICUB_BUILD_APPS off (the asan-ubsan preset, whose unit tests need only the in-process loop and
+# the sim command) the executable and the other command libraries are not built.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Python3 COMPONENTS Interpreter)
 
@@ -10,6 +11,10 @@ find_package(Python3 COMPONENTS Interpreter)
 icub_add_library(icub_hil_inprocess INTERFACE DEPS icub_control icub_sim icub_sim_scenario)
 
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
+if(NOT ICUB_BUILD_APPS)
+  return()
+endif()
+
 # Output files, temporary CSVs and the plot scripts (run with the interpreter found here; without
 # one, --plot warns).
 icub_add_library(icub_hil_run_files SOURCES run_files.cpp DEPS icub_control)
