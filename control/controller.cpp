@@ -284,12 +284,10 @@ void Controller::update_step_target(double t) noexcept {
 // IK for that CoM, the pelvis upright, the landed sole flat where it is) and the CoM reference's
 // filter, started from the CoM's own state and aimed at that posture's CoM (forward kinematics
 // of the joint references).
-void Controller::rest_posture(const model::Se3& X_WL, const model::Mat3& R_WR_flat,
-                              const model::Se3& X_WR) noexcept {
+void Controller::rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
   const model::Se3 X_WRoot_guess{base_orientation_ref_, est.q.head<3>()};
-  const model::Se3 X_WR_flat{R_WR_flat, X_WR.p};
   model::JointVector q_rest = q_posture_ref_;
   diag_.rest_posture = leg_ik_.solve_base_for_com(com_shift_.to, X_WRoot_guess, X_WL, X_WR_flat,
                                                   q_posture_ref_, q_rest);
@@ -371,7 +369,7 @@ void Controller::update_references() noexcept {
         com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
         com_shift_.to.z() = diag_.p_WCom_ref.z();
         com_shift_.duration_s = sc.recentre_duration_s;
-        if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, flat(X_WR.R), X_WR);
+        if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, {flat(X_WR.R), X_WR.p});
         diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
         enter(Phase::kTouchdown);
       } else if (t > T + sc.max_late_s) {
@@ -424,12 +422,11 @@ void Controller::update_references() noexcept {
       }
       const model::FootRectangle& r = config_.contact.cop_rectangle;
       const double m = config_.step.cop_margin_m;
-      model::Vec3 icp_L =
-          X_WL.R.transpose() * (model::Vec3(est.icp_W.x(), est.icp_W.y(), X_WL.p.z()) - X_WL.p);
-      icp_L.x() = std::clamp(icp_L.x(), r.x_min + m, r.x_max - m);
-      icp_L.y() = std::clamp(icp_L.y(), r.y_min + m, r.y_max - m);
-      icp_L.z() = -model::kSoleAboveContactPlane_m;
-      const Eigen::Vector2d cop = X_WL.act(icp_L).head<2>();
+      const PlanarPose stance = planar_pose_of(X_WL);
+      const Eigen::Vector2d icp_L = stance.to_sole(est.icp_W);
+      const Eigen::Vector2d cop =
+          stance.to_world({std::clamp(icp_L.x(), r.x_min + m, r.x_max - m),
+                           std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
       diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
       diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
       diag_.v_WCom_ref.z() = 0.0;
@@ -640,10 +637,8 @@ const Command& Controller::update(const SensorState& sensors) noexcept {
         Eigen::Quaterniond(est.q[6], est.q[3], est.q[4], est.q[5]).toRotationMatrix();
     // Feet flat on the contact plane, with the heading they have.
     for (int i = 0; i < 2; ++i) {
-      const model::Mat3& R =
-          model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(i))).R;
       contact_orientation_ref_[i] =
-          Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), model::Vec3::UnitZ()).toRotationMatrix();
+          flat(model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(i))).R);
     }
     initialised_ = true;
     enter(Phase::kStartup);

@@ -95,8 +95,8 @@ class Controller {
   void update_references() noexcept;
   void start_step() noexcept;
   void update_step_target(double t) noexcept;
-  void rest_posture(const model::Se3& X_WL, const model::Mat3& R_WR_flat,
-                    const model::Se3& X_WR) noexcept;
+  // X_WR_flat: the landed right sole, lying flat where it is.
+  void rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
   bool balance() noexcept;
   void safe_stop_torques() noexcept;
