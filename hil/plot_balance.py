@@ -26,13 +26,8 @@ SINGLE_SUPPORT = (4, 5, 6)
 
 
 def main(argv):
-    if len(argv) != 3:
-        print(__doc__, file=sys.stderr)
-        return 1
-    csv_path, png_path = argv[1], argv[2]
-    d = np.genfromtxt(csv_path, delimiter=",", names=True)
-    if d.size < 2:
-        print(f"plot_balance.py: {csv_path}: fewer than 2 rows", file=sys.stderr)
+    d, png_path = plot_common.read_log(argv, __doc__, "plot_balance.py")
+    if d is None:
         return 1
     t = d["time_s"]
     phase = d["phase"].astype(int)

@@ -19,6 +19,21 @@ def pyplot(script):
     return plt
 
 
+def read_log(argv, usage, script):
+    """(the CSV log of argv[1] as a numpy record array, argv[2]); (None, None) with the usage or
+    a message on stderr when the arguments are wrong or the log has fewer than 2 rows."""
+    import numpy as np
+
+    if len(argv) != 3:
+        print(usage, file=sys.stderr)
+        return None, None
+    d = np.genfromtxt(argv[1], delimiter=",", names=True)
+    if d.size < 2:
+        print(f"{script}: {argv[1]}: fewer than 2 rows", file=sys.stderr)
+        return None, None
+    return d, argv[2]
+
+
 def run(main, script):
     """sys.exit(main(sys.argv)), any exception as a one-line error and exit status 1."""
     try:

@@ -48,13 +48,8 @@ def foot_box(ax, d, i, prefix, **kw):
 
 
 def main(argv):
-    if len(argv) != 3:
-        print(__doc__, file=sys.stderr)
-        return 1
-    csv_path, png_path = argv[1], argv[2]
-    d = np.genfromtxt(csv_path, delimiter=",", names=True)
-    if d.size < 2:
-        print(f"plot_push_recovery.py: {csv_path}: fewer than 2 rows", file=sys.stderr)
+    d, png_path = plot_common.read_log(argv, __doc__, "plot_push_recovery.py")
+    if d is None:
         return 1
     t, phase = d["time_s"], d["phase"].astype(int)
     push_on = np.hypot(d["push_fx_N"], d["push_fy_N"]) > 0.0

@@ -732,17 +732,12 @@ TEST(Estimator, UpdateDoesNotAllocate) {
     rig.sensors->sample(*rig.sim, rig.readings);
     testing::to_sensor_state(rig.readings, rig.sim->state().time_s, rig.input);
     if (k == 1000) rig.input.foot_ft[0].force_N.x() = std::nan("");  // a fault path too
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-    Eigen::internal::set_is_malloc_allowed(false);
-#endif
+    const testing::EigenMallocForbidden no_eigen_malloc;
     {
       const testing::AllocationGuard guard;
       rig.est->update(rig.input, *rig.data);
       allocations += guard.count();
     }
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-    Eigen::internal::set_is_malloc_allowed(true);
-#endif
   }
   EXPECT_TRUE(rig.state().ready);
   EXPECT_EQ(allocations, 0u);

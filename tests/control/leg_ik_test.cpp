@@ -515,9 +515,7 @@ TEST(LegIk, DoesNotAllocate) {
   const Vec3 com0 = fk.data.p_WCom;
   JointVector q = home;
   double sink = 0.0;
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(false);
-#endif
+  const testing::EigenMallocForbidden no_eigen_malloc;
   const testing::AllocationGuard guard;
   for (int k = 0; k < 2000; ++k) {
     // A sway and a step of the right foot, and now and then a target out of reach.
@@ -539,9 +537,6 @@ TEST(LegIk, DoesNotAllocate) {
     }
   }
   const std::size_t allocations = guard.count();
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(true);
-#endif
   EXPECT_EQ(allocations, 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }

@@ -254,18 +254,13 @@ TEST(MinJerkFilter, DoesNotAllocate) {
   Filter filter(kT, kDt);
   filter.reset(Vec3::Zero());
   double sink = 0.0;
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(false);
-#endif
+  const testing::EigenMallocForbidden no_eigen_malloc;
   const testing::AllocationGuard guard;
   for (int k = 0; k < 10000; ++k) {
     sink += filter.step(Vec3(std::sin(1e-3 * k), 0.0, 1.0)).a.sum();
     if (k % 1000 == 0) filter.reset(Vec3::Zero());
   }
   const std::size_t allocations = guard.count();
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(true);
-#endif
   EXPECT_EQ(allocations, 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }

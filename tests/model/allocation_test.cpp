@@ -1,12 +1,12 @@
 // Real-time rule: no algorithm touches the heap (DESIGN.md section 7). The counter replaces the
 // allocation functions, so this runs in the non-sanitised builds only; debug builds also define
 // EIGEN_RUNTIME_NO_MALLOC and forbid Eigen allocations outright.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "model/aba.hpp"
 #include "model/centroidal.hpp"
@@ -46,9 +46,7 @@ TEST(Allocation, NoAlgorithmAllocates) {
   FrameJacobian J;
   double sink = 0.0;
 
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(false);
-#endif
+  const testing::EigenMallocForbidden no_eigen_malloc;
   testing::AllocationGuard guard;
   for (int t = 0; t < kTicks; ++t) {
     const ConfigVector& q = qs[t % 16];
@@ -65,9 +63,6 @@ TEST(Allocation, NoAlgorithmAllocates) {
     sink += aba(m, *d, q, v, v)[0];
   }
   const std::size_t allocations = guard.count();
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-  Eigen::internal::set_is_malloc_allowed(true);
-#endif
   EXPECT_EQ(allocations, 0u) << "heap allocations in " << kTicks << " ticks of every algorithm";
   EXPECT_TRUE(std::isfinite(sink));
 }

@@ -1,7 +1,6 @@
 // The simulated sensors (sim/sensors.hpp): the F/T sensors' frame and the foot weight they see,
 // the IMU's specific force, both checked statically and against finite differences of the
 // simulated motion; noise, bias and quantisation statistics; determinism; no heap in sample().
-#include "model/postures.hpp"
 #include "sim/sensors.hpp"
 
 #include <algorithm>
@@ -17,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "model/foot_geometry.hpp"
+#include "model/postures.hpp"
 #include "sim/posture_hold.hpp"
 #include "sim/simulator.hpp"
 #include "tests/tools/alloc_counter.hpp"
@@ -27,7 +27,6 @@ namespace {
 using model::Vec3;
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kG = 9.81;
-
 
 SensorConfig noiseless() {
   SensorConfig c;
@@ -672,17 +671,12 @@ TEST(SensorModel, SampleDoesNotAllocate) {
   std::size_t allocations = 0;
   for (int k = 0; k < 1000; ++k) {
     stand(*sim, *hold, 1);
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-    Eigen::internal::set_is_malloc_allowed(false);
-#endif
+    const testing::EigenMallocForbidden no_eigen_malloc;
     {
       const testing::AllocationGuard guard;
       sensors->sample(*sim, r);
       allocations += guard.count();
     }
-#ifdef EIGEN_RUNTIME_NO_MALLOC
-    Eigen::internal::set_is_malloc_allowed(true);
-#endif
   }
   EXPECT_EQ(allocations, 0u);
 }

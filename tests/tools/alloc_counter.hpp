@@ -5,6 +5,8 @@
 
 #include <cstddef>
 
+#include <Eigen/Core>
+
 namespace icub::testing {
 
 #if defined(ICUB_SANITIZED)
@@ -29,5 +31,24 @@ class AllocationGuard {
 
 // Total allocations counted on this thread so far (for a self-test of the counter).
 std::size_t allocations_on_this_thread() noexcept;
+
+// While alive, Eigen's own allocations are forbidden where Eigen can check them
+// (EIGEN_RUNTIME_NO_MALLOC, the Debug builds): one asserts at its call site. Elsewhere a no-op.
+class EigenMallocForbidden {
+ public:
+  EigenMallocForbidden() noexcept { allow(false); }
+  ~EigenMallocForbidden() { allow(true); }
+  EigenMallocForbidden(const EigenMallocForbidden&) = delete;
+  EigenMallocForbidden& operator=(const EigenMallocForbidden&) = delete;
+
+ private:
+  static void allow(bool allowed) noexcept {
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+    Eigen::internal::set_is_malloc_allowed(allowed);
+#else
+    (void)allowed;
+#endif
+  }
+};
 
 }  // namespace icub::testing
