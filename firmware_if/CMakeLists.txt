@@ -1,2 +1,3 @@
-# firmware_if/: CAN protocol, topology and transports. [M5]
-icub_add_library(icub_firmware_if INTERFACE DEPS icub_model)
+# firmware_if/: the CAN protocol codec (pure encode/decode), later the topology, transports and
+# the robot interface. [M5]
+icub_add_library(icub_firmware_if SOURCES protocol.cpp DEPS icub_model)

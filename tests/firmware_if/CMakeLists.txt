@@ -1,0 +1,16 @@
+# firmware_if/ tests. Labels: unit (also under ASan/UBSan), fuzz (the decoder under libFuzzer).
+
+# The protocol codec: golden byte vectors for every message, round trips, rejections, no heap.
+icub_add_test(protocol_test SOURCES protocol_test.cpp DEPS icub_firmware_if icub_model LABELS unit)
+
+# The decoder under libFuzzer (clang, ASan, UBSan) for a bounded time; skipped without clang.
+find_program(ICUB_CLANGXX NAMES clang++-14 clang++)
+if(ICUB_CLANGXX)
+  set(ICUB_FUZZ_SECONDS 20 CACHE STRING "Seconds the protocol fuzz test runs the fuzzer")
+  add_test(NAME firmware_if.protocol_fuzz
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/protocol_fuzz_test.sh ${ICUB_CLANGXX}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/protocol_fuzz
+                   ${ICUB_FUZZ_SECONDS})
+  set_tests_properties(firmware_if.protocol_fuzz PROPERTIES LABELS "fuzz" SKIP_RETURN_CODE 77
+                       TIMEOUT 300)
+endif()
