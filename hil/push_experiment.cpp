@@ -13,14 +13,14 @@
 #include "hil/csv_row.hpp"
 #include "hil/push_runner.hpp"
 #include "hil/run_files.hpp"
-#include "sim/yaml_reader.hpp"
+#include "firmware_if/yaml_reader.hpp"
 
 namespace icub::hil {
 namespace {
 
 using control::Phase;
-using sim::yaml::optional;
-using sim::yaml::Reader;
+using yaml::optional;
+using yaml::Reader;
 
 void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   const std::string path = "experiment.push";

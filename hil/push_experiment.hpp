@@ -27,7 +27,7 @@
 //     settle_s: 2.0                 # rest is judged this long after touchdown, s
 //     max_duration_s: 30            # the run never goes longer, s
 //
-// Errors name the file, line, field and what was expected (sim/yaml_reader.hpp).
+// Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 
 #include <array>

@@ -5,4 +5,4 @@ icub_add_library(icub_sim
   DEPS icub_model)
 
 find_package(yaml-cpp REQUIRED)
-icub_add_library(icub_sim_scenario SOURCES scenario.cpp DEPS icub_sim yaml-cpp)
+icub_add_library(icub_sim_scenario SOURCES scenario.cpp DEPS icub_sim icub_firmware_if yaml-cpp)

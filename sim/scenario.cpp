@@ -15,7 +15,7 @@
 #include "model/crba.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/kinematics.hpp"
-#include "sim/yaml_reader.hpp"
+#include "firmware_if/yaml_reader.hpp"
 
 namespace icub::sim {
 

@@ -1,4 +1,4 @@
-// YAML reading for the configure-time files (scenarios, experiments) with messages that name the
+// YAML reading for the configure-time files (topologies, scenarios, experiments) with messages that name the
 // file, the position, the field and what was expected:
 //   "<file>:<line>:<col>: <field path>: found <what>, expected <what>".
 // Configure-time only: allocates and throws std::runtime_error.
@@ -15,7 +15,7 @@
 
 #include "model/spatial.hpp"
 
-namespace icub::sim::yaml {
+namespace icub::yaml {
 
 // "a, b, c".
 template <class Names>
@@ -161,4 +161,4 @@ void optional(const YAML::Node& map, const char* key, F&& read) {
   if (n.IsDefined()) read(n);
 }
 
-}  // namespace icub::sim::yaml
+}  // namespace icub::yaml
