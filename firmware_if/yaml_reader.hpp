@@ -1,12 +1,14 @@
-// YAML reading for the configure-time files (topologies, scenarios, experiments) with messages that name the
-// file, the position, the field and what was expected:
+// YAML reading for the configure-time files (topologies, scenarios, experiments) with messages that
+// name the file, the position, the field and what was expected:
 //   "<file>:<line>:<col>: <field path>: found <what>, expected <what>".
 // Configure-time only: allocates and throws std::runtime_error.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <initializer_list>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -153,6 +155,27 @@ class Reader {
  private:
   std::string file_;
 };
+
+// The whole file as text; `what` says what it should be ("scenario file (YAML, ...)").
+inline std::string read_text_file(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error(path + ": cannot open the " + what + " (missing or unreadable)");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The YAML document of `text`; syntax errors name the source, line and column.
+inline YAML::Node load_document(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                             std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+}
 
 // Calls read(value) when the map has the key.
 template <typename F>

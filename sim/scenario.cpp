@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <initializer_list>
 #include <numbers>
 #include <sstream>
@@ -409,28 +408,11 @@ model::ConfigVector move_rigidly(const model::ConfigVector& q0, const Eigen::Vec
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                         const std::vector<std::string>& foreign_sections) {
   const Reader r(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                             std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
-  return parse_root(r, root, source, foreign_sections);
-}
-
-std::string read_text_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path + ": cannot open the " + what + " (missing or unreadable)");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return parse_root(r, yaml::load_document(yaml_text, source), source, foreign_sections);
 }
 
 Scenario load_scenario(const std::string& path) {
-  return parse_scenario(read_text_file(path, "scenario file (YAML, sim/scenario.hpp)"), path);
+  return parse_scenario(yaml::read_text_file(path, "scenario file (YAML, sim/scenario.hpp)"), path);
 }
 
 model::ConfigVector settled_standing_configuration(const model::Model& plant,

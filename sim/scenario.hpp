@@ -130,10 +130,6 @@ Scenario load_scenario(const std::string& path);
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source,
                         const std::vector<std::string>& foreign_sections = {});
 
-// The whole text of a configure-time file; throws std::runtime_error "<path>: cannot open the
-// <what> (missing or unreadable)".
-std::string read_text_file(const std::string& path, const char* what);
-
 // The initial configuration the scenario asks for on the given plant (see "Standing placement").
 model::ConfigVector initial_configuration(const Scenario& scenario, const model::Model& plant);
 
