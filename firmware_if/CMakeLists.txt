@@ -1,3 +1,16 @@
-# firmware_if/: the CAN protocol codec (pure encode/decode), later the topology, transports and
-# the robot interface. [M5]
-icub_add_library(icub_firmware_if SOURCES protocol.cpp DEPS icub_model)
+# firmware_if/: the CAN protocol codec (pure encode/decode, no dependencies: icub_can_protocol),
+# and around it the topology and its bus budget (configure time, yaml-cpp), later the transports
+# and the robot interface. [M5]
+icub_add_library(icub_can_protocol SOURCES protocol.cpp)
+
+# The default topology is compiled in from its YAML file, so the executables need no source tree.
+set(ICUB_DEFAULT_TOPOLOGY_REL "firmware_if/topologies/icub_1khz.yaml")
+set(_topology "${PROJECT_SOURCE_DIR}/${ICUB_DEFAULT_TOPOLOGY_REL}")
+file(READ "${_topology}" ICUB_DEFAULT_TOPOLOGY_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_topology}")
+configure_file(default_topology.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_topology.cpp @ONLY)
+
+find_package(yaml-cpp REQUIRED)
+icub_add_library(icub_firmware_if
+  SOURCES topology.cpp bus_load.cpp ${CMAKE_CURRENT_BINARY_DIR}/default_topology.cpp
+  DEPS icub_can_protocol icub_model yaml-cpp)

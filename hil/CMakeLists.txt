@@ -1,6 +1,6 @@
 # hil/: executables and the real-time runner. Until the SIL over CAN exists [M6], icub-sil runs
 # the paper's push-recovery experiment around the simulator in one process by default
-# (`icub-sil push-recovery`); `push-sweep`, `balance`, `sim` and `model-summary` are its other
+# (`icub-sil push-recovery`); `push-sweep`, `balance`, `sim`, `model-summary` and `bus-load` are its other
 # subcommands. The commands are libraries so that tests run their code paths. With
 # ICUB_BUILD_APPS off (the asan-ubsan preset, whose unit tests need only the in-process loop and
 # the sim command) the executable and the other command libraries are not built.
@@ -32,7 +32,9 @@ icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
                  push_recovery_command.cpp push_sweep_command.cpp DEPS icub_hil_inprocess icub_hil_run_files)
 
+icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp DEPS icub_firmware_if)
+
 add_executable(icub-sil main.cpp model_summary.cpp)
 target_link_libraries(icub-sil PRIVATE icub_model icub_control icub_sim icub_sim_scenario
                       icub_hil_sim_command icub_hil_balance_command
-                      icub_hil_push_experiment icub_flags CLI11::CLI11)
+                      icub_hil_push_experiment icub_hil_bus_load_command icub_flags CLI11::CLI11)

@@ -14,6 +14,8 @@
 //            [--every N] [--precision D] [--plot FILE.png] [--quiet]  (hil/balance_command.hpp)
 //   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
 //   icub-sil model-summary
+//   icub-sil bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
+//   (hil/bus_load_command.hpp)
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -21,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include "hil/balance_command.hpp"
+#include "hil/bus_load_command.hpp"
 #include "hil/model_summary.hpp"
 #include "hil/push_recovery_command.hpp"
 #include "hil/push_sweep_command.hpp"
@@ -159,10 +162,22 @@ int main(int argc, char** argv) {
 
   auto* summary = app.add_subcommand("model-summary", "Print the compiled-in model");
 
+  icub::hil::BusLoadOptions bus_options;
+  auto* bus = app.add_subcommand(
+      "bus-load", "Worst-case load of every CAN bus of a topology; exit 1 above the limit");
+  bus->add_option("topology", bus_options.topology_path,
+                  "Topology file (YAML, firmware_if/topology.hpp; default: the built-in "
+                  "firmware_if/topologies/icub_1khz.yaml)");
+  bus->add_option("--limit", bus_options.limit,
+                  "Load limit for every bus, a fraction (default: each bus's load_limit, 0.8)")
+      ->check(CLI::Range(0.01, 1.0));
+  bus->add_flag("--detail", bus_options.detail, "Every stream of every bus");
+  bus->add_option("--json", bus_options.json_path, "Write the report as JSON to this file");
+
   CLI11_PARSE(app, argc, argv);
 
   const bool default_run = !push->parsed() && !sweep->parsed() && !balance->parsed() &&
-                           !sim->parsed() && !summary->parsed();
+                           !sim->parsed() && !summary->parsed() && !bus->parsed();
   if (!default_run) {
     // The main app's options belong to the default run only.
     for (const CLI::Option* opt : app.get_options()) {
@@ -175,6 +190,7 @@ int main(int argc, char** argv) {
     }
   }
   if (summary->parsed()) return icub::hil::print_model_summary(std::cout);
+  if (bus->parsed()) return icub::hil::bus_load_command(bus_options, std::cout, std::cerr);
   if (sim->parsed()) {
     sim_options.progress = !sim_quiet;
     return icub::hil::sim_command(sim_options, std::cout, std::cerr);

@@ -1,7 +1,7 @@
 # firmware_if/ tests. Labels: unit (also under ASan/UBSan), fuzz (the decoder under libFuzzer).
 
 # The protocol codec: golden byte vectors for every message, round trips, rejections, no heap.
-icub_add_test(protocol_test SOURCES protocol_test.cpp DEPS icub_firmware_if icub_model LABELS unit)
+icub_add_test(protocol_test SOURCES protocol_test.cpp DEPS icub_can_protocol icub_model LABELS unit)
 
 # The decoder under libFuzzer (clang, ASan, UBSan) for a bounded time; skipped without clang.
 find_program(ICUB_CLANGXX NAMES clang++-14 clang++)
@@ -14,3 +14,7 @@ if(ICUB_CLANGXX)
   set_tests_properties(firmware_if.protocol_fuzz PROPERTIES LABELS "fuzz" SKIP_RETURN_CODE 77
                        TIMEOUT 300)
 endif()
+
+# The topology file's validation and the bus budget (hand arithmetic on the default topology).
+icub_add_test(topology_test SOURCES topology_test.cpp DEPS icub_firmware_if LABELS unit)
+icub_add_test(bus_load_test SOURCES bus_load_test.cpp DEPS icub_firmware_if LABELS unit)

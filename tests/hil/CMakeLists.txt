@@ -22,3 +22,10 @@ if(TARGET step_reactions_test)
   target_compile_definitions(step_reactions_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
 endif()
+
+# `icub-sil bus-load` through its library function: the default topology passes (exit 0), a
+# topology above the limit is refused (1), a bad file names itself (2), the JSON report.
+if(TARGET icub_hil_bus_load_command)
+  icub_add_test(bus_load_command_test SOURCES bus_load_command_test.cpp
+                DEPS icub_hil_bus_load_command LABELS unit)
+endif()

@@ -1,0 +1,295 @@
+#include "firmware_if/topology.hpp"
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "firmware_if/can_frame.hpp"
+#include "firmware_if/yaml_reader.hpp"
+
+namespace icub::firmware_if {
+namespace {
+
+using yaml::optional;
+using yaml::Reader;
+
+constexpr double kMaxBitrate_bps = 1e6;  // classical CAN
+
+int joint_index(const std::string& name) {
+  for (int j = 0; j < model::kNumJoints; ++j)
+    if (name == model::kJointNames[j]) return j;
+  return -1;
+}
+
+std::string joint_names() {
+  std::string s;
+  for (int j = 0; j < model::kNumJoints; ++j)
+    s += (j ? ", " : "") + std::string(model::kJointNames[j]);
+  return s;
+}
+
+// A rate in (0, control rate]: a board cannot send a stream faster than the host reads it.
+double rate(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz) {
+  const double x = r.positive(n, path);
+  if (x > control_hz) {
+    r.fail(n, path, Reader::describe(n),
+           "a rate in (0, " + std::to_string(static_cast<int>(control_hz)) +
+               "] Hz (at most the control rate)");
+  }
+  return x;
+}
+
+void read_joint_defaults(const Reader& r, const YAML::Node& n, double control_hz,
+                         JointBoardConfig& d) {
+  r.check_map(n, "joint_defaults",
+              {"feedback_hz", "status_hz", "status_sporadic_max_hz", "watchdog_s"});
+  optional(n, "feedback_hz",
+           [&](auto& x) { d.feedback_hz = rate(r, x, "joint_defaults.feedback_hz", control_hz); });
+  optional(n, "status_hz",
+           [&](auto& x) { d.status_hz = rate(r, x, "joint_defaults.status_hz", control_hz); });
+  optional(n, "status_sporadic_max_hz", [&](auto& x) {
+    d.status_sporadic_max_hz = r.non_negative(x, "joint_defaults.status_sporadic_max_hz");
+  });
+  optional(n, "watchdog_s",
+           [&](auto& x) { d.watchdog_s = r.positive(x, "joint_defaults.watchdog_s"); });
+}
+
+BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& path,
+                       double control_hz, const JointBoardConfig& joint_defaults) {
+  BoardConfig b;
+  if (!n.IsMap())
+    r.fail(n, path, Reader::describe(n), "a map with address and one of joint, strain, inertial");
+  const int kinds = (n["joint"].IsDefined() ? 1 : 0) + (n["strain"].IsDefined() ? 1 : 0) +
+                    (n["inertial"].IsDefined() ? 1 : 0);
+  if (kinds != 1) {
+    r.fail(n, path, kinds == 0 ? "none of joint, strain, inertial" : "more than one of them",
+           "exactly one of joint (a joint name), strain (l_foot_ft, r_foot_ft) or inertial (imu)");
+  }
+  if (!n["address"].IsDefined()) r.fail(n, path + ".address", "nothing", "an address 1-14");
+  const YAML::Node a = n["address"];
+  const int address = r.integer_at_least(a, path + ".address", 1);
+  if (address > kMaxBoardAddress)
+    r.fail(a, path + ".address", Reader::describe(a),
+           "an address 1-14 (0 is the host, 15 broadcast)");
+  b.address = static_cast<std::uint8_t>(address);
+
+  if (n["joint"].IsDefined()) {
+    r.check_map(
+        n, path,
+        {"address", "joint", "feedback_hz", "status_hz", "status_sporadic_max_hz", "watchdog_s"});
+    b.kind = BoardKind::kJoint;
+    b.name = r.text(n["joint"], path + ".joint");
+    b.joint = joint_defaults;
+    b.joint.joint = joint_index(b.name);
+    if (b.joint.joint < 0) {
+      r.fail(n["joint"], path + ".joint", "unknown joint '" + b.name + "'",
+             "one of " + joint_names());
+    }
+    // The setpoint frame has four words, for addresses 1-4.
+    if (address > 4) {
+      r.fail(a, path + ".address", Reader::describe(a),
+             "1-4 for a joint board (it reads word address-1 of the four-word setpoint frame)");
+    }
+    optional(n, "feedback_hz",
+             [&](auto& x) { b.joint.feedback_hz = rate(r, x, path + ".feedback_hz", control_hz); });
+    optional(n, "status_hz",
+             [&](auto& x) { b.joint.status_hz = rate(r, x, path + ".status_hz", control_hz); });
+    optional(n, "status_sporadic_max_hz", [&](auto& x) {
+      b.joint.status_sporadic_max_hz = r.non_negative(x, path + ".status_sporadic_max_hz");
+    });
+    optional(n, "watchdog_s",
+             [&](auto& x) { b.joint.watchdog_s = r.positive(x, path + ".watchdog_s"); });
+  } else if (n["strain"].IsDefined()) {
+    r.check_map(n, path,
+                {"address", "strain", "rate_hz", "force_full_scale_N", "torque_full_scale_Nm"});
+    b.kind = BoardKind::kStrain;
+    b.name = r.text(n["strain"], path + ".strain");
+    if (b.name == "l_foot_ft") {
+      b.strain.sensor = Sensor::kLeftFootFt;
+    } else if (b.name == "r_foot_ft") {
+      b.strain.sensor = Sensor::kRightFootFt;
+    } else {
+      r.fail(n["strain"], path + ".strain", "unknown sensor '" + b.name + "'",
+             "l_foot_ft or r_foot_ft");
+    }
+    optional(n, "rate_hz",
+             [&](auto& x) { b.strain.rate_hz = rate(r, x, path + ".rate_hz", control_hz); });
+    optional(n, "force_full_scale_N", [&](auto& x) {
+      b.strain.force_full_scale_N = r.positive(x, path + ".force_full_scale_N");
+    });
+    optional(n, "torque_full_scale_Nm", [&](auto& x) {
+      b.strain.torque_full_scale_Nm = r.positive(x, path + ".torque_full_scale_Nm");
+    });
+  } else {
+    r.check_map(n, path, {"address", "inertial", "quaternion_hz", "gyro_hz", "accelerometer_hz"});
+    b.kind = BoardKind::kInertial;
+    b.name = r.text(n["inertial"], path + ".inertial");
+    if (b.name != "imu")
+      r.fail(n["inertial"], path + ".inertial", "unknown sensor '" + b.name + "'", "imu");
+    optional(n, "quaternion_hz", [&](auto& x) {
+      b.inertial.quaternion_hz = rate(r, x, path + ".quaternion_hz", control_hz);
+    });
+    optional(n, "gyro_hz",
+             [&](auto& x) { b.inertial.gyro_hz = rate(r, x, path + ".gyro_hz", control_hz); });
+    optional(n, "accelerometer_hz", [&](auto& x) {
+      b.inertial.accelerometer_hz = rate(r, x, path + ".accelerometer_hz", control_hz);
+    });
+  }
+  return b;
+}
+
+BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz,
+                   const JointBoardConfig& joint_defaults) {
+  r.check_map(n, path, {"name", "interface", "bitrate_bps", "load_limit", "polling_hz", "boards"});
+  BusConfig bus;
+  if (!n["name"].IsDefined()) r.fail(n, path + ".name", "nothing", "the bus's name");
+  bus.name = r.text(n["name"], path + ".name");
+  if (!n["interface"].IsDefined())
+    r.fail(n, path + ".interface", "nothing", "a CAN interface name (can0, vcan0, ...)");
+  bus.interface = r.text(n["interface"], path + ".interface");
+  optional(n, "bitrate_bps", [&](auto& x) {
+    bus.bitrate_bps = r.positive(x, path + ".bitrate_bps");
+    if (bus.bitrate_bps > kMaxBitrate_bps)
+      r.fail(x, path + ".bitrate_bps", Reader::describe(x), "at most 1000000 (classical CAN)");
+  });
+  optional(n, "load_limit", [&](auto& x) {
+    bus.load_limit = r.positive(x, path + ".load_limit");
+    if (bus.load_limit > 1.0)
+      r.fail(x, path + ".load_limit", Reader::describe(x), "a fraction in (0, 1]");
+  });
+  optional(n, "polling_hz",
+           [&](auto& x) { bus.polling_hz = r.non_negative(x, path + ".polling_hz"); });
+  const YAML::Node boards = n["boards"];
+  if (!boards.IsDefined() || !boards.IsSequence() || boards.size() == 0) {
+    r.fail(boards.IsDefined() ? boards : n, path + ".boards",
+           boards.IsDefined() ? Reader::describe(boards) : "nothing",
+           "a list of at least one board");
+  }
+  std::map<int, std::string> taken;
+  for (std::size_t i = 0; i < boards.size(); ++i) {
+    const std::string bp = path + ".boards[" + std::to_string(i) + "]";
+    BoardConfig b = read_board(r, boards[i], bp, control_hz, joint_defaults);
+    const auto [it, fresh] = taken.emplace(b.address, b.name);
+    if (!fresh) {
+      r.fail(boards[i]["address"], bp + ".address",
+             "address " + std::to_string(b.address) + " already used by " + it->second +
+                 " on bus '" + bus.name + "'",
+             "a free address on this bus (two boards with one address send the same identifiers)");
+    }
+    bus.boards.push_back(std::move(b));
+  }
+  return bus;
+}
+
+}  // namespace
+
+const char* board_kind_name(BoardKind kind) noexcept {
+  switch (kind) {
+    case BoardKind::kJoint:
+      return "joint";
+    case BoardKind::kStrain:
+      return "strain";
+    case BoardKind::kInertial:
+      return "inertial";
+  }
+  return "unknown";
+}
+
+Topology parse_topology(const std::string& yaml_text, const std::string& source) {
+  const Reader r(source);
+  const YAML::Node root = yaml::load_document(yaml_text, source);
+  r.check_map(root, "", {"control_rate_hz", "detection", "joint_defaults", "buses"});
+  Topology t;
+  t.source = source;
+  optional(root, "control_rate_hz",
+           [&](auto& x) { t.control_rate_hz = r.positive(x, "control_rate_hz"); });
+  optional(root, "detection", [&](auto& n) {
+    r.check_map(n, "detection", {"silent_after_periods", "stale_after_periods"});
+    optional(n, "silent_after_periods", [&](auto& x) {
+      t.silent_after_periods = r.integer_at_least(x, "detection.silent_after_periods", 1);
+    });
+    optional(n, "stale_after_periods", [&](auto& x) {
+      t.stale_after_periods = r.integer_at_least(x, "detection.stale_after_periods", 1);
+    });
+  });
+  JointBoardConfig joint_defaults;
+  optional(root, "joint_defaults",
+           [&](auto& n) { read_joint_defaults(r, n, t.control_rate_hz, joint_defaults); });
+
+  const YAML::Node buses = root["buses"];
+  if (!buses.IsDefined() || !buses.IsSequence() || buses.size() == 0) {
+    r.fail(buses.IsDefined() ? buses : root, "buses",
+           buses.IsDefined() ? Reader::describe(buses) : "nothing", "a list of at least one bus");
+  }
+  std::set<std::string> names, interfaces;
+  for (std::size_t i = 0; i < buses.size(); ++i) {
+    const std::string path = "buses[" + std::to_string(i) + "]";
+    BusConfig bus = read_bus(r, buses[i], path, t.control_rate_hz, joint_defaults);
+    if (!names.insert(bus.name).second) {
+      r.fail(buses[i]["name"], path + ".name", "'" + bus.name + "' again",
+             "a name no other bus has");
+    }
+    if (!interfaces.insert(bus.interface).second) {
+      r.fail(buses[i]["interface"], path + ".interface", "'" + bus.interface + "' again",
+             "an interface no other bus uses");
+    }
+    const int bus_index = static_cast<int>(t.buses.size());
+    for (std::size_t k = 0; k < bus.boards.size(); ++k) {
+      const BoardConfig& b = bus.boards[k];
+      const std::string bp = path + ".boards[" + std::to_string(k) + "]";
+      if (b.kind == BoardKind::kJoint) {
+        JointSlot& s = t.joints[static_cast<std::size_t>(b.joint.joint)];
+        if (s.bus >= 0) {
+          r.fail(buses[i]["boards"][k]["joint"], bp + ".joint",
+                 "joint '" + b.name + "' already on bus '" +
+                     t.buses[static_cast<std::size_t>(s.bus)].name + "' address " +
+                     std::to_string(s.address),
+                 "each joint on exactly one board");
+        }
+        s = {bus_index, static_cast<int>(k), b.address};
+      } else {
+        const int sensor = b.kind == BoardKind::kInertial ? static_cast<int>(Sensor::kImu)
+                                                          : static_cast<int>(b.strain.sensor);
+        SensorSlot& s = t.sensors[static_cast<std::size_t>(sensor)];
+        if (s.bus >= 0) {
+          r.fail(buses[i]["boards"][k], bp, "sensor '" + b.name + "' again",
+                 "each sensor on exactly one board");
+        }
+        s = {bus_index, static_cast<int>(k), b.address};
+      }
+    }
+    t.buses.push_back(std::move(bus));
+  }
+  std::string unmapped;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (t.joints[static_cast<std::size_t>(j)].bus < 0)
+      unmapped += (unmapped.empty() ? "" : ", ") + std::string(model::kJointNames[j]);
+  }
+  if (!unmapped.empty()) {
+    r.fail(buses, "buses", "no board for " + unmapped,
+           "every one of the 23 controlled joints on a board");
+  }
+  std::string missing;
+  for (int s = 0; s < kNumSensors; ++s) {
+    if (t.sensors[static_cast<std::size_t>(s)].bus < 0)
+      missing +=
+          (missing.empty() ? "" : ", ") + std::string(kSensorNames[static_cast<std::size_t>(s)]);
+  }
+  if (!missing.empty()) {
+    r.fail(buses, "buses", "no board for " + missing,
+           "boards for l_foot_ft, r_foot_ft (strain) and imu (inertial)");
+  }
+  return t;
+}
+
+Topology load_topology(const std::string& path) {
+  return parse_topology(
+      yaml::read_text_file(path, "CAN topology file (YAML, firmware_if/topology.hpp)"), path);
+}
+
+Topology default_topology() {
+  return parse_topology(default_topology_yaml(), default_topology_source());
+}
+
+}  // namespace icub::firmware_if
