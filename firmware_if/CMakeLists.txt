@@ -1,7 +1,11 @@
 # firmware_if/: the CAN protocol codec (pure encode/decode, no dependencies: icub_can_protocol),
-# and around it the topology and its bus budget (configure time, yaml-cpp), later the transports
-# and the robot interface. [M5]
+# the transports (icub_can_transport), and the topology and its bus budget (configure time,
+# yaml-cpp); later SocketCAN and the robot interface. [M5]
 icub_add_library(icub_can_protocol SOURCES protocol.cpp)
+
+# Transports behind firmware_if/transport.hpp: the user-space virtual bus (lockstep), candump logs,
+# the fault-injecting decorator.
+icub_add_library(icub_can_transport SOURCES virtual_bus.cpp candump_log.cpp fault_injection.cpp)
 
 # The default topology is compiled in from its YAML file, so the executables need no source tree.
 set(ICUB_DEFAULT_TOPOLOGY_REL "firmware_if/topologies/icub_1khz.yaml")

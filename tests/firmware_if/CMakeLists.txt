@@ -18,3 +18,15 @@ endif()
 # The topology file's validation and the bus budget (hand arithmetic on the default topology).
 icub_add_test(topology_test SOURCES topology_test.cpp DEPS icub_firmware_if LABELS unit)
 icub_add_test(bus_load_test SOURCES bus_load_test.cpp DEPS icub_firmware_if LABELS unit)
+
+# The user-space virtual bus (wire time, arbitration, queues, bus-off, no heap; busy time over a
+# second of each default bus's traffic equals the bus-load budget within 1%) and candump logs
+# (format; a recorded run read back by can-utils' log2asc).
+icub_add_test(virtual_bus_test SOURCES virtual_bus_test.cpp
+              DEPS icub_can_transport icub_can_protocol icub_firmware_if LABELS unit)
+icub_add_test(candump_log_test SOURCES candump_log_test.cpp
+              DEPS icub_can_transport icub_can_protocol LABELS unit)
+
+# The fault-injecting transport and the babbling node, over the virtual bus.
+icub_add_test(fault_injection_test SOURCES fault_injection_test.cpp
+              DEPS icub_can_transport icub_can_protocol LABELS unit)
