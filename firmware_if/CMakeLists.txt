@@ -1,6 +1,6 @@
 # firmware_if/: the CAN protocol codec (pure encode/decode, no dependencies: icub_can_protocol),
 # the transports (icub_can_transport), and the topology and its bus budget (configure time,
-# yaml-cpp); later SocketCAN and the robot interface. [M5]
+# yaml-cpp), and the robot interface (read/write, start-up, shut-down); later SocketCAN. [M5]
 icub_add_library(icub_can_protocol SOURCES protocol.cpp)
 
 # Transports behind firmware_if/transport.hpp: the user-space virtual bus (lockstep), candump logs,
@@ -16,5 +16,5 @@ configure_file(default_topology.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_topol
 
 find_package(yaml-cpp REQUIRED)
 icub_add_library(icub_firmware_if
-  SOURCES topology.cpp bus_load.cpp ${CMAKE_CURRENT_BINARY_DIR}/default_topology.cpp
+  SOURCES topology.cpp bus_load.cpp robot_interface.cpp ${CMAKE_CURRENT_BINARY_DIR}/default_topology.cpp
   DEPS icub_can_protocol icub_model yaml-cpp)

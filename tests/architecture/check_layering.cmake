@@ -1,5 +1,6 @@
 # Fails when a folder includes one it must not depend on, or when model/ or control/ use
-# dynamic-size Eigen types.
+# dynamic-size Eigen types. firmware_if/ may include the controller's two I/O contract headers
+# (plain data: control/sensor_state.hpp, control/command.hpp) and nothing else of control/.
 set(rules
   "control:firmware_if|sim|hil|tests"
   "model:control|firmware_if|sim|hil|tests"
@@ -15,6 +16,9 @@ foreach(rule ${rules})
   foreach(f ${files})
     file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](${forbidden})/")
     foreach(l ${lines})
+      if(folder STREQUAL "firmware_if" AND l MATCHES "control/(sensor_state|command)\\.hpp")
+        continue()
+      endif()
       string(APPEND errors "${f}: '${l}': ${folder}/ must not include (${forbidden})/\n")
     endforeach()
     if(folder STREQUAL "model" OR folder STREQUAL "control")

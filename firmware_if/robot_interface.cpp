@@ -1,0 +1,452 @@
+#include "firmware_if/robot_interface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace icub::firmware_if {
+namespace {
+
+// Startup stages.
+enum : int {
+  kStageFirmware,  // GET_FIRMWARE_VERSION -> a compatible reply from every board
+  kStagePolicy,    // SET_BCAST_POLICY to every board (no reply in the protocol)
+  kStageTorque,    // SET_CONTROL_MODE torque + GET_CONTROL_MODE -> torque, joint boards
+  kStageRun,       // ENABLE_PWM_PAD + CONTROLLER_RUN, joint boards (no reply)
+  kStageStreams,   // every board's periodic frames seen
+  kStageStartupDone,
+};
+// Shutdown stages.
+enum : int {
+  kStagePosition,   // SET_CONTROL_MODE position + GET_CONTROL_MODE -> position
+  kStageSupported,  // waiting for the robot to be supported
+  kStageShutdownDone,
+};
+
+std::uint32_t broadcast_mask(BoardKind kind) noexcept {
+  switch (kind) {
+    case BoardKind::kJoint:
+      return kBroadcastFeedback | kBroadcastStatus;
+    case BoardKind::kStrain:
+      return (1u << kTypeFtForce) | (1u << kTypeFtTorque);
+    case BoardKind::kInertial:
+      return (1u << kTypeImuQuaternion) | (1u << kTypeImuGyro) | (1u << kTypeImuAccelerometer);
+  }
+  return 0;
+}
+
+bool fresh(double t, double now, double allowance) noexcept {
+  return t >= 0.0 && now - t <= allowance;
+}
+
+}  // namespace
+
+RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport* const> buses,
+                               const StartupConfig& startup)
+    : topology_(topology), buses_(buses.begin(), buses.end()), startup_(startup) {
+  if (buses_.size() != topology_.buses.size()) {
+    throw std::invalid_argument("RobotInterface: " + std::to_string(buses_.size()) +
+                                " transports for the " + std::to_string(topology_.buses.size()) +
+                                " buses of " + topology_.source);
+  }
+  for (std::size_t i = 0; i < buses_.size(); ++i) {
+    if (buses_[i] == nullptr) {
+      throw std::invalid_argument("RobotInterface: no transport for bus '" +
+                                  topology_.buses[i].name + "'");
+    }
+  }
+  if (!(startup.reply_timeout_s > 0.0) || startup.attempts < 1 ||
+      !(startup.streams_timeout_s > 0.0)) {
+    throw std::invalid_argument(
+        "RobotInterface: StartupConfig needs reply_timeout_s > 0, attempts >= 1, "
+        "streams_timeout_s > 0");
+  }
+  period_s_ = 1.0 / topology_.control_rate_hz;
+  joint_board_.fill(-1);
+  sensor_board_.fill(-1);
+  for (std::size_t b = 0; b < topology_.buses.size(); ++b) {
+    first_board_.push_back(static_cast<int>(boards_.size()));
+    const BusConfig& bus = topology_.buses[b];
+    for (std::size_t k = 0; k < bus.boards.size(); ++k) {
+      Board x;
+      x.bus = static_cast<int>(b);
+      x.index = static_cast<int>(k);
+      x.config = &bus.boards[k];
+      const int i = static_cast<int>(boards_.size());
+      if (x.config->kind == BoardKind::kJoint) {
+        joint_board_[static_cast<std::size_t>(x.config->joint.joint)] = i;
+      } else {
+        const int s = x.config->kind == BoardKind::kInertial
+                          ? static_cast<int>(Sensor::kImu)
+                          : static_cast<int>(x.config->strain.sensor);
+        sensor_board_[static_cast<std::size_t>(s)] = i;
+      }
+      boards_.push_back(x);
+    }
+  }
+  first_board_.push_back(static_cast<int>(boards_.size()));
+  counters_.resize(buses_.size());
+}
+
+const BoardHealth& RobotInterface::health(int bus, int board) const noexcept {
+  return boards_[static_cast<std::size_t>(first_board_[static_cast<std::size_t>(bus)] + board)]
+      .health;
+}
+
+const BusCounters& RobotInterface::counters(int bus) const noexcept {
+  return counters_[static_cast<std::size_t>(bus)];
+}
+
+RobotInterface::Board* RobotInterface::board_at(int bus, std::uint8_t address) noexcept {
+  const int end = first_board_[static_cast<std::size_t>(bus) + 1];
+  for (int i = first_board_[static_cast<std::size_t>(bus)]; i < end; ++i) {
+    if (boards_[static_cast<std::size_t>(i)].config->address == address)
+      return &boards_[static_cast<std::size_t>(i)];
+  }
+  return nullptr;
+}
+
+void RobotInterface::send(int bus, const CanFrame& frame) noexcept {
+  if (buses_[static_cast<std::size_t>(bus)]->send({&frame, 1}) != 1) {
+    ++counters_[static_cast<std::size_t>(bus)].send_failures;
+  }
+}
+
+void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
+  BusCounters& c = counters_[static_cast<std::size_t>(bus)];
+  Board* b = board_at(bus, m.source);
+  if (b == nullptr) {
+    ++c.unknown_source;
+    return;
+  }
+  b->health.seen = true;
+  b->health.last_frame_s = now_s;
+  const BoardKind kind = b->config->kind;
+  switch (m.kind) {
+    case MessageKind::kFirmwareVersionReply:
+      b->health.firmware = m.firmware;
+      b->health.firmware_ok =
+          m.firmware.protocol_compatible && m.firmware.protocol_major == kProtocolMajor;
+      if (active(startup_seq_) && startup_seq_.stage == kStageFirmware) b->replied = true;
+      return;
+    case MessageKind::kControlModeReply:
+      b->health.mode = m.control_mode;
+      if ((active(startup_seq_) && startup_seq_.stage == kStageTorque &&
+           m.control_mode == ControlMode::kTorque) ||
+          (active(shutdown_seq_) && shutdown_seq_.stage == kStagePosition &&
+           m.control_mode == ControlMode::kPosition)) {
+        b->replied = true;
+      }
+      return;
+    case MessageKind::kJointFeedback:
+      if (kind != BoardKind::kJoint) break;
+      b->position_rad = m.position_rad;
+      b->velocity_radps = m.velocity_radps;
+      b->torque_Nm = m.torque_Nm;
+      b->feedback_s = now_s;
+      return;
+    case MessageKind::kJointStatus:
+      if (kind != BoardKind::kJoint) break;
+      b->health.mode = m.control_mode;
+      b->health.fault_word = m.fault_word;
+      return;
+    case MessageKind::kFtForce:
+    case MessageKind::kFtTorque: {
+      if (kind != BoardKind::kStrain) break;
+      const bool force = m.kind == MessageKind::kFtForce;
+      const double fs =
+          force ? b->config->strain.force_full_scale_N : b->config->strain.torque_full_scale_Nm;
+      std::array<double, 3>& v = force ? b->force_N : b->torque_ft_Nm;
+      for (int k = 0; k < 3; ++k)
+        v[static_cast<std::size_t>(k)] = m.ft_fraction[static_cast<std::size_t>(k)] * fs;
+      (force ? b->force_s : b->torque_ft_s) = now_s;
+      b->ft_saturated = m.ft_saturation != 0;
+      return;
+    }
+    case MessageKind::kImuQuaternion:
+      if (kind != BoardKind::kInertial) break;
+      b->quaternion_wxyz = m.imu;
+      b->quaternion_s = now_s;
+      return;
+    case MessageKind::kImuGyro:
+    case MessageKind::kImuAccelerometer: {
+      if (kind != BoardKind::kInertial) break;
+      const bool gyro = m.kind == MessageKind::kImuGyro;
+      std::array<double, 3>& v = gyro ? b->gyro_radps : b->accel_mps2;
+      for (int k = 0; k < 3; ++k)
+        v[static_cast<std::size_t>(k)] = m.imu[static_cast<std::size_t>(k)];
+      (gyro ? b->gyro_s : b->accel_s) = now_s;
+      return;
+    }
+    default:
+      break;
+  }
+  ++c.unexpected;  // host-to-board commands echoed by another host, or a board's wrong kind
+}
+
+void RobotInterface::drain(double now_s) noexcept {
+  for (std::size_t bus = 0; bus < buses_.size(); ++bus) {
+    for (;;) {
+      const int n = buses_[bus]->receive(rx_);
+      for (int i = 0; i < n; ++i) {
+        Message m;
+        if (decode(rx_[static_cast<std::size_t>(i)], m, counters_[bus].decode) ==
+            DecodeStatus::kOk) {
+          take(static_cast<int>(bus), m, now_s);
+        }
+      }
+      if (n < static_cast<int>(rx_.size())) break;
+    }
+  }
+}
+
+void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
+  drain(now_s);
+  s.time_s = now_s;
+  const double stale = topology_.stale_after_periods * period_s_;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    Board& b = boards_[static_cast<std::size_t>(joint_board_[static_cast<std::size_t>(j)])];
+    const double silent_after =
+        topology_.silent_after_periods * period_s_ + 1.0 / b.config->joint.feedback_hz;
+    b.health.silent = !fresh(b.feedback_s, now_s, silent_after + 1e-9);
+    control::SourceStatus& st = s.joint_status[static_cast<std::size_t>(j)];
+    st.valid = !b.health.silent && b.health.fault_word == 0;
+    st.age_s = b.feedback_s >= 0.0 ? now_s - b.feedback_s : 1e9;
+    if (b.feedback_s >= 0.0) {
+      s.joint_position_rad[j] = b.position_rad;
+      s.joint_velocity_radps[j] = b.velocity_radps;
+      s.joint_torque_Nm[j] = b.torque_Nm;
+    }
+  }
+  for (int f = 0; f < 2; ++f) {
+    const Board& b = boards_[static_cast<std::size_t>(sensor_board_[static_cast<std::size_t>(f)])];
+    const double allowance = stale + 1.0 / b.config->strain.rate_hz + 1e-9;
+    control::FtMeasurement& ft = s.foot_ft[static_cast<std::size_t>(f)];
+    for (int k = 0; k < 3; ++k) {
+      ft.force_N[k] = b.force_N[static_cast<std::size_t>(k)];
+      ft.torque_Nm[k] = b.torque_ft_Nm[static_cast<std::size_t>(k)];
+    }
+    const double last = std::min(b.force_s, b.torque_ft_s);
+    ft.status.valid = fresh(b.force_s, now_s, allowance) &&
+                      fresh(b.torque_ft_s, now_s, allowance) && !b.ft_saturated;
+    ft.status.age_s = last >= 0.0 ? now_s - last : 1e9;
+  }
+  const Board& imu =
+      boards_[static_cast<std::size_t>(sensor_board_[static_cast<std::size_t>(Sensor::kImu)])];
+  const InertialBoardConfig& ic = imu.config->inertial;
+  const double slowest = 1.0 / std::min({ic.quaternion_hz, ic.gyro_hz, ic.accelerometer_hz});
+  const double allowance = stale + slowest + 1e-9;
+  s.imu.orientation_xyzw << imu.quaternion_wxyz[1], imu.quaternion_wxyz[2], imu.quaternion_wxyz[3],
+      imu.quaternion_wxyz[0];
+  for (int k = 0; k < 3; ++k) {
+    s.imu.angular_velocity_radps[k] = imu.gyro_radps[static_cast<std::size_t>(k)];
+    s.imu.linear_acceleration_mps2[k] = imu.accel_mps2[static_cast<std::size_t>(k)];
+  }
+  const double last = std::min({imu.quaternion_s, imu.gyro_s, imu.accel_s});
+  s.imu.status.valid = fresh(imu.quaternion_s, now_s, allowance) &&
+                       fresh(imu.gyro_s, now_s, allowance) && fresh(imu.accel_s, now_s, allowance);
+  s.imu.status.age_s = last >= 0.0 ? now_s - last : 1e9;
+}
+
+void RobotInterface::write(const control::Command& command) noexcept {
+  const model::Model& M = model::icub_model();
+  saturated_ = 0;
+  for (std::size_t bus = 0; bus < buses_.size(); ++bus) {
+    std::array<double, 4> tau{}, limit{};
+    std::array<int, 4> joint{-1, -1, -1, -1};
+    bool any = false;
+    for (int i = first_board_[bus]; i < first_board_[bus + 1]; ++i) {
+      const BoardConfig& c = *boards_[static_cast<std::size_t>(i)].config;
+      if (c.kind != BoardKind::kJoint) continue;
+      const auto w = static_cast<std::size_t>(c.address - 1);
+      tau[w] = command.tau_Nm[c.joint.joint];
+      limit[w] = M.torque_limit_Nm[c.joint.joint];
+      joint[w] = c.joint.joint;
+      any = true;
+    }
+    if (!any) continue;
+    std::uint8_t sat = 0;
+    const CanFrame f = encode_torque_setpoints(tau, limit, &sat);
+    for (int w = 0; w < 4; ++w) {
+      if (joint[static_cast<std::size_t>(w)] >= 0 && (sat >> w) & 1u)
+        saturated_ |= 1u << joint[static_cast<std::size_t>(w)];
+    }
+    send(static_cast<int>(bus), f);
+    ++counters_[bus].setpoint_frames;
+  }
+}
+
+void RobotInterface::fail(Sequence& seq, const Board& b, const char* what) noexcept {
+  const BusConfig& bus = topology_.buses[static_cast<std::size_t>(b.bus)];
+  std::snprintf(error_.data(), error_.size(), "bus '%s' (%s) address %d (%s %s): %s",
+                bus.name.c_str(), bus.interface.c_str(), b.config->address,
+                board_kind_name(b.config->kind), b.config->name.c_str(), what);
+  seq.status = SequenceStatus::kFailed;
+}
+
+void RobotInterface::next_stage(Sequence& seq, double now_s) noexcept {
+  ++seq.stage;
+  seq.attempt = 0;
+  seq.sent_s = -1.0;
+  seq.stage_start_s = now_s;
+  for (Board& b : boards_) b.replied = false;
+}
+
+bool RobotInterface::request_stage(Sequence& seq, double now_s, const char* what, bool joint_only,
+                                   CanFrame (*make)(const Board&)) noexcept {
+  bool all = true;
+  for (const Board& b : boards_) {
+    if (joint_only && b.config->kind != BoardKind::kJoint) continue;
+    all = all && b.replied;
+  }
+  if (all && seq.sent_s >= 0.0) return true;
+  if (seq.sent_s >= 0.0 && now_s - seq.sent_s < startup_.reply_timeout_s) return false;
+  if (seq.attempt >= startup_.attempts) {
+    for (const Board& b : boards_) {
+      if ((joint_only && b.config->kind != BoardKind::kJoint) || b.replied) continue;
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "no reply to %s after %d attempts of %.0f ms", what,
+                    startup_.attempts, 1e3 * startup_.reply_timeout_s);
+      fail(seq, b, msg);
+      return false;
+    }
+  }
+  for (const Board& b : boards_) {
+    if ((joint_only && b.config->kind != BoardKind::kJoint) || b.replied) continue;
+    const CanFrame f = make(b);
+    send(b.bus, f);
+    if (f.data[0] == static_cast<std::uint8_t>(MotorCommand::kSetControlMode)) {
+      // the mode is read back in the same attempt
+      send(b.bus, encode_motor_command(MotorCommand::kGetControlMode, b.config->address));
+    }
+  }
+  ++seq.attempt;
+  seq.sent_s = now_s;
+  return false;
+}
+
+SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
+  Sequence& seq = startup_seq_;
+  if (seq.status != SequenceStatus::kPending) return seq.status;
+  drain(now_s);
+  if (seq.stage_start_s < 0.0) {
+    seq.stage_start_s = now_s;
+    for (Board& b : boards_) b.replied = false;
+  }
+  switch (seq.stage) {
+    case kStageFirmware:
+      if (request_stage(seq, now_s, "GET_FIRMWARE_VERSION", false, [](const Board& b) {
+            return encode_get_firmware_version(b.config->address);
+          })) {
+        for (const Board& b : boards_) {
+          if (!b.health.firmware_ok) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg,
+                          "firmware %d.%d.%d speaks protocol %d.%d, the host %d.%d",
+                          b.health.firmware.major, b.health.firmware.minor, b.health.firmware.build,
+                          b.health.firmware.protocol_major, b.health.firmware.protocol_minor,
+                          kProtocolMajor, kProtocolMinor);
+            fail(seq, b, msg);
+            return seq.status;
+          }
+        }
+        next_stage(seq, now_s);
+      }
+      break;
+    case kStagePolicy:
+      for (const Board& b : boards_)
+        send(b.bus, encode_set_broadcast_policy(b.config->address, broadcast_mask(b.config->kind)));
+      next_stage(seq, now_s);
+      break;
+    case kStageTorque:
+      if (request_stage(seq, now_s, "SET_CONTROL_MODE torque (read back with GET_CONTROL_MODE)",
+                        true, [](const Board& b) {
+                          return encode_set_control_mode(b.config->address, ControlMode::kTorque);
+                        })) {
+        next_stage(seq, now_s);
+      }
+      break;
+    case kStageRun:
+      for (const Board& b : boards_) {
+        if (b.config->kind != BoardKind::kJoint) continue;
+        send(b.bus, encode_motor_command(MotorCommand::kEnablePwmPad, b.config->address));
+        send(b.bus, encode_motor_command(MotorCommand::kControllerRun, b.config->address));
+      }
+      next_stage(seq, now_s);
+      break;
+    case kStageStreams: {
+      const double since = seq.stage_start_s;
+      const Board* missing = nullptr;
+      for (const Board& b : boards_) {
+        bool ok = false;
+        switch (b.config->kind) {
+          case BoardKind::kJoint:
+            ok = b.feedback_s >= since;
+            break;
+          case BoardKind::kStrain:
+            ok = b.force_s >= since && b.torque_ft_s >= since;
+            break;
+          case BoardKind::kInertial:
+            ok = b.quaternion_s >= since && b.gyro_s >= since && b.accel_s >= since;
+            break;
+        }
+        if (!ok) {
+          missing = &b;
+          break;
+        }
+      }
+      if (missing == nullptr) {
+        next_stage(seq, now_s);
+        seq.status = SequenceStatus::kDone;
+      } else if (now_s - since > startup_.streams_timeout_s) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg,
+                      "its periodic frames did not arrive within %.0f ms of CONTROLLER_RUN",
+                      1e3 * startup_.streams_timeout_s);
+        fail(seq, *missing, msg);
+      }
+      break;
+    }
+    default:
+      seq.status = SequenceStatus::kDone;
+      break;
+  }
+  return seq.status;
+}
+
+SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported) noexcept {
+  Sequence& seq = shutdown_seq_;
+  if (seq.status != SequenceStatus::kPending) return seq.status;
+  drain(now_s);
+  if (seq.stage_start_s < 0.0) {
+    seq.stage_start_s = now_s;
+    for (Board& b : boards_) b.replied = false;
+  }
+  switch (seq.stage) {
+    case kStagePosition:
+      if (request_stage(seq, now_s, "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)",
+                        true, [](const Board& b) {
+                          return encode_set_control_mode(b.config->address, ControlMode::kPosition);
+                        })) {
+        next_stage(seq, now_s);
+      }
+      break;
+    case kStageSupported:
+      if (!supported) break;
+      for (const Board& b : boards_) {
+        if (b.config->kind != BoardKind::kJoint) continue;
+        send(b.bus, encode_motor_command(MotorCommand::kControllerIdle, b.config->address));
+        send(b.bus, encode_motor_command(MotorCommand::kDisablePwmPad, b.config->address));
+      }
+      next_stage(seq, now_s);
+      seq.status = SequenceStatus::kDone;
+      break;
+    default:
+      seq.status = SequenceStatus::kDone;
+      break;
+  }
+  return seq.status;
+}
+
+}  // namespace icub::firmware_if

@@ -1,0 +1,360 @@
+#include "sim/virtual_boards.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace icub::sim {
+
+using firmware_if::CanFrame;
+using firmware_if::ControlMode;
+using firmware_if::Message;
+using firmware_if::MessageKind;
+
+namespace {
+
+// The tick of now_s at the control rate, and whether a stream at hz with a phase (ticks) is
+// due in it.
+long long tick_of(double now_s, double rate_hz) noexcept { return std::llround(now_s * rate_hz); }
+
+bool due(long long tick, double control_hz, double stream_hz, int phase) noexcept {
+  if (stream_hz <= 0.0) return false;
+  const long long every = std::max(1LL, std::llround(control_hz / stream_hz));
+  return (tick - phase) % every == 0;
+}
+
+// Polling commands addressed to `address` (or broadcast) in the frames of one receive call:
+// calls on(m) for each.
+template <typename On>
+void each_message(firmware_if::CanTransport& port, std::span<CanFrame> rx, On&& on) noexcept {
+  for (;;) {
+    const int n = port.receive(rx);
+    for (int i = 0; i < n; ++i) {
+      Message m;
+      if (firmware_if::decode(rx[static_cast<std::size_t>(i)], m) == firmware_if::DecodeStatus::kOk)
+        on(m);
+    }
+    if (n < static_cast<int>(rx.size())) break;
+  }
+}
+
+bool for_me(const Message& m, std::uint8_t address) noexcept {
+  return m.source == firmware_if::kHostAddress &&
+         (m.destination == address || m.destination == firmware_if::kBroadcastAddress);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Joint board.
+
+VirtualJointBoard::VirtualJointBoard(const firmware_if::BoardConfig& config,
+                                     firmware_if::CanTransport& port, double control_rate_hz,
+                                     double torque_limit_Nm, const VirtualBoardParams& params)
+    : config_(config),
+      port_(&port),
+      period_s_(1.0 / control_rate_hz),
+      limit_Nm_(torque_limit_Nm),
+      params_(params) {}
+
+void VirtualJointBoard::send_frame(const CanFrame& f) noexcept {
+  if (!silent_) port_->send({&f, 1});
+}
+
+void VirtualJointBoard::status_changed(double) noexcept { status_pending_ = true; }
+
+void VirtualJointBoard::reset() noexcept {
+  mode_ = ControlMode::kIdle;
+  pwm_ = running_ = false;
+  policy_ = fault_word_ = 0;
+  setpoint_Nm_ = 0.0;
+  last_setpoint_s_ = -1.0;
+  status_pending_ = false;
+}
+
+void VirtualJointBoard::inject_fault(std::uint32_t bits) noexcept {
+  fault_word_ |= bits;
+  if ((bits & ~static_cast<std::uint32_t>(firmware_if::kJointFaultSetpointExpired)) != 0) {
+    mode_ = ControlMode::kHwFault;
+    running_ = false;
+  }
+  status_pending_ = true;
+}
+
+void VirtualJointBoard::receive(double now_s) noexcept {
+  if (silent_) {
+    CanFrame sink[8];
+    while (port_->receive(sink) > 0) {
+    }
+    return;
+  }
+  const std::uint8_t a = config_.address;
+  each_message(*port_, rx_, [&](const Message& m) {
+    if (m.kind == MessageKind::kTorqueSetpoints) {
+      if (mode_ == ControlMode::kTorque && running_) {
+        setpoint_Nm_ =
+            std::clamp(m.setpoint_Nm[static_cast<std::size_t>(a - 1)], -limit_Nm_, limit_Nm_);
+        last_setpoint_s_ = now_s;
+        ++setpoints_;
+      }
+      return;
+    }
+    if (!for_me(m, a)) return;
+    switch (m.kind) {
+      case MessageKind::kGetFirmwareVersion: {
+        firmware_if::FirmwareVersion v = params_.firmware;
+        v.protocol_compatible = m.firmware.protocol_major == params_.firmware.protocol_major;
+        send_frame(firmware_if::encode_firmware_version_reply(a, v));
+        break;
+      }
+      case MessageKind::kGetControlMode:
+        send_frame(firmware_if::encode_control_mode_reply(a, mode_));
+        break;
+      case MessageKind::kSetControlMode:
+        if (mode_ == ControlMode::kHwFault) break;  // cleared only by IDLE then RUN
+        if (m.control_mode != mode_) {
+          mode_ = m.control_mode;
+          hold_rad_ = q_last_rad_;
+          status_changed(now_s);
+        }
+        break;
+      case MessageKind::kSetBroadcastPolicy:
+        policy_ = m.broadcast_mask;
+        break;
+      case MessageKind::kEnablePwmPad:
+        pwm_ = true;
+        break;
+      case MessageKind::kDisablePwmPad:
+        pwm_ = running_ = false;
+        break;
+      case MessageKind::kControllerRun:
+        if (!pwm_) break;
+        if (mode_ == ControlMode::kHwFault) break;
+        running_ = true;
+        last_setpoint_s_ = now_s;  // the watchdog starts now
+        break;
+      case MessageKind::kControllerIdle:
+        running_ = false;
+        if (mode_ == ControlMode::kHwFault || fault_word_ != 0) {
+          mode_ = ControlMode::kIdle;
+          fault_word_ = 0;
+          status_changed(now_s);
+        }
+        break;
+      default:
+        break;
+    }
+  });
+  // The setpoint watchdog (torque mode only: position mode needs no setpoints).
+  if (running_ && mode_ == ControlMode::kTorque &&
+      (fault_word_ & firmware_if::kJointFaultSetpointExpired) == 0 &&
+      now_s - last_setpoint_s_ > config_.joint.watchdog_s + 1e-9) {
+    fault_word_ |= firmware_if::kJointFaultSetpointExpired;
+    status_changed(now_s);
+  }
+}
+
+double VirtualJointBoard::torque_Nm(double q_rad, double qdot_radps) const noexcept {
+  if (silent_ || !running_ || !pwm_) return 0.0;
+  if ((fault_word_ & firmware_if::kJointFaultSetpointExpired) != 0) {
+    return std::clamp(-params_.damping_Nmsprad * qdot_radps, -limit_Nm_, limit_Nm_);
+  }
+  switch (mode_) {
+    case ControlMode::kTorque:
+      return setpoint_Nm_;
+    case ControlMode::kPosition:
+      return std::clamp(params_.position_kp_Nmprad * (hold_rad_ - q_rad) -
+                            params_.position_kd_Nmsprad * qdot_radps,
+                        -limit_Nm_, limit_Nm_);
+    default:
+      return 0.0;
+  }
+}
+
+void VirtualJointBoard::send(double now_s, double q_rad, double qdot_radps,
+                             double tau_Nm) noexcept {
+  q_last_rad_ = q_rad;
+  if (silent_) return;
+  const long long tick = tick_of(now_s, 1.0 / period_s_);
+  const double rate = 1.0 / period_s_;
+  const std::uint8_t a = config_.address;
+  if ((policy_ & firmware_if::kBroadcastFeedback) != 0 &&
+      due(tick, rate, config_.joint.feedback_hz, 0)) {
+    send_frame(firmware_if::encode_joint_feedback(a, tau_Nm, qdot_radps, q_rad));
+  }
+  if ((policy_ & firmware_if::kBroadcastStatus) == 0) return;
+  const bool periodic = due(tick, rate, config_.joint.status_hz, 7 * a);
+  const double min_gap =
+      config_.joint.status_sporadic_max_hz > 0.0 ? 1.0 / config_.joint.status_sporadic_max_hz : 1e9;
+  const bool sporadic = status_pending_ && now_s - last_sporadic_s_ >= min_gap - 1e-9;
+  if (periodic || sporadic) {
+    send_frame(firmware_if::encode_joint_status(a, mode_, 0, 0, fault_word_));
+    if (sporadic && !periodic) last_sporadic_s_ = now_s;
+    status_pending_ = false;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Strain and inertial boards: answer the version, take a broadcast policy, stream.
+
+namespace {
+
+template <typename Board>
+void sensor_receive(Board& self, firmware_if::CanTransport& port, std::span<CanFrame> rx,
+                    std::uint8_t address, const VirtualBoardParams& params, std::uint32_t& policy,
+                    bool silent) noexcept {
+  (void)self;
+  if (silent) {
+    while (port.receive(rx) > 0) {
+    }
+    return;
+  }
+  each_message(port, rx, [&](const Message& m) {
+    if (!for_me(m, address)) return;
+    if (m.kind == MessageKind::kGetFirmwareVersion) {
+      firmware_if::FirmwareVersion v = params.firmware;
+      v.protocol_compatible = m.firmware.protocol_major == params.firmware.protocol_major;
+      const CanFrame f = firmware_if::encode_firmware_version_reply(address, v);
+      port.send({&f, 1});
+    } else if (m.kind == MessageKind::kSetBroadcastPolicy) {
+      policy = m.broadcast_mask;
+    }
+  });
+}
+
+}  // namespace
+
+VirtualStrainBoard::VirtualStrainBoard(const firmware_if::BoardConfig& config,
+                                       firmware_if::CanTransport& port, double control_rate_hz,
+                                       const VirtualBoardParams& params)
+    : config_(config), port_(&port), control_rate_hz_(control_rate_hz), params_(params) {}
+
+void VirtualStrainBoard::receive(double) noexcept {
+  sensor_receive(*this, *port_, rx_, config_.address, params_, policy_, silent_);
+}
+
+void VirtualStrainBoard::send(double now_s, const FtReading& r) noexcept {
+  if (silent_ ||
+      !due(tick_of(now_s, control_rate_hz_), control_rate_hz_, config_.strain.rate_hz, 0))
+    return;
+  const std::uint8_t a = config_.address;
+  if ((policy_ & (1u << firmware_if::kTypeFtForce)) != 0) {
+    const CanFrame f = firmware_if::encode_ft(
+        a, false, {r.force_N.x(), r.force_N.y(), r.force_N.z()}, config_.strain.force_full_scale_N);
+    port_->send({&f, 1});
+  }
+  if ((policy_ & (1u << firmware_if::kTypeFtTorque)) != 0) {
+    const CanFrame f =
+        firmware_if::encode_ft(a, true, {r.torque_Nm.x(), r.torque_Nm.y(), r.torque_Nm.z()},
+                               config_.strain.torque_full_scale_Nm);
+    port_->send({&f, 1});
+  }
+}
+
+VirtualImuBoard::VirtualImuBoard(const firmware_if::BoardConfig& config,
+                                 firmware_if::CanTransport& port, double control_rate_hz,
+                                 const VirtualBoardParams& params)
+    : config_(config), port_(&port), control_rate_hz_(control_rate_hz), params_(params) {}
+
+void VirtualImuBoard::receive(double) noexcept {
+  sensor_receive(*this, *port_, rx_, config_.address, params_, policy_, silent_);
+}
+
+void VirtualImuBoard::send(double now_s, const ImuReading& r) noexcept {
+  if (silent_) return;
+  const long long tick = tick_of(now_s, control_rate_hz_);
+  const std::uint8_t a = config_.address;
+  const firmware_if::InertialBoardConfig& c = config_.inertial;
+  if ((policy_ & (1u << firmware_if::kTypeImuQuaternion)) != 0 &&
+      due(tick, control_rate_hz_, c.quaternion_hz, 0)) {
+    const Eigen::Vector4d& q = r.orientation_xyzw;
+    const CanFrame f = firmware_if::encode_imu_quaternion(a, {q.w(), q.x(), q.y(), q.z()});
+    port_->send({&f, 1});
+  }
+  if ((policy_ & (1u << firmware_if::kTypeImuGyro)) != 0 &&
+      due(tick, control_rate_hz_, c.gyro_hz, 0)) {
+    const model::Vec3& w = r.angular_velocity_radps;
+    const CanFrame f = firmware_if::encode_imu_vector(a, false, {w.x(), w.y(), w.z()});
+    port_->send({&f, 1});
+  }
+  if ((policy_ & (1u << firmware_if::kTypeImuAccelerometer)) != 0 &&
+      due(tick, control_rate_hz_, c.accelerometer_hz, 0)) {
+    const model::Vec3& acc = r.linear_acceleration_mps2;
+    const CanFrame f = firmware_if::encode_imu_vector(a, true, {acc.x(), acc.y(), acc.z()});
+    port_->send({&f, 1});
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The set.
+
+int VirtualBoardSet::board_count(const firmware_if::Topology& topology) noexcept {
+  int n = 0;
+  for (const firmware_if::BusConfig& b : topology.buses) n += static_cast<int>(b.boards.size());
+  return n;
+}
+
+VirtualBoardSet::VirtualBoardSet(const firmware_if::Topology& topology,
+                                 std::span<firmware_if::CanTransport* const> ports,
+                                 const model::Model& model, const VirtualBoardParams& params) {
+  if (static_cast<int>(ports.size()) != board_count(topology)) {
+    throw std::invalid_argument("VirtualBoardSet: " + std::to_string(ports.size()) +
+                                " transports for the " + std::to_string(board_count(topology)) +
+                                " boards of " + topology.source);
+  }
+  joint_index_.fill(-1);
+  joints_.reserve(model::kNumJoints);
+  strain_.reserve(2);
+  std::size_t k = 0;
+  for (std::size_t b = 0; b < topology.buses.size(); ++b) {
+    for (const firmware_if::BoardConfig& c : topology.buses[b].boards) {
+      firmware_if::CanTransport& port = *ports[k++];
+      switch (c.kind) {
+        case firmware_if::BoardKind::kJoint:
+          joint_index_[static_cast<std::size_t>(c.joint.joint)] = static_cast<int>(joints_.size());
+          joints_.emplace_back(c, port, topology.control_rate_hz,
+                               model.torque_limit_Nm[c.joint.joint], params);
+          break;
+        case firmware_if::BoardKind::kStrain:
+          strain_.emplace_back(c, port, topology.control_rate_hz, params);
+          break;
+        case firmware_if::BoardKind::kInertial:
+          imu_.emplace_back(c, port, topology.control_rate_hz, params);
+          break;
+      }
+    }
+  }
+  // Left foot first (model::Foot order).
+  if (strain_.size() == 2 &&
+      strain_[0].config().strain.sensor == firmware_if::Sensor::kRightFootFt) {
+    std::swap(strain_[0], strain_[1]);
+  }
+  if (strain_.size() != 2 || imu_.size() != 1) {
+    throw std::invalid_argument(
+        "VirtualBoardSet: the topology needs two foot F/T boards and one IMU board");
+  }
+}
+
+void VirtualBoardSet::send(double now_s, const SensorReadings& r) noexcept {
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    joint_board(j).send(now_s, r.joint_position_rad[j], r.joint_velocity_radps[j],
+                        r.joint_torque_Nm[j]);
+  }
+  for (int f = 0; f < 2; ++f)
+    strain_[static_cast<std::size_t>(f)].send(now_s, r.foot_ft[static_cast<std::size_t>(f)]);
+  imu_.front().send(now_s, r.imu);
+}
+
+void VirtualBoardSet::receive(double now_s) noexcept {
+  for (VirtualJointBoard& b : joints_) b.receive(now_s);
+  for (VirtualStrainBoard& b : strain_) b.receive(now_s);
+  imu_.front().receive(now_s);
+}
+
+const model::JointVector& VirtualBoardSet::torque_command(const model::JointVector& q,
+                                                          const model::JointVector& qdot) noexcept {
+  for (int j = 0; j < model::kNumJoints; ++j) tau_[j] = joint_board(j).torque_Nm(q[j], qdot[j]);
+  return tau_;
+}
+
+}  // namespace icub::sim

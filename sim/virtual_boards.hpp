@@ -1,0 +1,157 @@
+// The robot's boards in simulation: joint, strain (F/T) and inertial boards that speak the CAN
+// protocol (firmware_if/PROTOCOL.md) on the buses of a topology, as the real ones do. They own
+// their joints and sensors: a joint board applies the torque setpoints it reads (word address-1
+// of 0x10F) in torque mode, holds position in position mode, runs the setpoint watchdog
+// (expired: SetpointExpired and its safe state, joint damping), answers polling commands and
+// streams feedback and STATUS at its rates (STATUS also at once on a change, rate-limited); the
+// sensor boards stream the simulator's F/T and IMU readings. Tests inject faults on them.
+//
+// One lockstep cycle at time t (hil/ drives it; DESIGN.md section 6):
+//   send(t, readings)        the boards' periodic frames for this cycle
+//   ... the bus runs, the host reads, the controller updates, the host writes ...
+//   receive(t + period)      setpoints and polling; replies queued for the next bus run
+//   torque_command()         what the boards apply to the simulator over the next period
+// Construction allocates; send/receive/torque_command are noexcept and heap-free.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "firmware_if/protocol.hpp"
+#include "firmware_if/topology.hpp"
+#include "firmware_if/transport.hpp"
+#include "model/model.hpp"
+#include "sim/sensors.hpp"
+
+namespace icub::sim {
+
+struct VirtualBoardParams {
+  firmware_if::FirmwareVersion firmware{
+      0x0B, 2, 1, 0, firmware_if::kProtocolMajor, firmware_if::kProtocolMinor, true};
+  double damping_Nmsprad = 2.0;       // the watchdog's safe state: tau = -d qdot
+  double position_kp_Nmprad = 100.0;  // position mode: hold the angle at entry
+  double position_kd_Nmsprad = 5.0;
+};
+
+class VirtualJointBoard {
+ public:
+  VirtualJointBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
+                    double control_rate_hz, double torque_limit_Nm,
+                    const VirtualBoardParams& params);
+
+  void send(double now_s, double q_rad, double qdot_radps, double tau_measured_Nm) noexcept;
+  void receive(double now_s) noexcept;
+  // The torque the board applies now, N m (0 when idle, unpowered, faulted or silent).
+  double torque_Nm(double q_rad, double qdot_radps) const noexcept;
+
+  // Fault injection. A fault bit other than SetpointExpired puts the board in hwFault (motor
+  // off) until CONTROLLER_IDLE then CONTROLLER_RUN; silent: it neither sends nor drives (a
+  // dead board); reset: power-cycled (idle, no broadcast policy, faults cleared).
+  void inject_fault(std::uint32_t fault_bits) noexcept;
+  void set_silent(bool silent) noexcept { silent_ = silent; }
+  void reset() noexcept;
+
+  firmware_if::ControlMode mode() const noexcept { return mode_; }
+  bool running() const noexcept { return running_; }
+  std::uint32_t fault_word() const noexcept { return fault_word_; }
+  double setpoint_Nm() const noexcept { return setpoint_Nm_; }
+  double last_setpoint_s() const noexcept { return last_setpoint_s_; }
+  std::uint64_t setpoints_received() const noexcept { return setpoints_; }
+  const firmware_if::BoardConfig& config() const noexcept { return config_; }
+
+ private:
+  void status_changed(double now_s) noexcept;
+  void send_frame(const firmware_if::CanFrame& f) noexcept;
+
+  firmware_if::BoardConfig config_;
+  firmware_if::CanTransport* port_;
+  double period_s_;
+  double limit_Nm_;
+  VirtualBoardParams params_;
+  firmware_if::ControlMode mode_ = firmware_if::ControlMode::kIdle;
+  bool pwm_ = false, running_ = false, silent_ = false;
+  std::uint32_t policy_ = 0, fault_word_ = 0;
+  double setpoint_Nm_ = 0.0;
+  double last_setpoint_s_ = -1.0;
+  double hold_rad_ = 0.0;
+  double q_last_rad_ = 0.0;
+  bool status_pending_ = false;
+  double last_sporadic_s_ = -1e9;
+  std::uint64_t setpoints_ = 0;
+  std::array<firmware_if::CanFrame, 32> rx_{};
+};
+
+class VirtualStrainBoard {
+ public:
+  VirtualStrainBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
+                     double control_rate_hz, const VirtualBoardParams& params);
+  void send(double now_s, const FtReading& reading) noexcept;
+  void receive(double now_s) noexcept;
+  void set_silent(bool silent) noexcept { silent_ = silent; }
+  const firmware_if::BoardConfig& config() const noexcept { return config_; }
+
+ private:
+  firmware_if::BoardConfig config_;
+  firmware_if::CanTransport* port_;
+  double control_rate_hz_;
+  VirtualBoardParams params_;
+  std::uint32_t policy_ = 0;
+  bool silent_ = false;
+  std::array<firmware_if::CanFrame, 32> rx_{};
+};
+
+class VirtualImuBoard {
+ public:
+  VirtualImuBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
+                  double control_rate_hz, const VirtualBoardParams& params);
+  void send(double now_s, const ImuReading& reading) noexcept;
+  void receive(double now_s) noexcept;
+  void set_silent(bool silent) noexcept { silent_ = silent; }
+  const firmware_if::BoardConfig& config() const noexcept { return config_; }
+
+ private:
+  firmware_if::BoardConfig config_;
+  firmware_if::CanTransport* port_;
+  double control_rate_hz_;
+  VirtualBoardParams params_;
+  std::uint32_t policy_ = 0;
+  bool silent_ = false;
+  std::array<firmware_if::CanFrame, 32> rx_{};
+};
+
+// Every board of a topology, each a node of its bus with its own transport: ports[k] for the
+// k-th board in topology order (bus by bus, board by board; see board_count()).
+class VirtualBoardSet {
+ public:
+  static int board_count(const firmware_if::Topology& topology) noexcept;
+
+  VirtualBoardSet(const firmware_if::Topology& topology,
+                  std::span<firmware_if::CanTransport* const> ports,
+                  const model::Model& model = model::icub_model(),
+                  const VirtualBoardParams& params = {});
+
+  void send(double now_s, const SensorReadings& readings) noexcept;
+  void receive(double now_s) noexcept;
+  // The joint torques the boards apply (the simulator's torque command), from its state.
+  const model::JointVector& torque_command(const model::JointVector& q_rad,
+                                           const model::JointVector& qdot_radps) noexcept;
+
+  VirtualJointBoard& joint_board(int joint) noexcept {
+    return joints_[static_cast<std::size_t>(joint_index_[static_cast<std::size_t>(joint)])];
+  }
+  VirtualStrainBoard& strain_board(model::Foot foot) noexcept {
+    return strain_[static_cast<std::size_t>(foot)];
+  }
+  VirtualImuBoard& imu_board() noexcept { return imu_.front(); }
+
+ private:
+  std::vector<VirtualJointBoard> joints_;
+  std::array<int, model::kNumJoints> joint_index_{};
+  std::vector<VirtualStrainBoard> strain_;  // indexed by model::Foot (left, right)
+  std::vector<VirtualImuBoard> imu_;
+  model::JointVector tau_ = model::JointVector::Zero();
+};
+
+}  // namespace icub::sim

@@ -1,0 +1,363 @@
+// firmware_if/robot_interface.hpp against sim/virtual_boards.hpp over the virtual buses of the
+// default topology: start-up, full cycles (frames in the expected order and wire times, values
+// through the codec), the setpoint watchdog, a missing or incompatible board at start-up, a
+// silent board and a fault word at run time, unknown sources, shut-down, and no heap per cycle.
+#include "firmware_if/robot_interface.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "firmware_if/candump_log.hpp"
+#include "firmware_if/virtual_bus.hpp"
+#include "sim/virtual_boards.hpp"
+#include "tests/tools/alloc_counter.hpp"
+
+namespace icub::firmware_if {
+namespace {
+
+constexpr double kPeriod = 0.001;
+constexpr std::int64_t kReadAt_ns = 700000;  // the host reads 0.7 ms into each cycle
+
+// The default topology's nine buses, a host port on each, a port per board.
+struct CanRig {
+  Topology topology = default_topology();
+  std::vector<std::unique_ptr<VirtualBus>> buses;
+  std::vector<std::unique_ptr<VirtualBusPort>> ports;
+  std::vector<CanTransport*> host_ports, board_ports;
+  std::unique_ptr<RobotInterface> host;
+  std::unique_ptr<sim::VirtualBoardSet> boards;
+  sim::SensorReadings readings;
+  control::SensorState state;
+  control::Command command;
+  std::int64_t tick = 0;
+
+  explicit CanRig(const sim::VirtualBoardParams& params = {}, const StartupConfig& startup = {}) {
+    for (std::size_t b = 0; b < topology.buses.size(); ++b) {
+      buses.push_back(std::make_unique<VirtualBus>());
+      ports.push_back(std::make_unique<VirtualBusPort>(*buses.back(), "host"));
+      host_ports.push_back(ports.back().get());
+    }
+    for (std::size_t b = 0; b < topology.buses.size(); ++b) {
+      for (const BoardConfig& c : topology.buses[b].boards) {
+        ports.push_back(std::make_unique<VirtualBusPort>(*buses[b], c.name));
+        board_ports.push_back(ports.back().get());
+      }
+    }
+    host = std::make_unique<RobotInterface>(topology, host_ports, startup);
+    boards =
+        std::make_unique<sim::VirtualBoardSet>(topology, board_ports, model::icub_model(), params);
+    for (int j = 0; j < model::kNumJoints; ++j) {
+      readings.joint_position_rad[j] = 0.01 * (j + 1);
+      readings.joint_velocity_radps[j] = -0.02 * j;
+      readings.joint_torque_Nm[j] = 0.5 * j - 3.0;
+    }
+    readings.foot_ft[0].force_N = model::Vec3(1.5, -2.0, 160.0);
+    readings.foot_ft[0].torque_Nm = model::Vec3(0.3, -0.4, 0.05);
+    readings.foot_ft[1].force_N = model::Vec3(-1.0, 2.5, 165.0);
+    readings.foot_ft[1].torque_Nm = model::Vec3(-0.2, 0.1, -0.02);
+    readings.imu.orientation_xyzw = Eigen::Vector4d(0.0, 0.0, std::sin(0.1), std::cos(0.1));
+    readings.imu.angular_velocity_radps = model::Vec3(0.01, -0.02, 0.03);
+    readings.imu.linear_acceleration_mps2 = model::Vec3(0.1, 0.0, 9.81);
+  }
+
+  double now() const { return static_cast<double>(tick) * kPeriod; }
+
+  // One cycle: the boards' frames, the host at 0.7 ms (start-up, run, or shut-down step), the
+  // setpoints, the boards take them at the end of the cycle.
+  enum class Host { kStartup, kRun, kShutdown, kNone };
+  SequenceStatus cycle(Host what = Host::kRun, bool write = true, bool supported = false) {
+    const double t = now();
+    const std::int64_t t_ns = tick * 1000000;
+    boards->send(t, readings);
+    for (auto& b : buses) b->advance_to(t_ns + kReadAt_ns);
+    SequenceStatus s = SequenceStatus::kDone;
+    switch (what) {
+      case Host::kStartup:
+        s = host->startup_step(t);
+        break;
+      case Host::kRun:
+        host->read(t, state);
+        break;
+      case Host::kShutdown:
+        s = host->shutdown_step(t, supported);
+        break;
+      case Host::kNone:
+        break;
+    }
+    if (write) host->write(command);
+    ++tick;
+    for (auto& b : buses) b->advance_to(tick * 1000000);
+    boards->receive(now());
+    return s;
+  }
+
+  // Runs start-up to its end; returns the cycles it took (or -1 on failure).
+  int start() {
+    for (int k = 0; k < 1000; ++k) {
+      const SequenceStatus s = cycle(Host::kStartup);
+      if (s == SequenceStatus::kDone) return k + 1;
+      if (s == SequenceStatus::kFailed) return -1;
+    }
+    return -1;
+  }
+};
+
+TEST(RobotInterface, StartupBringsEveryBoardIntoTorqueControl) {
+  CanRig rig;
+  const int cycles = rig.start();
+  ASSERT_GT(cycles, 0) << rig.host->startup_error();
+  std::printf("[robot-interface] start-up of %d boards on %zu buses: %d cycles\n",
+              sim::VirtualBoardSet::board_count(rig.topology), rig.topology.buses.size(), cycles);
+  EXPECT_LT(cycles, 20);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const sim::VirtualJointBoard& b = rig.boards->joint_board(j);
+    EXPECT_EQ(b.mode(), ControlMode::kTorque) << model::kJointNames[j];
+    EXPECT_TRUE(b.running()) << model::kJointNames[j];
+  }
+  for (std::size_t bus = 0; bus < rig.topology.buses.size(); ++bus) {
+    for (std::size_t k = 0; k < rig.topology.buses[bus].boards.size(); ++k) {
+      const BoardHealth& h = rig.host->health(static_cast<int>(bus), static_cast<int>(k));
+      EXPECT_TRUE(h.firmware_ok) << rig.topology.buses[bus].boards[k].name;
+      EXPECT_EQ(h.firmware.major, 2);
+    }
+    EXPECT_EQ(rig.host->counters(static_cast<int>(bus)).decode.rejected(), 0u);
+    EXPECT_EQ(rig.host->counters(static_cast<int>(bus)).unknown_source, 0u);
+  }
+}
+
+TEST(RobotInterface, FullCycleFramesOrderWireTimesAndValues) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  // Run to a cycle where no periodic STATUS is due (their phases are 7 x address mod 100).
+  while (rig.tick % 100 != 50) rig.cycle();
+  CandumpRecorder rec(256);
+  const int arm = 1;  // left_arm: four joint boards at addresses 1-4
+  rig.buses[arm]->set_observer(&rec.observer("can1"));
+  const std::int64_t t0 = rig.tick * 1000000;
+  for (int j = 0; j < model::kNumJoints; ++j) rig.command.tau_Nm[j] = 0.1 * j - 1.0;
+  rig.command.tau_Nm[3] = 50.0;  // l_shoulder_pitch: beyond its 20 N m limit
+  rig.cycle();
+  std::ostringstream log;
+  rec.write(log);
+  // Feedback in identifier order, back to back from the cycle start, then the host's setpoint
+  // frame from 0.7 ms: 135 us each.
+  auto at = [&](std::int64_t ns, const char* frame) {
+    char prefix[64];
+    std::snprintf(prefix, sizeof prefix, "(%lld.%06lld) can1 %s",
+                  static_cast<long long>(kSilLogEpoch_s + (t0 + ns) / 1000000000),
+                  static_cast<long long>(((t0 + ns) / 1000) % 1000000), frame);
+    return std::string(prefix);
+  };
+  std::istringstream lines(log.str());
+  std::vector<std::string> got;
+  for (std::string l; std::getline(lines, l);) got.push_back(l);
+  ASSERT_EQ(got.size(), 5u) << log.str();
+  EXPECT_EQ(got[0].substr(0, at(135000, "110#").size()), at(135000, "110#")) << got[0];
+  EXPECT_EQ(got[1].substr(0, at(270000, "120#").size()), at(270000, "120#")) << got[1];
+  EXPECT_EQ(got[2].substr(0, at(405000, "130#").size()), at(405000, "130#")) << got[2];
+  EXPECT_EQ(got[3].substr(0, at(540000, "140#").size()), at(540000, "140#")) << got[3];
+  EXPECT_EQ(got[4].substr(0, at(835000, "10F#").size()), at(835000, "10F#")) << got[4];
+  // Values through the codec: half a bit at most.
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_TRUE(rig.state.joint_status[static_cast<std::size_t>(j)].valid) << model::kJointNames[j];
+    EXPECT_NEAR(rig.state.joint_position_rad[j], rig.readings.joint_position_rad[j],
+                0.5 * kIcubDegRad);
+    EXPECT_NEAR(rig.state.joint_velocity_radps[j], rig.readings.joint_velocity_radps[j],
+                0.5e-3 + 1e-12);
+    EXPECT_NEAR(rig.state.joint_torque_Nm[j], rig.readings.joint_torque_Nm[j], 1e-3 + 1e-12);
+  }
+  for (int f = 0; f < 2; ++f) {
+    const control::FtMeasurement& ft = rig.state.foot_ft[static_cast<std::size_t>(f)];
+    EXPECT_TRUE(ft.status.valid);
+    EXPECT_LE((ft.force_N - rig.readings.foot_ft[static_cast<std::size_t>(f)].force_N)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1000.0 / 65536.0);
+    EXPECT_LE((ft.torque_Nm - rig.readings.foot_ft[static_cast<std::size_t>(f)].torque_Nm)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              40.0 / 65536.0);
+  }
+  EXPECT_TRUE(rig.state.imu.status.valid);
+  EXPECT_LE(
+      (rig.state.imu.orientation_xyzw - rig.readings.imu.orientation_xyzw).cwiseAbs().maxCoeff(),
+      1e-4);
+  EXPECT_LE((rig.state.imu.angular_velocity_radps - rig.readings.imu.angular_velocity_radps)
+                .cwiseAbs()
+                .maxCoeff(),
+            1.1e-3);
+  EXPECT_LE((rig.state.imu.linear_acceleration_mps2 - rig.readings.imu.linear_acceleration_mps2)
+                .cwiseAbs()
+                .maxCoeff(),
+            3e-3);
+  // The boards apply the setpoints (2 mN m per bit), clamped at the joint's limit.
+  const model::JointVector& tau = rig.boards->torque_command(rig.readings.joint_position_rad,
+                                                             rig.readings.joint_velocity_radps);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double want = std::clamp(rig.command.tau_Nm[j], -model::icub_model().torque_limit_Nm[j],
+                                   model::icub_model().torque_limit_Nm[j]);
+    EXPECT_NEAR(tau[j], want, 1e-3 + 1e-12) << model::kJointNames[j];
+  }
+  EXPECT_EQ(rig.host->saturated_joints(), 1u << 3);
+}
+
+TEST(RobotInterface, WatchdogExpiresIntoTheSafeStateAndTheHostSeesIt) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 50; ++k) rig.cycle();
+  const int hip = 11;  // l_hip_pitch
+  ASSERT_EQ(rig.boards->joint_board(hip).fault_word(), 0u);
+  // The host stops writing: after the 20 ms watchdog the boards fault and damp.
+  const double stop = rig.now();
+  double expired = -1.0, seen = -1.0;
+  for (int k = 0; k < 100 && seen < 0.0; ++k) {
+    rig.cycle(CanRig::Host::kRun, false);
+    if (expired < 0.0 && rig.boards->joint_board(hip).fault_word() & kJointFaultSetpointExpired)
+      expired = rig.now();
+    if (!rig.state.joint_status[hip].valid) seen = rig.now();
+  }
+  ASSERT_GT(expired, 0.0);
+  EXPECT_NEAR(expired - stop, 0.021, 0.0011) << "20 ms without a setpoint, checked each cycle";
+  ASSERT_GT(seen, 0.0);
+  std::printf(
+      "[robot-interface] watchdog: expired %.1f ms after the last setpoint, seen by the host %.1f "
+      "ms later\n",
+      1e3 * (expired - stop), 1e3 * (seen - expired));
+  EXPECT_LE(seen - expired, 0.012 + 1e-9) << "within the fault-word bound (PROTOCOL.md section 7)";
+  const double qdot = 0.3;
+  EXPECT_DOUBLE_EQ(rig.boards->joint_board(hip).torque_Nm(0.0, qdot), -2.0 * qdot) << "damping";
+  EXPECT_EQ(
+      rig.host->health(rig.topology.joints[hip].bus, rig.topology.joints[hip].board).fault_word,
+      static_cast<std::uint32_t>(kJointFaultSetpointExpired));
+}
+
+TEST(RobotInterface, StartupWithAMissingBoardNamesIt) {
+  CanRig rig;
+  rig.boards->joint_board(15).set_silent(true);  // l_ankle_pitch
+  EXPECT_EQ(rig.start(), -1);
+  EXPECT_STREQ(rig.host->startup_error(),
+               "bus 'left_knee_ankle' (can4) address 2 (joint l_ankle_pitch): no reply to "
+               "GET_FIRMWARE_VERSION after 3 attempts of 20 ms");
+}
+
+TEST(RobotInterface, StartupWithAnIncompatibleProtocolNamesIt) {
+  sim::VirtualBoardParams old;
+  old.firmware.protocol_major = 0;
+  CanRig rig(old);
+  EXPECT_EQ(rig.start(), -1);
+  EXPECT_NE(std::string(rig.host->startup_error())
+                .find("firmware 2.1.0 speaks protocol 0.0, the host 1.0"),
+            std::string::npos)
+      << rig.host->startup_error();
+}
+
+TEST(RobotInterface, SilentBoardAndFaultWordAtRunTime) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 30; ++k) rig.cycle();
+  const int knee = 20;  // r_knee
+  rig.boards->joint_board(knee).set_silent(true);
+  const double dead = rig.now();
+  double silent = -1.0;
+  for (int k = 0; k < 50 && silent < 0.0; ++k) {
+    rig.cycle();
+    if (!rig.state.joint_status[knee].valid) silent = rig.now();
+  }
+  ASSERT_GT(silent, 0.0);
+  std::printf("[robot-interface] silent board detected after %.1f ms (bound 12 ms)\n",
+              1e3 * (silent - dead));
+  EXPECT_LE(silent - dead, 0.012 + 1e-9) << "the silent-board bound";
+  EXPECT_GT(silent - dead, 0.010) << "not before silent_after_periods";
+  EXPECT_TRUE(
+      rig.host->health(rig.topology.joints[knee].bus, rig.topology.joints[knee].board).silent);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (j != knee) {
+      EXPECT_TRUE(rig.state.joint_status[j].valid) << model::kJointNames[j];
+    }
+  }
+  // OverCurrent on another board: hwFault, motor off, seen within the fault-word bound.
+  const int elbow = 6;
+  rig.boards->joint_board(elbow).inject_fault(kJointFaultOverCurrent);
+  const double fault = rig.now();
+  double seen = -1.0;
+  for (int k = 0; k < 50 && seen < 0.0; ++k) {
+    rig.cycle();
+    if (!rig.state.joint_status[elbow].valid) seen = rig.now();
+  }
+  ASSERT_GT(seen, 0.0);
+  std::printf("[robot-interface] OverCurrent seen after %.1f ms (bound 12 ms)\n",
+              1e3 * (seen - fault));
+  EXPECT_LE(seen - fault, 0.012 + 1e-9);
+  EXPECT_EQ(rig.host->health(rig.topology.joints[elbow].bus, rig.topology.joints[elbow].board).mode,
+            ControlMode::kHwFault);
+  EXPECT_EQ(rig.boards->joint_board(elbow).torque_Nm(0, 0), 0.0);
+}
+
+TEST(RobotInterface, UnknownSourcesAndRejectedFramesAreCounted) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  VirtualBusPort stranger(*rig.buses[0], "stranger");
+  const CanFrame from9 = encode_joint_feedback(9, 0, 0, 0);
+  CanFrame bad = encode_joint_feedback(1, 0, 0, 0);
+  bad.dlc = 5;
+  for (int k = 0; k < 10; ++k) {
+    stranger.send({&from9, 1});
+    stranger.send({&bad, 1});
+    rig.cycle();
+  }
+  EXPECT_EQ(rig.host->counters(0).unknown_source, 10u);
+  EXPECT_EQ(rig.host->counters(0).decode.by_status[static_cast<int>(DecodeStatus::kWrongDlc)], 10u);
+  EXPECT_TRUE(rig.state.joint_status[0].valid) << "a stranger's frames change nothing";
+}
+
+TEST(RobotInterface, ShutdownHoldsPositionThenIdles) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  SequenceStatus s = SequenceStatus::kPending;
+  int k = 0;
+  for (; k < 100 && s == SequenceStatus::kPending; ++k)
+    s = rig.cycle(CanRig::Host::kShutdown, false, false);
+  EXPECT_EQ(s, SequenceStatus::kPending) << "waits for the robot to be supported";
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_EQ(rig.boards->joint_board(j).mode(), ControlMode::kPosition) << model::kJointNames[j];
+    EXPECT_TRUE(rig.boards->joint_board(j).running())
+        << "position hold, not idle, while unsupported";
+  }
+  const double q = rig.readings.joint_position_rad[11];
+  EXPECT_NEAR(rig.boards->joint_board(11).torque_Nm(q + 0.01, 0.0), -1.0, 1e-12)
+      << "holds its angle";
+  s = rig.cycle(CanRig::Host::kShutdown, false, true);
+  EXPECT_EQ(s, SequenceStatus::kDone);
+  rig.cycle(CanRig::Host::kNone, false);
+  for (int j = 0; j < model::kNumJoints; ++j) EXPECT_FALSE(rig.boards->joint_board(j).running());
+}
+
+TEST(RobotInterface, NoHeapPerCycle) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  std::size_t n = 0;
+  {
+    const testing::AllocationGuard guard;
+    for (int k = 0; k < 2000; ++k) {
+      rig.command.tau_Nm.setConstant(0.001 * k);
+      rig.cycle();
+    }
+    n = guard.count();
+  }
+  for (int j = 0; j < model::kNumJoints; ++j) EXPECT_TRUE(rig.state.joint_status[j].valid);
+  if (!testing::kAllocationCountingAvailable) {
+    GTEST_SKIP() << "no malloc counting under ASan";
+  }
+  EXPECT_EQ(n, 0u) << "read, write, the boards and the buses over 2000 cycles";
+}
+
+}  // namespace
+}  // namespace icub::firmware_if
