@@ -61,9 +61,26 @@ missing_packages() {
   done
 }
 
+# Debian's stock kernel for the vcan guest (tests/vcan): downloaded once into a cache, not
+# installed (toolchain/fetch-vcan-kernel.sh).
+fetch_vcan_kernel() {
+  local here dir
+  here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+  if ((check_only == 1)); then
+    return 0
+  fi
+  # Not fatal here: without it only the vcan test fails, and says why.
+  if dir=$("${here}/fetch-vcan-kernel.sh"); then
+    echo "install-deps: vcan guest kernel in ${dir}"
+  else
+    echo "install-deps: WARNING: no kernel package for the vcan guest; the vcan test will fail" >&2
+  fi
+}
+
 mapfile -t missing < <(missing_packages)
 if ((${#missing[@]} == 0)); then
   echo "install-deps: all ${#PACKAGES[@]} packages are installed"
+  fetch_vcan_kernel
   exit 0
 fi
 echo "install-deps: missing ${#missing[@]} package(s): ${missing[*]}"
@@ -92,3 +109,4 @@ mapfile -t still_missing < <(missing_packages)
 ((${#still_missing[@]} == 0)) ||
   die "still not installed after apt-get install: ${still_missing[*]}"
 echo "install-deps: installed ${missing[*]}"
+fetch_vcan_kernel

@@ -36,3 +36,8 @@ icub_add_test(fault_injection_test SOURCES fault_injection_test.cpp
 # incompatible boards, a silent board and a fault word at run time, shut-down, no heap.
 icub_add_test(robot_interface_test SOURCES robot_interface_test.cpp
               DEPS icub_firmware_if icub_can_transport icub_sim_boards LABELS unit)
+
+# SocketCAN: the configure-time errors here (this kernel has no CAN); the vcan tests of the same
+# file run in the QEMU guest (tests/vcan, label vcan).
+icub_add_test(socketcan_test SOURCES socketcan_test.cpp DEPS icub_can_transport icub_can_protocol
+              LABELS unit)

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Boots Debian's stock kernel under QEMU (software emulation, no KVM needed) with an initramfs of
+# busybox, the kernel's CAN modules and the given static test binaries, and passes when the guest
+# prints "VCAN-RESULT: PASS" (tests/vcan/guest_init.sh). The kernel package comes from Debian's
+# archive (toolchain/fetch-vcan-kernel.sh, cached); qemu-system-x86 and busybox-static from
+# toolchain/install-deps.sh.
+# Usage: run_guest.sh <work dir> <static test binary>...
+set -uo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+work=$(mkdir -p "$1" && cd "$1" && pwd); shift
+for t in "$@"; do [ -x "$t" ] || { echo "FAIL: test binary $t missing"; exit 1; }; done
+command -v qemu-system-x86_64 >/dev/null || { echo "FAIL: qemu-system-x86_64 missing (toolchain/install-deps.sh installs qemu-system-x86)"; exit 1; }
+[ -x /bin/busybox ] || { echo "FAIL: /bin/busybox missing (busybox-static)"; exit 1; }
+kernel_dir=$("$here/../../toolchain/fetch-vcan-kernel.sh") || { echo "FAIL: no kernel for the vcan guest"; exit 1; }
+vmlinuz=$(ls "$kernel_dir"/boot/vmlinuz-* | head -1)
+modules=$(ls -d "$kernel_dir"/lib/modules/*/kernel)
+
+root="$work/root"
+rm -rf "$root" && mkdir -p "$root"/{bin,modules,tests,proc,sys,dev,tmp}
+cp /bin/busybox "$root/bin/busybox"
+cp "$modules/net/can/can.ko" "$modules/net/can/can-raw.ko" "$modules/drivers/net/can/dev/can-dev.ko" \
+   "$modules/drivers/net/can/vcan.ko" "$root/modules/"
+for t in "$@"; do cp "$t" "$root/tests/$(basename "$t")_guest"; done
+cp "$here/guest_init.sh" "$root/init" && chmod +x "$root/init"
+(cd "$root" && find . | /bin/busybox cpio -o -H newc 2>/dev/null | gzip -1 >"$work/initrd.gz")
+
+echo "vcan guest: $(basename "$vmlinuz"), $(du -h "$work/initrd.gz" | cut -f1) initramfs, $# test binaries"
+start=$(date +%s)
+timeout 600 qemu-system-x86_64 -m 512 -smp 1 -nographic -no-reboot -kernel "$vmlinuz" \
+  -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" </dev/null >"$work/console.log" 2>&1
+rc=$?
+# The guest's own output, without the firmware's screen control codes.
+grep -aE "^\[|VCAN-|\[ *(RUN|OK|FAILED|PASSED|SKIPPED) *\]|^\[socketcan\]|Failure|Expected|Which is|actual" "$work/console.log" \
+  | grep -av "^\[ *[0-9]*\.[0-9]*\]" | sed 's/\r$//'
+echo "vcan guest: $(( $(date +%s) - start )) s"
+if grep -aq "VCAN-RESULT: PASS" "$work/console.log"; then exit 0; fi
+echo "FAIL: the guest did not report success (qemu exit $rc); the console is in $work/console.log:"
+tail -30 "$work/console.log"
+exit 1
