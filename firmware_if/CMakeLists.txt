@@ -6,7 +6,8 @@ icub_add_library(icub_can_protocol SOURCES protocol.cpp)
 # Transports behind firmware_if/transport.hpp: SocketCAN, the user-space virtual bus (lockstep),
 # candump logs,
 # the fault-injecting decorator.
-icub_add_library(icub_can_transport SOURCES virtual_bus.cpp candump_log.cpp fault_injection.cpp socketcan.cpp)
+icub_add_library(icub_can_transport SOURCES virtual_bus.cpp shared_bus.cpp candump_log.cpp fault_injection.cpp
+                 socketcan.cpp)
 
 # The default topology is compiled in from its YAML file, so the executables need no source tree.
 set(ICUB_DEFAULT_TOPOLOGY_REL "firmware_if/topologies/icub_1khz.yaml")

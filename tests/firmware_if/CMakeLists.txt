@@ -41,3 +41,7 @@ icub_add_test(robot_interface_test SOURCES robot_interface_test.cpp
 # file run in the QEMU guest (tests/vcan, label vcan).
 icub_add_test(socketcan_test SOURCES socketcan_test.cpp DEPS icub_can_transport icub_can_protocol
               LABELS unit)
+
+# The virtual bus across processes (POSIX shared memory, lock-free rings): a forked remote.
+icub_add_test(shared_bus_test SOURCES shared_bus_test.cpp DEPS icub_can_transport icub_can_protocol
+              LABELS unit)
