@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "firmware_if/bus_load.hpp"
 #include "firmware_if/candump_log.hpp"
 #include "firmware_if/virtual_bus.hpp"
 #include "sim/virtual_boards.hpp"
@@ -337,6 +338,27 @@ TEST(RobotInterface, ShutdownHoldsPositionThenIdles) {
   EXPECT_EQ(s, SequenceStatus::kDone);
   rig.cycle(CanRig::Host::kNone, false);
   for (int j = 0; j < model::kNumJoints; ++j) EXPECT_FALSE(rig.boards->joint_board(j).running());
+}
+
+TEST(RobotInterface, BusyTimeOverARunMatchesTheBudget) {
+  // A second of steady cycles: the setpoints, the 1 kHz feedback and sensor frames and the 10 Hz
+  // STATUS are the budget's periodic part (no fault: no STATUS on change; no polling).
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 100; ++k) rig.cycle();
+  std::vector<std::int64_t> busy0;
+  for (const auto& b : rig.buses) busy0.push_back(b->busy_ns());
+  for (int k = 0; k < 1000; ++k) rig.cycle();
+  const std::vector<BusLoad> loads = bus_loads(rig.topology);
+  for (std::size_t b = 0; b < rig.buses.size(); ++b) {
+    const double measured =
+        static_cast<double>(rig.buses[b]->busy_ns() - busy0[b]) * 1e-9;  // s in 1 s
+    const double budget = loads[b].periodic_bps / loads[b].bitrate_bps;
+    std::printf("[robot-interface] %-17s busy %.4f s of 1 s, periodic budget %.4f\n",
+                loads[b].bus.c_str(), measured, budget);
+    EXPECT_NEAR(measured, budget, 0.01 * budget) << loads[b].bus;
+    EXPECT_LE(measured, loads[b].load()) << "never above the worst case";
+  }
 }
 
 TEST(RobotInterface, NoHeapPerCycle) {
