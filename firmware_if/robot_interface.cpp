@@ -326,14 +326,19 @@ bool RobotInterface::request_stage(Sequence& seq, double now_s, const char* what
   return false;
 }
 
-SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
-  Sequence& seq = startup_seq_;
-  if (seq.status != SequenceStatus::kPending) return seq.status;
+bool RobotInterface::enter_step(Sequence& seq, double now_s) noexcept {
+  if (seq.status != SequenceStatus::kPending) return false;
   drain(now_s);
-  if (seq.stage_start_s < 0.0) {
+  if (seq.stage_start_s < 0.0) {  // the first call: the first stage starts now
     seq.stage_start_s = now_s;
     for (Board& b : boards_) b.replied = false;
   }
+  return true;
+}
+
+SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
+  Sequence& seq = startup_seq_;
+  if (!enter_step(seq, now_s)) return seq.status;
   switch (seq.stage) {
     case kStageFirmware:
       if (request_stage(seq, now_s, "GET_FIRMWARE_VERSION", false, [](const Board& b) {
@@ -417,12 +422,7 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
 
 SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported) noexcept {
   Sequence& seq = shutdown_seq_;
-  if (seq.status != SequenceStatus::kPending) return seq.status;
-  drain(now_s);
-  if (seq.stage_start_s < 0.0) {
-    seq.stage_start_s = now_s;
-    for (Board& b : boards_) b.replied = false;
-  }
+  if (!enter_step(seq, now_s)) return seq.status;
   switch (seq.stage) {
     case kStagePosition:
       if (request_stage(seq, now_s, "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)",

@@ -120,6 +120,8 @@ class RobotInterface {
   bool request_stage(Sequence& seq, double now_s, const char* what, bool joint_boards_only,
                      CanFrame (*make)(const Board&)) noexcept;
   void fail(Sequence& seq, const Board& b, const char* what) noexcept;
+  // The common entry of both sequences: drains the buses; false once the sequence has ended.
+  bool enter_step(Sequence& seq, double now_s) noexcept;
   void next_stage(Sequence& seq, double now_s) noexcept;
 
   Topology topology_;

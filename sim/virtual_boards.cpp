@@ -197,91 +197,63 @@ void VirtualJointBoard::send(double now_s, double q_rad, double qdot_radps,
 // ---------------------------------------------------------------------------------------------
 // Strain and inertial boards: answer the version, take a broadcast policy, stream.
 
-namespace {
-
-template <typename Board>
-void sensor_receive(Board& self, firmware_if::CanTransport& port, std::span<CanFrame> rx,
-                    std::uint8_t address, const VirtualBoardParams& params, std::uint32_t& policy,
-                    bool silent) noexcept {
-  (void)self;
-  if (silent) {
-    while (port.receive(rx) > 0) {
-    }
-    return;
-  }
-  each_message(port, rx, [&](const Message& m) {
-    if (!for_me(m, address)) return;
-    if (m.kind == MessageKind::kGetFirmwareVersion) {
-      firmware_if::FirmwareVersion v = params.firmware;
-      v.protocol_compatible = m.firmware.protocol_major == params.firmware.protocol_major;
-      const CanFrame f = firmware_if::encode_firmware_version_reply(address, v);
-      port.send({&f, 1});
-    } else if (m.kind == MessageKind::kSetBroadcastPolicy) {
-      policy = m.broadcast_mask;
-    }
-  });
-}
-
-}  // namespace
-
-VirtualStrainBoard::VirtualStrainBoard(const firmware_if::BoardConfig& config,
+VirtualSensorBoard::VirtualSensorBoard(const firmware_if::BoardConfig& config,
                                        firmware_if::CanTransport& port, double control_rate_hz,
                                        const VirtualBoardParams& params)
     : config_(config), port_(&port), control_rate_hz_(control_rate_hz), params_(params) {}
 
-void VirtualStrainBoard::receive(double) noexcept {
-  sensor_receive(*this, *port_, rx_, config_.address, params_, policy_, silent_);
+bool VirtualSensorBoard::due_now(double now_s, double stream_hz) const noexcept {
+  return due(tick_of(now_s, control_rate_hz_), control_rate_hz_, stream_hz, 0);
 }
 
-void VirtualStrainBoard::send(double now_s, const FtReading& r) noexcept {
-  if (silent_ ||
-      !due(tick_of(now_s, control_rate_hz_), control_rate_hz_, config_.strain.rate_hz, 0))
+void VirtualSensorBoard::receive(double) noexcept {
+  if (silent_) {
+    while (port_->receive(rx_) > 0) {
+    }
     return;
+  }
+  const std::uint8_t a = config_.address;
+  each_message(*port_, rx_, [&](const Message& m) {
+    if (!for_me(m, a)) return;
+    if (m.kind == MessageKind::kGetFirmwareVersion) {
+      firmware_if::FirmwareVersion v = params_.firmware;
+      v.protocol_compatible = m.firmware.protocol_major == params_.firmware.protocol_major;
+      send_frame(firmware_if::encode_firmware_version_reply(a, v));
+    } else if (m.kind == MessageKind::kSetBroadcastPolicy) {
+      policy_ = m.broadcast_mask;
+    }
+  });
+}
+
+void VirtualSensorBoard::send(double now_s, const FtReading& r) noexcept {
+  if (silent_ || !due_now(now_s, config_.strain.rate_hz)) return;
   const std::uint8_t a = config_.address;
   if ((policy_ & (1u << firmware_if::kTypeFtForce)) != 0) {
-    const CanFrame f = firmware_if::encode_ft(
-        a, false, {r.force_N.x(), r.force_N.y(), r.force_N.z()}, config_.strain.force_full_scale_N);
-    port_->send({&f, 1});
+    send_frame(firmware_if::encode_ft(a, false, {r.force_N.x(), r.force_N.y(), r.force_N.z()},
+                                      config_.strain.force_full_scale_N));
   }
   if ((policy_ & (1u << firmware_if::kTypeFtTorque)) != 0) {
-    const CanFrame f =
-        firmware_if::encode_ft(a, true, {r.torque_Nm.x(), r.torque_Nm.y(), r.torque_Nm.z()},
-                               config_.strain.torque_full_scale_Nm);
-    port_->send({&f, 1});
+    send_frame(firmware_if::encode_ft(a, true, {r.torque_Nm.x(), r.torque_Nm.y(), r.torque_Nm.z()},
+                                      config_.strain.torque_full_scale_Nm));
   }
 }
 
-VirtualImuBoard::VirtualImuBoard(const firmware_if::BoardConfig& config,
-                                 firmware_if::CanTransport& port, double control_rate_hz,
-                                 const VirtualBoardParams& params)
-    : config_(config), port_(&port), control_rate_hz_(control_rate_hz), params_(params) {}
-
-void VirtualImuBoard::receive(double) noexcept {
-  sensor_receive(*this, *port_, rx_, config_.address, params_, policy_, silent_);
-}
-
-void VirtualImuBoard::send(double now_s, const ImuReading& r) noexcept {
+void VirtualSensorBoard::send(double now_s, const ImuReading& r) noexcept {
   if (silent_) return;
-  const long long tick = tick_of(now_s, control_rate_hz_);
   const std::uint8_t a = config_.address;
   const firmware_if::InertialBoardConfig& c = config_.inertial;
-  if ((policy_ & (1u << firmware_if::kTypeImuQuaternion)) != 0 &&
-      due(tick, control_rate_hz_, c.quaternion_hz, 0)) {
+  if ((policy_ & (1u << firmware_if::kTypeImuQuaternion)) != 0 && due_now(now_s, c.quaternion_hz)) {
     const Eigen::Vector4d& q = r.orientation_xyzw;
-    const CanFrame f = firmware_if::encode_imu_quaternion(a, {q.w(), q.x(), q.y(), q.z()});
-    port_->send({&f, 1});
+    send_frame(firmware_if::encode_imu_quaternion(a, {q.w(), q.x(), q.y(), q.z()}));
   }
-  if ((policy_ & (1u << firmware_if::kTypeImuGyro)) != 0 &&
-      due(tick, control_rate_hz_, c.gyro_hz, 0)) {
+  if ((policy_ & (1u << firmware_if::kTypeImuGyro)) != 0 && due_now(now_s, c.gyro_hz)) {
     const model::Vec3& w = r.angular_velocity_radps;
-    const CanFrame f = firmware_if::encode_imu_vector(a, false, {w.x(), w.y(), w.z()});
-    port_->send({&f, 1});
+    send_frame(firmware_if::encode_imu_vector(a, false, {w.x(), w.y(), w.z()}));
   }
   if ((policy_ & (1u << firmware_if::kTypeImuAccelerometer)) != 0 &&
-      due(tick, control_rate_hz_, c.accelerometer_hz, 0)) {
+      due_now(now_s, c.accelerometer_hz)) {
     const model::Vec3& acc = r.linear_acceleration_mps2;
-    const CanFrame f = firmware_if::encode_imu_vector(a, true, {acc.x(), acc.y(), acc.z()});
-    port_->send({&f, 1});
+    send_frame(firmware_if::encode_imu_vector(a, true, {acc.x(), acc.y(), acc.z()}));
   }
 }
 
@@ -347,7 +319,7 @@ void VirtualBoardSet::send(double now_s, const SensorReadings& r) noexcept {
 
 void VirtualBoardSet::receive(double now_s) noexcept {
   for (VirtualJointBoard& b : joints_) b.receive(now_s);
-  for (VirtualStrainBoard& b : strain_) b.receive(now_s);
+  for (VirtualSensorBoard& b : strain_) b.receive(now_s);
   imu_.front().receive(now_s);
 }
 

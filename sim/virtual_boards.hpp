@@ -83,35 +83,22 @@ class VirtualJointBoard {
   std::array<firmware_if::CanFrame, 32> rx_{};
 };
 
-class VirtualStrainBoard {
+// A strain (F/T) or inertial board: answers the firmware version, takes a broadcast policy and
+// streams its sensor's frames at its rates.
+class VirtualSensorBoard {
  public:
-  VirtualStrainBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
+  VirtualSensorBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
                      double control_rate_hz, const VirtualBoardParams& params);
-  void send(double now_s, const FtReading& reading) noexcept;
+  void send(double now_s, const FtReading& reading) noexcept;   // a strain board
+  void send(double now_s, const ImuReading& reading) noexcept;  // an inertial board
   void receive(double now_s) noexcept;
   void set_silent(bool silent) noexcept { silent_ = silent; }
   const firmware_if::BoardConfig& config() const noexcept { return config_; }
 
  private:
-  firmware_if::BoardConfig config_;
-  firmware_if::CanTransport* port_;
-  double control_rate_hz_;
-  VirtualBoardParams params_;
-  std::uint32_t policy_ = 0;
-  bool silent_ = false;
-  std::array<firmware_if::CanFrame, 32> rx_{};
-};
+  void send_frame(const firmware_if::CanFrame& f) noexcept { port_->send({&f, 1}); }
+  bool due_now(double now_s, double stream_hz) const noexcept;
 
-class VirtualImuBoard {
- public:
-  VirtualImuBoard(const firmware_if::BoardConfig& config, firmware_if::CanTransport& port,
-                  double control_rate_hz, const VirtualBoardParams& params);
-  void send(double now_s, const ImuReading& reading) noexcept;
-  void receive(double now_s) noexcept;
-  void set_silent(bool silent) noexcept { silent_ = silent; }
-  const firmware_if::BoardConfig& config() const noexcept { return config_; }
-
- private:
   firmware_if::BoardConfig config_;
   firmware_if::CanTransport* port_;
   double control_rate_hz_;
@@ -141,16 +128,16 @@ class VirtualBoardSet {
   VirtualJointBoard& joint_board(int joint) noexcept {
     return joints_[static_cast<std::size_t>(joint_index_[static_cast<std::size_t>(joint)])];
   }
-  VirtualStrainBoard& strain_board(model::Foot foot) noexcept {
+  VirtualSensorBoard& strain_board(model::Foot foot) noexcept {
     return strain_[static_cast<std::size_t>(foot)];
   }
-  VirtualImuBoard& imu_board() noexcept { return imu_.front(); }
+  VirtualSensorBoard& imu_board() noexcept { return imu_.front(); }
 
  private:
   std::vector<VirtualJointBoard> joints_;
   std::array<int, model::kNumJoints> joint_index_{};
-  std::vector<VirtualStrainBoard> strain_;  // indexed by model::Foot (left, right)
-  std::vector<VirtualImuBoard> imu_;
+  std::vector<VirtualSensorBoard> strain_;  // indexed by model::Foot (left, right)
+  std::vector<VirtualSensorBoard> imu_;
   model::JointVector tau_ = model::JointVector::Zero();
 };
 
