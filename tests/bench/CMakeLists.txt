@@ -191,3 +191,13 @@ add_custom_target(bench-ik
 add_dependencies(bench-ik ik_bench)
 add_test(NAME bench.ik_smoke COMMAND ik_bench --benchmark_min_time=0.01)
 set_tests_properties(bench.ik_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
+
+# The CAN layer per cycle (can_bench.cpp): decode, setpoint encode, the host's read() and
+# write() over the default topology's nine virtual buses, a whole lockstep cycle.
+#   can_bench                  the benchmark binary (Google Benchmark flags, --icub_iterations)
+#   ctest -L bench-smoke       bench.can_smoke runs it once, briefly: no timing thresholds
+add_executable(can_bench can_bench.cpp)
+target_link_libraries(can_bench PRIVATE icub_firmware_if icub_can_transport icub_sim_boards
+                      benchmark::benchmark icub_flags)
+add_test(NAME bench.can_smoke COMMAND can_bench --benchmark_min_time=0.01)
+set_tests_properties(bench.can_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
