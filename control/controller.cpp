@@ -128,6 +128,12 @@ void validate(const ControllerConfig& c) {
   require(finite_nonneg(st.trigger_angular_momentum_gain), "step.trigger_angular_momentum_gain",
           ">= 0");
   require(finite_nonneg(st.max_late_s), "step.max_late_s", ">= 0 (s)");
+  require(finite_nonneg(st.stance_toe_inset_m) &&
+              st.stance_toe_inset_m + 2.0 * st.cop_margin_m < r.x_max - r.x_min,
+          "step.stance_toe_inset_m", ">= 0 and leaving the rectangle more than 2 cop_margin_m (m)");
+  require(finite_nonneg(st.stance_outer_widen_m), "step.stance_outer_widen_m", ">= 0 (m)");
+  require(finite_nonneg(st.touchdown_capture_s) && st.touchdown_capture_s < st.recentre_duration_s,
+          "step.touchdown_capture_s", ">= 0 and < step.recentre_duration_s (s)");
   require(finite_pos(st.load_duration_s), "step.load_duration_s", "> 0 (s)");
   require(finite_pos(st.recentre_duration_s), "step.recentre_duration_s", "> 0 (s)");
   const SwingConfig& sw = st.swing;
@@ -192,6 +198,7 @@ bool Controller::set_step_config(const StepConfig& step) {
 }
 
 void Controller::activate() noexcept {
+  if (command_.phase == Phase::kStep) wrench_problem_.set_parameters(contact_before_step_);
   estimator_.reset();
   wrench_problem_.reset_warm_start();
   command_ = Command{};
@@ -220,6 +227,16 @@ void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
 
 void Controller::enter(Phase phase) noexcept {
   if (phase == Phase::kSafeStop) q_hold_ = estimator_.state().q.tail<model::kNumJoints>();
+  // The stance sole's CoP bounds of the swing (StepConfig::stance_toe_inset_m, _outer_widen_m).
+  if (phase == Phase::kStep && command_.phase != Phase::kStep) {
+    contact_before_step_ = wrench_problem_.parameters();
+    ContactParameters p = contact_before_step_;
+    p.cop_rectangle.x_max -= config_.step.stance_toe_inset_m;
+    p.cop_rectangle.y_max += config_.step.stance_outer_widen_m;
+    wrench_problem_.set_parameters(p);
+  } else if (phase != Phase::kStep && command_.phase == Phase::kStep) {
+    wrench_problem_.set_parameters(contact_before_step_);
+  }
   command_.phase = phase;
   phase_start_tick_ = tick_;
 }
@@ -370,6 +387,8 @@ void Controller::update_references() noexcept {
         com_shift_.to.z() = diag_.p_WCom_ref.z();
         com_shift_.duration_s = sc.recentre_duration_s;
         if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, {flat(X_WR.R), X_WR.p});
+        capture_W_ = est.icp_W;
+        recentre_started_ = false;
         diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
         enter(Phase::kTouchdown);
       } else if (t > T + sc.max_late_s) {
@@ -420,13 +439,15 @@ void Controller::update_references() noexcept {
         const model::Se3 X_WR{flat(X_WL.R), step_swing_.sample().p};
         diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WL, X_WR, q_posture_ref_, q_posture_ref_);
       }
-      const model::FootRectangle& r = config_.contact.cop_rectangle;
+      const model::FootRectangle& r = wrench_problem_.parameters().cop_rectangle;
       const double m = config_.step.cop_margin_m;
       const PlanarPose stance = planar_pose_of(X_WL);
       const Eigen::Vector2d icp_L = stance.to_sole(est.icp_W);
+      // The left sole's outer edge is +y: the swing foot is on its -y side.
+      const bool steer = config_.step.steer_icp_to_swing_side && placement_.target.crossing_active;
       const Eigen::Vector2d cop =
           stance.to_world({std::clamp(icp_L.x(), r.x_min + m, r.x_max - m),
-                           std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
+                           steer ? r.y_max - m : std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
       diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
       diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
       diag_.v_WCom_ref.z() = 0.0;
@@ -436,6 +457,25 @@ void Controller::update_references() noexcept {
     }
     case Phase::kTouchdown: {
       Eigen::Vector2d p, v, a;
+      const double t_capture = config_.step.touchdown_capture_s;
+      if (t < t_capture) {
+        // The LIP with its CoP at the touchdown's ICP, from the CoM's state at touchdown.
+        const double w = est.omega0;
+        const Eigen::Vector2d d = (recentre_p0_ - capture_W_) * std::exp(-w * t);
+        diag_.p_WCom_ref << capture_W_ + d, com_shift_.to.z();
+        diag_.v_WCom_ref << -w * d, 0.0;
+        diag_.a_WCom_ref << w * w * d, 0.0;
+        break;
+      }
+      if (t_capture > 0.0 && !recentre_started_) {
+        // The recentring from the reference's state.
+        recentre_started_ = true;
+        recentre_p0_ = diag_.p_WCom_ref.head<2>();
+        recentre_v0_ = diag_.v_WCom_ref.head<2>();
+        com_shift_.duration_s = config_.step.recentre_duration_s - t_capture;
+        com_filter_.reset(recentre_p0_, recentre_v0_, diag_.a_WCom_ref.head<2>());
+      }
+      t -= t_capture;
       if (config_.step.com_from_ik_filter) {
         const MinJerkFilterOutput<Eigen::Vector2d>& f = com_filter_.step(com_filter_target_);
         p = f.p;

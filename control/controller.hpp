@@ -131,6 +131,9 @@ class Controller {
   StepPlacement placement_;
   model::Vec3 step_target3_W_ = model::Vec3::Zero();
   Eigen::Vector2d recentre_p0_ = Eigen::Vector2d::Zero(), recentre_v0_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d capture_W_ = Eigen::Vector2d::Zero();  // the ICP at touchdown
+  bool recentre_started_ = false;
+  ContactParameters contact_before_step_;  // the QP's parameters, restored after kStep
   model::Mat3 base_orientation_ref_ = model::Mat3::Identity();
   std::array<model::Mat3, 2> contact_orientation_ref_{model::Mat3::Identity(),
                                                       model::Mat3::Identity()};

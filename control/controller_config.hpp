@@ -97,18 +97,36 @@ struct StepConfig {
   // During the swing the CoM falls about the stance CoP nearest the ICP, this far inside the
   // control rectangle (the QP's CoP bound), m.
   double cop_margin_m = 0.01;
+  // The stance (left) sole's CoP bounds during the swing, m: the toe bound this far further in
+  // (with the QP's CoP at contact.cop_rectangle's x_max, 6.5 mm from the physical toe, the heel
+  // unloaded within 0.1 s of a forward push and the foot rolled onto its toe: the swing sole then
+  // hung 1 cm above the ground), the outer side (+y, away from the swing foot; the physical box
+  // reaches 0.041 m there) this far further out. 0.02 leaves 1 mm to the simulator's box edge:
+  // on a real sole leave several (at 0.015, forward at T 0.3 s falls from 14.8 to 14.2 N s).
+  double stance_toe_inset_m = 0.01;
+  double stance_outer_widen_m = 0.02;
+  // While the target is clamped by the no-crossing line (a forward push: the capture point lies
+  // in front of the stance foot, where the right foot cannot land) the CoM falls about the stance
+  // CoP on the outer edge, which moves the ICP toward the swing foot's side during the swing.
+  bool steer_icp_to_swing_side = true;
   // The capture point is predicted this long after the planned touchdown: the ICP diverges
   // until the landed foot carries load (tracking lag, the load ramp), s.
   double capture_lead_s = 0.1;
   // The trigger watches the ICP plus this times the angular momentum's equivalent, (L x e_z) /
-  // (m z0 w0) (control/controller.cpp); 0, the default: the ICP alone, as in the paper. At 1 the
-  // sweep's forward steps fire (forward 11.1 instead of 10.5 N s at T 0.3-0.4 s, backward
-  // 11.2-13.2 instead of 10.0) but lateral at T 0.4 s and diagonal at T 0.3 s lose 4% and 20%
-  // (docs/ARCHITECTURE.md): not yet a default.
-  double trigger_angular_momentum_gain = 0.0;
+  // (m z0 w0) (control/controller.cpp); 0: the ICP alone, as in the paper. A forward push is
+  // first taken up by trunk rotation, which the ICP alone does not see: with 0 forward pushes
+  // are never stepped (the trunk pitches past the fall limit with the ICP still in the foot).
+  double trigger_angular_momentum_gain = 1.0;
   double max_late_s = 0.3;           // no touchdown by T + this: safe stop (kFaultStepTimeout)
-  double load_duration_s = 0.15;     // the landed foot's normal-force bound ramps up over this
-  double recentre_duration_s = 1.8;  // the CoM goes to the middle of the feet over this
+  // The landed foot's normal-force bound ramps up over this, s. 0.15 s let the ICP run on past
+  // the landed toe on forward steps while the stance foot still carried the load.
+  double load_duration_s = 0.05;
+  double recentre_duration_s = 1.5;  // the CoM goes to the middle of the feet over this
+  // For this long after touchdown the CoM reference is the LIP with its CoP at the ICP of the
+  // touchdown, from the CoM's own state: the CoM comes to rest over that point (time constant
+  // 1 / w0) with no braking toward the middle of the feet; then the recentring starts from the
+  // reference's state for the rest of recentre_duration_s. 0: the recentring at touchdown.
+  double touchdown_capture_s = 0.4;
   // The legs' postural references from inverse kinematics (control/leg_ik.hpp) with the pelvis
   // upright: during the swing, for the stance sole and the swing reference; at touchdown, the
   // resting posture with the base placed for the recentred CoM. Off: the postural references

@@ -23,7 +23,7 @@
 //     stepping: true                # false: balancing alone
 //     placement_model: flip         # flip (eq. 8, every tick) or lip (eq. 7, at the trigger)
 //     step_time_s: 0.55             # T, s
-//     trigger_angular_momentum_gain: 0   # control::StepConfig's (>= 0)
+//     trigger_angular_momentum_gain: 1   # control::StepConfig's (>= 0; 0: the ICP alone)
 //     settle_s: 2.0                 # rest is judged this long after touchdown, s
 //     max_duration_s: 30            # the run never goes longer, s
 //
@@ -59,7 +59,7 @@ struct PushExperiment {
   bool stepping = true;
   control::PlacementModel placement_model = control::PlacementModel::kFlip;
   double step_time_s = 0.55;
-  double trigger_angular_momentum_gain = 0.0;
+  double trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
   double settle_s = 2.0;
   double max_duration_s = 30.0;
   sim::Scenario scenario;  // simulator, sensors (seed), mismatch, fall thresholds

@@ -133,27 +133,50 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   EXPECT_TRUE(twice.recovered);
 }
 
-// A forward push the ICP trigger sees too late (balancing turns it into trunk pitch; the step
-// comes 0.44 s after the push and the robot falls): with the angular momentum in the trigger
-// (StepConfig::trigger_angular_momentum_gain) the step comes 0.1 s after the push and recovers.
+// A forward push the ICP trigger sees too late (balancing turns it into trunk pitch): with the
+// angular momentum in the trigger (StepConfig::trigger_angular_momentum_gain, 1 by default) the
+// step comes 0.1 s after the push and recovers; with the ICP alone (0) it does not.
 TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
   PushExperiment e = paper();
   e.push_direction_xy = {1.0, 0.0};
   e.push_j0_fraction = 0.0;
   e.push_impulse_Ns = 11.0;  // beyond balancing alone's 10.5 N s forward
+  e.trigger_angular_momentum_gain = 0.0;
   const PushResult icp_only = run_push_experiment(e, nullptr, nullptr);
   std::printf("%s", format_push_result(e, icp_only).c_str());
   EXPECT_FALSE(icp_only.recovered);
   if (icp_only.triggered) {
     EXPECT_GT(icp_only.trigger_s - icp_only.push_start_s, 0.3);  // late
   }
-  e.trigger_angular_momentum_gain = 1.0;
+  e.trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
+  ASSERT_EQ(e.trigger_angular_momentum_gain, 1.0);
   const PushResult with_l = run_push_experiment(e, nullptr, nullptr);
   std::printf("%s", format_push_result(e, with_l).c_str());
   EXPECT_TRUE(with_l.triggered);
   EXPECT_LT(with_l.trigger_s - with_l.push_start_s, 0.15);
   EXPECT_TRUE(with_l.touched_down);
   EXPECT_TRUE(with_l.recovered);
+}
+
+// The forward target (DESIGN.md section 9: >= 80% of J1): at T 0.4 s a push of 0.8 J1 forward
+// recovers with a step; balancing alone falls.
+TEST(PushExperiment, ForwardStepRecoversEightyPercentOfJ1) {
+  PushExperiment e = paper();
+  e.push_direction_xy = {1.0, 0.0};
+  e.push_j0_fraction = 0.0;
+  e.step_time_s = 0.4;
+  PushRunner probe(e);
+  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
+  probe.bounds(e.push_direction_xy, r_max, j0, j1);
+  e.push_impulse_Ns = 0.8 * j1;
+  const PushResult stepped = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, stepped).c_str());
+  EXPECT_NEAR(j1, 15.56, 0.01);
+  EXPECT_TRUE(stepped.triggered);
+  EXPECT_TRUE(stepped.recovered);
+  e.stepping = false;
+  const PushResult alone = run_push_experiment(e, nullptr, nullptr);
+  EXPECT_FALSE(alone.recovered);
 }
 
 TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {

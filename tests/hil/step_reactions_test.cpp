@@ -284,13 +284,9 @@ TEST_F(StepReactions, LateContactIsFoundByTheSlowDescent) {
   EXPECT_LT(o.touchdown_s - o.trigger_s, T + sc.max_late_s);
   EXPECT_EQ(o.faults & control::kFaultStepTimeout, 0u);
   EXPECT_EQ(o.bad_torque_ticks, 0);
-  // The documented reaction ends with the robot recovered. Observed with the paper's push (the
-  // foot down 1 ms after T): 50 ms late it recovers, from 70-80 ms late it falls after touchdown.
-  if (!o.recovered()) {
-    GTEST_SKIP() << "late touchdown by " << mask_s << " s: the reaction runs as documented but "
-                 << "the robot does not recover: " << o.summary();
-  }
-  EXPECT_TRUE(o.recovered());
+  // The documented reaction ends with the robot recovered (with the paper's push the foot is
+  // down 1 ms after T; before the touchdown settle and the 0.05 s load ramp it fell from 70 ms).
+  EXPECT_TRUE(o.recovered()) << o.summary();
 }
 
 TEST_F(StepReactions, AStepThatNeverTouchesDownStopsSafely) {
