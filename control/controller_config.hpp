@@ -117,7 +117,7 @@ struct StepConfig {
   // first taken up by trunk rotation, which the ICP alone does not see: with 0 forward pushes
   // are never stepped (the trunk pitches past the fall limit with the ICP still in the foot).
   double trigger_angular_momentum_gain = 1.0;
-  double max_late_s = 0.3;           // no touchdown by T + this: safe stop (kFaultStepTimeout)
+  double max_late_s = 0.3;  // no touchdown by T + this: safe stop (kFaultStepTimeout)
   // The landed foot's normal-force bound ramps up over this, s. 0.15 s let the ICP run on past
   // the landed toe on forward steps while the stance foot still carried the load.
   double load_duration_s = 0.05;

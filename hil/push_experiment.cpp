@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "hil/csv_row.hpp"
 #include "hil/push_runner.hpp"
 #include "hil/run_files.hpp"
-#include "firmware_if/yaml_reader.hpp"
 
 namespace icub::hil {
 namespace {

@@ -10,11 +10,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "model/centroidal.hpp"
 #include "model/crba.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/kinematics.hpp"
-#include "firmware_if/yaml_reader.hpp"
 
 namespace icub::sim {
 
