@@ -7,9 +7,11 @@
 //   run:       read(now, sensors); ... controller ...; write(command) (noexcept, no heap)
 //   shut-down: shutdown_step(now, supported) each period until kDone
 //
-// read() marks a joint invalid when its board is silent (no feedback for silent_after_periods),
-// reports a fault word, or left torque mode; an F/T or the IMU invalid when stale
-// (stale_after_periods) or saturated. Frames from addresses the topology does not have on a bus
+// read() marks a joint invalid when its board is silent (no feedback for silent_after_periods
+// plus one feedback interval) or reports a fault word; its mode is reported in health(), not
+// folded in (during start-up and shut-down the boards are rightly not in torque mode). An F/T
+// is invalid when either frame is stale (stale_after_periods) or saturated, the IMU when any of
+// its streams is stale. Frames from addresses the topology does not have on a bus
 // are counted, as are frames the decoder rejects. The controller's I/O types
 // (control/sensor_state.hpp, control/command.hpp) are plain data; firmware_if includes them and
 // nothing else of control/ (docs/ARCHITECTURE.md).
