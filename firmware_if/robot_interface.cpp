@@ -87,6 +87,17 @@ RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport*
   }
   first_board_.push_back(static_cast<int>(boards_.size()));
   counters_.resize(buses_.size());
+  // Each bus's setpoint words: which joint word address-1 carries, and its limit.
+  const model::Model& M = model::icub_model();
+  setpoint_words_.resize(buses_.size());
+  for (const Board& b : boards_) {
+    if (b.config->kind != BoardKind::kJoint) continue;
+    SetpointWords& words = setpoint_words_[static_cast<std::size_t>(b.bus)];
+    const auto w = static_cast<std::size_t>(b.config->address - 1);
+    words.joint[w] = b.config->joint.joint;
+    words.limit_Nm[w] = M.torque_limit_Nm[b.config->joint.joint];
+    words.any = true;
+  }
 }
 
 const BoardHealth& RobotInterface::health(int bus, int board) const noexcept {
@@ -250,27 +261,18 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
 }
 
 void RobotInterface::write(const control::Command& command) noexcept {
-  const model::Model& M = model::icub_model();
   saturated_ = 0;
   for (std::size_t bus = 0; bus < buses_.size(); ++bus) {
-    std::array<double, 4> tau{}, limit{};
-    std::array<int, 4> joint{-1, -1, -1, -1};
-    bool any = false;
-    for (int i = first_board_[bus]; i < first_board_[bus + 1]; ++i) {
-      const BoardConfig& c = *boards_[static_cast<std::size_t>(i)].config;
-      if (c.kind != BoardKind::kJoint) continue;
-      const auto w = static_cast<std::size_t>(c.address - 1);
-      tau[w] = command.tau_Nm[c.joint.joint];
-      limit[w] = M.torque_limit_Nm[c.joint.joint];
-      joint[w] = c.joint.joint;
-      any = true;
+    const SetpointWords& words = setpoint_words_[bus];
+    if (!words.any) continue;
+    std::array<double, 4> tau{};
+    for (std::size_t w = 0; w < 4; ++w) {
+      if (words.joint[w] >= 0) tau[w] = command.tau_Nm[words.joint[w]];
     }
-    if (!any) continue;
     std::uint8_t sat = 0;
-    const CanFrame f = encode_torque_setpoints(tau, limit, &sat);
-    for (int w = 0; w < 4; ++w) {
-      if (joint[static_cast<std::size_t>(w)] >= 0 && (sat >> w) & 1u)
-        saturated_ |= 1u << joint[static_cast<std::size_t>(w)];
+    const CanFrame f = encode_torque_setpoints(tau, words.limit_Nm, &sat);
+    for (std::size_t w = 0; w < 4; ++w) {
+      if (words.joint[w] >= 0 && ((sat >> w) & 1u) != 0) saturated_ |= 1u << words.joint[w];
     }
     send(static_cast<int>(bus), f);
     ++counters_[bus].setpoint_frames;

@@ -134,6 +134,12 @@ class RobotInterface {
   std::array<int, model::kNumJoints> joint_board_{};  // index in boards_
   std::array<int, kNumSensors> sensor_board_{};
   std::vector<BusCounters> counters_;
+  struct SetpointWords {                       // per bus, fixed at configure time
+    std::array<int, 4> joint{-1, -1, -1, -1};  // the joint of word w (board address w + 1)
+    std::array<double, 4> limit_Nm{};          // its torque limit (0: no board)
+    bool any = false;
+  };
+  std::vector<SetpointWords> setpoint_words_;
   std::array<CanFrame, 64> rx_{};
   Sequence startup_seq_, shutdown_seq_;
   std::array<char, 256> error_{};

@@ -20,6 +20,13 @@ using namespace icub::firmware_if;
 
 long g_fixed_iterations = 0;
 
+// Runs the rig's start-up; false (and the benchmark marked failed) when it does not finish.
+bool started(testing::CanRig& rig, benchmark::State& state) {
+  if (rig.start() > 0) return true;
+  state.SkipWithError(rig.host->startup_error());
+  return false;
+}
+
 void BM_Decode(benchmark::State& state) {
   const std::vector<CanFrame> frames = {encode_joint_feedback(1, 1.0, 2.0, 3.0),
                                         encode_joint_status(2, ControlMode::kTorque, 0, 0, 0),
@@ -46,10 +53,7 @@ void BM_EncodeSetpoints(benchmark::State& state) {
 // One cycle of the rig with only the host's read() (or write()) timed.
 void BM_HostRead(benchmark::State& state) {
   testing::CanRig rig;
-  if (rig.start() < 0) {
-    state.SkipWithError(rig.host->startup_error());
-    return;
-  }
+  if (!started(rig, state)) return;
   for (auto _ : state) {
     state.PauseTiming();
     const double t = rig.now();
@@ -70,10 +74,7 @@ void BM_HostRead(benchmark::State& state) {
 
 void BM_HostWrite(benchmark::State& state) {
   testing::CanRig rig;
-  if (rig.start() < 0) {
-    state.SkipWithError(rig.host->startup_error());
-    return;
-  }
+  if (!started(rig, state)) return;
   for (auto _ : state) {
     state.PauseTiming();
     rig.cycle(testing::CanRig::Host::kRun, false);
@@ -86,10 +87,7 @@ void BM_HostWrite(benchmark::State& state) {
 // A whole lockstep cycle: boards, nine buses, host read and write.
 void BM_LockstepCycle(benchmark::State& state) {
   testing::CanRig rig;
-  if (rig.start() < 0) {
-    state.SkipWithError(rig.host->startup_error());
-    return;
-  }
+  if (!started(rig, state)) return;
   for (auto _ : state) rig.cycle();
 }
 
