@@ -256,7 +256,9 @@ void read_sensors(const Reader& r, const YAML::Node& n, SensorConfig& s) {
       {"joint_torque_Nm", &s.joint_torque_Nm}, {"ft_force_N", &s.ft_force_N},
       {"ft_torque_Nm", &s.ft_torque_Nm},       {"imu_orientation_rad", &s.imu_orientation_rad},
       {"imu_gyro_radps", &s.imu_gyro_radps},   {"imu_accel_mps2", &s.imu_accel_mps2}};
-  for (const auto& [key, channel] : channels) {
+  for (const auto& entry : channels) {
+    const char* key = entry.first;
+    ChannelNoise* channel = entry.second;
     optional(n, key, [&](auto& x) { read_channel(r, x, std::string("sensors.") + key, *channel); });
   }
   optional(n, "ft_measure_direction", [&](const YAML::Node& x) {

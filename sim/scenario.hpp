@@ -194,7 +194,6 @@ class ScenarioRunner {
   model::Data energy_data_;
   model::JointVector tau_command_ = model::JointVector::Zero();
   model::JointVector tau_g0_ = model::JointVector::Zero();
-  bool have_tau_g0_ = false;
   FallStatus fall_;
   double fall_time_s_ = -1.0;
   double max_penetration_m_ = 0.0;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -183,12 +184,12 @@ TEST(ProtocolGolden, SetpointRoundingAndNonFinite) {
   const std::array<double, 4> lim = {55.5, 37.0, 20.0, 12.0};
   std::uint8_t sat = 0;
   // 1.2345 N m -> 617.25 -> 617 = 0x0269; -0.001 -> -0.5 -> rounds to even 0; 0.003 -> 1.5 -> 2.
-  EXPECT_FRAME(encode_torque_setpoints({1.2345, -0.001, 0.003, NAN}, lim, &sat),
+  EXPECT_FRAME(encode_torque_setpoints({1.2345, -0.001, 0.003, std::numeric_limits<double>::quiet_NaN()}, lim, &sat),
                bytes(0x10F, {0x69, 0x02, 0x00, 0x00, 0x02, 0x00, 0x00, 0x00}));
   EXPECT_EQ(sat, 0x8) << "the NaN word is zero and flagged";
   // A limit above the word's range (65.534 N m) saturates at the word's range.
   EXPECT_FRAME(
-      encode_torque_setpoints({100.0, -100.0, INFINITY, 0.0}, {80.0, 80.0, 80.0, 80.0}, &sat),
+      encode_torque_setpoints({100.0, -100.0, std::numeric_limits<double>::infinity(), 0.0}, {80.0, 80.0, 80.0, 80.0}, &sat),
       bytes(0x10F, {0xFF, 0x7F, 0x01, 0x80, 0x00, 0x00, 0x00, 0x00}));
   EXPECT_EQ(sat, 0x7);
   // A limit between two bits: the word stays within it (55.5011 -> 27750, not 27751).

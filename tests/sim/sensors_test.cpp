@@ -25,7 +25,6 @@ namespace icub::sim {
 namespace {
 
 using model::Vec3;
-constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kG = 9.81;
 
 SensorConfig noiseless() {
