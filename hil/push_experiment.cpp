@@ -199,8 +199,12 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
   std::string out;
   char buf[512];
   auto add = [&](const char* fmt, auto... args) {
-    std::snprintf(buf, sizeof buf, fmt, args...);
-    out += buf;
+    if constexpr (sizeof...(args) == 0) {
+      out += fmt;  // a plain line: no format string to interpret
+    } else {
+      std::snprintf(buf, sizeof buf, fmt, args...);
+      out += buf;
+    }
   };
   add("push recovery: %s%s%s\n", e.description.c_str(), e.source.empty() ? "" : " (",
       e.source.empty() ? "" : (e.source + ")").c_str());

@@ -65,8 +65,11 @@ run_ctest() {
 }
 
 # configure_build PRESET: cmake --preset + cmake --build --preset. Sets FAILED_STEP on failure.
+# --fresh: the preset's cache variables always apply (a build directory configured before a
+# preset changed, e.g. its compiler, would otherwise keep its old cache); ninja still rebuilds
+# only what changed.
 configure_build() {
-  run cmake --preset "$1" || { FAILED_STEP="configure"; return 1; }
+  run cmake --preset "$1" --fresh || { FAILED_STEP="configure"; return 1; }
   run cmake --build --preset "$1" --parallel "${JOBS}" || { FAILED_STEP="build"; return 1; }
 }
 
