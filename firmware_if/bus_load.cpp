@@ -71,6 +71,7 @@ std::vector<BusLoad> bus_loads(const Topology& t) {
       }
     }
     // Polling at run time (mode checks, re-initialisation): request and reply, 8 bytes at worst.
+    // The start-up's one-off commands (POSITION_MOVE: 7 bytes once per joint) are not periodic.
     add(b, "polling requests", TrafficClass::kPolling, bus.polling_hz, 8);
     add(b, "polling replies", TrafficClass::kPolling, bus.polling_hz, 8);
     for (const TrafficLine& l : b.lines) {

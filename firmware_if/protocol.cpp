@@ -94,6 +94,16 @@ DecodeStatus decode_polling_motor(const CanFrame& f, const CanId& id, Message& m
       if (!is_control_mode(f.data[1])) return DecodeStatus::kOutOfRange;
       m.control_mode = static_cast<ControlMode>(f.data[1]);
       return DecodeStatus::kOk;
+    case static_cast<std::uint8_t>(MotorCommand::kPositionMove): {
+      m.kind = MessageKind::kPositionMove;
+      if (!need(7)) return DecodeStatus::kWrongDlc;
+      const std::int16_t speed = get_i16(f, 5);
+      if (speed <= 0) return DecodeStatus::kOutOfRange;  // a move needs a speed
+      m.position_icubdeg = static_cast<std::int32_t>(get_u32(f, 1));
+      m.position_rad = kIcubDegRad * m.position_icubdeg;
+      m.velocity_radps = kVelocityRadpsPerBit * speed;
+      return DecodeStatus::kOk;
+    }
     case static_cast<std::uint8_t>(MotorCommand::kSetBroadcastPolicy):
       m.kind = MessageKind::kSetBroadcastPolicy;
       if (!need(5)) return DecodeStatus::kWrongDlc;
@@ -237,7 +247,8 @@ const char* message_kind_name(MessageKind kind) noexcept {
       "SET_CONTROL_MODE",       "SET_BCAST_POLICY", "GET_FIRMWARE_VERSION",
       "FIRMWARE_VERSION_REPLY", "TORQUE_SETPOINTS", "JOINT_FEEDBACK",
       "JOINT_STATUS",           "FT_FORCE",         "FT_TORQUE",
-      "IMU_QUATERNION",         "IMU_GYRO",         "IMU_ACCELEROMETER"};
+      "IMU_QUATERNION",         "IMU_GYRO",         "IMU_ACCELEROMETER",
+      "POSITION_MOVE"};
   const auto k = static_cast<int>(kind);
   return k >= 0 && k < kNumMessageKinds ? kNames[k] : "unknown";
 }
@@ -320,6 +331,21 @@ CanFrame encode_get_firmware_version(std::uint8_t board) noexcept {
   f.data[0] = polling_byte0(MotorCommand::kGetFirmwareVersion, 0);
   f.data[1] = kProtocolMajor;
   f.data[2] = kProtocolMinor;
+  return f;
+}
+
+CanFrame encode_position_move(std::uint8_t board, double position_rad, double speed_radps,
+                              std::uint8_t axis) noexcept {
+  CanFrame f = frame(MessageClass::kPollingMotorControl, kHostAddress, board, 7);
+  f.data[0] = polling_byte0(MotorCommand::kPositionMove, axis);
+  bool ignored = false;
+  const auto pos = saturate_round<std::int32_t>(
+      position_rad / kIcubDegRad, static_cast<double>(std::numeric_limits<std::int32_t>::min()),
+      static_cast<double>(std::numeric_limits<std::int32_t>::max()), ignored);
+  put_u32(f, 1, static_cast<std::uint32_t>(pos));
+  // The decoder rejects a speed <= 0: the slowest move is sent instead of an invalid frame.
+  const double bits = std::isfinite(speed_radps) ? speed_radps / kVelocityRadpsPerBit : 1.0;
+  put_i16(f, 5, saturate_round<std::int16_t>(std::max(bits, 1.0), 1.0, 32767.0, ignored));
   return f;
 }
 

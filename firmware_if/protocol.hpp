@@ -1,4 +1,4 @@
-// The iCub-style CAN protocol, version 1 (firmware_if/PROTOCOL.md): pure encode and decode of
+// The iCub-style CAN protocol, version 1.1 (firmware_if/PROTOCOL.md): pure encode and decode of
 // every message the host and the boards exchange. No I/O, no heap, no exceptions; the decoder
 // rejects (and the counters count) what it does not accept and never reads past the DLC.
 #pragma once
@@ -11,7 +11,8 @@
 namespace icub::firmware_if {
 
 inline constexpr std::uint8_t kProtocolMajor = 1;
-inline constexpr std::uint8_t kProtocolMinor = 0;
+// 1.1 added POSITION_MOVE (the crane start-up's homing needs a board that speaks minor >= 1).
+inline constexpr std::uint8_t kProtocolMinor = 1;
 
 // Polling motor-control commands (byte 0, bits 6..0; bit 7 selects the second axis).
 enum class MotorCommand : std::uint8_t {
@@ -21,6 +22,7 @@ enum class MotorCommand : std::uint8_t {
   kDisablePwmPad = 6,
   kGetControlMode = 7,
   kSetControlMode = 9,
+  kPositionMove = 27,  // since 1.1
   kSetBroadcastPolicy = 73,
   kGetFirmwareVersion = 91,
 };
@@ -100,8 +102,9 @@ enum class MessageKind : std::uint8_t {
   kImuQuaternion,         // inertial board -> host, periodic
   kImuGyro,               // inertial board -> host, periodic
   kImuAccelerometer,      // inertial board -> host, periodic
+  kPositionMove,          // host -> board (DLC 7), since 1.1
 };
-inline constexpr int kNumMessageKinds = 18;
+inline constexpr int kNumMessageKinds = 19;
 const char* message_kind_name(MessageKind kind) noexcept;
 
 // A decoded message: the kind says which fields hold it (the rest stay default).
@@ -120,7 +123,8 @@ struct Message {
   std::array<std::int16_t, 4> setpoint_raw{};
   std::array<double, 4> setpoint_Nm{};
 
-  // kJointFeedback
+  // kJointFeedback; kPositionMove: the target (position fields) and the move's reference speed
+  // (velocity_radps, > 0)
   double torque_Nm = 0.0;
   double velocity_radps = 0.0;
   double position_rad = 0.0;
@@ -147,7 +151,8 @@ enum class DecodeStatus : std::uint8_t {
   kUnknownClass,      // a class this version does not speak (4, 6, the bootloader's 7)
   kUnknownType,       // a periodic type, or polling command, the class does not define
   kWrongDlc,          // a known message with the wrong data length
-  kOutOfRange,        // a field outside its domain (control mode, quaternion norm, addresses)
+  kOutOfRange,        // a field outside its domain (control mode, quaternion norm, addresses,
+                      // a POSITION_MOVE speed <= 0)
 };
 inline constexpr int kNumDecodeStatuses = 6;
 const char* decode_status_name(DecodeStatus status) noexcept;
@@ -172,6 +177,12 @@ CanFrame encode_set_control_mode(std::uint8_t board, ControlMode mode,
                                  std::uint8_t axis = 0) noexcept;
 CanFrame encode_set_broadcast_policy(std::uint8_t board, std::uint32_t mask) noexcept;
 CanFrame encode_get_firmware_version(std::uint8_t board) noexcept;  // with this protocol version
+// POSITION_MOVE (since 1.1): move to position_rad (sent in icubdeg, rounded, clamped to the
+// int32) with the reference speed speed_radps (1 mrad/s per bit, rounded and clamped to [1, 32767]
+// bits: a zero, negative or non-finite speed is sent as the slowest, 1 mrad/s). A non-finite
+// position is sent as 0: the caller passes finite targets.
+CanFrame encode_position_move(std::uint8_t board, double position_rad, double speed_radps,
+                              std::uint8_t axis = 0) noexcept;
 
 // Replies from `board` to the host.
 CanFrame encode_control_mode_reply(std::uint8_t board, ControlMode mode,

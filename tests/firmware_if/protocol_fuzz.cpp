@@ -82,6 +82,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
               "F/T channels do not re-encode to their bytes");
       break;
     }
+    case MessageKind::kPositionMove:
+      require(m.velocity_radps > 0.0, "POSITION_MOVE decoded with a speed <= 0");
+      if (m.source == kHostAddress) {
+        require(same_bytes(
+                    encode_position_move(m.destination, m.position_rad, m.velocity_radps, m.axis),
+                    f, 7),
+                "POSITION_MOVE does not re-encode to its bytes");
+      }
+      break;
     default:
       break;
   }

@@ -88,8 +88,47 @@ TEST(ProtocolGolden, PollingCommandsFromTheHost) {
                bytes(0x001, {0x49, 0x09, 0x00, 0x00, 0x00}));
   EXPECT_FRAME(encode_set_broadcast_policy(1, 0x12345678),
                bytes(0x001, {0x49, 0x78, 0x56, 0x34, 0x12}));
-  // 91 = 0x5B, then the host's protocol version 1.0.
-  EXPECT_FRAME(encode_get_firmware_version(1), bytes(0x001, {0x5B, 0x01, 0x00}));
+  // 91 = 0x5B, then the host's protocol version 1.1.
+  EXPECT_FRAME(encode_get_firmware_version(1), bytes(0x001, {0x5B, 0x01, 0x01}));
+}
+
+TEST(ProtocolGolden, PositionMove) {
+  // 27 = 0x1B; pi/2 rad = 16384 icubdeg = 0x00004000; 0.5 rad/s = 500 mrad/s = 0x01F4.
+  const CanFrame f = encode_position_move(5, M_PI / 2, 0.5);
+  EXPECT_FRAME(f, bytes(0x005, {0x1B, 0x00, 0x40, 0x00, 0x00, 0xF4, 0x01}));
+  Message m = decoded(f);
+  EXPECT_EQ(m.kind, MessageKind::kPositionMove);
+  EXPECT_EQ(m.source, kHostAddress);
+  EXPECT_EQ(m.destination, 5);
+  EXPECT_EQ(m.axis, 0);
+  EXPECT_EQ(m.position_icubdeg, 16384);
+  EXPECT_DOUBLE_EQ(m.position_rad, M_PI / 2);
+  EXPECT_DOUBLE_EQ(m.velocity_radps, 0.5);
+  // -10 deg = -1820.44 -> -1820 icubdeg = 0xFFFFF8E4; axis 1 sets bit 7 (0x9B); 0.0123 rad/s ->
+  // 12.3 -> 12 = 0x000C.
+  EXPECT_FRAME(encode_position_move(2, -10.0 * M_PI / 180.0, 0.0123, 1),
+               bytes(0x002, {0x9B, 0xE4, 0xF8, 0xFF, 0xFF, 0x0C, 0x00}));
+  m = decoded(bytes(0x002, {0x9B, 0xE4, 0xF8, 0xFF, 0xFF, 0x0C, 0x00}));
+  EXPECT_EQ(m.axis, 1);
+  EXPECT_EQ(m.position_icubdeg, -1820);
+  EXPECT_DOUBLE_EQ(m.velocity_radps, 0.012);
+  // The speed clamps to [1, 32767] bits: zero, negative and NaN send 1 mrad/s, 100 rad/s 32767.
+  for (const double slow : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_FRAME(encode_position_move(1, 0.0, slow),
+                 bytes(0x001, {0x1B, 0x00, 0x00, 0x00, 0x00, 0x01, 0x00}))
+        << slow;
+  }
+  EXPECT_FRAME(encode_position_move(1, 0.0, 100.0),
+               bytes(0x001, {0x1B, 0x00, 0x00, 0x00, 0x00, 0xFF, 0x7F}));
+  // Rejected: a DLC other than 7, a zero or negative speed.
+  Message r;
+  EXPECT_EQ(decode(bytes(0x005, {0x1B, 0x00, 0x40, 0x00, 0x00, 0xF4}), r), DecodeStatus::kWrongDlc);
+  EXPECT_EQ(decode(bytes(0x005, {0x1B, 0x00, 0x40, 0x00, 0x00, 0xF4, 0x01, 0x00}), r),
+            DecodeStatus::kWrongDlc);
+  EXPECT_EQ(decode(bytes(0x005, {0x1B, 0x00, 0x40, 0x00, 0x00, 0x00, 0x00}), r),
+            DecodeStatus::kOutOfRange);
+  EXPECT_EQ(decode(bytes(0x005, {0x1B, 0x00, 0x40, 0x00, 0x00, 0xFF, 0xFF}), r),
+            DecodeStatus::kOutOfRange);
 }
 
 TEST(ProtocolGolden, PollingRepliesFromABoard) {
@@ -119,9 +158,13 @@ TEST(ProtocolGolden, PollingFramesDecode) {
   m = decoded(bytes(0x001, {0x49, 0x78, 0x56, 0x34, 0x12}));
   EXPECT_EQ(m.kind, MessageKind::kSetBroadcastPolicy);
   EXPECT_EQ(m.broadcast_mask, 0x12345678u);
-  m = decoded(bytes(0x001, {0x5B, 0x01, 0x00}));
+  m = decoded(bytes(0x001, {0x5B, 0x01, 0x00}));  // a 1.0 host's request still decodes
   EXPECT_EQ(m.kind, MessageKind::kGetFirmwareVersion);
   EXPECT_EQ(m.firmware.protocol_major, 1);
+  EXPECT_EQ(m.firmware.protocol_minor, 0);
+  m = decoded(encode_get_firmware_version(1));
+  EXPECT_EQ(m.firmware.protocol_major, kProtocolMajor);
+  EXPECT_EQ(m.firmware.protocol_minor, 1);
   m = decoded(bytes(0x090, {0x5B, 0x0B, 0x03, 0x02, 0x11, 0x01, 0x00, 0x01}));
   EXPECT_EQ(m.kind, MessageKind::kFirmwareVersionReply);
   EXPECT_EQ(m.firmware.board_type, 0x0B);
@@ -184,12 +227,14 @@ TEST(ProtocolGolden, SetpointRoundingAndNonFinite) {
   const std::array<double, 4> lim = {55.5, 37.0, 20.0, 12.0};
   std::uint8_t sat = 0;
   // 1.2345 N m -> 617.25 -> 617 = 0x0269; -0.001 -> -0.5 -> rounds to even 0; 0.003 -> 1.5 -> 2.
-  EXPECT_FRAME(encode_torque_setpoints({1.2345, -0.001, 0.003, std::numeric_limits<double>::quiet_NaN()}, lim, &sat),
+  EXPECT_FRAME(encode_torque_setpoints(
+                   {1.2345, -0.001, 0.003, std::numeric_limits<double>::quiet_NaN()}, lim, &sat),
                bytes(0x10F, {0x69, 0x02, 0x00, 0x00, 0x02, 0x00, 0x00, 0x00}));
   EXPECT_EQ(sat, 0x8) << "the NaN word is zero and flagged";
   // A limit above the word's range (65.534 N m) saturates at the word's range.
   EXPECT_FRAME(
-      encode_torque_setpoints({100.0, -100.0, std::numeric_limits<double>::infinity(), 0.0}, {80.0, 80.0, 80.0, 80.0}, &sat),
+      encode_torque_setpoints({100.0, -100.0, std::numeric_limits<double>::infinity(), 0.0},
+                              {80.0, 80.0, 80.0, 80.0}, &sat),
       bytes(0x10F, {0xFF, 0x7F, 0x01, 0x80, 0x00, 0x00, 0x00, 0x00}));
   EXPECT_EQ(sat, 0x7);
   // A limit between two bits: the word stays within it (55.5011 -> 27750, not 27751).
@@ -350,6 +395,7 @@ TEST(ProtocolRejects, WrongDlcForEveryKnownMessage) {
       {encode_set_control_mode(1, ControlMode::kIdle), {2}},
       {encode_set_broadcast_policy(1, 0), {5}},
       {encode_get_firmware_version(1), {3, 8}},  // request / reply
+      {encode_position_move(1, 0.1, 0.2), {7}},
       {encode_torque_setpoints({}, {}), {8}},
       {encode_joint_feedback(1, 0, 0, 0), {8}},
       {encode_joint_status(1, ControlMode::kIdle, 0, 0, 0), {8}},
@@ -397,7 +443,8 @@ TEST(ProtocolRejects, UnknownClassesTypesAndCommands) {
         DecodeStatus::kUnknownType);
   EXPECT_EQ(decode(bytes(0x3D0, {0, 0, 0, 0, 0, 0}), m, c), DecodeStatus::kUnknownType);
   EXPECT_EQ(decode(bytes(0x5E2, {0, 0, 0, 0, 0, 0}), m, c), DecodeStatus::kUnknownType);
-  // Polling commands this version does not define (44/45 torque by polling, 0, 127).
+  // Polling commands this version does not define (44/45 torque by polling, 0, 127; 27 is
+  // POSITION_MOVE since 1.1).
   for (const int cmd : {0, 3, 44, 45, 127})
     EXPECT_EQ(decode(bytes(0x003, {cmd}), m, c), DecodeStatus::kUnknownType);
   EXPECT_EQ(decode(bytes(0x003, {}), m, c), DecodeStatus::kWrongDlc);  // no command byte
@@ -428,7 +475,10 @@ TEST(ProtocolRejects, OutOfRangeFields) {
   // Quaternions far from unit norm: zero, and 1.2 (19661 = 0x4CCD in w).
   EXPECT_EQ(decode(bytes(0x5E4, {0, 0, 0, 0, 0, 0, 0, 0}), m, c), DecodeStatus::kOutOfRange);
   EXPECT_EQ(decode(bytes(0x5E4, {0xCD, 0x4C, 0, 0, 0, 0, 0, 0}), m, c), DecodeStatus::kOutOfRange);
-  EXPECT_EQ(c.by_status[static_cast<int>(DecodeStatus::kOutOfRange)], 8u);
+  // POSITION_MOVE with speed 0 and -1 (0xFFFF).
+  EXPECT_EQ(decode(bytes(0x003, {0x1B, 1, 0, 0, 0, 0, 0}), m, c), DecodeStatus::kOutOfRange);
+  EXPECT_EQ(decode(bytes(0x003, {0x1B, 1, 0, 0, 0, 0xFF, 0xFF}), m, c), DecodeStatus::kOutOfRange);
+  EXPECT_EQ(c.by_status[static_cast<int>(DecodeStatus::kOutOfRange)], 10u);
 }
 
 TEST(ProtocolRejects, EveryByteStringIsHandled) {

@@ -177,7 +177,7 @@ TEST(RobotInterface, StartupWithAnIncompatibleProtocolNamesIt) {
   CanRig rig(old);
   EXPECT_EQ(rig.start(), -1);
   EXPECT_NE(std::string(rig.host->startup_error())
-                .find("firmware 2.1.0 speaks protocol 0.0, the host 1.0"),
+                .find("firmware 2.1.0 speaks protocol 0.1, the host 1.1"),
             std::string::npos)
       << rig.host->startup_error();
 }
