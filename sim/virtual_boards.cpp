@@ -38,6 +38,17 @@ void each_message(firmware_if::CanTransport& port, std::span<CanFrame> rx, On&& 
   }
 }
 
+// Minimum-jerk profile over tau in [0, 1]: position fraction and its rate (per unit tau). Its
+// peak rate is 1.875 at tau = 0.5.
+constexpr double kMinJerkPeakRate = 1.875;
+double min_jerk(double tau) noexcept {
+  return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+}
+double min_jerk_rate(double tau) noexcept {
+  const double u = tau * (1.0 - tau);
+  return 30.0 * u * u;
+}
+
 bool for_me(const Message& m, std::uint8_t address) noexcept {
   return m.source == firmware_if::kHostAddress &&
          (m.destination == address || m.destination == firmware_if::kBroadcastAddress);
@@ -55,7 +66,51 @@ VirtualJointBoard::VirtualJointBoard(const firmware_if::BoardConfig& config,
       port_(&port),
       period_s_(1.0 / control_rate_hz),
       limit_Nm_(torque_limit_Nm),
-      params_(params) {}
+      params_(params) {
+  if (!std::isfinite(params.position_ki_Nmpradps) || params.position_ki_Nmpradps < 0.0) {
+    throw std::invalid_argument(
+        "VirtualBoardParams.position_ki_Nmpradps: expected a finite gain >= 0, N m/(rad s)");
+  }
+  if (!std::isfinite(params.position_integral_limit_Nm) ||
+      params.position_integral_limit_Nm < 0.0) {
+    throw std::invalid_argument(
+        "VirtualBoardParams.position_integral_limit_Nm: expected a finite limit >= 0, N m");
+  }
+}
+
+void VirtualJointBoard::hold_here() noexcept {
+  ref_rad_ = q_last_rad_;
+  ref_rate_radps_ = 0.0;
+  move_duration_s_ = 0.0;
+  integral_Nm_ = 0.0;
+}
+
+void VirtualJointBoard::start_move(double now_s, double target_rad, double speed_radps) noexcept {
+  // From the reference as it is now (a move may interrupt another), peak speed = speed_radps.
+  move_from_rad_ = ref_rad_;
+  move_to_rad_ = target_rad;
+  move_start_s_ = now_s;
+  move_duration_s_ = kMinJerkPeakRate * std::abs(target_rad - ref_rad_) / speed_radps;
+  if (!(move_duration_s_ > 0.0)) {
+    ref_rad_ = target_rad;
+    move_duration_s_ = 0.0;
+  }
+}
+
+void VirtualJointBoard::advance_reference(double now_s) noexcept {
+  if (!(move_duration_s_ > 0.0)) return;
+  const double tau = (now_s - move_start_s_) / move_duration_s_;
+  if (tau >= 1.0) {
+    ref_rad_ = move_to_rad_;
+    ref_rate_radps_ = 0.0;
+    move_duration_s_ = 0.0;
+    return;
+  }
+  const double t = std::max(tau, 0.0);
+  const double delta = move_to_rad_ - move_from_rad_;
+  ref_rad_ = move_from_rad_ + delta * min_jerk(t);
+  ref_rate_radps_ = delta * min_jerk_rate(t) / move_duration_s_;
+}
 
 void VirtualJointBoard::send_frame(const CanFrame& f) noexcept {
   if (!silent_) port_->send({&f, 1});
@@ -70,6 +125,7 @@ void VirtualJointBoard::reset() noexcept {
   setpoint_Nm_ = 0.0;
   last_setpoint_s_ = -1.0;
   status_pending_ = false;
+  hold_here();
 }
 
 void VirtualJointBoard::inject_fault(std::uint32_t bits) noexcept {
@@ -91,11 +147,13 @@ void VirtualJointBoard::receive(double now_s) noexcept {
   const std::uint8_t a = config_.address;
   each_message(*port_, rx_, [&](const Message& m) {
     if (m.kind == MessageKind::kTorqueSetpoints) {
-      if (mode_ == ControlMode::kTorque && running_) {
+      // Position mode stores them (with their time) for a switch to torque mode without a jump.
+      const bool torque = mode_ == ControlMode::kTorque;
+      if (running_ && (torque || mode_ == ControlMode::kPosition)) {
         setpoint_Nm_ =
             std::clamp(m.setpoint_Nm[static_cast<std::size_t>(a - 1)], -limit_Nm_, limit_Nm_);
         last_setpoint_s_ = now_s;
-        ++setpoints_;
+        ++(torque ? setpoints_ : stored_setpoints_);
       }
       return;
     }
@@ -114,9 +172,13 @@ void VirtualJointBoard::receive(double now_s) noexcept {
         if (mode_ == ControlMode::kHwFault) break;  // cleared only by IDLE then RUN
         if (m.control_mode != mode_) {
           mode_ = m.control_mode;
-          hold_rad_ = q_last_rad_;
+          hold_here();
           status_changed(now_s);
         }
+        break;
+      case MessageKind::kPositionMove:
+        if (mode_ == ControlMode::kPosition && running_)
+          start_move(now_s, m.position_rad, m.velocity_radps);
         break;
       case MessageKind::kSetBroadcastPolicy:
         policy_ = m.broadcast_mask;
@@ -130,6 +192,7 @@ void VirtualJointBoard::receive(double now_s) noexcept {
       case MessageKind::kControllerRun:
         if (!pwm_) break;
         if (mode_ == ControlMode::kHwFault) break;
+        if (!running_) hold_here();  // the loop starts from where the joint is
         running_ = true;
         last_setpoint_s_ = now_s;  // the watchdog starts now
         break;
@@ -145,6 +208,7 @@ void VirtualJointBoard::receive(double now_s) noexcept {
         break;
     }
   });
+  advance_reference(now_s);
   // The setpoint watchdog (torque mode only: position mode needs no setpoints).
   if (running_ && mode_ == ControlMode::kTorque &&
       (fault_word_ & firmware_if::kJointFaultSetpointExpired) == 0 &&
@@ -162,13 +226,27 @@ double VirtualJointBoard::torque_Nm(double q_rad, double qdot_radps) const noexc
   switch (mode_) {
     case ControlMode::kTorque:
       return setpoint_Nm_;
-    case ControlMode::kPosition:
-      return std::clamp(params_.position_kp_Nmprad * (hold_rad_ - q_rad) -
-                            params_.position_kd_Nmsprad * qdot_radps,
-                        -limit_Nm_, limit_Nm_);
+    case ControlMode::kPosition: {
+      double tau = params_.position_kp_Nmprad * (ref_rad_ - q_rad) -
+                   params_.position_kd_Nmsprad * (qdot_radps - ref_rate_radps_);
+      if (params_.position_ki_Nmpradps > 0.0) tau += integral_Nm_;  // 0: the PD's bits
+      return std::clamp(tau, -limit_Nm_, limit_Nm_);
+    }
     default:
       return 0.0;
   }
+}
+
+double VirtualJointBoard::control(double q_rad, double qdot_radps) noexcept {
+  const double tau = torque_Nm(q_rad, qdot_radps);
+  const bool holding = mode_ == ControlMode::kPosition && running_ && pwm_ && !silent_ &&
+                       (fault_word_ & firmware_if::kJointFaultSetpointExpired) == 0;
+  if (holding && params_.position_ki_Nmpradps > 0.0) {
+    const double lim = params_.position_integral_limit_Nm;
+    integral_Nm_ = std::clamp(
+        integral_Nm_ + params_.position_ki_Nmpradps * (ref_rad_ - q_rad) * period_s_, -lim, lim);
+  }
+  return tau;
 }
 
 void VirtualJointBoard::send(double now_s, double q_rad, double qdot_radps,
@@ -331,7 +409,7 @@ void VirtualBoardSet::receive(double now_s) noexcept {
 
 const model::JointVector& VirtualBoardSet::torque_command(const model::JointVector& q,
                                                           const model::JointVector& qdot) noexcept {
-  for (int j = 0; j < model::kNumJoints; ++j) tau_[j] = joint_board(j).torque_Nm(q[j], qdot[j]);
+  for (int j = 0; j < model::kNumJoints; ++j) tau_[j] = joint_board(j).control(q[j], qdot[j]);
   return tau_;
 }
 

@@ -1,7 +1,8 @@
 // The robot's boards in simulation: joint, strain (F/T) and inertial boards that speak the CAN
 // protocol (firmware_if/PROTOCOL.md) on the buses of a topology, as the real ones do. They own
 // their joints and sensors: a joint board applies the torque setpoints it reads (word address-1
-// of 0x10F) in torque mode, holds position in position mode, runs the setpoint watchdog
+// of 0x10F) in torque mode, holds position in position mode (a PID whose reference POSITION_MOVE
+// moves), runs the setpoint watchdog
 // (expired: SetpointExpired and its safe state, joint damping), answers polling commands and
 // streams feedback and STATUS at its rates (STATUS also at once on a change, rate-limited); the
 // sensor boards stream the simulator's F/T and IMU readings. Tests inject faults on them.
@@ -10,7 +11,8 @@
 //   send(t, readings)        the boards' periodic frames for this cycle
 //   ... the bus runs, the host reads, the controller updates, the host writes ...
 //   receive(t + period)      setpoints and polling; replies queued for the next bus run
-//   torque_command()         what the boards apply to the simulator over the next period
+//   torque_command()         what the boards apply to the simulator over the next period (their
+//                            position loops advance by one period)
 // Construction allocates; send/receive/torque_command are noexcept and heap-free.
 #pragma once
 
@@ -31,10 +33,25 @@ namespace icub::sim {
 struct VirtualBoardParams {
   firmware_if::FirmwareVersion firmware{
       0x0B, 2, 1, 0, firmware_if::kProtocolMajor, firmware_if::kProtocolMinor, true};
-  double damping_Nmsprad = 2.0;       // the watchdog's safe state: tau = -d qdot
-  double position_kp_Nmprad = 100.0;  // position mode: hold the angle at entry
+  double damping_Nmsprad = 2.0;  // the watchdog's safe state: tau = -d qdot
+  // Position mode: tau = kp (r - q) + kd (rdot - qdot) + I, r the reference (the angle at entry
+  // into position mode or at CONTROLLER_RUN, then where POSITION_MOVE takes it), I the integral
+  // of ki (r - q) dt clamped to +-position_integral_limit_Nm (reset on a mode change and at RUN).
+  double position_kp_Nmprad = 100.0;
   double position_kd_Nmsprad = 5.0;
+  // Integral gain, N m/(rad s); 0 (the default) keeps the PD of the earlier runs. The crane
+  // start-up uses kCranePositionKi_Nmpradps.
+  double position_ki_Nmpradps = 0.0;
+  double position_integral_limit_Nm = 0.0;  // |I| at most this, N m
 };
+
+// The crane start-up's position PID (hil::PlantNodeConfig::start_hanging sets them): with the
+// robot hanging, the integral takes the gravity loads (about 1-5 N m at the hips, shoulders and
+// torso) in about kp / ki = 1 s, and the hold is within 0.3 deg. Stable with margin: for a joint
+// of inertia J (up to about 2.5 kg m^2: the torso pitch swinging the lower body) the PID is stable
+// while ki < (kd + URDF damping) kp / J = 240 N m/(rad s).
+inline constexpr double kCranePositionKi_Nmpradps = 100.0;
+inline constexpr double kCranePositionIntegralLimit_Nm = 20.0;  // above the hanging loads
 
 class VirtualJointBoard {
  public:
@@ -43,9 +60,17 @@ class VirtualJointBoard {
                     const VirtualBoardParams& params);
 
   void send(double now_s, double q_rad, double qdot_radps, double tau_measured_Nm) noexcept;
+  // Takes the frames that arrived (polling, setpoints) and moves the position reference to now_s.
+  // Torque setpoints are applied in torque mode and stored, not applied, in position mode (both
+  // while running): a switch to torque mode then starts from the last one, without a jump; the
+  // setpoint watchdog runs in torque mode only, from the last setpoint's time. POSITION_MOVE is
+  // taken in position mode while running, ignored otherwise.
   void receive(double now_s) noexcept;
   // The torque the board applies now, N m (0 when idle, unpowered, faulted or silent).
   double torque_Nm(double q_rad, double qdot_radps) const noexcept;
+  // torque_Nm, then the position loop's integral advanced by one period (the board's control
+  // step, once per period).
+  double control(double q_rad, double qdot_radps) noexcept;
 
   // Fault injection. A fault bit other than SetpointExpired puts the board in hwFault (motor
   // off) until CONTROLLER_IDLE then CONTROLLER_RUN; silent: it neither sends nor drives (a
@@ -64,12 +89,23 @@ class VirtualJointBoard {
   std::uint32_t fault_word() const noexcept { return fault_word_; }
   double setpoint_Nm() const noexcept { return setpoint_Nm_; }
   double last_setpoint_s() const noexcept { return last_setpoint_s_; }
+  // Setpoints taken in torque mode (applied) and in position mode (stored).
   std::uint64_t setpoints_received() const noexcept { return setpoints_; }
+  std::uint64_t setpoints_stored() const noexcept { return stored_setpoints_; }
+  // Position mode: the reference r (rad) and its rate (rad/s), whether a POSITION_MOVE is under
+  // way, and the integral term I (N m).
+  double position_reference_rad() const noexcept { return ref_rad_; }
+  double position_reference_rate_radps() const noexcept { return ref_rate_radps_; }
+  bool moving() const noexcept { return move_duration_s_ > 0.0; }
+  double position_integral_Nm() const noexcept { return integral_Nm_; }
   const firmware_if::BoardConfig& config() const noexcept { return config_; }
 
  private:
   void status_changed(double now_s) noexcept;
   void send_frame(const firmware_if::CanFrame& f) noexcept;
+  void hold_here() noexcept;  // reference = the last position, no move, integral 0
+  void start_move(double now_s, double target_rad, double speed_radps) noexcept;
+  void advance_reference(double now_s) noexcept;
 
   firmware_if::BoardConfig config_;
   firmware_if::CanTransport* port_;
@@ -81,13 +117,17 @@ class VirtualJointBoard {
   std::uint32_t policy_ = 0, fault_word_ = 0;
   double setpoint_Nm_ = 0.0;
   double last_setpoint_s_ = -1.0;
-  double hold_rad_ = 0.0;
+  double ref_rad_ = 0.0;  // position mode's reference
+  double ref_rate_radps_ = 0.0;
+  double move_from_rad_ = 0.0, move_to_rad_ = 0.0, move_start_s_ = 0.0;
+  double move_duration_s_ = 0.0;  // > 0 while a move is under way
+  double integral_Nm_ = 0.0;
   double q_last_rad_ = 0.0;
   double position_offset_rad_ = 0.0;
   double position_value_rad_ = std::numeric_limits<double>::quiet_NaN();
   bool status_pending_ = false;
   double last_sporadic_s_ = -1e9;
-  std::uint64_t setpoints_ = 0;
+  std::uint64_t setpoints_ = 0, stored_setpoints_ = 0;
   std::array<firmware_if::CanFrame, 32> rx_{};
 };
 
@@ -139,7 +179,8 @@ class VirtualBoardSet {
 
   void send(double now_s, const SensorReadings& readings) noexcept;
   void receive(double now_s) noexcept;
-  // The joint torques the boards apply (the simulator's torque command), from its state.
+  // The joint torques the boards apply (the simulator's torque command), from its state: each
+  // board's control step (once per period).
   const model::JointVector& torque_command(const model::JointVector& q_rad,
                                            const model::JointVector& qdot_radps) noexcept;
 

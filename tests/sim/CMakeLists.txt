@@ -40,3 +40,8 @@ if(TARGET icub-sil AND ICUB_BUILD_SIM_TESTS)
                              ICUB_SIL_PATH="$<TARGET_FILE:icub-sil>")
   add_dependencies(determinism_long_test icub-sil)
 endif()
+
+# The virtual joint board's position mode (POSITION_MOVE, the PID's integral) and the hand-over
+# of setpoints stored in position mode to torque mode, on a one-joint pendulum over a virtual bus.
+icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
+              DEPS icub_sim_boards icub_can_transport LABELS unit)
