@@ -1,7 +1,7 @@
 # sim/: the rigid-body simulator of iCub (Eigen only), its sensors, and, apart from the core,
 # the scenario files (yaml-cpp) and the virtual CAN boards that speak firmware_if's protocol.
 icub_add_library(icub_sim
-  SOURCES simulator.cpp contact.cpp posture_hold.cpp sensors.cpp model_mismatch.cpp fall_detector.cpp
+  SOURCES simulator.cpp crane.cpp contact.cpp posture_hold.cpp sensors.cpp model_mismatch.cpp fall_detector.cpp
   DEPS icub_model)
 
 find_package(yaml-cpp REQUIRED)

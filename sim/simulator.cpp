@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "model/centroidal.hpp"
 #include "model/kinematics.hpp"
 
 namespace icub::sim {
@@ -29,7 +30,7 @@ void integrate_configuration(model::ConfigVector& q, const model::VelocityVector
 }  // namespace
 
 Simulator::Simulator(const model::Model& model, const SimConfig& config)
-    : model_(model), config_(config) {
+    : model_(model), config_(config), crane_(config.crane) {
   if (!config_.gravity) model_.gravity_W.setZero();
   damping_Nmsprad_ = config_.joints.damping_from_urdf
                          ? model_.damping_Nmsprad
@@ -42,6 +43,7 @@ void Simulator::reset(const model::ConfigVector& q, const model::VelocityVector&
   state_.q = q;
   state_.v = v;
   f_ext_W_ = {};
+  crane_.detach();
   model::forward_kinematics(model_, data_, q, v);
   data_.a = {};  // no stale accelerations from a previous run before the first step
 }
@@ -62,16 +64,35 @@ void Simulator::reset_standing(const model::JointVector& q_joints) noexcept {
                           model::frame_pose(data_, model::Frame::kRightSole).p);
   double z_min = 1e9;
   for (int k = 0; k < kNumContacts; ++k) {
-    const model::Se3& X = model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(k / 4)));
+    const model::Se3& X =
+        model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(k / 4)));
     z_min = std::min(z_min, X.act(contact_corner(k)).z());
   }
   q.head<3>() -= Vec3(mid.x(), mid.y(), z_min);
   reset(q, model::VelocityVector::Zero());
 }
 
+void Simulator::reset_hanging(const model::JointVector& q_joints, double clearance_m) noexcept {
+  reset_standing(q_joints);
+  model::ConfigVector q = state_.q;
+  q.z() += clearance_m;
+  reset(q, model::VelocityVector::Zero());
+  model::center_of_mass(model_, data_);
+  const model::Frame chest = model::Frame::kChest;
+  const int b = model_.frame_body[model::index(chest)];
+  const model::Se3& X_WB = data_.X_WB[b];
+  const Vec3 p_WChest = X_WB.act(model_.X_AF[model::index(chest)].p);
+  const Vec3 p_W(data_.p_WCom.x(), data_.p_WCom.y(), p_WChest.z() + config_.crane.attach_height_m);
+  const Vec3 r_A = X_WB.R.transpose() * (p_W - X_WB.p);
+  // The static stretch: the rope carries the weight.
+  const double weight_N = -model_.total_mass_kg * model_.gravity_W.z();
+  const double length =
+      config_.crane.rest_length_m + std::max(0.0, weight_N) / config_.crane.stiffness_Npm;
+  crane_.attach(b, r_A, p_W + Vec3(0.0, 0.0, length));
+}
+
 void Simulator::set_torque_command(const model::JointVector& tau_Nm) noexcept {
-  state_.tau_command_Nm =
-      tau_Nm.cwiseMax(-model_.torque_limit_Nm).cwiseMin(model_.torque_limit_Nm);
+  state_.tau_command_Nm = tau_Nm.cwiseMax(-model_.torque_limit_Nm).cwiseMin(model_.torque_limit_Nm);
 }
 
 bool Simulator::add_push(const Push& push) noexcept {
@@ -126,6 +147,13 @@ void Simulator::physics_step(double dt) noexcept {
     const Vec3 p_W = data_.X_WB[p.body].act(model_.R_BA[p.body].transpose() * p.p_BPoint);
     f_ext_W_[p.body] += model::Force{f, p_W.cross(f)};
     state_.push_force_W += f;
+  }
+
+  // The crane's rope and harness (only when hung on it).
+  if (crane_.attached()) {
+    const model::Force w = crane_.step(data_, dt);
+    f_ext_W_[crane_.body()] += w;
+    state_.crane_force_W = w.f;
   }
 
   // Actuators: exact first-order lag towards the saturated command, advanced over this step

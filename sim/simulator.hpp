@@ -13,6 +13,7 @@
 #include "model/data.hpp"
 #include "model/foot_geometry.hpp"
 #include "sim/contact.hpp"
+#include "sim/crane.hpp"
 #include "sim/push.hpp"
 #include "sim/sim_config.hpp"
 
@@ -25,13 +26,14 @@ inline constexpr int kMaxPushes = 8;
 struct SimState {
   double time_s = 0.0;
   model::ConfigVector q = model::neutral_configuration();
-  model::VelocityVector v = model::VelocityVector::Zero();   // mixed
-  model::VelocityVector vdot = model::VelocityVector::Zero();// mixed, last physics step
-  model::JointVector tau_command_Nm = model::JointVector::Zero();  // saturated command
-  model::JointVector tau_actuator_Nm = model::JointVector::Zero();// torque the actuators apply
-  model::JointVector tau_friction_Nm = model::JointVector::Zero();// damping + Coulomb + stops
-  std::array<ContactPoint, kNumContacts> contacts{};          // left corners 0-3, right 4-7
-  model::Vec3 push_force_W = model::Vec3::Zero();  // pushes' mean force over the last sub-step, N
+  model::VelocityVector v = model::VelocityVector::Zero();          // mixed
+  model::VelocityVector vdot = model::VelocityVector::Zero();       // mixed, last physics step
+  model::JointVector tau_command_Nm = model::JointVector::Zero();   // saturated command
+  model::JointVector tau_actuator_Nm = model::JointVector::Zero();  // torque the actuators apply
+  model::JointVector tau_friction_Nm = model::JointVector::Zero();  // damping + Coulomb + stops
+  std::array<ContactPoint, kNumContacts> contacts{};                // left corners 0-3, right 4-7
+  model::Vec3 push_force_W = model::Vec3::Zero();   // pushes' mean force over the last sub-step, N
+  model::Vec3 crane_force_W = model::Vec3::Zero();  // rope + harness on the chest, last sub-step, N
 };
 
 class Simulator {
@@ -39,17 +41,26 @@ class Simulator {
   // model: the plant's model (possibly perturbed from the controller's, see model_mismatch.hpp).
   Simulator(const model::Model& model, const SimConfig& config);
 
-  // Initial state; clears contacts, actuator states and pushes' history.
+  // Initial state; clears contacts, actuator states and pushes' history, and unhooks the crane.
   void reset(const model::ConfigVector& q, const model::VelocityVector& v) noexcept;
   // Places the robot so that the lower foot's contact plane touches z = 0 (feet flat when the
   // posture puts the soles parallel to the ground) and resets with zero velocity.
   void reset_standing(const model::JointVector& q_joints) noexcept;
+  // As reset_standing, then raised by clearance_m and hung on the crane (SimConfig::crane must be
+  // enabled, else it is reset_standing raised): the harness point attach_height_m above the chest
+  // frame's origin and straight above the CoM (so that the robot hangs level), the hook straight
+  // above it at the rope's rest length plus the stretch that carries the weight.
+  void reset_hanging(const model::JointVector& q_joints, double clearance_m) noexcept;
 
   // Joint torque setpoints, N m, joint order; saturated at model.torque_limit_Nm.
   void set_torque_command(const model::JointVector& tau_Nm) noexcept;
   // Adds a push; returns false when kMaxPushes are already scheduled.
   bool add_push(const Push& push) noexcept;
   void clear_pushes() noexcept { num_pushes_ = 0; }
+
+  // The crane (attached after reset_hanging; lower() it, read its tension).
+  Crane& crane() noexcept { return crane_; }
+  const Crane& crane() const noexcept { return crane_; }
 
   // Advances one controller period.
   void step() noexcept;
@@ -72,6 +83,7 @@ class Simulator {
 
   model::Model model_;
   SimConfig config_;
+  Crane crane_;
   model::Data data_;
   SimState state_;
   model::BodyForces f_ext_W_{};

@@ -45,3 +45,7 @@ endif()
 # of setpoints stored in position mode to torque mode, on a one-joint pendulum over a virtual bus.
 icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
               DEPS icub_sim_boards icub_can_transport LABELS unit)
+
+# The start-up crane (sim/crane.hpp): hanging at rest, lowering onto the feet, determinism, off by
+# default bit for bit, configuration errors.
+icub_add_test(crane_test SOURCES crane_test.cpp DEPS icub_sim LABELS unit)
