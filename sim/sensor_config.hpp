@@ -5,6 +5,7 @@
 // same seed, same readings, and changing one channel's noise leaves the others' draws unchanged.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 namespace icub::sim {
@@ -37,6 +38,11 @@ struct SensorConfig {
   ChannelNoise ft_force_N{0.5, 0.0, 0.0};
   ChannelNoise ft_torque_Nm{0.02, 0.0, 0.0};
   FtMeasureDirection ft_measure_direction = FtMeasureDirection::kChildToParent;
+  // Constant offsets of the foot F/T readings, per foot (left, right) and axis, sensor frame, on
+  // top of the channels' bias (which is one value for every axis): distinct offsets that the crane
+  // start-up's calibration must recover. Zero by default.
+  std::array<std::array<double, 3>, 2> ft_force_offset_N{};
+  std::array<std::array<double, 3>, 2> ft_torque_offset_Nm{};
   // IMU on imu_frame.
   ChannelNoise imu_orientation_rad{0.001, 0.0, 0.0};  // small-angle noise per axis (quantum unused)
   ChannelNoise imu_gyro_radps{0.002, 0.0, 0.0};

@@ -70,6 +70,18 @@ SensorModel::SensorModel(const model::Model& plant_model, const SensorConfig& co
   check_channel(config.imu_orientation_rad, "imu_orientation_rad");
   check_channel(config.imu_gyro_radps, "imu_gyro_radps");
   check_channel(config.imu_accel_mps2, "imu_accel_mps2");
+  for (const auto* offsets : {&config.ft_force_offset_N, &config.ft_torque_offset_Nm}) {
+    for (const std::array<double, 3>& foot : *offsets) {
+      for (const double x : foot) {
+        if (!std::isfinite(x)) {
+          throw std::invalid_argument(
+              std::string("SensorConfig.") +
+              (offsets == &config.ft_force_offset_N ? "ft_force_offset_N" : "ft_torque_offset_Nm") +
+              ": expected finite offsets (N, N m)");
+        }
+      }
+    }
+  }
   if (!std::isfinite(config.imu_heading_rad)) {
     throw std::invalid_argument("SensorConfig.imu_heading_rad: expected a finite angle (rad)");
   }
@@ -196,10 +208,17 @@ void SensorModel::sample(const Simulator& sim, SensorReadings& out) noexcept {
   for (int j = 0; j < kNj; ++j)
     out.joint_torque_Nm[j] = joint_torque_.apply(truth_.joint_torque_Nm[j]);
   for (int f = 0; f < 2; ++f) {
-    for (int i = 0; i < 3; ++i)
-      out.foot_ft[f].force_N[i] = ft_force_.apply(truth_.foot_ft[f].force_N[i]);
-    for (int i = 0; i < 3; ++i)
-      out.foot_ft[f].torque_Nm[i] = ft_torque_.apply(truth_.foot_ft[f].torque_Nm[i]);
+    // (truth + 0) + draw is truth + draw bit for bit: zero offsets change nothing.
+    const auto u = static_cast<std::size_t>(f);
+    for (int i = 0; i < 3; ++i) {
+      out.foot_ft[f].force_N[i] = ft_force_.apply(
+          truth_.foot_ft[f].force_N[i] + config_.ft_force_offset_N[u][static_cast<std::size_t>(i)]);
+    }
+    for (int i = 0; i < 3; ++i) {
+      out.foot_ft[f].torque_Nm[i] =
+          ft_torque_.apply(truth_.foot_ft[f].torque_Nm[i] +
+                           config_.ft_torque_offset_Nm[u][static_cast<std::size_t>(i)]);
+    }
   }
 
   // Orientation: R_EI Exp(delta), delta = bias + noise per axis of the IMU frame.

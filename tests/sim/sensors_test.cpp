@@ -653,6 +653,42 @@ TEST(SensorModel, SameSeedSameBitsOtherSeedOtherBits) {
   EXPECT_EQ(differ, 1000);
 }
 
+TEST(SensorModel, PerAxisFtOffsetsAddToTheReadings) {
+  // Same seed, same noise draws: the readings differ by the offsets exactly (up to rounding).
+  const model::Model& m = model::icub_model();
+  Simulator sim(m, SimConfig{});
+  sim.reset_standing(model::home_posture_rad());
+  PostureHold hold(m, model::home_posture_rad());
+  SensorConfig c;
+  SensorModel plain(m, c);
+  c.ft_force_offset_N = {{{1.5, -2.0, 7.0}, {-3.0, 0.5, -4.5}}};
+  c.ft_torque_offset_Nm = {{{0.1, -0.2, 0.03}, {0.05, 0.4, -0.15}}};
+  SensorModel offset(m, c);
+  SensorReadings a, b;
+  stand(sim, hold, 10);
+  plain.sample(sim, a);
+  offset.sample(sim, b);
+  for (int f = 0; f < 2; ++f) {
+    const auto u = static_cast<std::size_t>(f);
+    for (int i = 0; i < 3; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      EXPECT_NEAR(b.foot_ft[u].force_N[i] - a.foot_ft[u].force_N[i], c.ft_force_offset_N[u][k],
+                  1e-9);
+      EXPECT_NEAR(b.foot_ft[u].torque_Nm[i] - a.foot_ft[u].torque_Nm[i],
+                  c.ft_torque_offset_Nm[u][k], 1e-9);
+    }
+  }
+  EXPECT_EQ(a.joint_torque_Nm, b.joint_torque_Nm) << "nothing else changes";
+  c.ft_torque_offset_Nm[1][2] = std::nan("");
+  try {
+    const SensorModel bad(m, c);
+    FAIL() << "a NaN offset accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("SensorConfig.ft_torque_offset_Nm"), std::string::npos)
+        << e.what();
+  }
+}
+
 // --- real-time
 // ---------------------------------------------------------------------------------------
 
