@@ -10,13 +10,19 @@
 //   end_period(t + T)     the boards' torques (from the setpoints they held during the period)
 //                         -> Simulator::step to t + T -> the boards take what arrived
 //                         (VirtualBoardSet::receive(t + T), applied from t + T on) -> samples
-// Until the host's first torque setpoints have reached the boards the robot hangs on the crane:
-// the simulator gets the gravity-compensated posture hold of sim/posture_hold.hpp (the labs'
-// position-control phase), not the boards' torques.
-//
-// The constructor configures (allocates): the robot standing in the home posture at static
-// equilibrium, one period on the crane, sampled (time() is then one period). begin_period and
-// end_period are noexcept and heap-free.
+// Two starts:
+// - standing (the default): until the host's first torque setpoints have reached the boards the
+//   simulator gets the gravity-compensated posture hold of sim/posture_hold.hpp (a stand-in for
+//   the labs' crane and position-control phase, called "on the crane" here), not the boards'
+//   torques. The constructor puts the robot standing in the home posture at static equilibrium.
+// - hanging (PlantNodeConfig::start_hanging): the crane start-up of DESIGN.md section 7 with the
+//   simulator's crane (sim/crane.hpp): the robot hangs with its soles clearance_m above the
+//   ground, in initial_posture_rad, at rest; the simulator gets the boards' torques from the
+//   first period (the boards start idle: limp joints, as at power-on). The host homes the joints
+//   in position mode (POSITION_MOVE), then the operator lowers the crane (lower_crane) until the
+//   feet carry the weight.
+// Either way the constructor configures (allocates) and runs one period, sampled (time() is then
+// one period). begin_period, end_period and lower_crane are noexcept and heap-free.
 #pragma once
 
 #include <array>
@@ -33,11 +39,25 @@
 
 namespace icub::hil {
 
+// The home posture with the hips and knees 6 deg more flexed, so that homing visibly moves them.
+model::JointVector hanging_start_posture_rad() noexcept;
+
+struct StartHanging {
+  bool enabled = false;       // off: the standing start
+  double clearance_m = 0.05;  // the lowest sole corner above the ground, m (>= 0)
+  model::JointVector initial_posture_rad = hanging_start_posture_rad();  // inside the limits
+};
+
 struct PlantNodeConfig {
-  sim::SimConfig sim;
+  sim::SimConfig sim;  // start_hanging enables sim.crane (its other fields apply)
   sim::SensorConfig sensors;
   sim::VirtualBoardParams boards;
+  StartHanging start_hanging;
 };
+
+// The crane start-up's plant: hanging, the boards' stiffer position PID of the start-up
+// (sim::kCranePosition*), everything else as PlantNodeConfig{}.
+PlantNodeConfig hanging_plant_config();
 
 class PlantNode {
  public:
@@ -55,7 +75,16 @@ class PlantNode {
 
   // The simulator's time, s (the start of the next period).
   double time_s() const noexcept { return sim_.state().time_s; }
+  // The standing start's posture hold is on (always false when started hanging).
   bool on_crane() const noexcept { return on_crane_; }
+  bool started_hanging() const noexcept { return hanging_; }
+  // The crane (started hanging): the operator lowers the hook at speed_mps (> 0) until the rope is
+  // slack by its margin (false: not hanging or a bad speed); the rope's state of the last sub-step.
+  bool lower_crane(double speed_mps) noexcept { return sim_.crane().lower(speed_mps); }
+  bool crane_lowering() const noexcept { return sim_.crane().lowering(); }
+  bool crane_slack() const noexcept { return sim_.crane().slack(); }
+  double crane_tension_N() const noexcept { return sim_.crane().tension_N(); }
+  double crane_hook_height_m() const noexcept { return sim_.crane().hook_height_m(); }
   std::int64_t crane_cycles() const noexcept { return crane_cycles_; }
   // Joint boards that took a new torque setpoint in the last end_period.
   int boards_with_new_setpoint() const noexcept { return new_setpoints_; }
@@ -74,6 +103,7 @@ class PlantNode {
   sim::VirtualBoardSet boards_;
   sim::SensorReadings readings_;
   model::JointVector tau_ = model::JointVector::Zero();
+  bool hanging_ = false;
   bool on_crane_ = true;
   std::int64_t crane_cycles_ = 0;
   std::array<std::uint64_t, model::kNumJoints> setpoints_{};  // per joint board

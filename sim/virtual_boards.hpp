@@ -45,12 +45,17 @@ struct VirtualBoardParams {
   double position_integral_limit_Nm = 0.0;  // |I| at most this, N m
 };
 
-// The crane start-up's position PID (hil::PlantNodeConfig::start_hanging sets them): with the
-// robot hanging, the integral takes the gravity loads (about 1-5 N m at the hips, shoulders and
-// torso) in about kp / ki = 1 s, and the hold is within 0.3 deg. Stable with margin: for a joint
-// of inertia J (up to about 2.5 kg m^2: the torso pitch swinging the lower body) the PID is stable
-// while ki < (kd + URDF damping) kp / J = 240 N m/(rad s).
-inline constexpr double kCranePositionKi_Nmpradps = 100.0;
+// The crane start-up's position PID (hil::hanging_plant_config sets it), stiffer than the
+// default: standing in position mode after the landing, the two ankles hold the robot as an
+// inverted pendulum, 2 kp against m g h = 33 kg 9.81 m/s^2 0.55 m = 178 N m/rad (at kp = 100 it
+// tips over; at 500 the legs sag 0.2 deg). Hanging, the integral takes the gravity loads (1-5 N m
+// at the hips, shoulders and torso): the hold is within 0.1 deg 3 s after homing (0.3 deg
+// documented). Stable with margin: a joint of inertia J (up to 2.5 kg m^2, the torso pitch
+// swinging the lower body) needs ki < (kd + URDF damping) kp / J = 2200; standing on the ankles
+// (J = m h^2 = 10 kg m^2) kd (2 kp - m g h) > J 2 ki holds 5x over.
+inline constexpr double kCranePositionKp_Nmprad = 500.0;
+inline constexpr double kCranePositionKd_Nmsprad = 10.0;
+inline constexpr double kCranePositionKi_Nmpradps = 200.0;
 inline constexpr double kCranePositionIntegralLimit_Nm = 20.0;  // above the hanging loads
 
 class VirtualJointBoard {

@@ -141,3 +141,7 @@ if(TARGET icub-sil)
   set_tests_properties(SilPaced.ThePaperExperimentRecovers PROPERTIES LABELS paced TIMEOUT 120
                        RUN_SERIAL TRUE)
 endif()
+
+# The plant's hanging start (the crane start-up) over the default topology's virtual buses with a
+# hand-written host: homing by POSITION_MOVE, lowering onto the feet; the standing start kept.
+icub_add_test(plant_node_test SOURCES plant_node_test.cpp DEPS icub_hil_can_loop LABELS sim)
