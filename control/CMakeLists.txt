@@ -6,6 +6,7 @@ icub_add_library(icub_control
     controller.cpp
     estimator.cpp
     foot_placement.cpp
+    ft_calibration.cpp
     leg_ik.cpp
     step_trigger.cpp
     swing_trajectory.cpp

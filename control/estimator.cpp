@@ -6,7 +6,6 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 
 #include "control/command.hpp"
 #include "model/centroidal.hpp"
@@ -22,7 +21,6 @@ namespace {
 
 constexpr std::array<model::Frame, 2> kFtFrames = {model::Frame::kLeftFootFt,
                                                    model::Frame::kRightFootFt};
-constexpr std::array<const char*, 2> kFtSensorNames = {"l_foot_ft_sensor", "r_foot_ft_sensor"};
 
 void require(bool ok, const char* field, const char* expected) {
   if (!ok) {
@@ -93,22 +91,7 @@ Estimator::Estimator(const model::Model& model, const EstimatorConfig& config)
   }
 
   // The loads below the foot F/T sensors.
-  for (int f = 0; f < 2; ++f) {
-    const model::RawFtSensor* raw = nullptr;
-    for (int i = 0; i < model::generated::kNumFtSensors; ++i) {  // NOLINT(modernize-loop-convert)
-      if (std::string_view(kFtSensorNames[f]) == model::generated::kFtSensors[i].name) {
-        raw = &model::generated::kFtSensors[i];
-      }
-    }
-    if (raw == nullptr || raw->body != model.frame_body[model::index(kFtFrames[f])]) {
-      throw std::invalid_argument(std::string("model::generated::kFtSensors: expected ") +
-                                  kFtSensorNames[f] +
-                                  " on the body of its foot_ft frame (regenerate with the default "
-                                  "--ft-sensors)");
-    }
-    load_[f].mass_kg = raw->mass;
-    load_[f].p_SCom = Vec3(raw->p_SCom[0], raw->p_SCom[1], raw->p_SCom[2]);
-  }
+  for (int f = 0; f < 2; ++f) load_[f] = foot_ft_load(model, static_cast<model::Foot>(f));
 
   // Each section's pole sits at cutoff / sqrt(sqrt(2) - 1), so that the cascade is -3 dB at the
   // cutoff; exact discretisation of the pole.
@@ -328,10 +311,10 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   for (int f = 0; f < 2; ++f) {
     FootEstimate& foot = state_.feet[f];
     const model::Se3& X_BS = model::frame_pose(data_B_, kFtFrames[f]);
-    const Vec3 weight_B = load_[f].mass_kg * g_B;
-    const Vec3 force_B = X_BS.R * ft_force_S_[f] - weight_B;
-    const Vec3 torque_S_B =
-        X_BS.R * ft_torque_S_[f] - (X_BS.R * load_[f].p_SCom).cross(weight_B);  // about S
+    // The load's weight, base axes, about S (what the F/T of a free foot reads).
+    const FtWrench load_B = load_weight_wrench(load_[f].mass_kg, X_BS.R * load_[f].p_SCom, g_B);
+    const Vec3 force_B = X_BS.R * ft_force_S_[f] - load_B.force_N;
+    const Vec3 torque_S_B = X_BS.R * ft_torque_S_[f] - load_B.torque_Nm;  // about S
     p_BContact[f] = X_BSole[f].act(Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m));
     const Vec3 torque_B = torque_S_B + (X_BS.p - p_BContact[f]).cross(force_B);
     const Vec3 force_sole = X_BSole[f].R.transpose() * force_B;

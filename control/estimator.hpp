@@ -45,7 +45,9 @@
 //   anchors did, by 5.5 mm while the CoM moved over one foot).
 // - Feet: contact wrench = F/T reading (child_to_parent, sensor frame) rotated to world minus the
 //   weight wrench of the load below the sensor (model::generated::kFtSensors; dynamics of that
-//   0.38 kg neglected), moved to the contact point below the sole origin on the contact plane.
+//   0.38 kg neglected; control/ft_calibration.hpp's load_weight_wrench, the formula that also
+//   predicts a free foot's reading for the offset calibration), moved to the contact point below
+//   the sole origin on the contact plane.
 //   Contact: normal force above contact_on_N turns on, below contact_off_N turns off.
 // - CoM, its velocity (model::centroidal_bias), ICP from the ground projection of the CoM with
 //   z0 measured from the contact plane under the feet in contact (last one kept in flight).
@@ -61,6 +63,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/ft_calibration.hpp"
 #include "control/sensor_state.hpp"
 #include "model/data.hpp"
 #include "model/foot_geometry.hpp"
@@ -157,11 +160,6 @@ class Estimator {
   double joint_velocity_delay_s() const noexcept;
 
  private:
-  struct FtLoad {
-    double mass_kg = 0.0;
-    model::Vec3 p_SCom = model::Vec3::Zero();  // load CoM, sensor frame, m
-  };
-
   void accept_inputs(const SensorState& sensors) noexcept;
   void update_orientation(const Eigen::Quaterniond& q_BI,
                           const Eigen::Quaterniond& q_BHeadingSole) noexcept;

@@ -29,6 +29,10 @@ icub_add_test(whole_body_torques_test SOURCES whole_body_torques_test.cpp DEPS i
 icub_add_test(estimator_test SOURCES estimator_test.cpp DEPS icub_control icub_sim icub_sim_scenario
               LABELS unit)
 
+# The foot F/T offset calibration of the crane start-up on synthetic sequences from the model:
+# offsets recovered, tilted base, a loaded foot, motion and bad sources refused, no heap, the
+# estimator's free-foot wrench after the correction.
+icub_add_test(ft_calibration_test SOURCES ft_calibration_test.cpp DEPS icub_control LABELS unit)
 
 # The balancing controller around the simulator (label sim: seconds of simulated time).
 icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim icub_sim_scenario
