@@ -72,6 +72,7 @@ bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
 // Configure-time checks; the estimator checks its own section.
 void validate(const ControllerConfig& c) {
   require(finite_pos(c.period_s), "period_s", "> 0 (s)");
+  require(finite_nonneg(c.gain_ramp_s), "gain_ramp_s", ">= 0 (s; 0: no ramp)");
   require(std::abs(c.period_s - c.estimator.period_s) < 1e-12, "estimator.period_s",
           "equal to period_s");
   const ContactParameters& p = c.contact;
@@ -163,6 +164,19 @@ void validate(const ControllerConfig& c) {
           "> 0");
 }
 
+// Gains times the ramp's scale s (ControllerConfig::gain_ramp_s). Each gain times s, so that
+// s = 1 gives the configured values bit for bit.
+MomentumGains scaled(MomentumGains g, double s) noexcept {
+  g.com_kp_1ps2 *= s;
+  g.com_kd_1ps *= s;
+  g.com_ki_1ps3 *= s;
+  g.angular_kd_1ps *= s;
+  g.base_orientation_kp_Nmprad *= s;
+  g.base_orientation_kp_two_feet_Nmprad *= s;
+  g.angular_ki_1ps2 *= s;
+  return g;
+}
+
 // The legs are the last 12 joints (model::kJointNames: torso 3, arms 4 + 4, legs 6 + 6).
 model::JointVector posture_weights(const PosturalGains& g) noexcept {
   model::JointVector w = model::JointVector::Constant(g.weight_upper_body);
@@ -182,6 +196,9 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
       step_swing_(config.step.swing),
       leg_ik_(model),
       com_filter_(config.step.com_filter_duration_s, config.period_s) {
+  if (config.gain_ramp_s > 0.0) {
+    gain_ramp_ticks_ = std::max(1L, std::lround(config.gain_ramp_s / config.period_s));
+  }
   activate();
 }
 
@@ -204,6 +221,7 @@ void Controller::activate() noexcept {
   command_ = Command{};
   diag_ = ControllerDiagnostics{};
   tick_ = 0;
+  gain_scale_ = gain_ramp_ticks_ > 0 ? 0.0 : 1.0;
   phase_start_tick_ = 0;
   one_foot_requested_ = false;
   safe_stop_requested_ = false;
@@ -332,7 +350,7 @@ void Controller::update_references() noexcept {
       if (est.ready) enter(Phase::kTwoFeetBalance);
       break;
     case Phase::kTwoFeetBalance:
-      if (one_foot_requested_) {
+      if (one_foot_requested_ && !ramping()) {
         one_foot_requested_ = false;
         com_shift_.from = diag_.p_WCom_ref;
         com_shift_.to = com_over_left_foot();
@@ -540,14 +558,16 @@ bool Controller::balance() noexcept {
   const model::VelocityVector& h = model::nonlinear_effects(model_, data_, est.q, est.v);
 
   // Desired momentum rate (gravity included: it is the total rate the wrenches must produce).
-  const MomentumGains& mg = config_.momentum;
+  // The integrals take the scaled errors: no wind-up while the gains ramp up.
+  const double gs = gain_scale_;
+  const MomentumGains mg = scaled(config_.momentum, gs);
   const model::Vec3 com_error = diag_.p_WCom_ref - est.p_WCom;
-  com_error_integral_ += com_error * dt;
+  com_error_integral_ += gs * com_error * dt;
   diag_.hdot_desired_W.head<3>() =
       mass * (diag_.a_WCom_ref + mg.com_kd_1ps * (diag_.v_WCom_ref - est.v_WCom) +
               mg.com_kp_1ps2 * com_error + mg.com_ki_1ps3 * com_error_integral_);
   const model::Vec3 h_ang = data_.h_G.tail<3>();
-  h_ang_integral_ += h_ang * dt;
+  h_ang_integral_ += gs * h_ang * dt;
   const model::Mat3 R_WB =
       Eigen::Quaterniond(est.q[6], est.q[3], est.q[4], est.q[5]).toRotationMatrix();
   double k_orientation = mg.base_orientation_kp_Nmprad;
@@ -619,9 +639,9 @@ bool Controller::balance() noexcept {
   for (int i = 0; i < 2; ++i) {
     if (!feet[i].active) continue;
     const ContactFeedbackGains& cg = config_.contact_feedback;
-    a_des.segment<6>(6 * i) = -cg.kd_1ps * v_Sole[i];
+    a_des.segment<6>(6 * i) = -(gs * cg.kd_1ps) * v_Sole[i];
     a_des.segment<3>(6 * i + 3) +=
-        cg.kp_1ps2 * rotation_error(contact_orientation_ref_[i], X_WSole[i].R);
+        (gs * cg.kp_1ps2) * rotation_error(contact_orientation_ref_[i], X_WSole[i].R);
   }
   if (swinging) {
     model::Vec3 p_ref, v_ref, a_ref;
@@ -655,7 +675,8 @@ bool Controller::balance() noexcept {
   const auto qj = est.q.tail<model::kNumJoints>();
   const auto vj = est.v.tail<model::kNumJoints>();
   const PosturalGains& pg = config_.postural;
-  const model::JointVector qddot_posture = -pg.kp_1ps2 * (qj - q_posture_ref_) - pg.kd_1ps * vj;
+  const model::JointVector qddot_posture =
+      -(gs * pg.kp_1ps2) * (qj - q_posture_ref_) - (gs * pg.kd_1ps) * vj;
   constexpr int nj = model::kNumJoints;
   model::JointVector tau0 = h.tail<nj>();
   tau0.noalias() -= J.rightCols<nj>().transpose() * f_W;
@@ -664,7 +685,7 @@ bool Controller::balance() noexcept {
   model::JointVector tau;
   if (!torques_.compute(M, h, J, Jdot_v, f_W, a_des, tau0, tau)) return false;
   // Viscous friction compensation on the legs only (see FrictionCompensation).
-  tau.tail<12>() += config_.friction.viscous_fraction *
+  tau.tail<12>() += (gs * config_.friction.viscous_fraction) *
                     model_.damping_Nmsprad.tail<12>().cwiseProduct(vj.tail<12>());
   diag_.tau_unsaturated_Nm = tau;
   command_.tau_Nm = tau;
@@ -687,6 +708,8 @@ const Command& Controller::update(const SensorState& sensors) noexcept {
   const EstimatedState& est = estimator_.state();
   const SafetyConfig& safety = config_.safety;
   command_.faults |= est.faults;
+  // The gain ramp's scale for this tick: 0 on the first tick after activate(), 1 at the end.
+  gain_scale_ = min_jerk(static_cast<double>(tick_), static_cast<double>(gain_ramp_ticks_)).s;
 
   if (!initialised_) {
     com_initial_W_ = est.p_WCom;

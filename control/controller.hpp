@@ -69,7 +69,8 @@ class Controller {
   void activate() noexcept;
   const Command& update(const SensorState& sensors) noexcept;
 
-  // Two-feet balance -> CoM over the left foot -> unload -> lift -> one-foot balance.
+  // Two-feet balance -> CoM over the left foot -> unload -> lift -> one-foot balance. Taken once
+  // the gain ramp (ControllerConfig::gain_ramp_s) has ended.
   void request_one_foot_balance() noexcept { one_foot_requested_ = true; }
   void request_safe_stop() noexcept { safe_stop_requested_ = true; }
   // In two-feet balance, the CoM reference is the initial CoM plus this offset (world, m, m/s,
@@ -91,6 +92,12 @@ class Controller {
   // outlive its use.
   void set_tick_observer(TickObserver* observer) noexcept { tick_observer_ = observer; }
 
+  // The feedback gains' scale of the last update() (ControllerConfig::gain_ramp_s), in [0, 1]:
+  // 0 on the first tick after activate() with a ramp (that command is the gravity compensation,
+  // the host's first torque setpoints), 1 once the ramp is over and always without one. Before
+  // the first update(): 0 with a ramp, 1 without.
+  double gain_scale() const noexcept { return gain_scale_; }
+  bool ramping() const noexcept { return gain_scale_ < 1.0; }
   Phase phase() const noexcept { return command_.phase; }
   const Command& command() const noexcept { return command_; }
   const EstimatedState& estimate() const noexcept { return estimator_.state(); }
@@ -124,6 +131,8 @@ class Controller {
 
   // State machine.
   long tick_ = 0;
+  long gain_ramp_ticks_ = 0;  // ControllerConfig::gain_ramp_s in periods (0: no ramp)
+  double gain_scale_ = 1.0;
   long phase_start_tick_ = 0;
   bool one_foot_requested_ = false;
   bool safe_stop_requested_ = false;

@@ -162,6 +162,19 @@ struct SafetyConfig {
 
 struct ControllerConfig {
   double period_s = 0.001;
+  // Activation gain ramp (crane start-up, DESIGN.md section 7), s; 0: off, the gains at full from
+  // activate(). > 0: the feedback gains scale by s(t) = 10 u^3 - 15 u^4 + 6 u^5, u = t /
+  // gain_ramp_s from activate() (Controller::gain_scale()), rounded to whole periods: at s = 0 the
+  // command is the feed-forward alone, gravity compensation of the standing robot with the
+  // contact wrenches the QP distributes, so the switch to torque mode does not jump; the profile's
+  // zero slope at both ends gives no kink in the torques' rate either. Scaled: the CoM PID, the
+  // angular-momentum damping and integral, the base-orientation stiffness, the postural PD, the
+  // soles' contact feedback and the viscous friction compensation (it cancels the joints' own
+  // damping, the only damping left while the gains are low). Not scaled: the references'
+  // feed-forward, the swing gains (no swing during the ramp) and the safe stop's hold. A one-foot
+  // request (and so stepping) waits until the ramp has ended: stepping needs the full gains, and a
+  // push during the ramp is a fault case the fall detection handles.
+  double gain_ramp_s = 0.0;
   EstimatorConfig estimator;
   ContactParameters contact;
   MomentumGains momentum;

@@ -75,7 +75,7 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   const std::string path = "experiment";
   r.check_map(n, path,
               {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
-               "trigger_angular_momentum_gain", "settle_s", "max_duration_s"});
+               "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
   optional(n, "one_foot_at_s",
            [&](auto& x) { e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s"); });
   optional(n, "rate_hz", [&](const YAML::Node& x) {
@@ -102,6 +102,11 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   });
   optional(n, "trigger_angular_momentum_gain", [&](auto& x) {
     e.trigger_angular_momentum_gain = r.non_negative(x, path + ".trigger_angular_momentum_gain");
+  });
+  optional(n, "gain_ramp_s", [&](const YAML::Node& x) {
+    e.gain_ramp_s = r.non_negative(x, path + ".gain_ramp_s");
+    if (!std::isfinite(e.gain_ramp_s))
+      r.fail(x, path + ".gain_ramp_s", Reader::describe(x), "a finite number >= 0 (s)");
   });
   optional(n, "settle_s", [&](auto& x) { e.settle_s = r.positive(x, path + ".settle_s"); });
   optional(n, "max_duration_s",
@@ -133,6 +138,7 @@ control::ControllerConfig experiment_controller_config(const PushExperiment& e) 
   c.step.model = e.placement_model;
   c.step.swing.step_time_s = e.step_time_s;
   c.step.trigger_angular_momentum_gain = e.trigger_angular_momentum_gain;
+  c.gain_ramp_s = e.gain_ramp_s;
   return c;
 }
 

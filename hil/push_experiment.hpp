@@ -24,6 +24,8 @@
 //     placement_model: flip         # flip (eq. 8, every tick) or lip (eq. 7, at the trigger)
 //     step_time_s: 0.55             # T, s
 //     trigger_angular_momentum_gain: 1   # control::StepConfig's (>= 0; 0: the ICP alone)
+//     gain_ramp_s: 0                # control::ControllerConfig's activation gain ramp, s
+//                                   # (finite, >= 0; 0: off; one_foot_at_s waits for its end)
 //     settle_s: 2.0                 # rest is judged this long after touchdown, s
 //     max_duration_s: 30            # the run never goes longer, s
 //
@@ -60,6 +62,7 @@ struct PushExperiment {
   control::PlacementModel placement_model = control::PlacementModel::kFlip;
   double step_time_s = 0.55;
   double trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
+  double gain_ramp_s = control::ControllerConfig{}.gain_ramp_s;
   double settle_s = 2.0;
   double max_duration_s = 30.0;
   sim::Scenario scenario;  // simulator, sensors (seed), mismatch, fall thresholds
@@ -69,7 +72,8 @@ struct PushExperiment {
 PushExperiment load_push_experiment(const std::string& path);
 PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source);
 
-// The controller configuration the experiment runs (its rate's profile, stepping, model, T).
+// The controller configuration the experiment runs (its rate's profile, stepping, model, T, the
+// gain ramp).
 control::ControllerConfig experiment_controller_config(const PushExperiment& e);
 
 struct PushResult {

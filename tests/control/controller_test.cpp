@@ -3,7 +3,10 @@
 // and a fault flag, then the safe stop (never zero torque): a joint or the IMU bad for
 // max_invalid_input_ticks ticks is ridden through, one more stops (cycle-exact, per source); an
 // F/T bad degrades (Command::degraded) and never stops. Config errors name the field.
+#include <cstdio>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -233,6 +236,147 @@ TEST(Controller, ConfigErrorsNameTheField) {
   c.step.swing.step_time_s = -1.0;  // the swing trajectory's own check
   EXPECT_NE(message_of(c).find("step_time_s"), std::string::npos);
   EXPECT_EQ(message_of(ControllerConfig{}), "");
+}
+
+// --- The activation gain ramp of the crane start-up (ControllerConfig::gain_ramp_s) -------------
+
+// The controller with every feedback gain at zero: the s = 0 feed-forward by definition.
+ControllerConfig feedback_gains_zero() {
+  ControllerConfig c;
+  c.momentum = MomentumGains{0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  c.postural.kp_1ps2 = 0.0;
+  c.postural.kd_1ps = 0.0;
+  c.contact_feedback.kp_1ps2 = 0.0;
+  c.contact_feedback.kd_1ps = 0.0;
+  c.friction.viscous_fraction = 0.0;
+  return c;
+}
+
+testing::BalanceLoopConfig with_ramp(double ramp_s) {
+  testing::BalanceLoopConfig c;
+  c.controller.gain_ramp_s = ramp_s;
+  c.controller.friction.viscous_fraction = 0.5;  // scaled too: on, so that it is checked
+  return c;
+}
+
+// The first command after activate() with a ramp is the feed-forward alone (gravity compensation
+// with the QP's contact wrenches), also when the robot still moves (the crane just set it down):
+// no feedback term, whatever the velocities. It carries the weight.
+TEST(ControllerGainRamp, FirstCommandIsTheGravityCompensation) {
+  testing::BalanceLoopConfig ff_config;
+  ff_config.controller = feedback_gains_zero();
+  const testing::BalanceLoopConfig ramp_config = with_ramp(1.0);
+  // Still (the settled standing robot) and moving (0.3 rad/s on the legs, as being set down).
+  auto still = [](SensorState&) {};
+  auto moving = [](SensorState& s) { s.joint_velocity_radps.tail<12>().setConstant(0.3); };
+  for (int c = 0; c < 2; ++c) {
+    SCOPED_TRACE(c == 0 ? "still" : "moving");
+    BalanceLoop ramp(ramp_config), ff(ff_config), full;
+    EXPECT_EQ(ramp.controller().gain_scale(), 0.0);
+    EXPECT_TRUE(ramp.controller().ramping());
+    EXPECT_EQ(full.controller().gain_scale(), 1.0);
+    auto first = [&](BalanceLoop& loop) {
+      return model::JointVector(c == 0 ? loop.step(still).tau_Nm : loop.step(moving).tau_Nm);
+    };
+    const model::JointVector tau_ramp = first(ramp), tau_ff = first(ff), tau_full = first(full);
+    EXPECT_EQ(ramp.controller().gain_scale(), 0.0);
+    EXPECT_TRUE(torques_valid(ramp.controller().command()));
+    EXPECT_LT((tau_ramp - tau_ff).cwiseAbs().maxCoeff(), 1e-12);
+    // The QP's wrenches carry the weight: the desired momentum rate is zero (regulariser aside).
+    const ContactWrenchSolution& w = ramp.controller().diagnostics().wrenches;
+    const double weight = ramp.controller().data().mass_kg * -model::icub_model().gravity_W.z();
+    EXPECT_NEAR(w.w_C[0](2) + w.w_C[1](2), weight, 0.01 * weight);
+    const double diff = (tau_ramp - tau_full).cwiseAbs().maxCoeff();
+    std::printf(
+        "  %s: gravity compensation - full controller, first tick: max %.4f N m (|tau| "
+        "max %.2f N m)\n",
+        c == 0 ? "still" : "moving", diff, tau_full.cwiseAbs().maxCoeff());
+    if (c == 1) {
+      // The velocity feedback the full controller adds is what the ramp leaves out.
+      EXPECT_GT(diff, 1.0);
+    }
+  }
+}
+
+// During the ramp the torques change continuously: the largest per-tick change stays below the
+// one the full controller makes on the same settling robot (its feedback at full from the first
+// tick), and the scale rises monotonically to exactly 1 at gain_ramp_s, then stays there.
+TEST(ControllerGainRamp, TorquesContinuousAndScaleReachesOneAtTheRampTime) {
+  const double ramp_s = 1.0;
+  const int ramp_ticks = 1000;
+  BalanceLoop ramp(with_ramp(ramp_s));
+  testing::BalanceLoopConfig full_config;
+  full_config.controller.friction.viscous_fraction = 0.5;
+  BalanceLoop full(full_config);
+  model::JointVector last_ramp = ramp.step().tau_Nm, last_full = full.step().tau_Nm;
+  double max_step_ramp = 0.0, max_step_full = 0.0, last_scale = 0.0;
+  for (int k = 1; k < ramp_ticks + 200; ++k) {
+    const Command& c = ramp.step();
+    ASSERT_TRUE(torques_valid(c));
+    const double s = ramp.controller().gain_scale();
+    ASSERT_GE(s, last_scale) << "tick " << k;
+    if (k < ramp_ticks) {
+      ASSERT_LT(s, 1.0) << "tick " << k;
+      ASSERT_TRUE(ramp.controller().ramping());
+    } else {
+      ASSERT_EQ(s, 1.0) << "tick " << k;
+      ASSERT_FALSE(ramp.controller().ramping());
+    }
+    last_scale = s;
+    max_step_ramp = std::max(max_step_ramp, (c.tau_Nm - last_ramp).cwiseAbs().maxCoeff());
+    last_ramp = c.tau_Nm;
+    const Command& f = full.step();
+    max_step_full = std::max(max_step_full, (f.tau_Nm - last_full).cwiseAbs().maxCoeff());
+    last_full = f.tau_Nm;
+  }
+  std::printf("  largest per-tick torque change: ramp %.4f N m, full gains %.4f N m\n",
+              max_step_ramp, max_step_full);
+  EXPECT_LE(max_step_ramp, max_step_full);
+  EXPECT_EQ(ramp.controller().phase(), Phase::kTwoFeetBalance);
+  EXPECT_GT(ramp.controller().estimate().com_height_m, ControllerConfig{}.safety.min_com_height_m);
+}
+
+// A one-foot request during the ramp (so any step) waits for its end; then it is taken.
+TEST(ControllerGainRamp, OneFootBalanceAndSteppingWaitForTheRampEnd) {
+  BalanceLoop loop(with_ramp(1.0));
+  settle(loop);  // 500 ticks: two-feet balance, half way up the ramp
+  loop.controller().request_one_foot_balance();
+  int k = 500;
+  for (; k < 1000; ++k) {
+    ASSERT_EQ(loop.step().phase, Phase::kTwoFeetBalance) << "tick " << k;
+    ASSERT_TRUE(loop.controller().ramping());
+  }
+  EXPECT_EQ(loop.step().phase, Phase::kShiftComToLeft) << "tick " << k;
+  EXPECT_EQ(loop.controller().gain_scale(), 1.0);
+}
+
+TEST(ControllerGainRamp, NoHeapAllocationDuringTheRamp) {
+  if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
+  BalanceLoop loop(with_ramp(1.0));
+  loop.step();
+  testing::AllocationGuard guard;
+  for (int k = 0; k < 1500; ++k) loop.step();
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_EQ(loop.controller().gain_scale(), 1.0);
+}
+
+TEST(ControllerGainRamp, InvalidRampNamesTheField) {
+  for (const double bad : {-0.5, kNaN, std::numeric_limits<double>::infinity()}) {
+    ControllerConfig c;
+    c.gain_ramp_s = bad;
+    try {
+      Controller controller(model::icub_model(), c);
+      ADD_FAILURE() << "gain_ramp_s " << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("ControllerConfig.gain_ramp_s"), std::string::npos)
+          << e.what();
+    }
+  }
+  // The 100 Hz profile: the same ramp time in its own periods.
+  ControllerConfig c = controller_config_100hz();
+  c.gain_ramp_s = 0.5;
+  Controller controller(model::icub_model(), c);
+  EXPECT_EQ(controller.gain_scale(), 0.0);
 }
 
 }  // namespace

@@ -221,7 +221,17 @@ TEST(PushExperiment, FileErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(message_of("pushes: 3\n").find("pushes"), std::string::npos);  // the scenario's part
   EXPECT_NE(message_of("experiment:\n  rate_hz: 500\n").find("1000 or 100"), std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  gain_ramp_s: -1\n").find("experiment.gain_ramp_s"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  gain_ramp_s: .inf\n").find("experiment.gain_ramp_s"),
+            std::string::npos);
   EXPECT_EQ(message_of(""), "");
+  // The gain ramp reaches the controller's configuration; off by default.
+  EXPECT_EQ(experiment_controller_config(parse_push_experiment("", "e.yaml")).gain_ramp_s, 0.0);
+  EXPECT_EQ(experiment_controller_config(
+                parse_push_experiment("experiment:\n  gain_ramp_s: 0.75\n", "e.yaml"))
+                .gain_ramp_s,
+            0.75);
 }
 
 TEST(PushRecoveryCommand, WritesTheSummaryAndNamesBadFiles) {
