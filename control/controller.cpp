@@ -72,7 +72,8 @@ bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
 // Configure-time checks; the estimator checks its own section.
 void validate(const ControllerConfig& c) {
   require(finite_pos(c.period_s), "period_s", "> 0 (s)");
-  require(finite_nonneg(c.gain_ramp_s), "gain_ramp_s", ">= 0 (s; 0: no ramp)");
+  require(finite_nonneg(c.gain_ramp_s) && c.gain_ramp_s <= 600.0, "gain_ramp_s",
+          "in [0, 600] (s; 0: no ramp)");
   require(std::abs(c.period_s - c.estimator.period_s) < 1e-12, "estimator.period_s",
           "equal to period_s");
   const ContactParameters& p = c.contact;

@@ -162,10 +162,10 @@ struct SafetyConfig {
 
 struct ControllerConfig {
   double period_s = 0.001;
-  // Activation gain ramp (crane start-up, DESIGN.md section 7), s; 0: off, the gains at full from
-  // activate(). > 0: the feedback gains scale by s(t) = 10 u^3 - 15 u^4 + 6 u^5, u = t /
-  // gain_ramp_s from activate() (Controller::gain_scale()), rounded to whole periods: at s = 0 the
-  // command is the feed-forward alone, gravity compensation of the standing robot with the
+  // Activation gain ramp (crane start-up, DESIGN.md section 7), s, in [0, 600]; 0: off, the gains
+  // at full from activate(). > 0: the feedback gains scale by s(t) = 10 u^3 - 15 u^4 + 6 u^5, u = t
+  // / gain_ramp_s from activate() (Controller::gain_scale()), rounded to whole periods: at s = 0
+  // the command is the feed-forward alone, gravity compensation of the standing robot with the
   // contact wrenches the QP distributes, so the switch to torque mode does not jump; the profile's
   // zero slope at both ends gives no kink in the torques' rate either. Scaled: the CoM PID, the
   // angular-momentum damping and integral, the base-orientation stiffness, the postural PD, the

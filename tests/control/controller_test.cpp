@@ -361,7 +361,7 @@ TEST(ControllerGainRamp, NoHeapAllocationDuringTheRamp) {
 }
 
 TEST(ControllerGainRamp, InvalidRampNamesTheField) {
-  for (const double bad : {-0.5, kNaN, std::numeric_limits<double>::infinity()}) {
+  for (const double bad : {-0.5, kNaN, std::numeric_limits<double>::infinity(), 1e30}) {
     ControllerConfig c;
     c.gain_ramp_s = bad;
     try {
