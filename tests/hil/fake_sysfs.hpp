@@ -7,14 +7,19 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace icub::hil::testing {
 
 class FakeSysfs {
  public:
+  // The root is unique to the process and the test: ctest runs tests in parallel, and other
+  // builds on the machine share TempDir().
   explicit FakeSysfs(const std::string& name)
-      : root_(std::filesystem::path(::testing::TempDir()) / ("fake_root_" + name)) {
+      : root_(std::filesystem::path(::testing::TempDir()) /
+              ("fake_root_" + name + "_" + std::to_string(::getpid()) + "_" + test_name())) {
     std::filesystem::remove_all(root_);
     std::filesystem::create_directories(root_ / "sys/class/net");
   }
@@ -23,6 +28,11 @@ class FakeSysfs {
     std::filesystem::remove_all(root_, ec);
   }
   std::string root() const { return root_.string(); }
+
+  static std::string test_name() {
+    const ::testing::TestInfo* t = ::testing::UnitTest::GetInstance()->current_test_info();
+    return t != nullptr ? t->name() : "none";
+  }
 
   // A network interface: link type (280 CAN, 1 Ethernet), flags (bit 0 IFF_UP), operstate,
   // tx_queue_len; device: a real controller (sysfs has a device link), else virtual.

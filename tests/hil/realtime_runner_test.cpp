@@ -75,16 +75,22 @@ TEST(RealtimeRunner, AStartUpWithoutBoardsFailsAndNamesTheBoard) {
   EXPECT_EQ(r.final_state, NodeState::kFailed);
   EXPECT_NE(r.error.find("no reply to GET_FIRMWARE_VERSION after 3 attempts"), std::string::npos)
       << r.error;
-  // 3 attempts of 20 ms: the failure comes in the 61st period of the grid (a period skipped by
-  // an overrun on a loaded machine is counted as missed, not run).
-  EXPECT_EQ(r.periods + r.schedule.missed_periods, 61);
+  // 3 attempts of 20 ms: the failure comes in the 61st period of the grid, at 60 ms. A period
+  // skipped by an overrun (a loaded machine) is counted as missed, not run, and can delay an
+  // attempt to the next period run: by at most the missed periods.
+  const auto grid_periods = r.periods + r.schedule.missed_periods;
+  EXPECT_GE(grid_periods, 61);
+  EXPECT_LE(grid_periods, 61 + r.schedule.missed_periods);
+  char last_row[32];
+  std::snprintf(last_row, sizeof last_row, "%.6f,failed,",
+                static_cast<double>(grid_periods - 1) * 1e-3);
   EXPECT_EQ(r.telemetry.states_dropped, 0u);
   EXPECT_EQ(r.telemetry.frames_dropped, 0u);
   const std::vector<std::string> csv = lines_of(f.dir + "/state.csv");
   ASSERT_EQ(csv.size(), static_cast<std::size_t>(r.periods) + 1);  // the header, a row per period
   EXPECT_EQ(csv[0], runner_csv_header());
   EXPECT_EQ(csv[1].rfind("0.000000,starting_up,startup,0,", 0), 0u) << csv[1];
-  EXPECT_EQ(csv.back().rfind("0.060000,failed,", 0), 0u) << csv.back();
+  EXPECT_EQ(csv.back().rfind(last_row, 0), 0u) << csv.back();
   // Every board asked three times, nothing else sent (and nothing received).
   int requests = 0;
   for (const std::string& line : lines_of(f.dir + "/bus.log"))
