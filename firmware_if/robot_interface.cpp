@@ -13,7 +13,7 @@ namespace {
 enum : int {
   kStageFirmware,  // GET_FIRMWARE_VERSION -> a compatible reply from every board
   kStagePolicy,    // SET_BCAST_POLICY to every board (no reply in the protocol)
-  kStageTorque,    // SET_CONTROL_MODE torque + GET_CONTROL_MODE -> torque, joint boards
+  kStageMode,      // SET_CONTROL_MODE + GET_CONTROL_MODE -> joint_mode, joint boards
   kStageRun,       // ENABLE_PWM_PAD + CONTROLLER_RUN, joint boards (no reply)
   kStageStreams,   // every board's periodic frames seen
   kStageStartupDone,
@@ -43,6 +43,13 @@ bool fresh(double t, double now, double allowance) noexcept {
 
 }  // namespace
 
+CanFrame RobotInterface::set_torque_mode(const Board& b) noexcept {
+  return encode_set_control_mode(b.config->address, ControlMode::kTorque);
+}
+CanFrame RobotInterface::set_position_mode(const Board& b) noexcept {
+  return encode_set_control_mode(b.config->address, ControlMode::kPosition);
+}
+
 RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport* const> buses,
                                const StartupConfig& startup, const PlausibilityConfig& plausibility)
     : topology_(topology),
@@ -65,6 +72,15 @@ RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport*
     throw std::invalid_argument(
         "RobotInterface: StartupConfig needs reply_timeout_s > 0, attempts >= 1, "
         "streams_timeout_s > 0");
+  }
+  if (startup.joint_mode != ControlMode::kTorque && startup.joint_mode != ControlMode::kPosition) {
+    throw std::invalid_argument(
+        "RobotInterface: StartupConfig.joint_mode: expected torque or position, got " +
+        std::string(control_mode_name(startup.joint_mode)));
+  }
+  if (startup.min_protocol_minor < 0 || startup.min_protocol_minor > 255) {
+    throw std::invalid_argument(
+        "RobotInterface: StartupConfig.min_protocol_minor: expected 0..255");
   }
   const PlausibilityConfig& p = plausibility;
   auto require = [](bool ok, const char* field, const char* expected) {
@@ -169,8 +185,9 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
       return;
     case MessageKind::kControlModeReply:
       b->health.mode = m.control_mode;
-      if ((active(startup_seq_) && startup_seq_.stage == kStageTorque &&
-           m.control_mode == ControlMode::kTorque) ||
+      if ((active(startup_seq_) && startup_seq_.stage == kStageMode &&
+           m.control_mode == startup_.joint_mode) ||
+          (active(switch_seq_) && m.control_mode == ControlMode::kTorque) ||
           (active(shutdown_seq_) && shutdown_seq_.stage == kStagePosition &&
            m.control_mode == ControlMode::kPosition)) {
         b->replied = true;
@@ -312,9 +329,11 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
     const Board& b = boards_[static_cast<std::size_t>(sensor_board_[static_cast<std::size_t>(f)])];
     const double allowance = stale + 1.0 / b.config->strain.rate_hz + 1e-9;
     control::FtMeasurement& ft = s.foot_ft[static_cast<std::size_t>(f)];
+    const FtOffset& offset = ft_offsets_[static_cast<std::size_t>(f)];
     for (int k = 0; k < 3; ++k) {
-      ft.force_N[k] = b.force_N[static_cast<std::size_t>(k)];
-      ft.torque_Nm[k] = b.torque_ft_Nm[static_cast<std::size_t>(k)];
+      const auto i = static_cast<std::size_t>(k);
+      ft.force_N[k] = b.force_N[i] - offset.force_N[i];
+      ft.torque_Nm[k] = b.torque_ft_Nm[i] - offset.torque_Nm[i];
     }
     const double last = std::min(b.force_s, b.torque_ft_s);
     ft.status.valid = fresh(b.force_s, now_s, allowance) &&
@@ -426,6 +445,18 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
             return encode_get_firmware_version(b.config->address);
           })) {
         for (const Board& b : boards_) {
+          if (b.health.firmware_ok &&
+              b.health.firmware.protocol_minor < startup_.min_protocol_minor) {
+            char msg[160];
+            std::snprintf(msg, sizeof msg,
+                          "firmware %d.%d.%d speaks protocol %d.%d, the start-up needs %d.%d or "
+                          "later (POSITION_MOVE)",
+                          b.health.firmware.major, b.health.firmware.minor, b.health.firmware.build,
+                          b.health.firmware.protocol_major, b.health.firmware.protocol_minor,
+                          kProtocolMajor, startup_.min_protocol_minor);
+            fail(seq, b, msg);
+            return seq.status;
+          }
           if (!b.health.firmware_ok) {
             char msg[160];
             std::snprintf(msg, sizeof msg,
@@ -445,14 +476,16 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
         send(b.bus, encode_set_broadcast_policy(b.config->address, broadcast_mask(b.config->kind)));
       next_stage(seq, now_s);
       break;
-    case kStageTorque:
-      if (request_stage(seq, now_s, "SET_CONTROL_MODE torque (read back with GET_CONTROL_MODE)",
-                        true, [](const Board& b) {
-                          return encode_set_control_mode(b.config->address, ControlMode::kTorque);
-                        })) {
+    case kStageMode: {
+      const bool torque = startup_.joint_mode == ControlMode::kTorque;
+      if (request_stage(seq, now_s,
+                        torque ? "SET_CONTROL_MODE torque (read back with GET_CONTROL_MODE)"
+                               : "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)",
+                        true, torque ? set_torque_mode : set_position_mode)) {
         next_stage(seq, now_s);
       }
       break;
+    }
     case kStageRun:
       for (const Board& b : boards_) {
         if (b.config->kind != BoardKind::kJoint) continue;
@@ -507,9 +540,7 @@ SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported) noexc
   switch (seq.stage) {
     case kStagePosition:
       if (request_stage(seq, now_s, "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)",
-                        true, [](const Board& b) {
-                          return encode_set_control_mode(b.config->address, ControlMode::kPosition);
-                        })) {
+                        true, set_position_mode)) {
         next_stage(seq, now_s);
       }
       break;
@@ -526,6 +557,28 @@ SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported) noexc
     default:
       seq.status = SequenceStatus::kDone;
       break;
+  }
+  return seq.status;
+}
+
+}  // namespace icub::firmware_if
+
+namespace icub::firmware_if {
+
+void RobotInterface::move_to(const model::JointVector& q_rad, double speed_radps) noexcept {
+  for (const Board& b : boards_) {
+    if (b.config->kind != BoardKind::kJoint) continue;
+    send(b.bus, encode_position_move(b.config->address, q_rad[b.config->joint.joint], speed_radps));
+  }
+}
+
+SequenceStatus RobotInterface::torque_switch_step(double now_s) noexcept {
+  Sequence& seq = switch_seq_;
+  if (!enter_step(seq, now_s)) return seq.status;
+  if (request_stage(seq, now_s, "SET_CONTROL_MODE torque (read back with GET_CONTROL_MODE)", true,
+                    set_torque_mode)) {
+    next_stage(seq, now_s);
+    seq.status = SequenceStatus::kDone;
   }
   return seq.status;
 }

@@ -6,6 +6,9 @@
 //   start-up:  startup_step(now) each period until kDone or kFailed  (noexcept, no heap)
 //   run:       read(now, sensors); ... controller ...; write(command) (noexcept, no heap)
 //   shut-down: shutdown_step(now, supported) each period until kDone
+// The crane start-up (DESIGN.md section 7) starts the joint boards in position mode instead
+// (StartupConfig::joint_mode); the host then moves them (move_to), calibrates the F/T offsets
+// (set_ft_offsets) and switches them to torque (torque_switch_step) after its first setpoints.
 //
 // read() marks a joint invalid when its board is silent (no feedback for silent_after_periods
 // plus one feedback interval), reports a fault word, its bus is off (the host cannot send its
@@ -41,6 +44,17 @@ struct StartupConfig {
   double reply_timeout_s = 0.02;   // per request
   int attempts = 3;                // requests per stage before the sequence fails
   double streams_timeout_s = 0.1;  // after CONTROLLER_RUN: every board's periodic frames seen
+  // The joint boards' mode when the start-up is done: torque (the controller takes over at once)
+  // or position (the crane start-up: the boards hold, then move_to() and torque_switch_step()).
+  ControlMode joint_mode = ControlMode::kTorque;
+  // The lowest protocol minor version every board must speak (POSITION_MOVE needs 1.1).
+  int min_protocol_minor = 0;
+};
+
+// Offsets subtracted from a foot F/T's readings (sensor frame; the crane start-up's calibration).
+struct FtOffset {
+  std::array<double, 3> force_N{};
+  std::array<double, 3> torque_Nm{};
 };
 
 // Plausibility checks on the values of each frame (docs/FAULTS.md). Validated at configure time.
@@ -111,6 +125,17 @@ class RobotInterface {
   SequenceStatus shutdown_step(double now_s, bool supported) noexcept;
   const char* startup_error() const noexcept { return error_.data(); }
 
+  // Position mode: every joint board moves its reference to q_rad (joint order) at speed_radps
+  // (POSITION_MOVE; one frame per board, no reply in the protocol).
+  void move_to(const model::JointVector& q_rad, double speed_radps) noexcept;
+  // From position to torque mode: SET_CONTROL_MODE torque on every joint board, read back.
+  // write() the first setpoints before the first call and every period meanwhile: a board
+  // starts from the setpoints it already holds.
+  SequenceStatus torque_switch_step(double now_s) noexcept;
+  // Subtracted from every F/T reading from now on (index static_cast<int>(model::Foot)).
+  void set_ft_offsets(const std::array<FtOffset, 2>& offsets) noexcept { ft_offsets_ = offsets; }
+  const std::array<FtOffset, 2>& ft_offsets() const noexcept { return ft_offsets_; }
+
   // Drains every bus and fills sensors (time_s = now_s). Values keep their last good reading.
   void read(double now_s, control::SensorState& sensors) noexcept;
   // One setpoint frame per bus with joint boards, each torque clamped to its joint's limit.
@@ -162,6 +187,8 @@ class RobotInterface {
   // replied; fails the sequence after the last attempt.
   bool request_stage(Sequence& seq, double now_s, const char* what, bool joint_boards_only,
                      CanFrame (*make)(const Board&)) noexcept;
+  static CanFrame set_torque_mode(const Board& b) noexcept;
+  static CanFrame set_position_mode(const Board& b) noexcept;
   void fail(Sequence& seq, const Board& b, const char* what) noexcept;
   // The common entry of both sequences: drains the buses; false once the sequence has ended.
   bool enter_step(Sequence& seq, double now_s) noexcept;
@@ -185,7 +212,8 @@ class RobotInterface {
   };
   std::vector<SetpointWords> setpoint_words_;
   std::array<CanFrame, 64> rx_{};
-  Sequence startup_seq_, shutdown_seq_;
+  Sequence startup_seq_, shutdown_seq_, switch_seq_;
+  std::array<FtOffset, 2> ft_offsets_{};
   std::array<char, 256> error_{};
   std::uint32_t saturated_ = 0;
   double period_s_ = 0.001;

@@ -527,6 +527,88 @@ TEST(RobotInterface, PlausibilityConfigErrorsNameTheField) {
             "RobotInterface: PlausibilityConfig.ft_full_scale_fraction: expected in (0, 1]");
 }
 
+// The crane start-up's interface: boards started in position mode, moved with POSITION_MOVE,
+// switched to torque from the setpoints they hold; F/T offsets subtracted from the readings.
+TEST(RobotInterface, PositionStartUpMoveAndSwitchToTorque) {
+  StartupConfig startup;
+  startup.joint_mode = firmware_if::ControlMode::kPosition;
+  startup.min_protocol_minor = 1;
+  CanRig rig({}, startup);
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_EQ(rig.boards->joint_board(j).mode(), firmware_if::ControlMode::kPosition) << j;
+  }
+  // Every board's reference moves toward its target (0.1 rad above where it stands).
+  model::JointVector target = rig.readings.joint_position_rad;
+  target.array() += 0.1;
+  rig.host->move_to(target, 0.5);
+  for (int k = 0; k < 60; ++k) rig.cycle(CanRig::Host::kRun, false);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double ref = rig.boards->joint_board(j).position_reference_rad();
+    EXPECT_GT(ref, rig.readings.joint_position_rad[j] + 1e-4) << j;
+    EXPECT_LT(ref, target[j] + 1e-9) << j;
+  }
+  // The first setpoints a period before the switch; then SET_CONTROL_MODE torque, read back.
+  rig.command.tau_Nm = model::JointVector::Constant(1.5);
+  rig.cycle(CanRig::Host::kRun, true);
+  int periods = 0;
+  SequenceStatus s = SequenceStatus::kPending;
+  while (s == SequenceStatus::kPending && periods < 100) {
+    const double t = rig.now();
+    s = rig.host->torque_switch_step(t);
+    rig.cycle(CanRig::Host::kRun, true);
+    ++periods;
+  }
+  EXPECT_EQ(s, SequenceStatus::kDone) << rig.host->startup_error();
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const sim::VirtualJointBoard& b = rig.boards->joint_board(j);
+    EXPECT_EQ(b.mode(), firmware_if::ControlMode::kTorque) << j;
+    EXPECT_NEAR(b.setpoint_Nm(), 1.5, 0.002) << j;  // one 2 mN m bit
+  }
+  // Offsets: subtracted from the next readings, per foot and axis.
+  std::array<firmware_if::FtOffset, 2> offsets{};
+  offsets[0].force_N = {1.0, -2.0, 10.0};
+  offsets[1].torque_Nm = {0.1, 0.2, -0.3};
+  rig.host->set_ft_offsets(offsets);
+  rig.cycle(CanRig::Host::kRun, true);
+  rig.cycle(CanRig::Host::kRun, true);
+  for (std::size_t f = 0; f < 2; ++f) {
+    const control::FtMeasurement& ft = rig.state.foot_ft[f];
+    for (int k = 0; k < 3; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      EXPECT_NEAR(ft.force_N[k], rig.readings.foot_ft[f].force_N[k] - offsets[f].force_N[i], 0.05)
+          << f << ' ' << k;
+      EXPECT_NEAR(ft.torque_Nm[k], rig.readings.foot_ft[f].torque_Nm[k] - offsets[f].torque_Nm[i],
+                  0.005)
+          << f << ' ' << k;
+    }
+  }
+}
+
+TEST(RobotInterface, APositionStartUpNeedsProtocol11AndAValidMode) {
+  StartupConfig startup;
+  startup.joint_mode = firmware_if::ControlMode::kPosition;
+  startup.min_protocol_minor = 1;
+  sim::VirtualBoardParams old_boards;
+  old_boards.firmware.protocol_minor = 0;
+  CanRig rig(old_boards, startup);
+  EXPECT_EQ(rig.start(), -1);
+  EXPECT_NE(
+      std::string(rig.host->startup_error()).find("speaks protocol 1.0, the start-up needs 1.1"),
+      std::string::npos)
+      << rig.host->startup_error();
+  StartupConfig velocity;
+  velocity.joint_mode = firmware_if::ControlMode::kVelocity;
+  try {
+    CanRig bad({}, velocity);
+    FAIL() << "a velocity-mode start-up was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("StartupConfig.joint_mode: expected torque or position"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RobotInterface, NoHeapPerCycle) {
   CanRig rig;
   ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
