@@ -33,8 +33,8 @@
 // CSV: a header row, then one row per logged tick from t = one period on; world frame, SI.
 // "true" values come from the simulator, "est" from the controller's estimator.
 //   time_s; phase (0 startup, 1 two_feet_balance, 2 shift_com_to_left, 3 unload_right,
-//   4 lift_right, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop); faults (control::FaultBit mask, sticky);
-//   com_{x,y,z}_m (true), com_est_{x,y,z}_m, com_ref_{x,y,z}_m; icp_{x,y}_m (true),
+//   4 lift_right, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop); faults (control::FaultBit
+//   mask, sticky); com_{x,y,z}_m (true), com_est_{x,y,z}_m, com_ref_{x,y,z}_m; icp_{x,y}_m (true),
 //   icp_est_{x,y}_m; cop_est_{x,y}_m (global CoP from the F/T sensors), cop_qp_{x,y}_m (the
 //   contact-wrench QP's global CoP); {l,r}_fn_est_N (estimated normal forces), {l,r}_fz_N (true:
 //   the sum of the foot's corner forces); r_clearance_m (lowest right-foot corner above the

@@ -52,15 +52,44 @@ CanLoop::CanLoop(const CanLoopConfig& config, const model::Model& plant)
   pc.sim = config.loop.sim;
   pc.sensors = config.loop.sensors;
   pc.boards = config.boards;
+  if (config.node.crane.enabled) {
+    // Hanging, and the boards' position loop of the start-up (a PID: the PD that holds the
+    // safe stop would let the legs sag under their own weight).
+    const PlantNodeConfig hanging = hanging_plant_config();
+    pc.start_hanging = hanging.start_hanging;
+    pc.start_hanging.clearance_m = config.crane_clearance_m;
+    pc.sim.crane.slack_margin_m = config.crane_slack_margin_m;
+    pc.boards.position_kp_Nmprad = hanging.boards.position_kp_Nmprad;
+    pc.boards.position_kd_Nmsprad = hanging.boards.position_kd_Nmsprad;
+    pc.boards.position_ki_Nmpradps = hanging.boards.position_ki_Nmpradps;
+    pc.boards.position_integral_limit_Nm = hanging.boards.position_integral_limit_Nm;
+  }
+  lowering_mps_ = config.crane_lowering_mps;
+  hook_ = config.hook;
   plant_ = std::make_unique<PlantNode>(topology, board_ports, plant, pc);
   node_ = std::make_unique<ControllerNode>(topology, host_ports, model::icub_model(),
                                            config.loop.controller, config.node);
 
-  // The boards' start-up (about a dozen periods), the robot on the crane.
-  const int max_cycles = static_cast<int>(5.0 / config.loop.controller.period_s);
-  for (int k = 0; k < max_cycles && node_->state() == NodeState::kStartingUp; ++k) cycle();
+  // The start-up: the boards' (about a dozen periods); with the crane start-up also homing,
+  // calibration, the lowering and the switch to torque (a few seconds).
+  const double timeout_s = config.node.crane.enabled ? config.startup_timeout_s : 5.0;
+  const auto max_cycles = static_cast<std::int64_t>(timeout_s / config.loop.controller.period_s);
+  bool lowering = false;
+  for (std::int64_t k = 0; k < max_cycles; ++k) {
+    const NodeState before = node_->state();
+    if (static_cast<int>(before) >= static_cast<int>(NodeState::kRunning)) break;
+    if (before == NodeState::kAwaitingGround && !lowering) {
+      plant_->lower_crane(lowering_mps_);  // the operator
+      lowering = true;
+    }
+    cycle();
+    if (node_->state() != before) {
+      phase_end_s_[static_cast<std::size_t>(before)] = plant_->time_s();
+    }
+  }
   if (node_->state() != NodeState::kRunning) {
-    throw std::runtime_error(std::string("CAN start-up failed: ") + node_->error());
+    throw std::runtime_error(std::string("CAN start-up failed (") +
+                             node_state_name(node_->state()) + "): " + node_->error());
   }
 }
 

@@ -13,15 +13,19 @@
 // So a setpoint acts one period after the sensors it came from: the board applies it on arrival
 // on the robot (about 0.2 ms earlier); the loop is causal and never better than the real one.
 //
-// Until the host's first setpoints have reached the boards the robot hangs on the crane: the
-// simulator gets the gravity-compensated posture hold of sim/posture_hold.hpp (the labs'
-// position-control phase on the crane), not the boards' torques. The plant's half (simulator,
-// sensors, boards, crane) is hil/plant_node.hpp, which the two-process modes run on their own.
+// Until the host's first setpoints have reached the boards the robot is held: the simulator gets
+// the gravity-compensated posture hold of sim/posture_hold.hpp, not the boards' torques. With the
+// crane start-up (config.node.crane.enabled) the robot hangs from the simulated crane instead,
+// feet free, the boards drive it from the first period (position mode: homing, F/T
+// calibration), and the loop lowers the crane, as the operator would, once the node awaits the
+// ground. The plant's half (simulator, sensors, boards, crane) is hil/plant_node.hpp, which the
+// two-process modes run on their own.
 //
-// The constructor configures (allocates) and runs the boards' start-up; step() is noexcept and
-// heap-free.
+// The constructor configures (allocates) and runs the start-up until the controller runs;
+// step() is noexcept and heap-free.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -38,6 +42,8 @@
 
 namespace icub::hil {
 
+class PeriodHook;
+
 struct CanLoopConfig {
   InProcessLoopConfig loop;  // simulator, sensors, controller
   firmware_if::Topology topology = firmware_if::default_topology();
@@ -51,6 +57,18 @@ struct CanLoopConfig {
   std::uint64_t fault_seed = 1;
   // Frames kept for the candump log between flush_candump() calls (0: no log).
   std::size_t candump_capacity = 0;
+  // The crane start-up (node.crane.enabled): where the robot hangs and how fast the simulated
+  // operator lowers it; the boards' position loop is then the start-up's PID
+  // (hil::hanging_plant_config()).
+  double crane_clearance_m = 0.05;  // soles above the ground, hanging at rest
+  double crane_lowering_mps = 0.05;
+  // The rope is lowered until this slack: attached, but out of the way of one-foot balance and a
+  // push (with the simulator's default 3 cm the harness caught the chest in the paper's push and
+  // the step went inward).
+  double crane_slack_margin_m = 0.3;
+  double startup_timeout_s = 60.0;  // simulated; the constructor throws past it
+  // Installed before the start-up (set_period_hook() replaces it later).
+  PeriodHook* hook = nullptr;
 };
 
 class CanLoop;
@@ -96,6 +114,9 @@ class CanLoop {
   }
   // Periods run, start-up included; cycles the robot hung on the crane.
   std::int64_t cycles() const noexcept { return cycle_; }
+  // When each start-up phase ended (simulated s; -1: not run): kStartingUp, kHoming,
+  // kCalibrating, kAwaitingGround, kSwitchingToTorque (indexed by NodeState).
+  const std::array<double, 5>& startup_phase_end_s() const noexcept { return phase_end_s_; }
   std::int64_t crane_cycles() const noexcept { return plant_->crane_cycles(); }
   std::int64_t period_ns() const noexcept { return period_ns_; }
   std::int64_t read_at_ns() const noexcept { return read_at_ns_; }  // from the period's start
@@ -131,6 +152,8 @@ class CanLoop {
   int skip_host_ = 0;
   std::int64_t host_skipped_ = 0;
   std::int64_t cycle_ = 1;  // the period index: the simulator stepped one period before start-up
+  std::array<double, 5> phase_end_s_{-1.0, -1.0, -1.0, -1.0, -1.0};
+  double lowering_mps_ = 0.0;
 };
 
 }  // namespace icub::hil

@@ -5,6 +5,17 @@
 //   cycle(now) each period:                                           (noexcept, no heap)
 //     kStartingUp  RobotInterface::startup_step until the boards run in torque mode; then
 //                  Controller::activate() and the first tick in the same period
+//     with the crane start-up (CraneStartupConfig::enabled; DESIGN.md section 7) the boards
+//     start in position mode instead, the robot hanging on the crane with its feet free:
+//     kHoming      every joint moves to the home posture (POSITION_MOVE) until all are there
+//                  and still
+//     kCalibrating the F/T offsets: the readings averaged over the calibrator's window, minus
+//                  the wrench the model predicts for a free foot in that posture
+//     kAwaitingGround  the crane lowers the robot (the operator; SIL: the plant) until the feet
+//                  carry the weight (the calibrated F/T) for ground_settle_s
+//     kSwitchingToTorque  Controller::activate(), its first setpoints (with the gain ramp at
+//                  zero: gravity compensation) written, then SET_CONTROL_MODE torque, read back;
+//                  the controller runs every period meanwhile
 //     kRunning     read -> Controller::update -> write
 //     kSafeStop    the controller's safe stop (joint damping, setpoints still sent) for
 //                  safe_stop_damping_s, then
@@ -24,15 +35,21 @@
 
 #include "control/command.hpp"
 #include "control/controller.hpp"
+#include "control/ft_calibration.hpp"
 #include "control/sensor_state.hpp"
 #include "firmware_if/robot_interface.hpp"
 #include "firmware_if/topology.hpp"
 #include "firmware_if/transport.hpp"
+#include "model/postures.hpp"
 
 namespace icub::hil {
 
 enum class NodeState : std::uint8_t {
   kStartingUp,
+  kHoming,
+  kCalibrating,
+  kAwaitingGround,
+  kSwitchingToTorque,
   kRunning,
   kSafeStop,
   kStopping,
@@ -41,15 +58,40 @@ enum class NodeState : std::uint8_t {
 };
 const char* node_state_name(NodeState s) noexcept;
 
+// The crane start-up. Off: the boards go straight to torque mode (SIL's default: the robot
+// starts standing, the plant holds it until the first setpoints).
+struct CraneStartupConfig {
+  bool enabled = false;
+  model::JointVector home_rad = model::home_posture_rad();  // homing target, joint order
+  double homing_speed_radps = 0.2;                          // POSITION_MOVE's reference speed
+  double homing_tolerance_rad = 0.01;                       // every joint within this of home ...
+  double still_radps = 0.05;                                // ... and slower than this ...
+  double homing_settle_s = 0.3;                             // ... for this long
+  double homing_timeout_s = 20.0;                           // from the start of homing
+  control::FtCalibrationConfig calibration;
+  // On the ground: the two feet's contact forces (calibrated reading minus the free-foot one)
+  // carry this fraction of the weight, every joint slower than still_radps and the IMU's angular
+  // speed below still_gyro_radps, for ground_settle_s; the crane then holds little, and the
+  // robot is still (the estimator takes its gyro bias from its first 0.2 s: a robot still
+  // settling from the landing would corrupt it).
+  double ground_load_fraction = 0.9;
+  double still_gyro_radps = 0.05;
+  double ground_settle_s = 0.3;
+  double ground_timeout_s = 300.0;  // the operator has this long to lower the crane
+};
+
 struct ControllerNodeConfig {
+  // With the crane start-up the node sets joint_mode position and min_protocol_minor 1.
   firmware_if::StartupConfig startup;
+  CraneStartupConfig crane;
   // Damping before the boards are switched to position hold: the robot's motion dies out under
   // the controller's damping first, so the hold takes a still posture.
   double safe_stop_damping_s = 0.5;
 };
 
 // Why the node left kRunning (first cause only).
-enum class StopCause : std::uint8_t { kNone, kRequested, kControllerFault };
+enum class StopCause : std::uint8_t { kNone, kRequested, kControllerFault, kStartupFault };
+const char* stop_cause_name(StopCause c) noexcept;
 
 // Where one cycle's time went (ns, from a caller-supplied monotonic clock; 0 without one).
 struct CyclePhases {
@@ -74,12 +116,24 @@ class ControllerNode {
   void set_phase_clock(Clock clock) noexcept { clock_ = clock; }
 
   NodeState state() const noexcept { return state_; }
+  const ControllerNodeConfig& config() const noexcept { return config_; }
   StopCause stop_cause() const noexcept { return stop_cause_; }
   bool running() const noexcept { return state_ == NodeState::kRunning; }
   // When the node entered its current state (cycle's now), s.
   double state_since_s() const noexcept { return state_since_s_; }
-  // Start-up or shut-down failure: names bus, interface, address, board and step.
-  const char* error() const noexcept { return interface_.startup_error(); }
+  // Start-up or shut-down failure: names bus, interface, address, board and step; or the crane
+  // start-up's (homing, calibration, ground, torque switch) with the joint or foot.
+  const char* error() const noexcept {
+    return error_[0] != '\0' ? error_.data() : interface_.startup_error();
+  }
+  // The crane start-up's calibration (its result once past kCalibrating).
+  const control::FtCalibrator& calibrator() const noexcept { return calibrator_; }
+  // The feet's contact force in kAwaitingGround, N (both feet).
+  double ground_load_N() const noexcept { return ground_load_N_; }
+  // The controller started in the ground state: kSwitchingToTorque or kRunning.
+  bool controlling() const noexcept {
+    return state_ == NodeState::kSwitchingToTorque || state_ == NodeState::kRunning;
+  }
 
   firmware_if::RobotInterface& interface() noexcept { return interface_; }
   const firmware_if::RobotInterface& interface() const noexcept { return interface_; }
@@ -94,6 +148,10 @@ class ControllerNode {
  private:
   void enter(NodeState s, double now_s) noexcept;
   void control_cycle(double now_s) noexcept;
+  void crane_cycle(double now_s) noexcept;
+  void startup_fault(double now_s, const char* what) noexcept;
+  // Through kSafeStop when the controller has entered its safe stop this cycle.
+  void check_safe_stop(double now_s) noexcept;
   std::int64_t now_ns() const noexcept { return clock_ != nullptr ? clock_() : 0; }
 
   firmware_if::RobotInterface interface_;
@@ -108,6 +166,11 @@ class ControllerNode {
   Clock clock_ = nullptr;
   CyclePhases phases_;
   std::uint64_t control_cycles_ = 0;
+  control::FtCalibrator calibrator_;
+  double weight_N_ = 0.0;
+  double condition_since_s_ = -1.0;  // homing / ground: since when the condition holds
+  double ground_load_N_ = 0.0;
+  std::array<char, 256> error_{};
 };
 
 }  // namespace icub::hil

@@ -1,8 +1,9 @@
 // The production controller closed around the simulator in one process, lockstep, no CAN: sensor
 // models -> SensorState -> Controller::update -> torque commands -> Simulator::step. Used by
 // `icub-sil balance` (hil/balance_command.hpp), the push sweeps (they copy it) and the
-// controller's behaviour tests; hil/can_loop.hpp is the same over CAN. Header only, so that any target linking icub_control, icub_sim and
-// icub_sim_scenario can use it (target icub_hil_inprocess names those).
+// controller's behaviour tests; hil/can_loop.hpp is the same over CAN. Header only, so that any
+// target linking icub_control, icub_sim and icub_sim_scenario can use it (target icub_hil_inprocess
+// names those).
 //
 // The constructor configures (allocates); step() is noexcept and allocation-free.
 #pragma once

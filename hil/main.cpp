@@ -118,6 +118,11 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
       ->check(CLI::IsMember({"can", "direct"}));
   app.add_option("--candump", o.candump_path,
                  "Over CAN: write the buses' frames to this candump -l log (log2asc reads it)");
+  app.add_option("--startup", o.startup,
+                 "standing: the run starts on the ground (default); crane: over CAN, the robot's "
+                 "start-up first (hanging on the crane, homing in position mode, F/T offset "
+                 "calibration, lowering, torque mode from gravity compensation, gain ramp)")
+      ->check(CLI::IsMember({"standing", "crane"}));
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--plot", o.plot_path, "Plot the paper's figures to this PNG (matplotlib)");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
@@ -266,6 +271,19 @@ int main(int argc, char** argv) {
   robot->add_flag("--supported", robot_options.supported,
                   "The robot is on the crane: the shut-down idles the boards (otherwise they "
                   "are left holding position)");
+  robot
+      ->add_option("--startup", robot_options.startup,
+                   "crane: the robot on the crane, feet free: homing in position mode, F/T "
+                   "offset calibration, then lower it onto its feet; torque mode from gravity "
+                   "compensation and the gain ramp (DESIGN.md section 7); standing: the boards "
+                   "straight to torque mode")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"crane", "standing"}));
+  robot
+      ->add_option("--gain-ramp", robot_options.gain_ramp_s,
+                   "Crane start-up: the controller's gains ramp from 0 over this long, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 30.0));
   robot->add_option("--csv", robot_options.csv_path, "State log (CSV, from the logger thread)");
   robot->add_option("--csv-every", robot_options.csv_every, "A state row every N periods")
       ->capture_default_str()

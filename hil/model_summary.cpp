@@ -35,9 +35,9 @@ void print_posture(std::ostream& out, const char* label, const model::ConfigVect
   const auto& l = model::frame_pose(d, model::Frame::kLeftSole);
   const auto& r = model::frame_pose(d, model::Frame::kRightSole);
   const double z_sole = 0.5 * (l.p.z() + r.p.z());
-  out << fmt("  %-22s CoM height above soles %.4f m, CoM x in sole frame %+.4f m, feet %.4f m apart\n",
-             label, d.p_WCom.z() - z_sole, (l.R.transpose() * (d.p_WCom - l.p)).x(),
-             (l.p - r.p).norm());
+  out << fmt(
+      "  %-22s CoM height above soles %.4f m, CoM x in sole frame %+.4f m, feet %.4f m apart\n",
+      label, d.p_WCom.z() - z_sole, (l.R.transpose() * (d.p_WCom - l.p)).x(), (l.p - r.p).norm());
 }
 
 }  // namespace

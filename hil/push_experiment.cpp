@@ -174,6 +174,17 @@ void can_statistics(CanLoop& loop, PushResult& r) {
     c.send_failures += n.send_failures;
   }
   c.candump_lost = loop.candump_overwritten();
+  c.crane_startup = loop.node().config().crane.enabled;
+  if (c.crane_startup) {
+    c.startup_phase_end_s = loop.startup_phase_end_s();
+    const auto& offsets = loop.node().interface().ft_offsets();
+    for (std::size_t f = 0; f < 2; ++f) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        c.ft_offsets[f][k] = offsets[f].force_N[k];
+        c.ft_offsets[f][k + 3] = offsets[f].torque_Nm[k];
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -184,9 +195,13 @@ PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::
   PushResult r;
   if (run.transport == PushTransport::kCan) {
     PushLoopOptions o;
-    // Room for the whole run: about 40 frames a period on the nine buses.
+    o.crane_startup = run.crane_startup;
+    // Room for the whole run: about 40 frames a period on the nine buses (plus the crane
+    // start-up's seconds).
     if (run.candump != nullptr) {
-      o.candump_capacity = static_cast<std::size_t>(64.0 * e.max_duration_s * e.rate_hz);
+      const double startup_s = run.crane_startup ? 20.0 : 0.0;
+      o.candump_capacity =
+          static_cast<std::size_t>(64.0 * (e.max_duration_s + startup_s) * e.rate_hz);
     }
     const auto runner = std::make_unique<CanPushRunner>(e, o);
     r = run_with(*runner, e, csv, progress);
@@ -219,11 +234,12 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
       e.placement_model == control::PlacementModel::kFlip ? "FLIP (eq. 8)" : "LIP (eq. 7)",
       e.step_time_s);
   if (r.can.used) {
-    add("  over CAN (%s): %d buses, %llu frames, busiest %s at %.1f%%; start-up %lld periods on "
-        "the crane",
-        r.can.how, r.can.buses, static_cast<unsigned long long>(r.can.frames),
-        r.can.busiest_bus.c_str(), 100.0 * r.can.busiest_load,
-        static_cast<long long>(r.can.crane_cycles));
+    add("  over CAN (%s): %d buses, %llu frames, busiest %s at %.1f%%", r.can.how, r.can.buses,
+        static_cast<unsigned long long>(r.can.frames), r.can.busiest_bus.c_str(),
+        100.0 * r.can.busiest_load);
+    if (!r.can.crane_startup) {
+      add("; start-up %lld periods on the crane", static_cast<long long>(r.can.crane_cycles));
+    }
     if (r.can.host_counters) {
       add("; %llu setpoint frames, %llu rejected, %llu from unknown sources, %llu send failures",
           static_cast<unsigned long long>(r.can.setpoint_frames),
@@ -232,6 +248,17 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
           static_cast<unsigned long long>(r.can.send_failures));
     }
     out += '\n';
+    if (r.can.crane_startup) {
+      const auto& t = r.can.startup_phase_end_s;
+      add("  crane start-up: boards in position mode at %.3f s, homed at %.3f s, F/T calibrated "
+          "at %.3f s, on the ground at %.3f s, torque mode at %.3f s\n",
+          t[0], t[1], t[2], t[3], t[4]);
+      for (std::size_t f = 0; f < 2; ++f) {
+        const auto& o = r.can.ft_offsets[f];
+        add("    %s F/T offset: force (%.2f, %.2f, %.2f) N, torque (%.3f, %.3f, %.3f) N m\n",
+            f == 0 ? "left " : "right", o[0], o[1], o[2], o[3], o[4], o[5]);
+      }
+    }
   } else {
     add("  in process (no CAN): the controller reads the simulator's sensor models directly\n");
   }

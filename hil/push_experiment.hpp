@@ -140,6 +140,12 @@ struct PushResult {
     std::uint64_t unknown_source = 0;
     std::uint64_t send_failures = 0;
     std::uint64_t candump_lost = 0;  // log records overwritten (the log's capacity)
+    // The crane start-up (PushRunOptions::crane_startup): when each phase ended, simulated s
+    // (boards, homing, calibration, lowering, torque switch), and the F/T offsets it found
+    // (left, right: force N, torque N m, sensor frame).
+    bool crane_startup = false;
+    std::array<double, 5> startup_phase_end_s{};
+    std::array<std::array<double, 6>, 2> ft_offsets{};
   } can;
 };
 
@@ -150,6 +156,9 @@ enum class PushTransport : std::uint8_t { kInProcess, kCan };
 struct PushRunOptions {
   PushTransport transport = PushTransport::kInProcess;
   std::ostream* candump = nullptr;  // over CAN: the buses' frames, candump -l format
+  // Over CAN: the crane start-up (hanging, homing, F/T calibration, lowering, torque switch,
+  // gain ramp) instead of starting on the ground; the experiment's times count from its end.
+  bool crane_startup = false;
 };
 
 // Runs the experiment. csv / progress may be null (progress: one line per simulated second).

@@ -84,6 +84,14 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
     } else if (!o.transport.empty() && o.transport != "direct") {
       throw std::invalid_argument("--transport: expected can or direct, got '" + o.transport + "'");
     }
+    if (o.startup == "crane") {
+      if (run.transport != PushTransport::kCan) {
+        throw std::invalid_argument("--startup crane needs the run over CAN (--transport can)");
+      }
+      run.crane_startup = true;
+    } else if (!o.startup.empty() && o.startup != "standing") {
+      throw std::invalid_argument("--startup: expected standing or crane, got '" + o.startup + "'");
+    }
     if (!o.candump_path.empty() && run.transport != PushTransport::kCan) {
       throw std::invalid_argument("--candump needs the run over CAN (--transport can)");
     }

@@ -41,6 +41,10 @@ struct PushRecoveryOptions {
   // rates are for 1 kHz).
   std::string transport;
   std::string candump_path;  // over CAN: the buses' frames (candump -l; log2asc reads it)
+  // "crane": over CAN, the robot's start-up (hanging on the crane, homing in position mode, F/T
+  // calibration, lowering, torque mode from gravity compensation, gain ramp); "standing" or
+  // empty: the run starts on the ground (the default).
+  std::string startup;
   std::string csv_path;
   std::string plot_path;
   bool progress = true;

@@ -7,6 +7,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "hil/csv_row.hpp"
@@ -70,6 +71,10 @@ auto config_for<CanLoop>(const PushExperiment& e, const PushLoopOptions& o) {
   c.candump_capacity = o.candump_capacity;
   c.fault_ports = o.fault_ports;
   c.fault_seed = o.fault_seed;
+  if (o.crane_startup) {
+    c.node.crane.enabled = true;
+    c.loop.controller.gain_ramp_s = o.crane_gain_ramp_s;
+  }
   return c;
 }
 
@@ -88,8 +93,8 @@ void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept {
   r.landing_error_m = (r.landed_W - r.final_target_W).norm();
 }
 
-void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e,
-                 double t_s, PushResult& r) noexcept {
+void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                 PushResult& r) noexcept {
   if (r.fall.fallen) return;
   const sim::FallStatus f = sim::detect_fall(sim.model(), truth.data, e.scenario.fall);
   if (f.fallen) {
@@ -98,8 +103,8 @@ void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperi
   }
 }
 
-void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e,
-                double t_s, double period_s, double push_end_s, PushResult& r) noexcept {
+void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                double period_s, double push_end_s, PushResult& r) noexcept {
   if (r.judged || !r.push_applied) return;
   // After the touchdown when a step was taken, else after the push.
   const bool stepped = r.touched_down;
@@ -146,6 +151,13 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
     : e_(e),
       loop_(config_for<Loop>(e, o),
             sim::perturbed_model(model::icub_model(), e.scenario.mismatch)) {
+  if constexpr (std::is_same_v<Loop, CanLoop>) {
+    if (o.crane_startup) {  // the experiment starts when the gains are up
+      const double t0 = time_s() + o.crane_gain_ramp_s;
+      e_.one_foot_at_s += t0;
+      e_.max_duration_s += t0;
+    }
+  }
   update_truth(loop_.sim(), truth_);
   omega0_start_ = truth_.omega0;
   com_height_start_m_ = truth_.data.p_WCom.z();

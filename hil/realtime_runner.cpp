@@ -177,7 +177,9 @@ RunnerReport RealtimeRunner::run(ControllerNode& node) {
   report.stop_signal = config_.handle_signals ? stop_signal() : 0;
   report.ran_s = static_cast<double>(release_ns - start_ns) * 1e-9;
   report.periods = period_index_;
-  if (node.state() == NodeState::kFailed) report.error = node.error();
+  if (node.state() == NodeState::kFailed || node.stop_cause() == StopCause::kStartupFault) {
+    report.error = node.error();
+  }
   report.telemetry = logger_->stop();
   return report;
 }
@@ -191,9 +193,7 @@ void print_runner_report(std::ostream& out, const RunnerReport& r) {
       "lateness %.1f us, worst wake-up latency %.1f us, worst cycle %.1f us%s%s\n"
       "  telemetry: %llu states (%llu dropped), %llu frames (%llu dropped)%s%s\n",
       r.ran_s, static_cast<long long>(r.periods), node_state_name(r.final_state),
-      r.stop_cause == StopCause::kNone        ? "none"
-      : r.stop_cause == StopCause::kRequested ? "requested"
-                                              : "controller fault",
+      stop_cause_name(r.stop_cause),
       r.stop_signal != 0 ? (" (signal " + std::to_string(r.stop_signal) + ")").c_str() : "",
       static_cast<long long>(r.schedule.overruns),
       static_cast<long long>(r.schedule.missed_periods),

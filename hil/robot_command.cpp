@@ -33,6 +33,10 @@ void print_bus_counters(const firmware_if::RobotInterface& host, std::ostream& o
 }  // namespace
 
 int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
+  if (o.startup != "crane" && o.startup != "standing") {
+    err << kName << ": error: --startup: expected crane or standing, got '" << o.startup << "'\n";
+    return 2;
+  }
   firmware_if::Topology topology;
   try {
     topology = o.topology_path.empty() ? firmware_if::default_topology()
@@ -84,12 +88,20 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     for (std::size_t b = 0; b < sockets.size(); ++b) {
       buses.push_back(runner.wrap(*sockets[b], static_cast<int>(b)));
     }
-    ControllerNode node(topology, buses, model::icub_model(), control::ControllerConfig{});
+    ControllerNodeConfig nc;
+    control::ControllerConfig cc;
+    nc.crane.enabled = o.startup == "crane";
+    if (nc.crane.enabled) cc.gain_ramp_s = o.gain_ramp_s;
+    ControllerNode node(topology, buses, model::icub_model(), cc, nc);
     const RunnerReport r = runner.run(node);
     print_realtime_report(out, r.realtime);
     print_runner_report(out, r);
     print_bus_counters(node.interface(), out);
     if (r.final_state == NodeState::kFailed) return 1;
+    if (r.stop_cause == StopCause::kStartupFault) {
+      err << kName << ": the crane start-up stopped: " << node.error() << '\n';
+      return 1;
+    }
     if (r.final_state == NodeState::kStopping) {
       out << kName
           << ": the boards hold position (not idled: pass --supported once the robot "

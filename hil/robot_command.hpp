@@ -6,8 +6,12 @@
 //               stops here), one SocketCAN socket per bus
 //   activate    the real-time runner (hil/realtime_runner.hpp): logger thread, mlockall, stack
 //               prefault, SCHED_FIFO, affinity; the strict overrun policy by default
-//   run         the boards' start-up (firmware versions, broadcast policies, torque mode read
-//               back, every stream seen), then read -> update -> write each 1 ms period
+//   run         the boards' start-up (firmware versions, broadcast policies, the mode read
+//               back, every stream seen); with --startup crane (the default) the crane start-up
+//               of DESIGN.md section 7 (hil/controller_node.hpp): homing in position mode, F/T
+//               calibration with the feet free, waiting for the operator to lower the robot,
+//               torque mode from gravity compensation, the gain ramp; then read -> update ->
+//               write each 1 ms period
 //   deactivate  SIGINT/SIGTERM, --duration, a strict overrun or a controller fault: damping, then
 //               position hold on every joint board; idle only with --supported (the robot on
 //               the crane); otherwise the boards are left holding position and the command
@@ -40,6 +44,10 @@ struct RobotOptions {
   double hard_deadline_ms = 0.9;  // strict: a period's work past this is a fault
   double duration_s = 0.0;        // > 0: safe stop after this long
   bool supported = false;         // the robot is on the crane: the shut-down idles the boards
+  // "crane" (default): the crane start-up; "standing": the boards straight to torque mode (a
+  // robot already standing and supported, e.g. for bench tests of the buses).
+  std::string startup = "crane";
+  double gain_ramp_s = 2.0;  // the crane start-up's gain ramp
   std::string csv_path, candump_path;
   int csv_every = 10;
   bool progress = true;

@@ -145,3 +145,12 @@ endif()
 # The plant's hanging start (the crane start-up) over the default topology's virtual buses with a
 # hand-written host: homing by POSITION_MOVE, lowering onto the feet; the standing start kept.
 icub_add_test(plant_node_test SOURCES plant_node_test.cpp DEPS icub_hil_can_loop LABELS sim)
+
+# The crane start-up over CAN (SIL mode 1): hanging, homing in position mode, F/T calibration,
+# lowering, torque mode from gravity compensation, gain ramp; the refusals. Seconds simulated.
+icub_add_test(crane_startup_test SOURCES crane_startup_test.cpp DEPS icub_hil_push_experiment
+              LABELS sim)
+if(TARGET crane_startup_test)
+  target_compile_definitions(crane_startup_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
+endif()
