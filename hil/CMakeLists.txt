@@ -80,7 +80,8 @@ icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
 icub_add_library(icub_hil_preflight_command SOURCES preflight_command.cpp DEPS icub_hil_preflight)
 
 icub_add_library(icub_hil_robot_command SOURCES robot_command.cpp
-                 DEPS icub_hil_preflight_command icub_hil_realtime_runner icub_can_transport)
+                 DEPS icub_hil_preflight_command icub_hil_realtime_runner icub_can_transport
+                      icub_hil_push_experiment)
 
 # The executable's own sources as objects, so that the static build for the vcan guest
 # (tests/vcan) links the same objects instead of compiling main.cpp (CLI11: 20 s) twice.

@@ -74,18 +74,10 @@ CanLoop::CanLoop(const CanLoopConfig& config, const model::Model& plant)
   // calibration, the lowering and the switch to torque (a few seconds).
   const double timeout_s = config.node.crane.enabled ? config.startup_timeout_s : 5.0;
   const auto max_cycles = static_cast<std::int64_t>(timeout_s / config.loop.controller.period_s);
-  bool lowering = false;
+  if (!config.run_startup) return;
   for (std::int64_t k = 0; k < max_cycles; ++k) {
-    const NodeState before = node_->state();
-    if (static_cast<int>(before) >= static_cast<int>(NodeState::kRunning)) break;
-    if (before == NodeState::kAwaitingGround && !lowering) {
-      plant_->lower_crane(lowering_mps_);  // the operator
-      lowering = true;
-    }
+    if (static_cast<int>(node_->state()) >= static_cast<int>(NodeState::kRunning)) break;
     cycle();
-    if (node_->state() != before) {
-      phase_end_s_[static_cast<std::size_t>(before)] = plant_->time_s();
-    }
   }
   if (node_->state() != NodeState::kRunning) {
     throw std::runtime_error(std::string("CAN start-up failed (") +
@@ -97,6 +89,11 @@ void CanLoop::cycle() noexcept {
   const std::int64_t t_ns = cycle_ * period_ns_;
   const double t = static_cast<double>(t_ns) * 1e-9;
   if (hook_ != nullptr) hook_->before_period(*this, t);
+  const NodeState before = node_->state();
+  if (before == NodeState::kAwaitingGround && !lowering_) {
+    plant_->lower_crane(lowering_mps_);  // the operator
+    lowering_ = true;
+  }
   plant_->begin_period(t);
   for (auto& b : buses_) b->advance_to(t_ns + read_at_ns_);
   if (skip_host_ > 0) {
@@ -108,6 +105,9 @@ void CanLoop::cycle() noexcept {
   for (auto& b : buses_) b->advance_to(t_ns + period_ns_);
   ++cycle_;
   plant_->end_period(static_cast<double>(cycle_ * period_ns_) * 1e-9);
+  if (node_->state() != before && static_cast<std::size_t>(before) < phase_end_s_.size()) {
+    phase_end_s_[static_cast<std::size_t>(before)] = plant_->time_s();
+  }
   if (hook_ != nullptr) hook_->after_period(*this, t);
 }
 

@@ -69,6 +69,9 @@ struct CanLoopConfig {
   double startup_timeout_s = 60.0;  // simulated; the constructor throws past it
   // Installed before the start-up (set_period_hook() replaces it later).
   PeriodHook* hook = nullptr;
+  // The constructor runs the start-up until the controller runs (and throws when it fails);
+  // false: step() runs it (tests of the start-up's periods).
+  bool run_startup = true;
 };
 
 class CanLoop;
@@ -154,6 +157,7 @@ class CanLoop {
   std::int64_t cycle_ = 1;  // the period index: the simulator stepped one period before start-up
   std::array<double, 5> phase_end_s_{-1.0, -1.0, -1.0, -1.0, -1.0};
   double lowering_mps_ = 0.0;
+  bool lowering_ = false;
 };
 
 }  // namespace icub::hil

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 
 namespace icub::hil {
@@ -96,7 +97,7 @@ ControllerNode::ControllerNode(const firmware_if::Topology& topology,
       controller_(model, config),
       config_(node),
       calibrator_(model, node.crane.calibration),
-      weight_N_(model.total_mass_kg * 9.81) {
+      weight_N_(model.total_mass_kg * model.gravity_W.norm()) {
   validate(node.crane);
 }
 
@@ -165,8 +166,9 @@ void ControllerNode::crane_cycle(double now_s) noexcept {
         char what[160];
         std::snprintf(what, sizeof what,
                       "joint %s not at home after %.1f s: %.2f deg away (tolerance %.2f deg)",
-                      model::kJointNames[worst], c.homing_timeout_s, worst_err * 180.0 / M_PI,
-                      c.homing_tolerance_rad * 180.0 / M_PI);
+                      model::kJointNames[worst], c.homing_timeout_s,
+                      worst_err * 180.0 / std::numbers::pi,
+                      c.homing_tolerance_rad * 180.0 / std::numbers::pi);
         startup_fault(now_s, what);
       }
       break;

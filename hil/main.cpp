@@ -271,6 +271,10 @@ int main(int argc, char** argv) {
   robot->add_flag("--supported", robot_options.supported,
                   "The robot is on the crane: the shut-down idles the boards (otherwise they "
                   "are left holding position)");
+  robot->add_option("--controller", robot_options.controller_path,
+                    "The controller's gains, stepping, placement model, T and gain ramp from "
+                    "this experiment file (its push is not used; default: the built-in "
+                    "defaults)");
   robot
       ->add_option("--startup", robot_options.startup,
                    "crane: the robot on the crane, feet free: homing in position mode, F/T "

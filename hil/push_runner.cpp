@@ -73,7 +73,7 @@ auto config_for<CanLoop>(const PushExperiment& e, const PushLoopOptions& o) {
   c.fault_seed = o.fault_seed;
   if (o.crane_startup) {
     c.node.crane.enabled = true;
-    c.loop.controller.gain_ramp_s = o.crane_gain_ramp_s;
+    if (!(c.loop.controller.gain_ramp_s > 0.0)) c.loop.controller.gain_ramp_s = o.crane_gain_ramp_s;
   }
   return c;
 }
@@ -153,7 +153,7 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
             sim::perturbed_model(model::icub_model(), e.scenario.mismatch)) {
   if constexpr (std::is_same_v<Loop, CanLoop>) {
     if (o.crane_startup) {  // the experiment starts when the gains are up
-      const double t0 = time_s() + o.crane_gain_ramp_s;
+      const double t0 = time_s() + loop_.controller().config().gain_ramp_s;
       e_.one_foot_at_s += t0;
       e_.max_duration_s += t0;
     }

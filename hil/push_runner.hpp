@@ -37,9 +37,9 @@ struct PushLoopOptions {
   std::size_t candump_capacity = 0;
   bool fault_ports = false;
   std::uint64_t fault_seed = 1;
-  // The crane start-up (hil/controller_node.hpp) instead of starting on the ground, with this
-  // gain ramp; the experiment's times (one_foot_at_s, max_duration_s) then count from the ramp's
-  // end.
+  // The crane start-up (hil/controller_node.hpp) instead of starting on the ground, with the
+  // experiment's gain ramp, or this one when the experiment has none; the experiment's times
+  // (one_foot_at_s, max_duration_s) then count from the ramp's end.
   bool crane_startup = false;
   double crane_gain_ramp_s = 2.0;
 };

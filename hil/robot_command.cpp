@@ -1,5 +1,6 @@
 #include "hil/robot_command.hpp"
 
+#include <cmath>
 #include <memory>
 #include <ostream>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include "firmware_if/topology.hpp"
 #include "hil/controller_node.hpp"
 #include "hil/preflight_command.hpp"
+#include "hil/push_experiment.hpp"
 #include "hil/realtime_runner.hpp"
 #include "model/model.hpp"
 
@@ -46,6 +48,23 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     return 2;
   }
   out << kName << ": topology " << topology.source << " (" << topology.buses.size() << " buses)\n";
+  control::ControllerConfig cc;
+  if (!o.controller_path.empty()) {
+    try {
+      const PushExperiment e = load_push_experiment(o.controller_path);
+      const double topology_hz = topology.control_rate_hz;
+      if (e.rate_hz != static_cast<int>(std::lround(topology_hz))) {
+        err << kName << ": error: " << o.controller_path << ": experiment.rate_hz: " << e.rate_hz
+            << " Hz, but the topology " << topology.source << " runs at " << topology_hz << " Hz\n";
+        return 2;
+      }
+      cc = experiment_controller_config(e);
+    } catch (const std::exception& e) {
+      err << kName << ": error: " << e.what() << '\n';
+      return 2;
+    }
+    out << kName << ": controller from " << o.controller_path << '\n';
+  }
 
   // Least privilege first: nothing is opened as root unless asked for.
   PrivilegeOptions po;
@@ -89,9 +108,8 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
       buses.push_back(runner.wrap(*sockets[b], static_cast<int>(b)));
     }
     ControllerNodeConfig nc;
-    control::ControllerConfig cc;
     nc.crane.enabled = o.startup == "crane";
-    if (nc.crane.enabled) cc.gain_ramp_s = o.gain_ramp_s;
+    if (nc.crane.enabled && !(cc.gain_ramp_s > 0.0)) cc.gain_ramp_s = o.gain_ramp_s;
     ControllerNode node(topology, buses, model::icub_model(), cc, nc);
     const RunnerReport r = runner.run(node);
     print_realtime_report(out, r.realtime);

@@ -33,6 +33,10 @@ namespace icub::hil {
 
 struct RobotOptions {
   std::string topology_path;  // empty: the built-in firmware_if/topologies/icub_1khz.yaml
+  // The controller's configuration (gains, stepping, placement model, T, gain ramp): an
+  // experiment file (hil/push_experiment.hpp; its push and judgement are not used). Empty: the
+  // controller's defaults.
+  std::string controller_path;
   bool allow_root = false;
   bool skip_preflight = false;  // the interface checks (privileges are always checked)
   PreflightOptions preflight;
@@ -47,7 +51,7 @@ struct RobotOptions {
   // "crane" (default): the crane start-up; "standing": the boards straight to torque mode (a
   // robot already standing and supported, e.g. for bench tests of the buses).
   std::string startup = "crane";
-  double gain_ramp_s = 2.0;  // the crane start-up's gain ramp
+  double gain_ramp_s = 2.0;  // the crane start-up's gain ramp (unless the controller file has one)
   std::string csv_path, candump_path;
   int csv_every = 10;
   bool progress = true;

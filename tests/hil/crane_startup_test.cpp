@@ -17,6 +17,7 @@
 #include "hil/can_loop.hpp"
 #include "hil/push_experiment.hpp"
 #include "hil/sim_truth.hpp"
+#include "tests/tools/alloc_counter.hpp"
 
 namespace icub::hil {
 namespace {
@@ -159,6 +160,26 @@ TEST(CraneStartup, AHomingThatDoesNotFinishStopsTheStartUp) {
     EXPECT_NE(what.find("crane start-up, homing: joint"), std::string::npos) << what;
     EXPECT_NE(what.find("not at home after 0.4 s"), std::string::npos) << what;
   }
+}
+
+// Every period of the start-up, homing to the gain ramp's end, without the heap.
+TEST(CraneStartup, NoHeapThroughTheStartUp) {
+  if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off (ASan)";
+  CanLoopConfig c = crane_config();
+  c.run_startup = false;
+  auto loop = std::make_unique<CanLoop>(c);
+  const ControllerNode& node = loop->node();
+  testing::AllocationGuard guard;
+  int periods = 0;
+  while (node.state() != NodeState::kRunning && periods < 60000) {
+    loop->step();
+    ++periods;
+  }
+  for (int k = 0; k < 1100; ++k) loop->step();  // the 1 s gain ramp
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_EQ(node.state(), NodeState::kRunning) << node.error();
+  EXPECT_GT(periods, 4000);  // homing, calibration, lowering: seconds
+  EXPECT_DOUBLE_EQ(loop->controller().gain_scale(), 1.0);
 }
 
 // The README's experiment after the robot's own start-up: the push comes once the gains are up.

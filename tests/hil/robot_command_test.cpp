@@ -1,9 +1,11 @@
 // `icub-sil robot` before it sends anything: root is refused without --allow-root; a missing
 // interface stops it at the pre-flight checks; a bad topology file names itself (exit 2); on a
-// kernel without CAN the sockets' error says so. Credentials and sysfs are injected, so the
+// kernel without CAN the sockets' error says so; a bad controller file or start-up is refused
+// (exit 2) naming the file and field. Credentials and sysfs are injected, so the
 // outcome does not depend on who runs the test.
 #include "hil/robot_command.hpp"
 
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -59,6 +61,32 @@ TEST(RobotCommand, ABadTopologyFileNamesItself) {
   std::string out, err;
   EXPECT_EQ(run(o, out, err), 2);
   EXPECT_NE(err.find("/nonexistent/topology.yaml"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, AControllerFileIsValidatedBeforeAnythingIsOpened) {
+  const std::string dir = ::testing::TempDir();
+  const std::string bad_field = dir + "/robot_controller_bad_ramp.yaml";
+  std::ofstream(bad_field) << "experiment:\n  gain_ramp_s: -1\n";
+  const std::string bad_rate = dir + "/robot_controller_100hz.yaml";
+  std::ofstream(bad_rate) << "experiment:\n  rate_hz: 100\n";
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.skip_preflight = true;
+  std::string out, err;
+  o.controller_path = bad_field;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find(bad_field), std::string::npos) << err;
+  EXPECT_NE(err.find("gain_ramp_s"), std::string::npos) << err;
+  o.controller_path = bad_rate;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("experiment.rate_hz: 100 Hz, but the topology"), std::string::npos) << err;
+  o.controller_path = "/nonexistent/controller.yaml";
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("/nonexistent/controller.yaml"), std::string::npos) << err;
+  o.controller_path.clear();
+  o.startup = "sideways";
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("--startup: expected crane or standing"), std::string::npos) << err;
 }
 
 TEST(RobotCommand, WithoutKernelCanTheSocketSaysSo) {
