@@ -132,6 +132,15 @@ void ControllerNode::check_safe_stop(double now_s) noexcept {
   }
 }
 
+bool ControllerNode::held(bool condition, double now_s, double settle_s) noexcept {
+  if (!condition) {
+    condition_since_s_ = -1.0;
+    return false;
+  }
+  if (condition_since_s_ < 0.0) condition_since_s_ = now_s;
+  return now_s - condition_since_s_ + 1e-9 >= settle_s;
+}
+
 // One period of the crane start-up's position-mode phases (kHoming .. kAwaitingGround).
 void ControllerNode::crane_cycle(double now_s) noexcept {
   const CraneStartupConfig& c = config_.crane;
@@ -153,16 +162,10 @@ void ControllerNode::crane_cycle(double now_s) noexcept {
           worst_err = err;
         }
       }
-      if (ok) {
-        if (condition_since_s_ < 0.0) condition_since_s_ = now_s;
-        if (now_s - condition_since_s_ + 1e-9 >= c.homing_settle_s) {
-          calibrator_.reset();
-          enter(NodeState::kCalibrating, now_s);
-        }
-        break;
-      }
-      condition_since_s_ = -1.0;
-      if (in_state_s > c.homing_timeout_s) {
+      if (held(ok, now_s, c.homing_settle_s)) {
+        calibrator_.reset();
+        enter(NodeState::kCalibrating, now_s);
+      } else if (!ok && in_state_s > c.homing_timeout_s) {
         char what[160];
         std::snprintf(what, sizeof what,
                       "joint %s not at home after %.1f s: %.2f deg away (tolerance %.2f deg)",
@@ -208,25 +211,22 @@ void ControllerNode::crane_cycle(double now_s) noexcept {
       for (int j = 0; j < model::kNumJoints; ++j) {
         still = still && std::abs(sensors_.joint_velocity_radps[j]) <= c.still_radps;
       }
-      if (valid && still && load >= c.ground_load_fraction * weight_N_) {
-        if (condition_since_s_ < 0.0) condition_since_s_ = now_s;
-        if (now_s - condition_since_s_ + 1e-9 >= c.ground_settle_s) {
-          // The first setpoints (the gain ramp at zero: gravity compensation) reach the boards
-          // a period before their mode changes (kSwitchingToTorque's first step, next period):
-          // a board switches with the setpoint it already holds. The controller runs every
-          // period from here on.
-          controller_.activate();
-          enter(NodeState::kSwitchingToTorque, now_s);
-          control_cycle(now_s);
-        }
-        break;
-      }
-      condition_since_s_ = -1.0;
-      if (in_state_s > c.ground_timeout_s) {
+      const bool ground = valid && still && load >= c.ground_load_fraction * weight_N_;
+      if (held(ground, now_s, c.ground_settle_s)) {
+        // The first setpoints (the gain ramp at zero: gravity compensation) reach the boards a
+        // period before their mode changes (kSwitchingToTorque's first step, next period): a
+        // board switches with the setpoint it already holds. The controller runs every period
+        // from here on.
+        controller_.activate();
+        enter(NodeState::kSwitchingToTorque, now_s);
+        control_cycle(now_s);
+      } else if (!ground && in_state_s > c.ground_timeout_s) {
         char what[160];
         std::snprintf(what, sizeof what,
-                      "the feet carried %.0f N of the %.0f N weight after %.0f s (need %.0f%%)",
-                      load, weight_N_, c.ground_timeout_s, 100.0 * c.ground_load_fraction);
+                      "after %.0f s the feet carry %.0f N of the %.0f N weight (need %.0f%%), "
+                      "F/T %s, robot %s",
+                      c.ground_timeout_s, load, weight_N_, 100.0 * c.ground_load_fraction,
+                      valid ? "valid" : "invalid", still ? "still" : "moving");
         startup_fault(now_s, what);
       }
       break;

@@ -150,6 +150,8 @@ class ControllerNode {
   void control_cycle(double now_s) noexcept;
   void crane_cycle(double now_s) noexcept;
   void startup_fault(double now_s, const char* what) noexcept;
+  // True once `condition` has held without a break for settle_s (condition_since_s_).
+  bool held(bool condition, double now_s, double settle_s) noexcept;
   // Through kSafeStop when the controller has entered its safe stop this cycle.
   void check_safe_stop(double now_s) noexcept;
   std::int64_t now_ns() const noexcept { return clock_ != nullptr ? clock_() : 0; }
