@@ -115,9 +115,10 @@ class RobotInterface {
   RobotInterface(const Topology& topology, std::span<CanTransport* const> buses,
                  const StartupConfig& startup = {}, const PlausibilityConfig& plausibility = {});
 
-  // Start-up: firmware versions (every board), broadcast policies, torque mode (joint boards,
-  // verified), PWM on and CONTROLLER_RUN, then every periodic stream seen. Call once per period
-  // with the time; on kFailed, startup_error() names the bus, address, board and step.
+  // Start-up: firmware versions (every board; protocol minor >= min_protocol_minor), broadcast
+  // policies, joint_mode (joint boards, verified: torque, or position for the crane start-up),
+  // PWM on and CONTROLLER_RUN, then every periodic stream seen. Call once per period with the
+  // time; on kFailed, startup_error() names the bus, address, board and step.
   SequenceStatus startup_step(double now_s) noexcept;
   // Shut-down: position control on every joint board (the boards hold position: the safe
   // state, verified), then, once `supported` (the robot on the crane or on the ground at rest),
