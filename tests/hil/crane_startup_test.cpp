@@ -162,6 +162,32 @@ TEST(CraneStartup, AHomingThatDoesNotFinishStopsTheStartUp) {
   }
 }
 
+// SIGTERM's path while the boards home: straight to the shut-down, nothing sent in torque.
+TEST(CraneStartup, AStopWhileHomingHoldsPositionWithoutTorqueMode) {
+  CanLoopConfig c = crane_config();
+  c.run_startup = false;
+  auto loop = std::make_unique<CanLoop>(c);
+  ControllerNode& node = loop->node();
+  for (int k = 0; k < 1000 && node.state() != NodeState::kHoming; ++k) loop->step();
+  ASSERT_EQ(node.state(), NodeState::kHoming);
+  for (int k = 0; k < 200; ++k) loop->step();
+  node.request_stop();
+  loop->step();
+  EXPECT_EQ(node.state(), NodeState::kStopping);
+  EXPECT_EQ(node.stop_cause(), StopCause::kRequested);
+  for (int k = 0; k < 100; ++k) loop->step();
+  EXPECT_EQ(node.control_cycles(), 0u) << "the controller never ran";
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const sim::VirtualJointBoard& b = loop->boards().joint_board(j);
+    EXPECT_EQ(b.mode(), ControlMode::kPosition) << j;
+    EXPECT_TRUE(b.running()) << j << ": not idled while the robot is not supported";
+    EXPECT_EQ(b.setpoints_received(), 0u) << j;
+  }
+  node.set_supported(true);  // on the crane
+  for (int k = 0; k < 10 && node.state() != NodeState::kStopped; ++k) loop->step();
+  EXPECT_EQ(node.state(), NodeState::kStopped);
+}
+
 // Every period of the start-up, homing to the gain ramp's end, without the heap.
 TEST(CraneStartup, NoHeapThroughTheStartUp) {
   if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off (ASan)";
