@@ -205,7 +205,6 @@ void ControllerNode::crane_cycle(double now_s) noexcept {
         valid = valid && ft.status.valid;
         load += (ft.force_N - calibrator_.result().feet[f].predicted.force_N).norm();
       }
-      ground_load_N_ = load;
       bool still = sensors_.imu.status.valid &&
                    sensors_.imu.angular_velocity_radps.norm() <= c.still_gyro_radps;
       for (int j = 0; j < model::kNumJoints; ++j) {

@@ -128,12 +128,6 @@ class ControllerNode {
   }
   // The crane start-up's calibration (its result once past kCalibrating).
   const control::FtCalibrator& calibrator() const noexcept { return calibrator_; }
-  // The feet's contact force in kAwaitingGround, N (both feet).
-  double ground_load_N() const noexcept { return ground_load_N_; }
-  // The controller started in the ground state: kSwitchingToTorque or kRunning.
-  bool controlling() const noexcept {
-    return state_ == NodeState::kSwitchingToTorque || state_ == NodeState::kRunning;
-  }
 
   firmware_if::RobotInterface& interface() noexcept { return interface_; }
   const firmware_if::RobotInterface& interface() const noexcept { return interface_; }
@@ -171,7 +165,6 @@ class ControllerNode {
   control::FtCalibrator calibrator_;
   double weight_N_ = 0.0;
   double condition_since_s_ = -1.0;  // homing / ground: since when the condition holds
-  double ground_load_N_ = 0.0;
   std::array<char, 256> error_{};
 };
 
