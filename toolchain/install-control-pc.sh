@@ -37,13 +37,13 @@ while [ $# -gt 0 ]; do
 done
 
 [ "$(id -u)" -eq 0 ] || die "run as root: sudo $0"
-[ -x "${build_dir}/hil/icub-sil" ] ||
-  die "${build_dir}/hil/icub-sil not found: cmake --preset release && cmake --build --preset release --target icub-sil"
+[ -x "${build_dir}/bin/icub-sil" ] ||
+  die "${build_dir}/bin/icub-sil not found: cmake --preset release && cmake --build --preset release --target icub-sil"
 [ -r "${topology}" ] || die "topology ${topology} not readable"
 command -v systemctl >/dev/null 2>&1 || die "systemctl not found: this needs a systemd host"
 
 # Check the topology before installing anything (names file, line and field when bad).
-"${build_dir}/hil/icub-sil" interfaces "${topology}" >/dev/null ||
+"${build_dir}/bin/icub-sil" interfaces "${topology}" >/dev/null ||
   die "the topology ${topology} is not valid (see above)"
 
 if id icub >/dev/null 2>&1; then
@@ -54,7 +54,7 @@ else
 fi
 
 step "installing /usr/local/bin/icub-sil"
-install -m 0755 "${build_dir}/hil/icub-sil" /usr/local/bin/icub-sil
+install -m 0755 "${build_dir}/bin/icub-sil" /usr/local/bin/icub-sil
 step "installing /usr/local/lib/icub/can-up.sh"
 install -d -m 0755 /usr/local/lib/icub
 install -m 0755 "${here}/can-up.sh" /usr/local/lib/icub/can-up.sh

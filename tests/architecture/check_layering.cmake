@@ -1,11 +1,14 @@
-# Fails when a folder includes one it must not depend on, or when model/ or control/ use
-# dynamic-size Eigen types. firmware_if/ may include the controller's two I/O contract headers
-# (plain data: control/sensor_state.hpp, control/command.hpp) and nothing else of control/.
+# Fails when a folder includes one it must not depend on, when model/ or control/ use
+# dynamic-size Eigen types, or when firmware_if/ or sim/ carry simulated boards or fault injection
+# (they live in hil/sil/). firmware_if/ may include the controller's two I/O contract headers
+# (plain data: control/sensor_state.hpp, control/command.hpp) and nothing else of control/; sim/
+# may include the configuration files' YAML reader (firmware_if/yaml_reader.hpp) only.
 set(rules
   "control:firmware_if|sim|hil|tests"
   "model:control|firmware_if|sim|hil|tests"
   "firmware_if:control|sim|hil|tests"
-  "sim:control|hil|tests")
+  "sim:control|firmware_if|hil|tests"
+  "hil/runtime:sim|hil/sil|hil/experiments|hil/apps|tests")
 set(errors "")
 foreach(rule ${rules})
   string(REPLACE ":" ";" parts "${rule}")
@@ -19,6 +22,9 @@ foreach(rule ${rules})
       if(folder STREQUAL "firmware_if" AND l MATCHES "control/(sensor_state|command)\\.hpp")
         continue()
       endif()
+      if(folder STREQUAL "sim" AND l MATCHES "firmware_if/yaml_reader\\.hpp")
+        continue()
+      endif()
       string(APPEND errors "${f}: '${l}': ${folder}/ must not include (${forbidden})/\n")
     endforeach()
     if(folder STREQUAL "model" OR folder STREQUAL "control")
@@ -27,6 +33,16 @@ foreach(rule ${rules})
         string(APPEND errors "${f}: '${l}': no dynamic-size Eigen types in ${folder}/\n")
       endforeach()
     endif()
+  endforeach()
+endforeach()
+# What runs only in simulation stays out of the folders the robot's program is built from.
+foreach(folder firmware_if sim)
+  file(GLOB_RECURSE files "${SOURCE_DIR}/${folder}/*.hpp" "${SOURCE_DIR}/${folder}/*.cpp")
+  foreach(f ${files})
+    file(STRINGS "${f}" lines REGEX "^[ \t]*(class|struct)[ \t]+(Virtual[A-Za-z]*Board[A-Za-z]*|FaultInjecting[A-Za-z]*|BabblingNode)[ \t{:]")
+    foreach(l ${lines})
+      string(APPEND errors "${f}: '${l}': simulated boards and fault injection belong in hil/sil/\n")
+    endforeach()
   endforeach()
 endforeach()
 # SocketCAN's kernel headers stay in one file (DESIGN.md section 6), plus the rtnetlink query of
@@ -52,4 +68,4 @@ endforeach()
 if(errors)
   message(FATAL_ERROR "Layering violations:\n${errors}")
 endif()
-message(STATUS "layering: model/, control/, firmware_if/ and sim/ respect DESIGN.md section 2")
+message(STATUS "layering: model/, control/, firmware_if/, sim/ and hil/runtime/ include only what they may")

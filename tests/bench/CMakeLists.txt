@@ -197,15 +197,15 @@ set_tests_properties(bench.ik_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
 #   can_bench                  the benchmark binary (Google Benchmark flags, --icub_iterations)
 #   ctest -L bench-smoke       bench.can_smoke runs it once, briefly: no timing thresholds
 add_executable(can_bench can_bench.cpp)
-target_link_libraries(can_bench PRIVATE icub_firmware_if icub_can_transport icub_sim_boards
+target_link_libraries(can_bench PRIVATE icub_firmware_if icub_can_transport icub_sil_boards icub_sil_fault_transport
                       benchmark::benchmark icub_flags)
 add_test(NAME bench.can_smoke COMMAND can_bench --benchmark_min_time=0.01)
 set_tests_properties(bench.can_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
 
-# The timing budget of the host period over CAN (SIL mode 1, hil/timing_budget.hpp): per-phase
+# The timing budget of the host period over CAN (SIL mode 1, hil/experiments/timing_budget.hpp): per-phase
 # wall-clock percentiles, the sensor-to-setpoint latency, deadline misses (reports, never
-# pass/fail; the stable assertions are tests/hil/timing_budget_test.cpp and hil.tick_instructions):
-#   timing_bench               `icub-sil timing`'s options (hil/timing_cli.hpp)
+# pass/fail; the stable assertions are tests/hil/experiments/timing_budget_test.cpp and hil.tick_instructions):
+#   timing_bench               `icub-sil timing`'s options (hil/experiments/timing_options.hpp)
 #   bench-timing               ICUB_BENCH_TIMING_REPEAT runs of the paper's experiment; the table,
 #                              and <build>/tests/bench/timing.json
 #   ctest -L bench-smoke       bench.timing_smoke: one run, no thresholds

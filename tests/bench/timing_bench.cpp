@@ -1,11 +1,11 @@
-// The timing budget as a benchmark (bench-timing, bench.timing_smoke): hil/timing_command.hpp
-// with the options of `icub-sil timing` (hil/timing_cli.hpp).
+// The timing budget as a benchmark (bench-timing, bench.timing_smoke): hil/experiments/timing_command.hpp
+// with the options of `icub-sil timing` (hil/experiments/timing_options.hpp).
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
-#include "hil/timing_cli.hpp"
-#include "hil/timing_command.hpp"
+#include "hil/experiments/timing_options.hpp"
+#include "hil/experiments/timing_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"The timing budget of the host period in SIL mode 1 (as `icub-sil timing`)"};

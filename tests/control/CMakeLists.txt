@@ -42,7 +42,7 @@ icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim i
 icub_add_test(controller_test SOURCES controller_test.cpp DEPS icub_control icub_sim
               icub_sim_scenario LABELS unit)
 
-# The tick observer's phase boundaries (control/tick_phases.hpp, for hil/timing_budget.hpp).
+# The tick observer's phase boundaries (control/tick_phases.hpp, for hil/experiments/timing_budget.hpp).
 icub_add_test(tick_observer_test SOURCES tick_observer_test.cpp DEPS icub_control icub_sim
               icub_sim_scenario LABELS unit)
 
@@ -68,6 +68,6 @@ if(TARGET icub_hil_push_experiment)
                 DEPS icub_hil_push_experiment LABELS sim)
   if(TARGET ft_degradation_test)
     target_compile_definitions(ft_degradation_test PRIVATE
-      ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/scenarios")
+      ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
   endif()
 endif()

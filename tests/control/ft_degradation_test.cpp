@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "hil/push_experiment.hpp"
-#include "hil/push_runner.hpp"
-#include "hil/sim_truth.hpp"
+#include "hil/experiments/push_experiment.hpp"
+#include "hil/experiments/push_runner.hpp"
+#include "hil/sil/sim_truth.hpp"
 #include "sim/fall_detector.hpp"
 
 namespace icub::control {

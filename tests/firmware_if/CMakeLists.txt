@@ -27,15 +27,11 @@ icub_add_test(virtual_bus_test SOURCES virtual_bus_test.cpp
 icub_add_test(candump_log_test SOURCES candump_log_test.cpp
               DEPS icub_can_transport icub_can_protocol LABELS unit)
 
-# The fault-injecting transport and the babbling node, over the virtual bus.
-icub_add_test(fault_injection_test SOURCES fault_injection_test.cpp
-              DEPS icub_can_transport icub_can_protocol LABELS unit)
-
 # The robot interface against the simulator's virtual boards over the default topology's virtual
 # buses: start-up, full cycles (frame order, wire times, values), watchdog, missing and
 # incompatible boards, a silent board and a fault word at run time, shut-down, no heap.
 icub_add_test(robot_interface_test SOURCES robot_interface_test.cpp
-              DEPS icub_firmware_if icub_can_transport icub_sim_boards LABELS unit)
+              DEPS icub_firmware_if icub_can_transport icub_sil_boards icub_sil_fault_transport LABELS unit)
 
 # SocketCAN: the configure-time errors here (this kernel has no CAN); the vcan tests of the same
 # file run in the QEMU guest (tests/vcan, label vcan).

@@ -1,4 +1,4 @@
-// firmware_if/robot_interface.hpp against sim/virtual_boards.hpp over the virtual buses of the
+// firmware_if/robot_interface.hpp against hil/sil/virtual_boards.hpp over the virtual buses of the
 // default topology: start-up, full cycles (frames in the expected order and wire times, values
 // through the codec), the setpoint watchdog, a missing or incompatible board at start-up, a
 // silent board and a fault word at run time, unknown sources, shut-down, and no heap per cycle;
@@ -21,7 +21,7 @@
 #include "firmware_if/bus_load.hpp"
 #include "firmware_if/candump_log.hpp"
 #include "firmware_if/virtual_bus.hpp"
-#include "sim/virtual_boards.hpp"
+#include "hil/sil/virtual_boards.hpp"
 #include "tests/tools/alloc_counter.hpp"
 #include "tests/tools/can_rig.hpp"
 
@@ -35,10 +35,10 @@ TEST(RobotInterface, StartupBringsEveryBoardIntoTorqueControl) {
   const int cycles = rig.start();
   ASSERT_GT(cycles, 0) << rig.host->startup_error();
   std::printf("[robot-interface] start-up of %d boards on %zu buses: %d cycles\n",
-              sim::VirtualBoardSet::board_count(rig.topology), rig.topology.buses.size(), cycles);
+              hil::VirtualBoardSet::board_count(rig.topology), rig.topology.buses.size(), cycles);
   EXPECT_LT(cycles, 20);
   for (int j = 0; j < model::kNumJoints; ++j) {
-    const sim::VirtualJointBoard& b = rig.boards->joint_board(j);
+    const hil::VirtualJointBoard& b = rig.boards->joint_board(j);
     EXPECT_EQ(b.mode(), ControlMode::kTorque) << model::kJointNames[j];
     EXPECT_TRUE(b.running()) << model::kJointNames[j];
   }
@@ -172,7 +172,7 @@ TEST(RobotInterface, StartupWithAMissingBoardNamesIt) {
 }
 
 TEST(RobotInterface, StartupWithAnIncompatibleProtocolNamesIt) {
-  sim::VirtualBoardParams old;
+  hil::VirtualBoardParams old;
   old.firmware.protocol_major = 0;
   CanRig rig(old);
   EXPECT_EQ(rig.start(), -1);
@@ -561,7 +561,7 @@ TEST(RobotInterface, PositionStartUpMoveAndSwitchToTorque) {
   }
   EXPECT_EQ(s, SequenceStatus::kDone) << rig.host->startup_error();
   for (int j = 0; j < model::kNumJoints; ++j) {
-    const sim::VirtualJointBoard& b = rig.boards->joint_board(j);
+    const hil::VirtualJointBoard& b = rig.boards->joint_board(j);
     EXPECT_EQ(b.mode(), firmware_if::ControlMode::kTorque) << j;
     EXPECT_NEAR(b.setpoint_Nm(), 1.5, 0.002) << j;  // one 2 mN m bit
   }
@@ -589,7 +589,7 @@ TEST(RobotInterface, APositionStartUpNeedsProtocol11AndAValidMode) {
   StartupConfig startup;
   startup.joint_mode = firmware_if::ControlMode::kPosition;
   startup.min_protocol_minor = 1;
-  sim::VirtualBoardParams old_boards;
+  hil::VirtualBoardParams old_boards;
   old_boards.firmware.protocol_minor = 0;
   CanRig rig(old_boards, startup);
   EXPECT_EQ(rig.start(), -1);

@@ -41,11 +41,6 @@ if(TARGET icub-sil AND ICUB_BUILD_SIM_TESTS)
   add_dependencies(determinism_long_test icub-sil)
 endif()
 
-# The virtual joint board's position mode (POSITION_MOVE, the PID's integral) and the hand-over
-# of setpoints stored in position mode to torque mode, on a one-joint pendulum over a virtual bus.
-icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
-              DEPS icub_sim_boards icub_can_transport LABELS unit)
-
 # The start-up crane (sim/crane.hpp): hanging at rest, lowering onto the feet, determinism, off by
 # default bit for bit, configuration errors.
 icub_add_test(crane_test SOURCES crane_test.cpp DEPS icub_sim LABELS unit)

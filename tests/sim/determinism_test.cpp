@@ -18,7 +18,7 @@
 
 #include <gtest/gtest.h>
 
-#include "hil/sim_command.hpp"
+#include "hil/experiments/sim_command.hpp"
 #include "sim/scenario.hpp"
 
 namespace icub::sim {

@@ -1,8 +1,8 @@
-// Forwarding header: the in-process closed loop lives in hil/inprocess_loop.hpp (used by
+// Forwarding header: the in-process closed loop lives in hil/sil/inprocess_loop.hpp (used by
 // `icub-sil balance` too); the controller's tests and benchmarks keep their names.
 #pragma once
 
-#include "hil/inprocess_loop.hpp"
+#include "hil/sil/inprocess_loop.hpp"
 #include "tests/tools/sim_sensor_state.hpp"
 
 namespace icub::testing {

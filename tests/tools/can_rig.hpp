@@ -18,7 +18,7 @@
 #include "firmware_if/virtual_bus.hpp"
 #include "model/model.hpp"
 #include "sim/sensors.hpp"
-#include "sim/virtual_boards.hpp"
+#include "hil/sil/virtual_boards.hpp"
 
 namespace icub::testing {
 
@@ -42,13 +42,13 @@ struct CanRig {
   std::vector<std::unique_ptr<VirtualBusPort>> ports;
   std::vector<CanTransport*> host_ports, board_ports;
   std::unique_ptr<RobotInterface> host;
-  std::unique_ptr<sim::VirtualBoardSet> boards;
+  std::unique_ptr<hil::VirtualBoardSet> boards;
   sim::SensorReadings readings;
   control::SensorState state;
   control::Command command;
   std::int64_t tick = 0;
 
-  explicit CanRig(const sim::VirtualBoardParams& params = {}, const StartupConfig& startup = {}) {
+  explicit CanRig(const hil::VirtualBoardParams& params = {}, const StartupConfig& startup = {}) {
     for (std::size_t b = 0; b < topology.buses.size(); ++b) {
       buses.push_back(std::make_unique<VirtualBus>());
       ports.push_back(std::make_unique<VirtualBusPort>(*buses.back(), "host"));
@@ -62,7 +62,7 @@ struct CanRig {
     }
     host = std::make_unique<RobotInterface>(topology, host_ports, startup);
     boards =
-        std::make_unique<sim::VirtualBoardSet>(topology, board_ports, model::icub_model(), params);
+        std::make_unique<hil::VirtualBoardSet>(topology, board_ports, model::icub_model(), params);
     const model::Model& m = model::icub_model();
     for (int j = 0; j < model::kNumJoints; ++j) {
       // Inside every joint's limits (the host's plausibility checks reject readings beyond).

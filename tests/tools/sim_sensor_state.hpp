@@ -1,7 +1,7 @@
-// Forwarding header: the converter lives in hil/sim_sensor_state.hpp.
+// Forwarding header: the converter lives in hil/sil/sim_sensor_state.hpp.
 #pragma once
 
-#include "hil/sim_sensor_state.hpp"
+#include "hil/sil/sim_sensor_state.hpp"
 
 namespace icub::testing {
 using hil::to_sensor_state;

@@ -16,7 +16,7 @@ target_link_libraries(socketcan_static PRIVATE icub_can_transport icub_can_proto
                       icub_flags)
 target_link_options(socketcan_static PRIVATE -static)
 
-# icub-sil, static, for SIL mode 4 in the guest (hil/sil.hpp: `icub-sil sil --mode lockstep`, the
+# icub-sil, static, for SIL mode 4 in the guest (hil/sil/sil_modes.hpp: `icub-sil sil --mode lockstep`, the
 # plant and the controller over vcan0-8 in lockstep); yaml-cpp from its static archive.
 find_package(CLI11 CONFIG REQUIRED)  # imported targets are directory-scoped
 add_executable(icub_sil_static $<TARGET_OBJECTS:icub_sil_main>)
@@ -29,6 +29,6 @@ set_target_properties(icub_sil_static PROPERTIES
 add_test(NAME vcan.guest
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_guest.sh ${CMAKE_CURRENT_BINARY_DIR}/guest
                  --sil $<TARGET_FILE:icub_sil_static>
-                 ${PROJECT_SOURCE_DIR}/hil/scenarios/paper_push_recovery.yaml
+                 ${PROJECT_SOURCE_DIR}/hil/experiments/scenarios/paper_push_recovery.yaml
                  $<TARGET_FILE:socketcan_static>)
 set_tests_properties(vcan.guest PROPERTIES LABELS "vcan" TIMEOUT 900)

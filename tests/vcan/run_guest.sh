@@ -5,7 +5,7 @@
 # archive (toolchain/fetch-vcan-kernel.sh, cached); qemu-system-x86 and busybox-static from
 # toolchain/install-deps.sh.
 # With --sil, the guest also runs SIL mode 4 (`icub-sil sil --mode lockstep EXPERIMENT`: the plant
-# and the controller over vcan0-8 in lockstep, hil/sil.hpp) after the tests, and must report
+# and the controller over vcan0-8 in lockstep, hil/sil/sil_modes.hpp) after the tests, and must report
 # "VCAN-SIL: PASS" (the robot recovered) too.
 # Usage: run_guest.sh <work dir> [--sil <static icub-sil> <experiment.yaml>] <static test binary>...
 set -uo pipefail

@@ -1,0 +1,36 @@
+# hil/experiments/: the simulated experiments, their reports and their commands.
+
+icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
+if(NOT ICUB_BUILD_APPS)
+  return()
+endif()
+
+# Output files, temporary CSVs and the plot tools (run with the interpreter found here; without
+# one, --plot warns).
+icub_add_library(icub_hil_run_files SOURCES run_files.cpp DEPS icub_control)
+target_compile_definitions(icub_hil_run_files PRIVATE
+  ICUB_HIL_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/hil/plots"
+  ICUB_HIL_FAULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/faults")
+if(Python3_Interpreter_FOUND)
+  target_compile_definitions(icub_hil_run_files PRIVATE ICUB_PYTHON3="${Python3_EXECUTABLE}")
+else()
+  message(WARNING "hil: no Python 3 interpreter: the commands' --plot will only warn")
+endif()
+
+icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
+                 DEPS icub_hil_inprocess icub_hil_run_files)
+
+icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
+                 push_recovery_command.cpp push_sweep_command.cpp
+                 DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml)
+
+# The fault matrix: the scenarios of faults/ injected into the push experiment over CAN.
+icub_add_library(icub_hil_fault_matrix SOURCES fault_matrix.cpp
+                 DEPS icub_hil_push_experiment icub_hil_fault_injector icub_hil_run_files)
+
+# The timing budget: the push experiment over CAN (SIL mode 1) with a CLOCK_MONOTONIC phase clock
+# on the node and the tick observer on the controller, per-tick timings, the sensor-to-setpoint
+# latency with the modelled wire time, percentiles and deadline misses (timing_budget.hpp); and
+# the `timing` command (table and JSON).
+icub_add_library(icub_hil_timing SOURCES timing_budget.cpp timing_command.cpp
+                 DEPS icub_hil_push_experiment icub_hil_can_loop icub_hil_runtime)

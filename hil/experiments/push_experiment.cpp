@@ -1,0 +1,313 @@
+#include "hil/experiments/push_experiment.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "firmware_if/yaml_reader.hpp"
+#include "hil/experiments/csv_row.hpp"
+#include "hil/experiments/push_runner.hpp"
+#include "hil/experiments/run_files.hpp"
+
+namespace icub::hil {
+namespace {
+
+using control::Phase;
+using yaml::optional;
+using yaml::Reader;
+
+void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
+  const std::string path = "experiment.push";
+  r.check_map(n, path,
+              {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
+               "point_m"});
+  optional(n, "after_one_foot_s", [&](auto& x) {
+    e.push_after_one_foot_s = r.non_negative(x, path + ".after_one_foot_s");
+  });
+  const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
+  if (j0 && ns) {
+    r.fail(n["impulse_Ns"], path, "both j0_fraction and impulse_Ns", "one of them");
+  }
+  optional(n, "j0_fraction", [&](auto& x) {
+    e.push_j0_fraction = r.non_negative(x, path + ".j0_fraction");
+    e.push_impulse_Ns = 0.0;
+  });
+  optional(n, "impulse_Ns", [&](auto& x) {
+    e.push_impulse_Ns = r.non_negative(x, path + ".impulse_Ns");
+    e.push_j0_fraction = 0.0;
+  });
+  optional(n, "duration_s",
+           [&](auto& x) { e.push_duration_s = r.positive(x, path + ".duration_s"); });
+  optional(n, "direction", [&](const YAML::Node& x) {
+    const char* expected = "a non-zero list of 2 numbers (world x, y)";
+    if (!x.IsSequence() || x.size() != 2)
+      r.fail(x, path + ".direction", Reader::describe(x), expected);
+    const double dx = r.number(x[0], path + ".direction[0]"),
+                 dy = r.number(x[1], path + ".direction[1]");
+    const double len = std::hypot(dx, dy);
+    if (!(len > 1e-9)) r.fail(x, path + ".direction", Reader::describe(x), expected);
+    e.push_direction_xy = {dx / len, dy / len};
+  });
+  optional(n, "link", [&](const YAML::Node& x) {
+    e.push_link = r.text(x, path + ".link");
+    // The scenario reader resolves link names: reuse it on a one-push scenario.
+    const std::string probe = "pushes:\n  - {link: " + e.push_link +
+                              ", direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
+    try {
+      e.push_body = sim::parse_scenario(probe, "").pushes.at(0).push.body;
+    } catch (const std::runtime_error& err) {
+      const std::string m = err.what();
+      const auto k = m.find("expected ");
+      r.fail(x, path + ".link", "'" + e.push_link + "'",
+             k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
+    }
+  });
+  optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m"); });
+}
+
+void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
+  const std::string path = "experiment";
+  r.check_map(n, path,
+              {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
+               "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
+  optional(n, "one_foot_at_s",
+           [&](auto& x) { e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s"); });
+  optional(n, "rate_hz", [&](const YAML::Node& x) {
+    e.rate_hz = r.integer_at_least(x, path + ".rate_hz", 1);
+    if (e.rate_hz != 1000 && e.rate_hz != 100)
+      r.fail(x, path + ".rate_hz", Reader::describe(x), "1000 or 100");
+  });
+  optional(n, "push", [&](auto& x) { read_push(r, x, e); });
+  optional(n, "stepping", [&](auto& x) { e.stepping = r.boolean(x, path + ".stepping"); });
+  optional(n, "placement_model", [&](const YAML::Node& x) {
+    const std::string m = r.text(x, path + ".placement_model");
+    if (m == "flip") {
+      e.placement_model = control::PlacementModel::kFlip;
+    } else if (m == "lip") {
+      e.placement_model = control::PlacementModel::kLip;
+    } else {
+      r.fail(x, path + ".placement_model", Reader::describe(x), "flip or lip");
+    }
+  });
+  optional(n, "step_time_s", [&](const YAML::Node& x) {
+    e.step_time_s = r.positive(x, path + ".step_time_s");
+    if (e.step_time_s < 0.2 || e.step_time_s > 2.0)
+      r.fail(x, path + ".step_time_s", Reader::describe(x), "a step time in [0.2, 2] s");
+  });
+  optional(n, "trigger_angular_momentum_gain", [&](auto& x) {
+    e.trigger_angular_momentum_gain = r.non_negative(x, path + ".trigger_angular_momentum_gain");
+  });
+  optional(n, "gain_ramp_s", [&](const YAML::Node& x) {
+    e.gain_ramp_s = r.non_negative(x, path + ".gain_ramp_s");
+    if (!std::isfinite(e.gain_ramp_s))
+      r.fail(x, path + ".gain_ramp_s", Reader::describe(x), "a finite number >= 0 (s)");
+  });
+  optional(n, "settle_s", [&](auto& x) { e.settle_s = r.positive(x, path + ".settle_s"); });
+  optional(n, "max_duration_s",
+           [&](auto& x) { e.max_duration_s = r.positive(x, path + ".max_duration_s"); });
+}
+
+}  // namespace
+
+PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source) {
+  PushExperiment e;
+  e.scenario = sim::parse_scenario(yaml_text, source, {"experiment"});
+  e.source = source;
+  if (!e.scenario.description.empty()) e.description = e.scenario.description;
+  const Reader r(source);
+  const YAML::Node root = YAML::Load(yaml_text);  // parsed without error just above
+  if (root.IsMap() && root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
+  return e;
+}
+
+PushExperiment load_push_experiment(const std::string& path) {
+  return parse_push_experiment(
+      yaml::read_text_file(path, "experiment file (YAML, hil/experiments/push_experiment.hpp)"), path);
+}
+
+control::ControllerConfig experiment_controller_config(const PushExperiment& e) {
+  control::ControllerConfig c =
+      e.rate_hz == 100 ? control::controller_config_100hz() : control::ControllerConfig{};
+  c.step.enabled = e.stepping;
+  c.step.model = e.placement_model;
+  c.step.swing.step_time_s = e.step_time_s;
+  c.step.trigger_angular_momentum_gain = e.trigger_angular_momentum_gain;
+  c.gain_ramp_s = e.gain_ramp_s;
+  return c;
+}
+
+namespace {
+
+template <class Runner>
+PushResult run_with(Runner& runner, const PushExperiment& e, std::ostream* csv,
+                    std::ostream* progress) {
+  if (csv != nullptr) runner.write_csv_header(*csv);
+  runner.run_setup(csv, progress);
+  return runner.run_push(runner.default_impulse_Ns(), e.push_direction_xy, csv, progress);
+}
+
+void can_statistics(CanLoop& loop, PushResult& r) {
+  PushResult::Can& c = r.can;
+  c.used = true;
+  c.buses = loop.num_buses();
+  c.crane_cycles = loop.crane_cycles();
+  const double simulated_s = static_cast<double>(loop.cycles() * loop.period_ns()) * 1e-9;
+  const firmware_if::RobotInterface& host = loop.node().interface();
+  for (int b = 0; b < c.buses; ++b) {
+    const firmware_if::VirtualBus& bus = loop.bus(b);
+    c.frames += bus.frames_on_wire();
+    const double load = static_cast<double>(bus.busy_ns()) * 1e-9 / simulated_s;
+    if (load > c.busiest_load) {
+      c.busiest_load = load;
+      c.busiest_bus = host.topology().buses[static_cast<std::size_t>(b)].name;
+    }
+    const firmware_if::BusCounters& n = host.counters(b);
+    c.setpoint_frames += n.setpoint_frames;
+    c.rejected += n.decode.rejected();
+    c.unknown_source += n.unknown_source;
+    c.send_failures += n.send_failures;
+  }
+  c.candump_lost = loop.candump_overwritten();
+  c.crane_startup = loop.node().config().crane.enabled;
+  if (c.crane_startup) {
+    c.startup_phase_end_s = loop.startup_phase_end_s();
+    const auto& offsets = loop.node().interface().ft_offsets();
+    for (std::size_t f = 0; f < 2; ++f) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        c.ft_offsets[f][k] = offsets[f].force_N[k];
+        c.ft_offsets[f][k + 3] = offsets[f].torque_Nm[k];
+      }
+    }
+  }
+}
+
+}  // namespace
+
+PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::ostream* progress,
+                               const PushRunOptions& run) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  PushResult r;
+  if (run.transport == PushTransport::kCan) {
+    PushLoopOptions o;
+    o.crane_startup = run.crane_startup;
+    // Room for the whole run: about 40 frames a period on the nine buses (plus the crane
+    // start-up's seconds).
+    if (run.candump != nullptr) {
+      const double startup_s = run.crane_startup ? 20.0 : 0.0;
+      o.candump_capacity =
+          static_cast<std::size_t>(64.0 * (e.max_duration_s + startup_s) * e.rate_hz);
+    }
+    const auto runner = std::make_unique<CanPushRunner>(e, o);
+    r = run_with(*runner, e, csv, progress);
+    can_statistics(runner->loop(), r);
+    if (run.candump != nullptr) runner->loop().flush_candump(*run.candump);
+  } else {
+    const auto runner = std::make_unique<PushRunner>(e);
+    r = run_with(*runner, e, csv, progress);
+  }
+  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
+  r.wall_s = wall.count();
+  return r;
+}
+
+std::string format_push_result(const PushExperiment& e, const PushResult& r) {
+  std::string out;
+  char buf[512];
+  auto add = [&](const char* fmt, auto... args) {
+    if constexpr (sizeof...(args) == 0) {
+      out += fmt;  // a plain line: no format string to interpret
+    } else {
+      std::snprintf(buf, sizeof buf, fmt, args...);
+      out += buf;
+    }
+  };
+  add("push recovery: %s%s%s\n", e.description.c_str(), e.source.empty() ? "" : " (",
+      e.source.empty() ? "" : (e.source + ")").c_str());
+  add("  %.3f s simulated in %.2f s; controller %d Hz, stepping %s, placement %s, T %.2f s\n",
+      r.simulated_s, r.wall_s, e.rate_hz, e.stepping ? "on" : "off",
+      e.placement_model == control::PlacementModel::kFlip ? "FLIP (eq. 8)" : "LIP (eq. 7)",
+      e.step_time_s);
+  if (r.can.used) {
+    add("  over CAN (%s): %d buses, %llu frames, busiest %s at %.1f%%", r.can.how, r.can.buses,
+        static_cast<unsigned long long>(r.can.frames), r.can.busiest_bus.c_str(),
+        100.0 * r.can.busiest_load);
+    if (!r.can.crane_startup) {
+      add("; start-up %lld periods on the crane", static_cast<long long>(r.can.crane_cycles));
+    }
+    if (r.can.host_counters) {
+      add("; %llu setpoint frames, %llu rejected, %llu from unknown sources, %llu send failures",
+          static_cast<unsigned long long>(r.can.setpoint_frames),
+          static_cast<unsigned long long>(r.can.rejected),
+          static_cast<unsigned long long>(r.can.unknown_source),
+          static_cast<unsigned long long>(r.can.send_failures));
+    }
+    out += '\n';
+    if (r.can.crane_startup) {
+      const auto& t = r.can.startup_phase_end_s;
+      add("  crane start-up: boards in position mode at %.3f s, homed at %.3f s, F/T calibrated "
+          "at %.3f s, on the ground at %.3f s, torque mode at %.3f s\n",
+          t[0], t[1], t[2], t[3], t[4]);
+      for (std::size_t f = 0; f < 2; ++f) {
+        const auto& o = r.can.ft_offsets[f];
+        add("    %s F/T offset: force (%.2f, %.2f, %.2f) N, torque (%.3f, %.3f, %.3f) N m\n",
+            f == 0 ? "left " : "right", o[0], o[1], o[2], o[3], o[4], o[5]);
+      }
+    }
+  } else {
+    add("  in process (no CAN): the controller reads the simulator's sensor models directly\n");
+  }
+  if (r.one_foot_reached_s < 0.0) {
+    add("  one-foot balance never reached: no push\n");
+  } else {
+    add("  one-foot balance at %.3f s; push %.3f N s (%.2f J0; J0 %.3f, J1 %.3f N s) toward "
+        "(%+.2f, %+.2f) at %.3f s for %.2f s\n",
+        r.one_foot_reached_s, r.impulse_Ns, r.impulse_Ns / r.j0_Ns, r.j0_Ns, r.j1_Ns,
+        e.push_direction_xy[0], e.push_direction_xy[1], r.push_start_s, e.push_duration_s);
+  }
+  if (r.triggered) {
+    add("  trigger: %.3f s (%.3f s after the push started)\n", r.trigger_s,
+        r.trigger_s - r.push_start_s);
+  } else {
+    add("  trigger: never\n");
+  }
+  if (r.touched_down) {
+    add("  touchdown: %.3f s (%.3f s after the trigger)\n", r.touchdown_s,
+        r.touchdown_s - r.trigger_s);
+    add("  step: length %.3f m from the stance sole, travel %.3f m; landed %.1f mm from the "
+        "final target%s\n",
+        r.step_length_m, r.step_travel_m, 1e3 * r.landing_error_m,
+        r.target_clamped ? " (target clamped to the reachable set)" : "");
+    add("  capture point at touchdown: predicted (%+.3f, %+.3f) m at the trigger, (%+.3f, %+.3f) "
+        "m at the end of the swing; actual ICP (%+.3f, %+.3f) m, %.1f mm %s the feet's hull\n",
+        r.predicted_cp_at_trigger_W.x(), r.predicted_cp_at_trigger_W.y(), r.predicted_cp_last_W.x(),
+        r.predicted_cp_last_W.y(), r.icp_at_touchdown_W.x(), r.icp_at_touchdown_W.y(),
+        1e3 * std::abs(r.icp_margin_at_touchdown_m),
+        r.icp_margin_at_touchdown_m >= 0.0 ? "inside" : "outside");
+  } else if (r.triggered) {
+    add("  touchdown: never\n");
+  }
+  if (r.judged) {
+    add("  at %.3f s: CoM speed %.2f mm/s, CoM %.1f mm %s the support, base tilt %.1f deg\n",
+        r.judged_at_s, 1e3 * r.settle_speed_mps, 1e3 * std::abs(r.com_margin_m),
+        r.com_margin_m >= 0.0 ? "inside" : "outside", r.base_tilt_deg);
+  }
+  if (r.fall.fallen) {
+    add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,
+        r.fall.body >= 0 ? ", body " : "",
+        r.fall.body >= 0 ? model::generated::kBodies[r.fall.body].name : "");
+  } else {
+    add("  fall: no (only the soles touched the ground)\n");
+  }
+  add("  faults: %s; final phase: %s\n", fault_names(r.faults).c_str(),
+      control::phase_name(r.final_phase));
+  add("  recovered: %s\n", r.recovered ? "yes" : "NO");
+  return out;
+}
+
+}  // namespace icub::hil

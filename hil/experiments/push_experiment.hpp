@@ -1,0 +1,171 @@
+// The paper's push-recovery experiment (Dafarra et al. 2016, section IV), in one process,
+// lockstep, no CAN (hil/sil/inprocess_loop.hpp): two feet -> one-foot balance on the left foot -> a
+// push on the chest, by default toward the right (the swing foot's side) 1.35 s after one-foot
+// balance is reached, strong enough to bring the ICP out of the foot -> the step (or, with
+// stepping disabled, the fall) -> rest on two feet. Read from an experiment file or defaults;
+// judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil push-sweep` and
+// the tests. Configure-time code allocates and throws; the loop's ticks do not allocate.
+//
+// Experiment file: a simulator scenario file (sim/scenario.hpp: sim, sensors, mismatch, fall;
+// its pushes are not used, the push is the experiment's) with one more section:
+//
+//   experiment:
+//     one_foot_at_s: 0.5            # request one-foot balance at this time, s (>= 0)
+//     rate_hz: 1000                 # the controller's profile, 1000 or 100
+//     push:
+//       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
+//       j0_fraction: 1.8            # impulse as a fraction of J0 = m w0 r_max, or ...
+//       impulse_Ns: 4.4             # ... an impulse in N s (give one of them)
+//       duration_s: 0.1             # rectangular force profile, s (> 0)
+//       direction: [0, -1]          # world xy, normalised, non-zero
+//       link: chest                 # a body or frame name (as in scenario pushes)
+//       point_m: [0, 0, 0]          # in that link's URDF frame, m
+//     stepping: true                # false: balancing alone
+//     placement_model: flip         # flip (eq. 8, every tick) or lip (eq. 7, at the trigger)
+//     step_time_s: 0.55             # T, s
+//     trigger_angular_momentum_gain: 1   # control::StepConfig's (>= 0; 0: the ICP alone)
+//     gain_ramp_s: 0                # control::ControllerConfig's activation gain ramp, s
+//                                   # (finite, >= 0; 0: off; one_foot_at_s waits for its end)
+//     settle_s: 2.0                 # rest is judged this long after touchdown, s
+//     max_duration_s: 30            # the run never goes longer, s
+//
+// Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+
+#include "control/capture_point.hpp"
+#include "control/command.hpp"
+#include "control/controller_config.hpp"
+#include "sim/fall_detector.hpp"
+#include "sim/scenario.hpp"
+
+namespace icub::hil {
+
+struct PushExperiment {
+  std::string source;  // the file read ("" for the built-in defaults)
+  std::string description = "the paper's push experiment";
+  double one_foot_at_s = 0.5;
+  int rate_hz = 1000;
+  double push_after_one_foot_s = 1.35;
+  double push_j0_fraction = 1.8;  // > 0: the impulse is this times J0 (push_impulse_Ns unused)
+  double push_impulse_Ns = 0.0;
+  double push_duration_s = 0.1;
+  std::array<double, 2> push_direction_xy{0.0, -1.0};  // unit
+  int push_body = -1;                                  // -1: the chest frame's body
+  std::string push_link = "chest";
+  model::Vec3 push_point_m = model::Vec3::Zero();  // in the link's URDF frame
+  bool stepping = true;
+  control::PlacementModel placement_model = control::PlacementModel::kFlip;
+  double step_time_s = 0.55;
+  double trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
+  double gain_ramp_s = control::ControllerConfig{}.gain_ramp_s;
+  double settle_s = 2.0;
+  double max_duration_s = 30.0;
+  sim::Scenario scenario;  // simulator, sensors (seed), mismatch, fall thresholds
+};
+
+// Reads and validates an experiment file; throws std::runtime_error naming the file and field.
+PushExperiment load_push_experiment(const std::string& path);
+PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source);
+
+// The controller configuration the experiment runs (its rate's profile, stepping, model, T, the
+// gain ramp).
+control::ControllerConfig experiment_controller_config(const PushExperiment& e);
+
+struct PushResult {
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+  std::int64_t rows = 0;  // CSV rows written
+
+  // The bounds (DESIGN.md section 9) at the start of the run, toward the push: r_max the CoP's
+  // reach in the control rectangle along the push direction, l_max the largest step.
+  double omega0 = 0.0;
+  double r_max_m = 0.0;
+  double j0_Ns = 0.0;
+  double j1_Ns = 0.0;
+  double impulse_Ns = 0.0;
+
+  double one_foot_reached_s = -1.0;  // < 0: never (then no push)
+  double push_start_s = -1.0;
+  bool push_applied = false;
+
+  bool triggered = false;
+  double trigger_s = -1.0;
+  bool touched_down = false;
+  double touchdown_s = -1.0;
+  Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // right sole origin at the trigger
+  Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // right sole origin at touchdown
+  Eigen::Vector2d final_target_W = Eigen::Vector2d::Zero();  // the target when it froze
+  double step_length_m = 0.0;    // |landed - left sole origin| (the stance foot), xy
+  double step_travel_m = 0.0;    // |landed - swing_start|, xy
+  double landing_error_m = 0.0;  // |landed - final target|, xy
+  bool target_clamped = false;   // the final target was clamped to the reachable set
+  // The true ICP's margin inside the hull of both feet at touchdown (negative: outside), m.
+  double icp_margin_at_touchdown_m = 0.0;
+  // The predicted capture point at touchdown: at the trigger and at the last swing tick, and
+  // the actual ICP at touchdown, world xy, m.
+  Eigen::Vector2d predicted_cp_at_trigger_W = Eigen::Vector2d::Zero();
+  Eigen::Vector2d predicted_cp_last_W = Eigen::Vector2d::Zero();
+  Eigen::Vector2d icp_at_touchdown_W = Eigen::Vector2d::Zero();
+
+  // Rest: judged at touchdown + settle_s (stepping) or push end + settle_s (no step taken).
+  bool judged = false;
+  double judged_at_s = -1.0;
+  double settle_speed_mps = 0.0;  // true CoM horizontal speed then
+  double com_margin_m = 0.0;      // the CoM's margin inside the hull of the feet in contact then
+  double base_tilt_deg = 0.0;     // root_link's z axis to the world's z then
+  bool recovered = false;         // judged, at rest, CoM inside the support, no fall/safe stop
+
+  sim::FallStatus fall;       // the first fall (base low or tilted, or a link other than the soles
+  double fall_time_s = -1.0;  // touching: the only-soles-touch criterion)
+  double safe_stop_s = -1.0;
+  control::Phase final_phase = control::Phase::kStartup;
+  std::uint32_t faults = 0;
+  // Over CAN (PushTransport::kCan): what went over the buses.
+  struct Can {
+    bool used = false;
+    const char* how = "lockstep, virtual buses";  // the SIL mode's transport (static text)
+    bool host_counters = true;  // the host's counters below are known (one process)
+    int buses = 0;
+    std::int64_t crane_cycles = 0;  // periods on the crane: the boards' start-up
+    std::uint64_t frames = 0;       // on all the wires
+    double busiest_load = 0.0;      // measured busy time / simulated time, the busiest bus
+    std::string busiest_bus;
+    std::uint64_t setpoint_frames = 0;
+    std::uint64_t rejected = 0;  // frames the host's decoder refused, all buses
+    std::uint64_t unknown_source = 0;
+    std::uint64_t send_failures = 0;
+    std::uint64_t candump_lost = 0;  // log records overwritten (the log's capacity)
+    // The crane start-up (PushRunOptions::crane_startup): when each phase ended, simulated s
+    // (boards, homing, calibration, lowering, torque switch), and the F/T offsets it found
+    // (left, right: force N, torque N m, sensor frame).
+    bool crane_startup = false;
+    std::array<double, 5> startup_phase_end_s{};
+    std::array<std::array<double, 6>, 2> ft_offsets{};
+  } can;
+};
+
+// How the controller meets the simulator: directly in one process (the sweeps' and most tests'
+// way), or over CAN in lockstep (SIL mode 1, hil/sil/can_loop.hpp: RobotInterface, virtual buses,
+// virtual boards).
+enum class PushTransport : std::uint8_t { kInProcess, kCan };
+struct PushRunOptions {
+  PushTransport transport = PushTransport::kInProcess;
+  std::ostream* candump = nullptr;  // over CAN: the buses' frames, candump -l format
+  // Over CAN: the crane start-up (hanging, homing, F/T calibration, lowering, torque switch,
+  // gain ramp) instead of starting on the ground; the experiment's times count from its end.
+  bool crane_startup = false;
+};
+
+// Runs the experiment. csv / progress may be null (progress: one line per simulated second).
+PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::ostream* progress,
+                               const PushRunOptions& run = {});
+
+// Multi-line summary (trigger time, step length, touchdown time, recovered yes/no, ...).
+std::string format_push_result(const PushExperiment& e, const PushResult& r);
+
+}  // namespace icub::hil

@@ -1,0 +1,362 @@
+#include "hil/experiments/push_runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "hil/experiments/csv_row.hpp"
+#include "hil/experiments/run_files.hpp"
+#include "sim/model_mismatch.hpp"
+
+namespace icub::hil {
+namespace {
+
+using control::Phase;
+
+constexpr double kSettleSpeed_mps = 0.01;  // "at rest": the 1 cm/s
+constexpr double kAfterFall_s = 0.5;       // the log goes on this long after a fall
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+InProcessLoopConfig loop_config(const PushExperiment& e) {
+  InProcessLoopConfig c;
+  c.sim = e.scenario.sim;
+  c.sensors = e.scenario.sensors;
+  c.controller = experiment_controller_config(e);
+  if (e.rate_hz == 100) {
+    // The paper's rate: the plant on the same 0.25 ms physics step.
+    c.sim.period_s = 0.01;
+    c.sim.substeps = 40;
+  }
+  return c;
+}
+
+Eigen::Vector2d xy(const model::Se3& X) noexcept { return X.p.head<2>(); }
+
+void box_extent(const Truth& t, model::Foot foot, double& x_min, double& x_max, double& y_min,
+                double& y_max) noexcept {
+  Eigen::Vector2d c[4];
+  foot_corners_xy(t, foot, c);
+  x_min = x_max = c[0].x();
+  y_min = y_max = c[0].y();
+  for (const Eigen::Vector2d& p : c) {
+    x_min = std::min(x_min, p.x());
+    x_max = std::max(x_max, p.x());
+    y_min = std::min(y_min, p.y());
+    y_max = std::max(y_max, p.y());
+  }
+}
+
+template <class Loop>
+auto config_for(const PushExperiment& e, const PushLoopOptions& o);
+template <>
+auto config_for<InProcessLoop>(const PushExperiment& e, const PushLoopOptions&) {
+  return loop_config(e);
+}
+template <>
+auto config_for<CanLoop>(const PushExperiment& e, const PushLoopOptions& o) {
+  if (e.rate_hz != 1000) {
+    throw std::invalid_argument(
+        "push experiment over CAN: the topology's rates are for a 1000 Hz "
+        "controller, the experiment asks for " +
+        std::to_string(e.rate_hz) + " Hz (run it in process instead)");
+  }
+  CanLoopConfig c;
+  c.loop = loop_config(e);
+  c.candump_capacity = o.candump_capacity;
+  c.fault_ports = o.fault_ports;
+  c.fault_seed = o.fault_seed;
+  if (o.crane_startup) {
+    c.node.crane.enabled = true;
+    if (!(c.loop.controller.gain_ramp_s > 0.0)) c.loop.controller.gain_ramp_s = o.crane_gain_ramp_s;
+  }
+  return c;
+}
+
+}  // namespace
+
+void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept {
+  const model::Se3& X_WL = model::frame_pose(truth.data, model::Frame::kLeftSole);
+  const model::Se3& X_WR = model::frame_pose(truth.data, model::Frame::kRightSole);
+  r.touched_down = true;
+  r.touchdown_s = t_s;
+  r.landed_W = xy(X_WR);
+  r.icp_at_touchdown_W = truth.icp;
+  r.icp_margin_at_touchdown_m = icp_margin_two_feet(truth);
+  r.step_length_m = (r.landed_W - xy(X_WL)).norm();
+  r.step_travel_m = (r.landed_W - r.swing_start_W).norm();
+  r.landing_error_m = (r.landed_W - r.final_target_W).norm();
+}
+
+void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                 PushResult& r) noexcept {
+  if (r.fall.fallen) return;
+  const sim::FallStatus f = sim::detect_fall(sim.model(), truth.data, e.scenario.fall);
+  if (f.fallen) {
+    r.fall = f;
+    r.fall_time_s = t_s;
+  }
+}
+
+void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                double period_s, double push_end_s, PushResult& r) noexcept {
+  if (r.judged || !r.push_applied) return;
+  // After the touchdown when a step was taken, else after the push.
+  const bool stepped = r.touched_down;
+  const double at = stepped ? r.touchdown_s + e.settle_s : push_end_s + e.settle_s;
+  if (!(stepped || !r.triggered) || t_s + 0.5 * period_s < at) return;
+  r.judged = true;
+  r.judged_at_s = t_s;
+  r.settle_speed_mps = truth.data.v_WCom.head<2>().norm();
+  r.base_tilt_deg = sim::detect_fall(sim.model(), truth.data, e.scenario.fall).tilt_deg;
+  const Eigen::Vector2d com = truth.data.p_WCom.head<2>();
+  r.com_margin_m =
+      stepped ? margin_two_feet(truth, com) : margin_one_foot(truth, model::Foot::kLeft, com);
+  r.recovered = r.settle_speed_mps < kSettleSpeed_mps && r.com_margin_m > 0.0 && !r.fall.fallen &&
+                r.safe_stop_s < 0.0;
+}
+
+void push_bounds(const control::ControllerConfig& c, const Truth& truth, double mass_kg,
+                 double omega0, std::array<double, 2> d, double& r_max_m, double& j0_Ns,
+                 double& j1_Ns) noexcept {
+  const model::FootRectangle& rect = c.contact.cop_rectangle;
+  // The CoP's reach from the one-foot CoM target along d, in the left sole's frame.
+  const model::Se3& X_WL = model::frame_pose(truth.data, model::Frame::kLeftSole);
+  const double n = std::hypot(d[0], d[1]);
+  const Eigen::Vector2d d_L =
+      (X_WL.R.transpose() * model::Vec3(d[0] / n, d[1] / n, 0.0)).head<2>().normalized();
+  const Eigen::Vector2d o(c.sequence.com_target_x_m, c.sequence.com_target_y_m);
+  double s = std::numeric_limits<double>::infinity();
+  if (d_L.x() > 1e-12) s = std::min(s, (rect.x_max - o.x()) / d_L.x());
+  if (d_L.x() < -1e-12) s = std::min(s, (rect.x_min - o.x()) / d_L.x());
+  if (d_L.y() > 1e-12) s = std::min(s, (rect.y_max - o.y()) / d_L.y());
+  if (d_L.y() < -1e-12) s = std::min(s, (rect.y_min - o.y()) / d_L.y());
+  r_max_m = s;
+  // l_max toward d: the largest step, within the leg's forward / backward reach.
+  const control::StepLimits& lim = c.step.limits;
+  double l_max = lim.max_step_length_m;
+  if (d_L.x() > 1e-12) l_max = std::min(l_max, lim.max_forward_m / d_L.x());
+  if (d_L.x() < -1e-12) l_max = std::min(l_max, lim.max_backward_m / -d_L.x());
+  j0_Ns = control::j0_balance_bound(mass_kg, omega0, r_max_m);
+  j1_Ns = control::j1_one_step_bound(mass_kg, omega0, r_max_m, l_max, c.step.swing.step_time_s);
+}
+
+template <class Loop>
+BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOptions& o)
+    : e_(e),
+      loop_(config_for<Loop>(e, o),
+            sim::perturbed_model(model::icub_model(), e.scenario.mismatch)) {
+  if constexpr (std::is_same_v<Loop, CanLoop>) {
+    if (o.crane_startup) {  // the experiment starts when the gains are up
+      const double t0 = time_s() + loop_.controller().config().gain_ramp_s;
+      e_.one_foot_at_s += t0;
+      e_.max_duration_s += t0;
+    }
+  }
+  update_truth(loop_.sim(), truth_);
+  omega0_start_ = truth_.omega0;
+  com_height_start_m_ = truth_.data.p_WCom.z();
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::set_stepping(bool enabled, control::PlacementModel model,
+                                         double step_time_s) {
+  control::StepConfig s = loop_.controller().config().step;
+  s.enabled = enabled;
+  s.model = model;
+  s.swing.step_time_s = step_time_s;
+  loop_.controller().set_step_config(s);
+  e_.stepping = enabled;
+  e_.placement_model = model;
+  e_.step_time_s = step_time_s;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::bounds(std::array<double, 2> d, double& r_max_m, double& j0_Ns,
+                                   double& j1_Ns) const noexcept {
+  push_bounds(loop_.controller().config(), truth_, loop_.sim().model().total_mass_kg, omega0_start_,
+              d, r_max_m, j0_Ns, j1_Ns);
+}
+
+template <class Loop>
+double BasicPushRunner<Loop>::default_impulse_Ns() const noexcept {
+  if (e_.push_j0_fraction > 0.0) {
+    double r = 0.0, j0 = 0.0, j1 = 0.0;
+    bounds(e_.push_direction_xy, r, j0, j1);
+    return e_.push_j0_fraction * j0;
+  }
+  return e_.push_impulse_Ns;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::write_csv_header(std::ostream& csv) const {
+  std::vector<std::string> c = {"time_s", "phase", "faults"};
+  auto add = [&](const std::string& prefix, const char* axes, const char* unit) {
+    for (const char* a = axes; *a; ++a) c.push_back(prefix + "_" + *a + unit);
+  };
+  add("com", "xyz", "_m");
+  add("com_ref", "xyz", "_m");
+  add("icp", "xy", "_m");
+  add("icp_est", "xy", "_m");
+  add("cop_est", "xy", "_m");
+  add("cp_pred", "xy", "_m");
+  add("target", "xy", "_m");
+  add("l_sole", "xy", "_m");
+  add("r_sole", "xyz", "_m");
+  add("swing_ref", "xyz", "_m");
+  for (const char* f : {"l_foot", "r_foot"}) {
+    for (const char* k : {"_x_min_m", "_x_max_m", "_y_min_m", "_y_max_m"}) {
+      c.push_back(std::string(f) + k);
+    }
+  }
+  for (const char* k : {"l_fz_N", "r_fz_N", "push_fx_N", "push_fy_N", "max_abs_tau_Nm"}) {
+    c.push_back(k);
+  }
+  for (std::size_t i = 0; i < c.size(); ++i) csv << (i ? "," : "") << c[i];
+  csv << '\n';
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noexcept {
+  const control::Command& cmd = loop_.step();
+  const sim::Simulator& sim = loop_.sim();
+  const double t = sim.state().time_s;
+  update_truth(sim, truth_);
+  const control::Controller& controller = loop_.controller();
+  const control::ControllerDiagnostics& diag = controller.diagnostics();
+  r_.final_phase = cmd.phase;
+  r_.faults = cmd.faults;
+  r_.simulated_s = t;
+  if (cmd.phase == Phase::kSafeStop && r_.safe_stop_s < 0.0) r_.safe_stop_s = t;
+  if (cmd.phase == Phase::kOneFootBalance && r_.one_foot_reached_s < 0.0) {
+    r_.one_foot_reached_s = t;
+  }
+  const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
+  const model::Se3& X_WR = model::frame_pose(truth_.data, model::Frame::kRightSole);
+
+  // The step, as it happens.
+  if (cmd.phase == Phase::kStep) {
+    if (!r_.triggered) {
+      r_.triggered = true;
+      r_.trigger_s = t;
+      r_.swing_start_W = xy(X_WR);
+      r_.predicted_cp_at_trigger_W = diag.capture_point_at_touchdown_W;
+    }
+    r_.predicted_cp_last_W = diag.capture_point_at_touchdown_W;
+    r_.final_target_W = diag.step_target_W;
+    r_.target_clamped = diag.step_clamped;
+  }
+  if (cmd.phase == Phase::kTouchdown && !r_.touched_down) record_touchdown(truth_, t, r_);
+  record_fall(sim, truth_, e_, t, r_);
+  judge_rest(sim, truth_, e_, t, controller.config().period_s, push_end_s_, r_);
+
+  if (csv != nullptr) {
+    const control::EstimatedState& est = controller.estimate();
+    const bool stepping = cmd.phase == Phase::kStep || cmd.phase == Phase::kTouchdown;
+    CsvRow& row = row_;
+    row.clear();
+    row.add(t);
+    row.add(static_cast<double>(static_cast<int>(cmd.phase)));
+    row.add(static_cast<double>(cmd.faults));
+    row.add(truth_.data.p_WCom);
+    row.add(diag.p_WCom_ref);
+    row.add_all(truth_.icp);
+    row.add_all(est.icp_W);
+    row.add_all(est.cop_W.head<2>());
+    const Eigen::Vector2d nan2(kNaN, kNaN);
+    row.add_all(cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2);
+    row.add_all(stepping ? diag.step_target_W : nan2);
+    row.add_all(xy(X_WL));
+    row.add(X_WR.p);
+    row.add(cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN));
+    for (model::Foot f : {model::Foot::kLeft, model::Foot::kRight}) {
+      double a, b, c, d;
+      box_extent(truth_, f, a, b, c, d);
+      row.add(a);
+      row.add(b);
+      row.add(c);
+      row.add(d);
+    }
+    double fz[2] = {0.0, 0.0};
+    for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
+    row.add(fz[0]);
+    row.add(fz[1]);
+    row.add(sim.state().push_force_W.x());
+    row.add(sim.state().push_force_W.y());
+    row.add(cmd.tau_Nm.cwiseAbs().maxCoeff());
+    *csv << row.text() << '\n';
+    ++r_.rows;
+  }
+
+  if (progress != nullptr && t + 1e-9 >= next_progress_s_) {
+    char line[256];
+    std::snprintf(
+        line, sizeof line,
+        "[push-recovery] t %6.3f s  %-17s  CoM (%+.4f, %+.4f) m  ICP (%+.4f, %+.4f) m%s\n", t,
+        control::phase_name(cmd.phase), truth_.data.p_WCom.x(), truth_.data.p_WCom.y(),
+        truth_.icp.x(), truth_.icp.y(), r_.fall.fallen ? "  FALLEN" : "");
+    *progress << line << std::flush;
+    next_progress_s_ += 1.0;
+  }
+}
+
+template <class Loop>
+bool BasicPushRunner<Loop>::run_setup(std::ostream* csv, std::ostream* progress) {
+  const double period = loop_.controller().config().period_s;
+  while (time_s() + 0.5 * period < e_.max_duration_s) {
+    if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
+      loop_.controller().request_one_foot_balance();
+      one_foot_requested_s_ = time_s();
+    }
+    if (r_.fall.fallen || r_.safe_stop_s >= 0.0) return false;
+    if (r_.one_foot_reached_s >= 0.0 &&
+        time_s() + 0.5 * period >= r_.one_foot_reached_s + e_.push_after_one_foot_s) {
+      return true;
+    }
+    tick(csv, progress);
+  }
+  return false;
+}
+
+template <class Loop>
+PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double, 2> d,
+                                           std::ostream* csv, std::ostream* progress) {
+  const double n = std::hypot(d[0], d[1]);
+  d = {d[0] / n, d[1] / n};
+  bounds(d, r_.r_max_m, r_.j0_Ns, r_.j1_Ns);
+  r_.omega0 = omega0_start_;
+  r_.impulse_Ns = impulse_Ns;
+  const double period = loop_.controller().config().period_s;
+  const bool ready = r_.one_foot_reached_s >= 0.0 && !r_.fall.fallen && r_.safe_stop_s < 0.0;
+  if (ready && impulse_Ns > 0.0) {
+    sim::Push push;
+    push.body = e_.push_body;
+    push.p_BPoint = e_.push_point_m;
+    push.direction_W = model::Vec3(d[0], d[1], 0.0);
+    push.duration_s = e_.push_duration_s;
+    push.force_N = impulse_Ns / e_.push_duration_s;
+    push.start_s = time_s();
+    r_.push_applied = loop_.sim().add_push(push);
+    r_.push_start_s = push.start_s;
+    push_end_s_ = push.start_s + push.duration_s;
+  }
+  while (ready && r_.push_applied && time_s() + 0.5 * period < e_.max_duration_s) {
+    if (r_.judged) break;
+    if (r_.fall.fallen && time_s() >= r_.fall_time_s + kAfterFall_s) break;
+    // A step that ended in the safe stop is over: nothing more to judge.
+    if (r_.safe_stop_s >= 0.0 && time_s() >= r_.safe_stop_s + kAfterFall_s) break;
+    tick(csv, progress);
+  }
+  if (csv != nullptr) csv->flush();
+  return r_;
+}
+
+template class BasicPushRunner<InProcessLoop>;
+template class BasicPushRunner<CanLoop>;
+
+}  // namespace icub::hil

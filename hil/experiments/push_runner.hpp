@@ -1,0 +1,105 @@
+// The engine of the push experiments (hil/experiments/push_experiment.hpp): the set-up (two feet -> one foot
+// -> the wait before the push) and the push with its judgement, split so that a sweep runs the
+// set-up once and copies the runner (a snapshot of the simulator, the sensors' noise state and
+// the controller) for every trial. Configure time allocates; the ticks do not.
+//
+// Loop is the closed loop it runs: InProcessLoop (the controller on the simulator's readings,
+// no CAN; the sweeps and most tests: PushRunner) or CanLoop (SIL mode 1: the same controller
+// behind the RobotInterface, over the virtual buses to the virtual boards: CanPushRunner, which
+// cannot be copied).
+#pragma once
+
+#include <array>
+#include <iosfwd>
+#include <memory>
+
+#include "hil/sil/can_loop.hpp"
+#include "hil/experiments/csv_row.hpp"
+#include "hil/sil/inprocess_loop.hpp"
+#include "hil/experiments/push_experiment.hpp"
+#include "hil/sil/sim_truth.hpp"
+
+namespace icub::hil {
+
+// The judgement from the simulator's truth, shared by the runners here and the two-process plant
+// (hil/sil/plant_process.cpp); noexcept, no heap. At the touchdown's tick: where the foot landed, the
+// ICP's margin, the step; every tick: the first fall; after the touchdown (a step) or the push's
+// end (none), e.settle_s later: at rest (CoM under 1 cm/s), CoM inside the support, no fall, no
+// safe stop.
+void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept;
+void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                 PushResult& r) noexcept;
+void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                double period_s, double push_end_s, PushResult& r) noexcept;
+
+// Over CAN (CanLoop): the log and the fault decorators (hil/sil/can_loop.hpp); ignored in process.
+struct PushLoopOptions {
+  std::size_t candump_capacity = 0;
+  bool fault_ports = false;
+  std::uint64_t fault_seed = 1;
+  // The crane start-up (hil/runtime/controller_node.hpp) instead of starting on the ground, with the
+  // experiment's gain ramp, or this one when the experiment has none; the experiment's times
+  // (one_foot_at_s, max_duration_s) then count from the ramp's end.
+  bool crane_startup = false;
+  double crane_gain_ramp_s = 2.0;
+};
+
+// J0 and J1 toward a direction (DESIGN.md section 9): the CoP's reach r_max in the control
+// rectangle from the one-foot CoM target (the left sole's pose from truth), the largest step
+// toward d, omega0 at the start of the run.
+void push_bounds(const control::ControllerConfig& config, const Truth& truth, double mass_kg,
+                 double omega0, std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
+                 double& j1_Ns) noexcept;
+
+template <class Loop>
+class BasicPushRunner {
+ public:
+  explicit BasicPushRunner(const PushExperiment& e, const PushLoopOptions& options = {});
+  BasicPushRunner(const BasicPushRunner&) =
+      default;  // a snapshot: the copy runs on from the same state
+
+  // Runs until one-foot balance has lasted e.push_after_one_foot_s (true), or the set-up failed
+  // (false: fall, safe stop or max_duration_s; run_push() then reports it without a push).
+  bool run_setup(std::ostream* csv, std::ostream* progress);
+
+  // Changes the stepping parameters before run_push() (sweeps): on/off, placement model, T.
+  void set_stepping(bool enabled, control::PlacementModel model, double step_time_s);
+
+  // Pushes now (impulse, N s, over e.push_duration_s, world xy direction, normalised here) and
+  // runs until the result is judged, the robot has fallen (plus 0.5 s for the log), or
+  // max_duration_s.
+  PushResult run_push(double impulse_Ns, std::array<double, 2> direction_xy, std::ostream* csv,
+                      std::ostream* progress);
+
+  // The experiment's own impulse: j0_fraction x J0 toward its direction, or impulse_Ns.
+  double default_impulse_Ns() const noexcept;
+  // J0 and J1 toward a direction (DESIGN.md section 9) with the current step time.
+  void bounds(std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
+              double& j1_Ns) const noexcept;
+
+  void write_csv_header(std::ostream& csv) const;
+  const Loop& loop() const noexcept { return loop_; }
+  Loop& loop() noexcept { return loop_; }
+
+ private:
+  void tick(std::ostream* csv, std::ostream* progress) noexcept;
+  double time_s() const noexcept { return loop_.sim().state().time_s; }
+
+  PushExperiment e_;
+  Loop loop_;
+  Truth truth_;
+  double omega0_start_ = 0.0;
+  double com_height_start_m_ = 0.0;
+  PushResult r_;
+  double one_foot_requested_s_ = -1.0;
+  double next_progress_s_ = 1.0;
+  double push_end_s_ = -1.0;
+  CsvRow row_{10};  // reserved once: filling it does not allocate
+};
+
+using PushRunner = BasicPushRunner<InProcessLoop>;
+using CanPushRunner = BasicPushRunner<CanLoop>;
+extern template class BasicPushRunner<InProcessLoop>;
+extern template class BasicPushRunner<CanLoop>;
+
+}  // namespace icub::hil

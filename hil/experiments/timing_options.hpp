@@ -1,0 +1,28 @@
+// The `timing` command's options on a CLI11 app (icub-sil timing, tests/bench's timing_bench):
+// one definition for both. Header only, so that icub_hil_timing does not depend on CLI11.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "hil/experiments/timing_command.hpp"
+
+namespace icub::hil {
+
+inline void add_timing_options(CLI::App& app, TimingOptions& o) {
+  app.add_option("experiment", o.experiment_path,
+                 "Experiment file (hil/experiments/push_experiment.hpp; default: the built-in paper "
+                 "experiment); its rate must be 1000 Hz (over CAN)");
+  // Not checked here: timing_command refuses N < 1 with exit status 2.
+  app.add_option("--repeat", o.repeat, "Runs of the experiment (default 1)");
+  app.add_option("--json", o.json_path, "Write the report as JSON to this file");
+  app.add_flag("--realtime", o.realtime,
+               "Real-time set-up of the measuring thread (mlockall, stack prefault, SCHED_FIFO "
+               "80; hil/runtime/realtime.hpp); each refused step is a warning");
+  app.add_flag(
+      "--no-clock", [&o](std::int64_t) { o.clock = false; },
+      "No clock: compute times zero, the lockstep's logical latency only "
+      "(deterministic)");
+  app.add_flag("--quiet", o.quiet, "No progress lines on stderr");
+}
+
+}  // namespace icub::hil

@@ -1,0 +1,23 @@
+# hil/runtime/: what runs on the control PC. No simulator, no simulated boards, no fault
+# injection (tests/architecture checks the includes).
+
+# The real-time runner's primitives, independent of the controller: the activate-time thread
+# set-up, the absolute-time schedule and its overrun policy, the telemetry ring and logger thread
+# (CSV and candump logs), the stop signals.
+icub_add_library(icub_hil_runtime SOURCES realtime.cpp periodic_schedule.cpp telemetry_logger.cpp
+                 stop_signal.cpp DEPS Threads::Threads icub_can_transport)
+
+# The host half over CAN: RobotInterface + Controller and their lifecycle (start-up, crane
+# start-up, run, shut-down).
+icub_add_library(icub_hil_controller_node SOURCES controller_node.cpp
+                 DEPS icub_control icub_firmware_if)
+
+# The real-time runner: a ControllerNode on real transports, on the absolute-time schedule, with
+# the telemetry logger thread and the stop signals.
+icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
+                 DEPS icub_hil_controller_node icub_hil_runtime)
+
+# The control PC's pre-flight checks (CAN interfaces from sysfs and rtnetlink, the RT kernel and
+# the controller core) and least privilege (user, capabilities, limits).
+icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
+                 DEPS icub_firmware_if icub_can_netlink)

@@ -1,0 +1,43 @@
+// Least privilege for `icub-sil robot` (docs/DEPLOYMENT.md): the controller runs as the
+// unprivileged user `icub` with exactly the two capabilities it needs, CAP_SYS_NICE (SCHED_FIFO,
+// CPU affinity) and CAP_IPC_LOCK (mlockall), which icub-controller.service grants as ambient
+// capabilities; or, without them, RLIMIT_RTPRIO / RLIMIT_MEMLOCK large enough. Running as root is
+// refused unless allowed explicitly (--allow-root). The process's credentials are a value, so
+// tests inject the uid and the capabilities.
+#pragma once
+
+#include <cstdint>
+
+#include "hil/runtime/preflight.hpp"
+
+namespace icub::hil {
+
+struct ProcessCredentials {
+  std::uint32_t euid = 0;
+  std::uint64_t effective_caps = 0;  // bit n: capability n (CAP_SYS_NICE 23, CAP_IPC_LOCK 14)
+  std::uint64_t rlimit_rtprio = 0;   // soft limit; kUnlimited for RLIM_INFINITY
+  std::uint64_t rlimit_memlock = 0;  // soft limit, bytes; kUnlimited for RLIM_INFINITY
+  static constexpr std::uint64_t kUnlimited = ~std::uint64_t{0};
+};
+
+inline constexpr int kCapIpcLock = 14;
+inline constexpr int kCapSysNice = 23;
+
+// This process's effective uid, effective capabilities (capget(2)) and soft limits.
+ProcessCredentials current_credentials();
+
+struct PrivilegeOptions {
+  bool allow_root = false;
+  int rt_priority = 80;  // the SCHED_FIFO priority the runner asks for
+  std::uint64_t memlock_bytes = std::uint64_t{1} << 30;  // enough for mlockall without CAP_IPC_LOCK
+};
+
+using PrivilegeReport = PreflightReport;
+
+// Findings with check "user", "rt-priority", "memlock" (bus and interface empty): an error as
+// root without allow_root; warnings for what the runner will not get (SCHED_FIFO, mlockall).
+PrivilegeReport check_privileges(const PrivilegeOptions& options, const ProcessCredentials& who);
+// The same for this process with the default options.
+PrivilegeReport check_privileges(bool allow_root);
+
+}  // namespace icub::hil

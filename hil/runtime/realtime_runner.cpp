@@ -1,0 +1,215 @@
+#include "hil/runtime/realtime_runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
+#include "control/command.hpp"
+#include "hil/runtime/stop_signal.hpp"
+#include "model/model.hpp"
+
+namespace icub::hil {
+
+// Logs what passes through a transport (the frame ring never blocks: a full ring drops).
+class RealtimeRunner::LoggedTransport final : public firmware_if::CanTransport {
+ public:
+  LoggedTransport(firmware_if::CanTransport& inner, int interface,
+                  TelemetryLogger<RunnerRecord>& logger)
+      : inner_(&inner), interface_(interface), logger_(&logger) {}
+  int send(std::span<const firmware_if::CanFrame> frames) noexcept override {
+    const int n = inner_->send(frames);
+    const std::int64_t t = monotonic_now_ns();
+    for (int k = 0; k < n; ++k) logger_->log_frame(t, interface_, frames[k]);
+    return n;
+  }
+  int receive(std::span<firmware_if::CanFrame> out) noexcept override {
+    const int n = inner_->receive(out);
+    const std::int64_t t = monotonic_now_ns();
+    for (int k = 0; k < n; ++k) logger_->log_frame(t, interface_, out[k]);
+    return n;
+  }
+  firmware_if::TransportStatus status() const noexcept override { return inner_->status(); }
+
+ private:
+  firmware_if::CanTransport* inner_;
+  int interface_;
+  TelemetryLogger<RunnerRecord>* logger_;
+};
+
+std::string runner_csv_header() {
+  std::string h =
+      "time_s,node_state,phase,faults,cycle_us,read_us,update_us,write_us,lateness_us,"
+      "com_est_x_m,com_est_y_m,com_est_z_m,icp_est_x_m,icp_est_y_m";
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    h += ",tau_";
+    h += model::kJointNames[j];
+    h += "_Nm";
+  }
+  return h;
+}
+
+namespace {
+
+void format_record(std::ostream& csv, const RunnerRecord& r, std::ostream* progress,
+                   double& next_progress_s) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.6f,%s,%s,%u,%.1f,%.1f,%.1f,%.1f,%.1f", r.time_s,
+                node_state_name(static_cast<NodeState>(r.node_state)),
+                control::phase_name(static_cast<control::Phase>(r.phase)), r.faults,
+                1e-3 * static_cast<double>(r.cycle_ns), 1e-3 * static_cast<double>(r.read_ns),
+                1e-3 * static_cast<double>(r.update_ns), 1e-3 * static_cast<double>(r.write_ns),
+                1e-3 * static_cast<double>(r.lateness_ns));
+  csv << buf;
+  for (double v : r.com_W) csv << ',' << v;
+  for (double v : r.icp_W) csv << ',' << v;
+  for (double v : r.tau_Nm) csv << ',' << v;
+  if (progress != nullptr && r.time_s >= next_progress_s) {
+    std::snprintf(buf, sizeof buf, "[runner] t %7.3f s  %-11s  %-17s  cycle %6.1f us\n", r.time_s,
+                  node_state_name(static_cast<NodeState>(r.node_state)),
+                  control::phase_name(static_cast<control::Phase>(r.phase)),
+                  1e-3 * static_cast<double>(r.cycle_ns));
+    *progress << buf << std::flush;
+    next_progress_s = std::floor(r.time_s) + 1.0;
+  }
+}
+
+}  // namespace
+
+RealtimeRunner::RealtimeRunner(const RunnerConfig& config,
+                               const std::vector<std::string>& interfaces)
+    : config_(config) {
+  if (config_.period_ns <= 0) throw std::invalid_argument("runner: period_ns must be positive");
+  if (config_.csv_every < 1) throw std::invalid_argument("runner: csv_every must be at least 1");
+  TelemetryLoggerConfig t;
+  t.csv_path = config_.csv_path;
+  // Progress lines come from the logger thread as it formats the records; without a CSV the
+  // records go to /dev/null.
+  if (t.csv_path.empty() && config_.progress != nullptr) t.csv_path = "/dev/null";
+  t.csv_header = runner_csv_header();
+  t.candump_path = config_.candump_path;
+  t.interfaces = interfaces;
+  t.candump_offset_ns = 0;  // CLOCK_MONOTONIC stamps as they are
+  auto next_progress_s = std::make_shared<double>(0.0);
+  std::ostream* progress = config_.progress;
+  logger_ = std::make_unique<TelemetryLogger<RunnerRecord>>(
+      t, [progress, next_progress_s](std::ostream& csv, const RunnerRecord& r) {
+        format_record(csv, r, progress, *next_progress_s);
+      });
+}
+
+RealtimeRunner::~RealtimeRunner() = default;
+
+firmware_if::CanTransport* RealtimeRunner::wrap(firmware_if::CanTransport& inner, int interface) {
+  transports_.push_back(std::make_unique<LoggedTransport>(inner, interface, *logger_));
+  return transports_.back().get();
+}
+
+void RealtimeRunner::request_stop() noexcept { stop_.store(true, std::memory_order_relaxed); }
+
+void RealtimeRunner::log_period(const ControllerNode& node, double now_s, std::int64_t cycle_ns,
+                                std::int64_t lateness_ns) noexcept {
+  if (period_index_++ % config_.csv_every != 0) return;
+  RunnerRecord r;
+  r.time_s = now_s;
+  r.node_state = static_cast<std::uint8_t>(node.state());
+  const control::Command& c = node.command();
+  r.phase = static_cast<std::uint8_t>(c.phase);
+  r.faults = c.faults;
+  r.cycle_ns = cycle_ns;
+  r.read_ns = node.phases().read_ns;
+  r.update_ns = node.phases().update_ns;
+  r.write_ns = node.phases().write_ns;
+  r.lateness_ns = lateness_ns;
+  const control::EstimatedState& e = node.controller().estimate();
+  for (int k = 0; k < 3; ++k) r.com_W[k] = node.controller().data().p_WCom[k];
+  r.icp_W = {e.icp_W.x(), e.icp_W.y()};
+  for (int j = 0; j < model::kNumJoints; ++j) r.tau_Nm[j] = c.tau_Nm[j];
+  logger_->log_state(r);
+}
+
+RunnerReport RealtimeRunner::run(ControllerNode& node) {
+  RunnerReport report;
+  if (config_.handle_signals) install_stop_handlers();
+  node.set_phase_clock(&monotonic_now_ns);
+  node.set_supported(config_.supported);
+  logger_->start();  // before the real-time set-up: the logger thread stays SCHED_OTHER
+  report.realtime = apply_realtime(config_.realtime);  // throws when required and refused
+
+  PeriodicSchedule schedule(config_.period_ns, config_.overrun);
+  const std::int64_t start_ns =
+      config_.start_ns > 0 ? config_.start_ns : monotonic_now_ns() + 10'000'000;
+  schedule.start(start_ns);
+  bool stop_sent = false;
+  std::int64_t release_ns = start_ns;
+  std::int64_t lateness_ns = 0;
+  for (;;) {
+    const double now_s = static_cast<double>(release_ns - start_ns) * 1e-9;
+    const bool want_stop = stop_.load(std::memory_order_relaxed) ||
+                           (config_.handle_signals && stop_requested()) || schedule.faulted() ||
+                           (config_.duration_s > 0.0 && now_s >= config_.duration_s);
+    if (want_stop && !stop_sent) {
+      node.request_stop();
+      stop_sent = true;
+    }
+    if (config_.hook != nullptr) config_.hook->before_cycle(node, now_s);
+    const std::int64_t t0 = monotonic_now_ns();
+    const NodeState s = node.cycle(now_s);
+    const std::int64_t t1 = monotonic_now_ns();
+    if (config_.hook != nullptr) config_.hook->after_cycle(node, now_s);
+    log_period(node, now_s, t1 - t0, lateness_ns);
+    if (s == NodeState::kStopped || s == NodeState::kFailed) break;
+    if (s == NodeState::kStopping && !config_.supported &&
+        now_s - node.state_since_s() >= config_.exit_holding_after_s) {
+      break;  // the boards hold position on their own
+    }
+    const ReleaseDecision d = schedule.wait_next();
+    release_ns = d.release_ns;
+    lateness_ns = monotonic_now_ns() - release_ns;
+  }
+
+  report.schedule = schedule.counters();
+  report.schedule_fault = schedule.releases().fault();
+  report.worst_wakeup_latency_ns = schedule.worst_wakeup_latency_ns();
+  report.final_state = node.state();
+  report.stop_cause = node.stop_cause();
+  report.stop_signal = config_.handle_signals ? stop_signal() : 0;
+  report.ran_s = static_cast<double>(release_ns - start_ns) * 1e-9;
+  report.periods = period_index_;
+  if (node.state() == NodeState::kFailed || node.stop_cause() == StopCause::kStartupFault) {
+    report.error = node.error();
+  }
+  report.telemetry = logger_->stop();
+  return report;
+}
+
+void print_runner_report(std::ostream& out, const RunnerReport& r) {
+  char buf[512];
+  std::snprintf(
+      buf, sizeof buf,
+      "runner: %.3f s, %lld periods; final state %s, stop cause %s%s\n"
+      "  schedule: %lld overruns, %lld missed periods, %lld deadline misses, worst "
+      "lateness %.1f us, worst wake-up latency %.1f us, worst cycle %.1f us%s%s\n"
+      "  telemetry: %llu states (%llu dropped), %llu frames (%llu dropped)%s%s\n",
+      r.ran_s, static_cast<long long>(r.periods), node_state_name(r.final_state),
+      stop_cause_name(r.stop_cause),
+      r.stop_signal != 0 ? (" (signal " + std::to_string(r.stop_signal) + ")").c_str() : "",
+      static_cast<long long>(r.schedule.overruns),
+      static_cast<long long>(r.schedule.missed_periods),
+      static_cast<long long>(r.schedule.deadline_misses),
+      1e-3 * static_cast<double>(r.schedule.worst_lateness_ns),
+      1e-3 * static_cast<double>(r.worst_wakeup_latency_ns),
+      1e-3 * static_cast<double>(r.schedule.worst_tick_ns),
+      r.schedule_fault != ScheduleFault::kNone ? "; FAULT: " : "",
+      r.schedule_fault != ScheduleFault::kNone ? describe(r.schedule_fault) : "",
+      static_cast<unsigned long long>(r.telemetry.states_written),
+      static_cast<unsigned long long>(r.telemetry.states_dropped),
+      static_cast<unsigned long long>(r.telemetry.frames_written),
+      static_cast<unsigned long long>(r.telemetry.frames_dropped),
+      r.telemetry.error.empty() ? "" : "; ", r.telemetry.error.c_str());
+  out << buf;
+  if (!r.error.empty()) out << "  error: " << r.error << '\n';
+}
+
+}  // namespace icub::hil

@@ -1,0 +1,103 @@
+// `icub-sil robot` before it sends anything: root is refused without --allow-root; a missing
+// interface stops it at the pre-flight checks; a bad topology file names itself (exit 2); on a
+// kernel without CAN the sockets' error says so; a bad controller file or start-up is refused
+// (exit 2) naming the file and field. Credentials and sysfs are injected, so the
+// outcome does not depend on who runs the test.
+#include "hil/apps/robot_command.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "firmware_if/socketcan.hpp"
+
+namespace icub::hil {
+namespace {
+
+ProcessCredentials root() { return {}; }
+ProcessCredentials icub_user() {
+  ProcessCredentials c;
+  c.euid = 1000;
+  c.effective_caps = (1ull << kCapSysNice) | (1ull << kCapIpcLock);
+  c.rlimit_rtprio = 99;
+  c.rlimit_memlock = ProcessCredentials::kUnlimited;
+  return c;
+}
+
+int run(const RobotOptions& o, std::string& out, std::string& err) {
+  std::ostringstream so, se;
+  const int status = robot_command(o, so, se);
+  out = so.str();
+  err = se.str();
+  return status;
+}
+
+TEST(RobotCommand, RootIsRefusedWithoutAllowRoot) {
+  RobotOptions o;
+  o.credentials = root;
+  o.skip_preflight = true;
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 1);
+  EXPECT_NE(out.find("--allow-root"), std::string::npos) << out;
+  EXPECT_NE(err.find("nothing was sent"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, AMissingInterfaceStopsItAtThePreflight) {
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.preflight.root = "/nonexistent-sysfs";  // no interface at all
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 1);
+  EXPECT_NE(out.find("can0 (bus torso) does not exist"), std::string::npos) << out;
+  EXPECT_NE(err.find("pre-flight error(s)"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, ABadTopologyFileNamesItself) {
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.topology_path = "/nonexistent/topology.yaml";
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("/nonexistent/topology.yaml"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, AControllerFileIsValidatedBeforeAnythingIsOpened) {
+  const std::string dir = ::testing::TempDir();
+  const std::string bad_field = dir + "/robot_controller_bad_ramp.yaml";
+  std::ofstream(bad_field) << "experiment:\n  gain_ramp_s: -1\n";
+  const std::string bad_rate = dir + "/robot_controller_100hz.yaml";
+  std::ofstream(bad_rate) << "experiment:\n  rate_hz: 100\n";
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.skip_preflight = true;
+  std::string out, err;
+  o.controller_path = bad_field;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find(bad_field), std::string::npos) << err;
+  EXPECT_NE(err.find("gain_ramp_s"), std::string::npos) << err;
+  o.controller_path = bad_rate;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("experiment.rate_hz: 100 Hz, but the topology"), std::string::npos) << err;
+  o.controller_path = "/nonexistent/controller.yaml";
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("/nonexistent/controller.yaml"), std::string::npos) << err;
+  o.controller_path.clear();
+  o.startup = "sideways";
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("--startup: expected crane or standing"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, WithoutKernelCanTheSocketSaysSo) {
+  if (firmware_if::kernel_has_can()) GTEST_SKIP() << "this kernel has CAN";
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.skip_preflight = true;
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 1);
+  EXPECT_NE(err.find("can0"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace icub::hil

@@ -1,0 +1,210 @@
+// The deployment files (toolchain/systemd/*.service, toolchain/can-up.sh,
+// toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
+// `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh --dry-run on a fake sysfs
+// tree with a stand-in icub-sil.
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include "tests/hil/runtime/fake_sysfs.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kToolchain = fs::path(ICUB_SOURCE_DIR) / "toolchain";
+
+std::string read(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct Shell {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Shell sh(const std::string& command) {
+  Shell r{-1, ""};
+  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+bool has_line(const std::string& text, const std::string& line) {
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    if (l == line) return true;
+  }
+  return false;
+}
+
+TEST(SystemdUnits, ControllerKeyLines) {
+  const std::string unit = read(kToolchain / "systemd/icub-controller.service");
+  for (const char* line : {
+           "Requires=icub-can-up.service",
+           "After=icub-can-up.service",
+           "User=icub",
+           "Group=icub",
+           "AmbientCapabilities=CAP_SYS_NICE CAP_IPC_LOCK",
+           "CapabilityBoundingSet=CAP_SYS_NICE CAP_IPC_LOCK",
+           "NoNewPrivileges=yes",
+           "LimitRTPRIO=99",
+           "LimitMEMLOCK=infinity",
+           "EnvironmentFile=/etc/icub/controller.env",
+           "ExecStart=/usr/bin/taskset --cpu-list ${ICUB_CPUS} /usr/local/bin/icub-sil robot "
+           "--topology ${ICUB_TOPOLOGY} $ICUB_ROBOT_ARGS",
+           "ProtectSystem=strict",
+           "ReadWritePaths=/var/log/icub",
+           "KillSignal=SIGTERM",
+           "TimeoutStopSec=30",
+           "Restart=no",
+       }) {
+    EXPECT_TRUE(has_line(unit, line)) << line;
+  }
+  // Never started at boot, never regains root.
+  EXPECT_EQ(unit.find("WantedBy="), std::string::npos);
+  EXPECT_EQ(unit.find("RestrictRealtime=yes"), std::string::npos);
+  EXPECT_EQ(unit.find("User=root"), std::string::npos);
+}
+
+TEST(SystemdUnits, CanUpKeyLines) {
+  const std::string unit = read(kToolchain / "systemd/icub-can-up.service");
+  for (const char* line : {
+           "Type=oneshot",
+           "RemainAfterExit=yes",
+           "User=root",
+           "Before=icub-controller.service",
+           "ExecStart=/usr/local/lib/icub/can-up.sh ${ICUB_TOPOLOGY}",
+           "ExecStop=/usr/local/lib/icub/can-up.sh --down ${ICUB_TOPOLOGY}",
+           "CapabilityBoundingSet=CAP_NET_ADMIN",
+           "WantedBy=multi-user.target",
+       }) {
+    EXPECT_TRUE(has_line(unit, line)) << line;
+  }
+}
+
+// systemd-analyze verify on copies whose executables exist (verify checks ExecStart paths).
+TEST(SystemdUnits, SystemdAnalyzeVerify) {
+  if (sh("command -v systemd-analyze").code != 0) GTEST_SKIP() << "no systemd-analyze";
+  const fs::path dir = fs::path(::testing::TempDir()) / "icub_units_verify";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path fake = dir / "fake-exe";
+  std::ofstream(fake) << "#!/bin/sh\nexit 0\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
+    std::string text = read(kToolchain / "systemd" / name);
+    for (const std::string exe : {"/usr/local/bin/icub-sil", "/usr/local/lib/icub/can-up.sh"}) {
+      for (std::size_t at; (at = text.find(exe)) != std::string::npos;) {
+        text.replace(at, exe.size(), fake.string());
+      }
+    }
+    std::ofstream(dir / name) << text;
+  }
+  const Shell r = sh("cd '" + dir.string() +
+                     "' && systemd-analyze verify --man=no icub-can-up.service "
+                     "icub-controller.service");
+  EXPECT_EQ(r.code, 0) << r.output;
+  // verify exits 0 on unknown keys and bad values too; it must print nothing about our units.
+  EXPECT_EQ(r.output.find("icub-"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(Scripts, BashSyntax) {
+  for (const char* script : {"can-up.sh", "install-control-pc.sh"}) {
+    const Shell r = sh("bash -n '" + (kToolchain / script).string() + "'");
+    EXPECT_EQ(r.code, 0) << script << ": " << r.output;
+  }
+}
+
+TEST(Scripts, Shellcheck) {
+  if (sh("command -v shellcheck").code != 0) GTEST_SKIP() << "no shellcheck";
+  for (const char* script : {"can-up.sh", "install-control-pc.sh"}) {
+    const Shell r = sh("shellcheck '" + (kToolchain / script).string() + "'");
+    EXPECT_EQ(r.code, 0) << script << ": " << r.output;
+  }
+}
+
+class CanUpDryRun : public ::testing::Test {
+ protected:
+  CanUpDryRun() : sysfs_("can_up") {
+    sil_ = fs::path(sysfs_.root()) / "icub-sil";
+    std::ofstream(sil_) << "#!/bin/sh\n[ \"$1\" = interfaces ] || exit 3\n"
+                           "[ -z \"$2\" ] || { echo \"$2:3:5: bitrate_bps: bad\" >&2; exit 2; }\n"
+                           "echo 'can0 1000000'\necho 'vcan0 500000'\n";
+    fs::permissions(sil_, fs::perms::owner_all);
+  }
+  Shell run(const std::string& args) {
+    return sh("ICUB_SIL='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
+              (kToolchain / "can-up.sh").string() + "' --dry-run " + args);
+  }
+  icub::hil::testing::FakeSysfs sysfs_;
+  fs::path sil_;
+};
+
+TEST_F(CanUpDryRun, RealAndVirtualInterfaces) {
+  sysfs_.add_interface("can0", 280, 0x80, "down", 10, true);
+  sysfs_.add_vcan("vcan0", 10);
+  const Shell r = run("");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("+ ip link set can0 down\n"
+                          "+ ip link set can0 type can bitrate 1000000 restart-ms 0\n"
+                          "+ ip link set can0 txqueuelen 1024\n"
+                          "+ ip link set can0 up\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("vcan0 is virtual CAN (no device): no bit timing\n"
+                          "+ ip link set vcan0 txqueuelen 1024\n"
+                          "+ ip link set vcan0 up\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("vcan0 type can"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("can-up: 2 interface(s) up"), std::string::npos) << r.output;
+
+  const Shell down = run("--down");
+  EXPECT_EQ(down.code, 0) << down.output;
+  EXPECT_NE(down.output.find("+ ip link set can0 down\n+ ip link set vcan0 down\n"),
+            std::string::npos)
+      << down.output;
+}
+
+TEST_F(CanUpDryRun, ClearErrors) {
+  sysfs_.add_interface("can0", 280, 0x80, "down", 10, true);  // no vcan0
+  Shell r = run("");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("can-up: ERROR: vcan0 (the built-in default topology) does not exist: "
+                          "plug in the CAN adapter"),
+            std::string::npos)
+      << r.output;
+
+  sysfs_.add_interface("vcan0", 1, 0x1003, "up", 1000);
+  r = run("");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("vcan0 is not a CAN interface (link type 1"), std::string::npos)
+      << r.output;
+
+  r = run("robot.yaml");  // the stand-in rejects any file, as icub-sil does a bad one
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("robot.yaml:3:5: bitrate_bps: bad"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("interfaces robot.yaml' failed"), std::string::npos) << r.output;
+
+  r = run("--bogus");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("unknown option '--bogus'"), std::string::npos) << r.output;
+}
+
+}  // namespace

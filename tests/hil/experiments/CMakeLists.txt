@@ -1,0 +1,62 @@
+# tests/hil/experiments: the tests of hil/experiments/. Label sim: seconds of simulated time, release only.
+
+# `icub-sil balance` through its library function: summary, CSV, determinism, option errors, the
+# plot (skipped without python3 + matplotlib).
+icub_add_test(balance_command_test SOURCES balance_command_test.cpp
+              DEPS icub_hil_balance_command LABELS sim)
+
+# The paper's push experiment ([M4]): FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
+# allocations, file errors; the experiment file is read from the source tree.
+icub_add_test(push_experiment_test SOURCES push_experiment_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET push_experiment_test)
+  target_compile_definitions(push_experiment_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()
+
+# The controller's reactions to a step that goes wrong ([M4]): early, late and missing touchdown
+# (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
+icub_add_test(step_reactions_test SOURCES step_reactions_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET step_reactions_test)
+  target_compile_definitions(step_reactions_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()
+
+# The fault matrix: every shipped scenario on the paper's push over CAN, judged row by row
+# (detection bound, reaction, torques, recovery); the matrix's table and JSON.
+if(TARGET icub_hil_fault_matrix)
+  icub_add_test(fault_matrix_test SOURCES fault_matrix_test.cpp DEPS icub_hil_fault_matrix
+                LABELS sim)
+endif()
+
+# The timing budget ([M6]): the logical latency of the lockstep against the bus model, the
+# measured latency's arithmetic, the timing command's table and JSON, its exit status 2.
+if(TARGET icub_hil_timing)
+  icub_add_test(timing_budget_test SOURCES timing_budget_test.cpp DEPS icub_hil_timing LABELS sim)
+endif()
+
+# The instruction count of a host cycle (read + update + write) in the step's swing, over CAN
+# in lockstep, under callgrind (stable on a loaded machine, unlike the clock): tick_instructions
+# sets up the paper's experiment with instrumentation off and counts 200 swing ticks inside
+# ControllerNode::cycle only (tick_instructions.cpp). Release only, and only with valgrind.
+# The budget: measured 236059 instructions per host cycle (GCC 12.2, Release, valgrind 3.19, the
+# same count run after run; a whole CanLoop::step with the simulator is 550k) + ~15%. Raise it
+# only with a reason in the commit (a new stage of the tick); lower it when a change saves.
+set(ICUB_TICK_INSTRUCTIONS_BUDGET 272000)
+set(ICUB_TICK_INSTRUCTIONS_TICKS 200)
+find_program(ICUB_VALGRIND valgrind)
+if(TARGET icub_hil_push_experiment AND ICUB_BUILD_SIM_TESTS)
+  add_executable(tick_instructions tick_instructions.cpp)
+  target_link_libraries(tick_instructions PRIVATE icub_hil_push_experiment icub_flags)
+  if(ICUB_VALGRIND AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    add_test(NAME hil.tick_instructions
+             COMMAND ${CMAKE_COMMAND} -DVALGRIND=${ICUB_VALGRIND}
+                     -DEXE=$<TARGET_FILE:tick_instructions>
+                     -DTICKS=${ICUB_TICK_INSTRUCTIONS_TICKS}
+                     -DBUDGET=${ICUB_TICK_INSTRUCTIONS_BUDGET}
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tick_instructions.callgrind.out
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tick_instructions.cmake)
+    set_tests_properties(hil.tick_instructions PROPERTIES LABELS sim TIMEOUT 120)
+  endif()
+endif()

@@ -1,0 +1,253 @@
+// The paper's push experiment ([M4], hil/experiments/push_experiment.hpp) from its experiment file: one foot,
+// a lateral push toward the swing foot 1.35 s later. With FLIP and with LIP, nominal and with
+// masses x U[0.9, 1.1]: the trigger fires, the right sole lands within 1 cm of the final target,
+// the ICP at touchdown is inside the new support polygon, only the soles touch the ground, and
+// the robot is at rest 2 s after touchdown (CoM between the feet, under 1 cm/s). The same push
+// with stepping disabled falls. Fixed lateral impulses: stepping recovers twice the first one
+// balancing alone falls at. Zero heap allocations over a whole recovery run. File errors name the
+// field.
+#include "hil/experiments/push_experiment.hpp"
+
+#include <array>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "hil/experiments/push_recovery_command.hpp"
+#include "hil/experiments/push_runner.hpp"
+#include "tests/tools/alloc_counter.hpp"
+
+namespace icub::hil {
+namespace {
+
+PushExperiment paper() {
+  return load_push_experiment(std::string(ICUB_HIL_SCENARIO_DIR) + "/paper_push_recovery.yaml");
+}
+
+void expect_recovered_by_a_step(const PushExperiment& e, const PushResult& r) {
+  std::printf("%s", format_push_result(e, r).c_str());
+  ASSERT_TRUE(r.push_applied);
+  EXPECT_TRUE(r.triggered);
+  ASSERT_TRUE(r.touched_down);
+  EXPECT_GT(r.trigger_s, r.push_start_s);
+  EXPECT_LT(r.landing_error_m, 0.01);
+  EXPECT_GT(r.icp_margin_at_touchdown_m, 0.0);
+  EXPECT_FALSE(r.fall.fallen) << sim::to_string(r.fall.reason);  // only the soles touched
+  EXPECT_LT(r.safe_stop_s, 0.0);
+  ASSERT_TRUE(r.judged);
+  EXPECT_NEAR(r.judged_at_s, r.touchdown_s + 2.0, 2e-3);
+  EXPECT_LT(r.settle_speed_mps, 0.01);
+  EXPECT_GT(r.com_margin_m, 0.0);  // between the feet
+  EXPECT_EQ(r.final_phase, control::Phase::kTwoFeetBalance);
+  EXPECT_TRUE(r.recovered);
+}
+
+PushExperiment with_mass_mismatch(PushExperiment e, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.9, 1.1);
+  for (double& m : e.scenario.mismatch.mass_scale) m = u(rng);
+  return e;
+}
+
+TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
+  const PushExperiment e = paper();
+  EXPECT_EQ(e.placement_model, control::PlacementModel::kFlip);
+  EXPECT_DOUBLE_EQ(e.push_after_one_foot_s, 1.35);
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  expect_recovered_by_a_step(e, r);
+  EXPECT_NEAR(r.push_start_s, r.one_foot_reached_s + 1.35, 2e-3);
+  EXPECT_GT(r.impulse_Ns, 1.5 * r.j0_Ns);  // beyond what balancing alone takes
+}
+
+TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
+  PushExperiment e = paper();
+  e.placement_model = control::PlacementModel::kLip;
+  expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+}
+
+TEST(PushExperiment, ThePaperExperimentRecoversAtThePapers100Hz) {
+  PushExperiment e = paper();
+  e.rate_hz = 100;
+  expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+}
+
+TEST(PushExperiment, RecoversWithMassMismatch) {
+  for (control::PlacementModel m :
+       {control::PlacementModel::kFlip, control::PlacementModel::kLip}) {
+    PushExperiment e = with_mass_mismatch(paper(), 42);
+    e.placement_model = m;
+    SCOPED_TRACE(m == control::PlacementModel::kFlip ? "FLIP" : "LIP");
+    expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
+  }
+}
+
+TEST(PushExperiment, TheSamePushWithSteppingDisabledFalls) {
+  PushExperiment e = paper();
+  e.stepping = false;
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, r).c_str());
+  EXPECT_TRUE(r.push_applied);
+  EXPECT_FALSE(r.triggered);
+  EXPECT_TRUE(r.fall.fallen);
+  EXPECT_FALSE(r.recovered);
+}
+
+// Fixed lateral impulses, each from the same one-foot snapshot: balancing alone keeps 1.0 J0 and
+// falls at 1.1 J0; stepping recovers 1.1, 1.6 and 2.0 J0 at the default T = 0.55 s, and
+// 2.2 J0 = 2 x 1.1 J0 at T = 0.5 s (the sweep's 2x ratio; `icub-sil push-sweep` finds the limits
+// by bisection: 2.76 N s alone, 5.79 N s at T 0.55, 6.65 N s at T 0.5).
+TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
+  const PushExperiment e = paper();
+  auto setup = std::make_unique<PushRunner>(e);
+  ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
+  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
+  setup->bounds(e.push_direction_xy, r_max, j0, j1);
+  EXPECT_NEAR(r_max, 0.02, 1e-9);
+  auto trial = [&](double j0_fraction, bool stepping, double step_time_s) {
+    auto run = std::make_unique<PushRunner>(*setup);
+    run->set_stepping(stepping, e.placement_model, step_time_s);
+    const PushResult r = run->run_push(j0_fraction * j0, e.push_direction_xy, nullptr, nullptr);
+    std::printf("%.2f J0, stepping %s (T %.2f s): %s\n", j0_fraction, stepping ? "on" : "off",
+                step_time_s,
+                r.recovered ? "recovered" : (r.fall.fallen ? "fell" : "not recovered"));
+    return r;
+  };
+  EXPECT_TRUE(trial(1.0, false, e.step_time_s).recovered);
+  for (double f : {1.1, 2.2}) {
+    const PushResult off = trial(f, false, e.step_time_s);
+    EXPECT_FALSE(off.recovered) << f;
+    EXPECT_TRUE(off.fall.fallen) << f;
+  }
+  for (double f : {1.1, 1.6, 2.0}) {
+    const PushResult on = trial(f, true, e.step_time_s);
+    EXPECT_TRUE(on.recovered) << f;
+    EXPECT_TRUE(on.touched_down) << f;
+  }
+  const PushResult twice = trial(2.2, true, 0.5);
+  EXPECT_TRUE(twice.touched_down);
+  EXPECT_TRUE(twice.recovered);
+}
+
+// A forward push the ICP trigger sees too late (balancing turns it into trunk pitch): with the
+// angular momentum in the trigger (StepConfig::trigger_angular_momentum_gain, 1 by default) the
+// step comes 0.1 s after the push and recovers; with the ICP alone (0) it does not.
+TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
+  PushExperiment e = paper();
+  e.push_direction_xy = {1.0, 0.0};
+  e.push_j0_fraction = 0.0;
+  e.push_impulse_Ns = 11.0;  // beyond balancing alone's 10.5 N s forward
+  e.trigger_angular_momentum_gain = 0.0;
+  const PushResult icp_only = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, icp_only).c_str());
+  EXPECT_FALSE(icp_only.recovered);
+  if (icp_only.triggered) {
+    EXPECT_GT(icp_only.trigger_s - icp_only.push_start_s, 0.3);  // late
+  }
+  e.trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
+  ASSERT_EQ(e.trigger_angular_momentum_gain, 1.0);
+  const PushResult with_l = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, with_l).c_str());
+  EXPECT_TRUE(with_l.triggered);
+  EXPECT_LT(with_l.trigger_s - with_l.push_start_s, 0.15);
+  EXPECT_TRUE(with_l.touched_down);
+  EXPECT_TRUE(with_l.recovered);
+}
+
+// The forward target (DESIGN.md section 9: >= 80% of J1): at T 0.4 s a push of 0.8 J1 forward
+// recovers with a step; balancing alone falls.
+TEST(PushExperiment, ForwardStepRecoversEightyPercentOfJ1) {
+  PushExperiment e = paper();
+  e.push_direction_xy = {1.0, 0.0};
+  e.push_j0_fraction = 0.0;
+  e.step_time_s = 0.4;
+  PushRunner probe(e);
+  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
+  probe.bounds(e.push_direction_xy, r_max, j0, j1);
+  e.push_impulse_Ns = 0.8 * j1;
+  const PushResult stepped = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, stepped).c_str());
+  EXPECT_NEAR(j1, 15.56, 0.01);
+  EXPECT_TRUE(stepped.triggered);
+  EXPECT_TRUE(stepped.recovered);
+  e.stepping = false;
+  const PushResult alone = run_push_experiment(e, nullptr, nullptr);
+  EXPECT_FALSE(alone.recovered);
+}
+
+TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
+  if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
+  const PushExperiment e = paper();
+  auto runner = std::make_unique<PushRunner>(e);
+  const double impulse = runner->default_impulse_Ns();
+  PushResult r;
+  std::size_t allocations = 0;
+  {
+    const testing::AllocationGuard guard;
+    runner->run_setup(nullptr, nullptr);
+    r = runner->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+    allocations = guard.count();
+  }
+  EXPECT_TRUE(r.recovered);
+  EXPECT_GT(r.simulated_s, 7.0);
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST(PushExperiment, FileErrorsNameTheField) {
+  auto message_of = [](const std::string& text) {
+    try {
+      parse_push_experiment(text, "e.yaml");
+    } catch (const std::runtime_error& ex) {
+      return std::string(ex.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message_of("experiment:\n  placement_model: zmp\n")
+                .find("e.yaml:2:20: experiment.placement_model: found 'zmp', expected flip or lip"),
+            std::string::npos);
+  EXPECT_NE(
+      message_of("experiment:\n  push: {direction: [0, 0]}\n").find("experiment.push.direction"),
+      std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  push: {link: nose}\n").find("experiment.push.link"),
+            std::string::npos);
+  EXPECT_NE(
+      message_of("experiment:\n  push: {j0_fraction: 1, impulse_Ns: 2}\n").find("one of them"),
+      std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  steping: true\n").find("unknown key 'steping'"),
+            std::string::npos);
+  EXPECT_NE(message_of("pushes: 3\n").find("pushes"), std::string::npos);  // the scenario's part
+  EXPECT_NE(message_of("experiment:\n  rate_hz: 500\n").find("1000 or 100"), std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  gain_ramp_s: -1\n").find("experiment.gain_ramp_s"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  gain_ramp_s: .inf\n").find("experiment.gain_ramp_s"),
+            std::string::npos);
+  EXPECT_EQ(message_of(""), "");
+  // The gain ramp reaches the controller's configuration; off by default.
+  EXPECT_EQ(experiment_controller_config(parse_push_experiment("", "e.yaml")).gain_ramp_s, 0.0);
+  EXPECT_EQ(experiment_controller_config(
+                parse_push_experiment("experiment:\n  gain_ramp_s: 0.75\n", "e.yaml"))
+                .gain_ramp_s,
+            0.75);
+}
+
+TEST(PushRecoveryCommand, WritesTheSummaryAndNamesBadFiles) {
+  PushRecoveryOptions o;
+  o.experiment_path = "/nonexistent/experiment.yaml";
+  o.progress = false;
+  std::ostringstream out, err;
+  EXPECT_EQ(push_recovery_command(o, out, err), 2);
+  EXPECT_NE(err.str().find("/nonexistent/experiment.yaml: cannot open the experiment file"),
+            std::string::npos);
+  o.experiment_path.clear();
+  o.placement_model = "zmp";
+  err.str("");
+  EXPECT_EQ(push_recovery_command(o, out, err), 2);
+  EXPECT_NE(err.str().find("--model"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace icub::hil

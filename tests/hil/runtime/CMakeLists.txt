@@ -1,0 +1,40 @@
+# tests/hil/runtime: the tests of hil/runtime/. Label sim: seconds of simulated time, release only.
+
+# The host half's lifecycle over CAN in SIL mode 1: start-up on the crane, the stops (a short SIL
+# run: unit, so it runs under ASan/UBSan too).
+icub_add_test(controller_node_test SOURCES controller_node_test.cpp DEPS icub_hil_can_loop
+              LABELS unit)
+
+# The real-time runner on buses where no board answers: the failed start-up's report, one state
+# row per period, every frame logged; a stop before the start sends no torque.
+icub_add_test(realtime_runner_test SOURCES realtime_runner_test.cpp DEPS icub_hil_realtime_runner
+              LABELS unit)
+
+# The runner's primitives (icub_hil_runtime), unit tests also built and run under ASan/UBSan:
+# the real-time set-up's report against the thread's actual state and its forced failures; the
+# overrun policy on made-up times and the real schedule loosely; the SPSC ring under two threads
+# (order, no loss, drops, no heap); the logger's files byte for byte; the stop signals in a child.
+icub_add_test(realtime_test SOURCES realtime_test.cpp DEPS icub_hil_runtime LABELS unit)
+icub_add_test(periodic_schedule_test SOURCES periodic_schedule_test.cpp DEPS icub_hil_runtime
+              LABELS unit)
+icub_add_test(telemetry_ring_test SOURCES telemetry_ring_test.cpp DEPS icub_hil_runtime
+              LABELS unit)
+icub_add_test(telemetry_logger_test SOURCES telemetry_logger_test.cpp DEPS icub_hil_runtime
+              LABELS unit)
+icub_add_test(stop_signal_test SOURCES stop_signal_test.cpp DEPS icub_hil_runtime LABELS unit)
+
+# The pre-flight checks on a fake sysfs tree (and the rtnetlink query's failure path on a kernel
+# without CAN), least privilege with injected credentials.
+if(TARGET icub_hil_preflight)
+  icub_add_test(preflight_test SOURCES preflight_test.cpp DEPS icub_hil_preflight LABELS unit)
+  icub_add_test(privileges_test SOURCES privileges_test.cpp DEPS icub_hil_preflight LABELS unit)
+endif()
+
+# The crane start-up over CAN (SIL mode 1): hanging, homing in position mode, F/T calibration,
+# lowering, torque mode from gravity compensation, gain ramp; the refusals. Seconds simulated.
+icub_add_test(crane_startup_test SOURCES crane_startup_test.cpp DEPS icub_hil_push_experiment
+              LABELS sim)
+if(TARGET crane_startup_test)
+  target_compile_definitions(crane_startup_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()

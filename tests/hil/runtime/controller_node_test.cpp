@@ -1,0 +1,97 @@
+// The host half's lifecycle (hil/runtime/controller_node.hpp) in SIL mode 1: start-up on the crane into
+// torque mode, the first setpoints in the period start-up ends, and the ways out: a requested
+// stop (SIGTERM's path) and the controller's own safe stop (a stale IMU) both go through the
+// damping, then position hold on every joint board, then idle once the robot is supported. A
+// short SIL run, so it is a unit test (it runs under ASan/UBSan too).
+#include "hil/runtime/controller_node.hpp"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "hil/sil/can_loop.hpp"
+
+namespace icub::hil {
+namespace {
+
+using firmware_if::ControlMode;
+
+bool all_joint_boards(CanLoop& loop, ControlMode mode, bool running) {
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const hil::VirtualJointBoard& b = loop.boards().joint_board(j);
+    if (b.mode() != mode || b.running() != running) return false;
+  }
+  return true;
+}
+
+TEST(ControllerNode, StartsUpOnTheCraneIntoTorqueMode) {
+  auto loop = std::make_unique<CanLoop>();
+  const ControllerNode& node = loop->node();
+  EXPECT_EQ(node.state(), NodeState::kRunning);
+  EXPECT_EQ(node.control_cycles(), 1u);  // the first tick in the period start-up ended
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kTorque, true));
+  // The crane held the robot through the start-up and the period of the first setpoints.
+  EXPECT_EQ(loop->crane_cycles(), loop->cycles() - 1);
+  EXPECT_GT(loop->crane_cycles(), 5);
+  for (int k = 0; k < 500; ++k) loop->step();
+  EXPECT_EQ(loop->crane_cycles(), loop->cycles() - 501);
+  EXPECT_EQ(node.control_cycles(), 501u);
+  EXPECT_EQ(loop->controller().phase(), control::Phase::kTwoFeetBalance);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_EQ(loop->boards().joint_board(j).fault_word(), 0u) << j;
+    EXPECT_GT(loop->boards().joint_board(j).setpoints_received(), 490u) << j;
+  }
+}
+
+// Runs until the node reaches `state` (at most `periods`); returns the periods it took.
+int run_until(CanLoop& loop, NodeState state, int periods) {
+  for (int k = 0; k < periods; ++k) {
+    if (loop.node().state() == state) return k;
+    loop.step();
+  }
+  return loop.node().state() == state ? periods : -1;
+}
+
+TEST(ControllerNode, ARequestedStopDampsThenHoldsThenIdlesOnceSupported) {
+  auto loop = std::make_unique<CanLoop>();
+  for (int k = 0; k < 300; ++k) loop->step();
+  ControllerNode& node = loop->node();
+  node.request_stop();
+  loop->step();
+  EXPECT_EQ(node.state(), NodeState::kSafeStop);
+  EXPECT_EQ(node.stop_cause(), StopCause::kRequested);
+  EXPECT_EQ(loop->controller().phase(), control::Phase::kSafeStop);
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kTorque, true));  // damping, from the host
+  // 0.5 s of damping, then the boards switch to position hold (read back).
+  const int damping = run_until(*loop, NodeState::kStopping, 1000);
+  EXPECT_NEAR(damping, 500, 2);
+  ASSERT_GE(run_until(*loop, NodeState::kStopping, 1), 0);
+  for (int k = 0; k < 100; ++k) loop->step();
+  EXPECT_EQ(node.state(), NodeState::kStopping);  // not supported: the boards keep holding
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
+  EXPECT_GT(loop->sim().state().q.z(), 0.4);  // standing: the base did not drop
+  node.set_supported(true);
+  ASSERT_GE(run_until(*loop, NodeState::kStopped, 100), 0);
+  for (int k = 0; k < 3; ++k) loop->step();
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_FALSE(loop->boards().joint_board(j).running()) << j;
+    EXPECT_EQ(loop->boards().joint_board(j).fault_word(), 0u) << j;  // no watchdog expiry
+  }
+}
+
+TEST(ControllerNode, TheControllersOwnSafeStopTakesTheSamePath) {
+  auto loop = std::make_unique<CanLoop>();
+  for (int k = 0; k < 300; ++k) loop->step();
+  loop->boards().imu_board().set_silent(true);  // a dead inertial board: its streams go stale
+  const int periods = run_until(*loop, NodeState::kSafeStop, 200);
+  ASSERT_GE(periods, 0) << "the controller never stopped";
+  EXPECT_EQ(loop->node().stop_cause(), StopCause::kControllerFault);
+  EXPECT_NE(loop->controller().command().faults & control::kFaultStaleSensor, 0u);
+  std::printf("silent IMU board: safe stop after %d periods\n", periods);
+  ASSERT_GE(run_until(*loop, NodeState::kStopping, 600), 0);
+  for (int k = 0; k < 20; ++k) loop->step();
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
+}
+
+}  // namespace
+}  // namespace icub::hil

@@ -1,0 +1,46 @@
+# tests/hil/sil: the tests of hil/sil/. Label sim: seconds of simulated time, release only.
+
+# SIL mode 1: the paper's experiment over CAN, bit-identical logs, the logical latency, no heap.
+icub_add_test(can_loop_test SOURCES can_loop_test.cpp DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET can_loop_test)
+  target_compile_definitions(can_loop_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()
+
+
+# The fault scenario files (hil/experiments/faults/*.yaml, docs/FAULTS.md): every shipped file loads and
+# covers the fault list; bad files name file, line, field and expectation.
+icub_add_test(fault_scenario_test SOURCES fault_scenario_test.cpp DEPS icub_hil_fault_scenario
+              LABELS unit)
+if(TARGET fault_scenario_test)
+  target_compile_definitions(fault_scenario_test PRIVATE
+    ICUB_HIL_FAULTS_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/faults")
+endif()
+
+# SIL mode 2 (hil/sil/sil_modes.hpp): the paper's experiment with the plant and the controller in two
+# processes over the cross-process virtual buses, paced in real time (~10 s of wall time; the one
+# such run); `icub-sil sil` exits 0 only if the plant judged the robot recovered. Label paced:
+# its outcome depends on wall-clock scheduling (on this shared 2-core machine 2 of 7 runs fell
+# after wake-ups 2-7 ms late), so the release suite leaves it out; `ctest --preset paced` runs
+# it, on a quiet machine or a control PC.
+if(TARGET icub-sil)
+  add_test(NAME SilPaced.ThePaperExperimentRecovers
+           COMMAND $<TARGET_FILE:icub-sil> sil --mode paced
+                   ${PROJECT_SOURCE_DIR}/hil/experiments/scenarios/paper_push_recovery.yaml --quiet)
+  # RUN_SERIAL: real time on two shared cores; the other tests would starve it.
+  set_tests_properties(SilPaced.ThePaperExperimentRecovers PROPERTIES LABELS paced TIMEOUT 120
+                       RUN_SERIAL TRUE)
+endif()
+
+# The plant's hanging start (the crane start-up) over the default topology's virtual buses with a
+# hand-written host: homing by POSITION_MOVE, lowering onto the feet; the standing start kept.
+icub_add_test(plant_node_test SOURCES plant_node_test.cpp DEPS icub_hil_can_loop LABELS sim)
+
+# The fault-injecting transport and the babbling node, over the virtual bus.
+icub_add_test(fault_transport_test SOURCES fault_transport_test.cpp
+              DEPS icub_sil_fault_transport icub_can_protocol LABELS unit)
+
+# The virtual joint board's position mode (POSITION_MOVE, the PID's integral) and the hand-over
+# of setpoints stored in position mode to torque mode, on a one-joint pendulum over a virtual bus.
+icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
+              DEPS icub_sil_boards icub_can_transport LABELS unit)
