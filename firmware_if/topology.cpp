@@ -141,13 +141,24 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
 
 BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz,
                    const JointBoardConfig& joint_defaults) {
-  r.check_map(n, path, {"name", "interface", "bitrate_bps", "load_limit", "polling_hz", "boards"});
+  r.check_map(n, path,
+              {"name", "interface", "transport", "bitrate_bps", "load_limit", "polling_hz", "boards"});
   BusConfig bus;
   if (!n["name"].IsDefined()) r.fail(n, path + ".name", "nothing", "the bus's name");
   bus.name = r.text(n["name"], path + ".name");
   if (!n["interface"].IsDefined())
     r.fail(n, path + ".interface", "nothing", "a CAN interface name (can0, vcan0, ...)");
   bus.interface = r.text(n["interface"], path + ".interface");
+  optional(n, "transport", [&](auto& x) {
+    const std::string t = r.text(x, path + ".transport");
+    if (t == "socketcan") {
+      bus.transport = BusTransport::kSocketCan;
+    } else if (t == "shared_memory") {
+      bus.transport = BusTransport::kSharedMemory;
+    } else {
+      r.fail(x, path + ".transport", "'" + t + "'", "socketcan or shared_memory");
+    }
+  });
   optional(n, "bitrate_bps", [&](auto& x) {
     bus.bitrate_bps = r.positive(x, path + ".bitrate_bps");
     if (bus.bitrate_bps > kMaxBitrate_bps)
@@ -183,6 +194,10 @@ BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path
 }
 
 }  // namespace
+
+const char* bus_transport_name(BusTransport t) noexcept {
+  return t == BusTransport::kSharedMemory ? "shared_memory" : "socketcan";
+}
 
 const char* board_kind_name(BoardKind kind) noexcept {
   switch (kind) {

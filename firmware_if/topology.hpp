@@ -52,9 +52,16 @@ struct BoardConfig {
   InertialBoardConfig inertial;  // kind == kInertial
 };
 
+// How the host reaches a bus: a SocketCAN interface (the robot's can0.., or vcan0.. in SIL), or
+// the user-space virtual bus in POSIX shared memory (firmware_if/shared_bus.hpp), whose segment
+// "/<interface>" the other side (the simulated boards) owns.
+enum class BusTransport { kSocketCan, kSharedMemory };
+const char* bus_transport_name(BusTransport t) noexcept;
+
 struct BusConfig {
   std::string name;
-  std::string interface;     // SocketCAN interface on the robot (can0, ...), vcan0.. in SIL
+  std::string interface;  // SocketCAN interface (can0, vcan0, ...) or the shared segment's name
+  BusTransport transport = BusTransport::kSocketCan;
   double bitrate_bps = 1e6;  // classical CAN: up to 1 Mbit/s
   double load_limit = 0.8;   // worst-case load above this is refused (fraction of the bitrate)
   double polling_hz = 20.0;  // budget for polling request + reply pairs per second

@@ -38,13 +38,10 @@
 #include <CLI/CLI.hpp>
 
 #include "hil/experiments/balance_command.hpp"
-#include "hil/apps/bus_load_command.hpp"
 #include "hil/experiments/fault_matrix.hpp"
 #include "hil/apps/model_summary.hpp"
-#include "hil/apps/preflight_command.hpp"
 #include "hil/experiments/push_recovery_command.hpp"
 #include "hil/experiments/push_sweep_command.hpp"
-#include "hil/apps/robot_command.hpp"
 #include "hil/sil/sil_modes.hpp"
 #include "hil/experiments/sim_command.hpp"
 #include "hil/experiments/timing_options.hpp"
@@ -136,9 +133,6 @@ int main(int argc, char** argv) {
       "paper's push-recovery experiment around the simulator (`push-recovery`); its options "
       "apply."};
   app.require_subcommand(0, 1);
-  icub::hil::PushRecoveryOptions default_options;
-  bool default_quiet = false;
-  add_push_recovery_options(app, default_options, default_quiet);
 
   icub::hil::PushRecoveryOptions push_options;
   bool push_quiet = false;
@@ -193,108 +187,6 @@ int main(int argc, char** argv) {
   sim->add_flag("--quiet", sim_quiet, "No progress lines on stderr");
 
   auto* summary = app.add_subcommand("model-summary", "Print the compiled-in model");
-
-  icub::hil::BusLoadOptions bus_options;
-  auto* bus = app.add_subcommand(
-      "bus-load", "Worst-case load of every CAN bus of a topology; exit 1 above the limit");
-  bus->add_option("topology", bus_options.topology_path,
-                  "Topology file (YAML, firmware_if/topology.hpp; default: the built-in "
-                  "firmware_if/topologies/icub_1khz.yaml)");
-  bus->add_option("--limit", bus_options.limit,
-                  "Load limit for every bus, a fraction (default: each bus's load_limit, 0.8)")
-      ->check(CLI::Range(0.01, 1.0));
-  bus->add_flag("--detail", bus_options.detail, "Every stream of every bus");
-  bus->add_option("--json", bus_options.json_path, "Write the report as JSON to this file");
-
-  icub::hil::PreflightCommandOptions pf;
-  bool pf_no_privileges = false, pf_no_host = false;
-  auto* preflight = app.add_subcommand(
-      "preflight",
-      "Pre-flight checks before `robot`: CAN interfaces (up, CAN, bitrate, txqueuelen), the "
-      "real-time kernel and core, this process's privileges; exit 1 on an error");
-  preflight->add_option("topology", pf.topology_path,
-                        "Topology file (YAML; default: the built-in icub_1khz.yaml)");
-  preflight->add_option("--root", pf.checks.root, "Read sysfs below this directory")
-      ->capture_default_str();
-  preflight->add_option("--min-txqueuelen", pf.checks.min_txqueuelen, "Warn below this txqueuelen")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  preflight
-      ->add_option("--cpu", pf.checks.controller_cpu,
-                   "The controller's core: check its isolation, governor and SMT sibling")
-      ->check(CLI::NonNegativeNumber);
-  preflight->add_flag("--allow-root", pf.privilege_options.allow_root, "Accept running as root");
-  preflight->add_flag("--no-privileges", pf_no_privileges,
-                      "Skip this process's user and capability checks (when run by hand)");
-  preflight->add_flag("--no-host", pf_no_host, "Skip the kernel and core checks");
-
-  icub::hil::InterfacesCommandOptions interfaces_options;
-  auto* interfaces = app.add_subcommand(
-      "interfaces", "Print `<interface> <bitrate>` per bus of a topology (toolchain/can-up.sh)");
-  interfaces->add_option("topology", interfaces_options.topology_path,
-                         "Topology file (YAML; default: the built-in icub_1khz.yaml)");
-
-  icub::hil::RobotOptions robot_options;
-  bool robot_quiet = false;
-  auto* robot = app.add_subcommand(
-      "robot",
-      "Run the controller on the robot's CAN buses: privileges, pre-flight checks, the boards' "
-      "start-up, real time; SIGINT/SIGTERM -> safe stop (docs/DEPLOYMENT.md)");
-  robot->add_option("--topology", robot_options.topology_path,
-                    "Topology file (YAML; default: the built-in icub_1khz.yaml)");
-  robot->add_flag("--allow-root", robot_options.allow_root,
-                  "Run as root (refused otherwise: run as the user icub with CAP_SYS_NICE and "
-                  "CAP_IPC_LOCK)");
-  robot->add_flag("--skip-preflight", robot_options.skip_preflight,
-                  "Skip the interface checks (the privileges are always checked)");
-  robot->add_option("--priority", robot_options.priority, "SCHED_FIFO priority")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 99));
-  robot->add_option("--cpu", robot_options.cpu, "Pin the control thread to this core")
-      ->check(CLI::NonNegativeNumber);
-  robot->add_flag("--require-realtime", robot_options.require_realtime,
-                  "Refuse to run without SCHED_FIFO and mlockall (default: warn)");
-  robot->add_flag("--lenient", robot_options.lenient,
-                  "Lenient overrun policy (count and skip; never on the robot)");
-  robot
-      ->add_option("--max-overruns", robot_options.max_consecutive_overruns,
-                   "Strict policy: consecutive overruns tolerated")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  robot
-      ->add_option("--deadline-ms", robot_options.hard_deadline_ms,
-                   "Strict policy: a period's work past this is a fault (0: none)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
-  robot->add_option("--duration", robot_options.duration_s, "Safe stop after this long, s")
-      ->check(CLI::PositiveNumber);
-  robot->add_flag("--supported", robot_options.supported,
-                  "The robot is on the crane: the shut-down idles the boards (otherwise they "
-                  "are left holding position)");
-  robot->add_option("--controller", robot_options.controller_path,
-                    "The controller's gains, stepping, placement model, T and gain ramp from "
-                    "this experiment file (its push is not used; default: the built-in "
-                    "defaults)");
-  robot
-      ->add_option("--startup", robot_options.startup,
-                   "crane: the robot on the crane, feet free: homing in position mode, F/T "
-                   "offset calibration, then lower it onto its feet; torque mode from gravity "
-                   "compensation and the gain ramp (DESIGN.md section 7); standing: the boards "
-                   "straight to torque mode")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"crane", "standing"}));
-  robot
-      ->add_option("--gain-ramp", robot_options.gain_ramp_s,
-                   "Crane start-up: the controller's gains ramp from 0 over this long, s")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 30.0));
-  robot->add_option("--csv", robot_options.csv_path, "State log (CSV, from the logger thread)");
-  robot->add_option("--csv-every", robot_options.csv_every, "A state row every N periods")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000000));
-  robot->add_option("--candump", robot_options.candump_path,
-                    "Every frame sent and received (candump -l)");
-  robot->add_flag("--quiet", robot_quiet, "No progress lines on stderr");
 
   icub::hil::FaultsOptions faults_options;
   bool faults_quiet = false;
@@ -382,37 +274,12 @@ int main(int argc, char** argv) {
     return icub::hil::sil_command(sil_options, std::cout, std::cerr);
   }
 
-  const bool default_run = app.get_subcommands().empty();
-  if (!default_run) {
-    // The main app's options belong to the default run only.
-    for (const CLI::Option* opt : app.get_options()) {
-      if (opt->count() > 0 && opt->get_name() != "--help") {
-        std::cerr << "icub-sil: error: " << opt->get_name()
-                  << " before a subcommand applies to the default run only; put it after the "
-                     "subcommand\n";
-        return 2;
-      }
-    }
-  }
   if (summary->parsed()) return icub::hil::print_model_summary(std::cout);
-  if (preflight->parsed()) {
-    pf.privileges = !pf_no_privileges;
-    pf.host = !pf_no_host;
-    return icub::hil::run_preflight(pf, std::cout, std::cerr);
-  }
   if (timing->parsed()) return icub::hil::timing_command(timing_options, std::cout, std::cerr);
   if (faults->parsed()) {
     faults_options.progress = !faults_quiet;
     return icub::hil::faults_command(faults_options, std::cout, std::cerr);
   }
-  if (robot->parsed()) {
-    robot_options.progress = !robot_quiet;
-    return icub::hil::robot_command(robot_options, std::cout, std::cerr);
-  }
-  if (interfaces->parsed()) {
-    return icub::hil::run_interfaces(interfaces_options, std::cout, std::cerr);
-  }
-  if (bus->parsed()) return icub::hil::bus_load_command(bus_options, std::cout, std::cerr);
   if (sim->parsed()) {
     sim_options.progress = !sim_quiet;
     return icub::hil::sim_command(sim_options, std::cout, std::cerr);
@@ -429,9 +296,6 @@ int main(int argc, char** argv) {
     push_options.progress = !push_quiet;
     return icub::hil::push_recovery_command(push_options, std::cout, std::cerr);
   }
-  default_options.progress = !default_quiet;
-  std::cout << "icub-sil: no subcommand: `icub-sil push-recovery` (the options given apply). "
-               "`icub-sil --help` lists the subcommands.\n"
-            << std::flush;
-  return icub::hil::push_recovery_command(default_options, std::cout, std::cerr);
+  std::cout << app.help();  // no subcommand: what there is to run
+  return 0;
 }

@@ -76,6 +76,7 @@ int run_interfaces(const InterfacesCommandOptions& o, std::ostream& out, std::os
   firmware_if::Topology topology;
   if (!load(o.topology_path, "interfaces", topology, err)) return 2;
   for (const firmware_if::BusConfig& b : topology.buses) {
+    if (b.transport != firmware_if::BusTransport::kSocketCan) continue;  // nothing to bring up
     out << b.interface << " " << static_cast<long long>(b.bitrate_bps) << "\n";
   }
   return 0;

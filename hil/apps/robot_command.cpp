@@ -8,18 +8,66 @@
 #include <vector>
 
 #include "control/controller_config.hpp"
+#include "firmware_if/shared_bus.hpp"
 #include "firmware_if/socketcan.hpp"
 #include "firmware_if/topology.hpp"
-#include "hil/runtime/controller_node.hpp"
 #include "hil/apps/preflight_command.hpp"
-#include "hil/experiments/push_experiment.hpp"
+#include "hil/runtime/controller_node.hpp"
 #include "hil/runtime/realtime_runner.hpp"
+#include "hil/runtime/supervisor_link.hpp"
 #include "model/model.hpp"
 
 namespace icub::hil {
 namespace {
 
-constexpr const char* kName = "icub-sil robot";
+constexpr const char* kName = "icub-controller run";
+
+// A stretched wall clock only where no real board waits on the bus's timing.
+bool transports_allow_time_scale(const firmware_if::Topology& topology, double scale,
+                                 std::ostream& err) {
+  if (!(scale >= 1.0 && scale <= 1000.0)) {
+    err << kName << ": error: --time-scale: expected 1 to 1000, got " << scale << '\n';
+    return false;
+  }
+  if (scale == 1.0) return true;
+  for (const firmware_if::BusConfig& b : topology.buses) {
+    const bool virtual_bus = b.transport == firmware_if::BusTransport::kSharedMemory ||
+                             b.interface.rfind("vcan", 0) == 0;
+    if (!virtual_bus) {
+      err << kName << ": error: --time-scale " << scale << ": bus " << b.name << " is on "
+          << b.interface << " (" << topology.source
+          << "); a stretched clock is refused unless every bus is vcan or shared memory\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+// One transport per bus, as the topology says.
+struct HostBuses {
+  std::vector<std::unique_ptr<firmware_if::SocketCan>> sockets;
+  std::vector<std::unique_ptr<firmware_if::SharedBusPort>> shared;
+  std::vector<firmware_if::CanTransport*> raw;
+  std::vector<std::string> interfaces;  // the candump log's names, in bus order
+
+  explicit HostBuses(const firmware_if::Topology& topology) {
+    for (const firmware_if::BusConfig& b : topology.buses) {
+      // The candump log names a bus by its interface; a shared segment's name may be too long
+      // for that format, so those buses go by their own name.
+      interfaces.push_back(b.transport == firmware_if::BusTransport::kSharedMemory ? b.name
+                                                                                   : b.interface);
+      if (b.transport == firmware_if::BusTransport::kSharedMemory) {
+        shared.push_back(std::make_unique<firmware_if::SharedBusPort>("/" + b.interface, "host"));
+        raw.push_back(shared.back().get());
+      } else {
+        firmware_if::SocketCanConfig sc;
+        sc.interface = b.interface;
+        sockets.push_back(std::make_unique<firmware_if::SocketCan>(sc));
+        raw.push_back(sockets.back().get());
+      }
+    }
+  }
+};
 
 void print_bus_counters(const firmware_if::RobotInterface& host, std::ostream& out) {
   out << "buses (frames from unknown sources, rejected by the decoder, send failures):\n";
@@ -49,22 +97,7 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
   }
   out << kName << ": topology " << topology.source << " (" << topology.buses.size() << " buses)\n";
   control::ControllerConfig cc;
-  if (!o.controller_path.empty()) {
-    try {
-      const PushExperiment e = load_push_experiment(o.controller_path);
-      const double topology_hz = topology.control_rate_hz;
-      if (e.rate_hz != static_cast<int>(std::lround(topology_hz))) {
-        err << kName << ": error: " << o.controller_path << ": experiment.rate_hz: " << e.rate_hz
-            << " Hz, but the topology " << topology.source << " runs at " << topology_hz << " Hz\n";
-        return 2;
-      }
-      cc = experiment_controller_config(e);
-    } catch (const std::exception& e) {
-      err << kName << ": error: " << e.what() << '\n';
-      return 2;
-    }
-    out << kName << ": controller from " << o.controller_path << '\n';
-  }
+  if (!transports_allow_time_scale(topology, o.time_scale, err)) return 2;
 
   // Least privilege first: nothing is opened as root unless asked for.
   PrivilegeOptions po;
@@ -81,14 +114,8 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
   }
 
   try {
-    std::vector<std::unique_ptr<firmware_if::SocketCan>> sockets;
-    std::vector<std::string> interfaces;
-    for (const firmware_if::BusConfig& b : topology.buses) {
-      firmware_if::SocketCanConfig sc;
-      sc.interface = b.interface;
-      sockets.push_back(std::make_unique<firmware_if::SocketCan>(sc));
-      interfaces.push_back(b.interface);
-    }
+    std::unique_ptr<SupervisorSegment> supervisor;
+    std::unique_ptr<SupervisorHook> hook;
     RunnerConfig rc;
     rc.realtime.priority = o.priority;
     rc.realtime.cpu = o.cpu;
@@ -102,16 +129,47 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     rc.csv_every = o.csv_every;
     rc.candump_path = o.candump_path;
     rc.progress = o.progress ? &err : nullptr;
-    RealtimeRunner runner(rc, interfaces);
+    rc.period_ns = std::llround(1e9 / topology.control_rate_hz);
+    rc.time_scale = o.time_scale;
+    if (!o.supervisor.empty()) {
+      // Follow the supervisor's grid, offset by the sync offset (stretched with the clock).
+      supervisor = std::make_unique<SupervisorSegment>(o.supervisor, false, o.supervisor_wait_s);
+      std::int64_t start_ns = 0, period_ns = 0;
+      double t0_s = 0.0;
+      if (!supervisor->wait_grid(o.supervisor_wait_s, start_ns, t0_s, period_ns)) {
+        err << kName << ": error: " << supervisor->name() << ": the supervisor published no "
+            << "time grid in " << o.supervisor_wait_s << " s\n";
+        return 1;
+      }
+      const std::int64_t wall_period_ns =
+          std::llround(static_cast<double>(rc.period_ns) * rc.time_scale);
+      if (period_ns != wall_period_ns) {
+        err << kName << ": error: " << supervisor->name() << ": the supervisor's period is "
+            << period_ns << " ns, the controller's " << wall_period_ns << " ns (rate "
+            << topology.control_rate_hz << " Hz, time scale " << rc.time_scale << ")\n";
+        return 2;
+      }
+      rc.start_ns = start_ns + std::llround(o.sync_offset_ms * 1e6 * rc.time_scale);
+      hook = std::make_unique<SupervisorHook>(*supervisor);
+      rc.hook = hook.get();
+    }
+    // The buses after the supervisor's grid: a SIL plant owns the shared ones.
+    HostBuses host(topology);
+    RealtimeRunner runner(rc, host.interfaces);
     std::vector<firmware_if::CanTransport*> buses;
-    for (std::size_t b = 0; b < sockets.size(); ++b) {
-      buses.push_back(runner.wrap(*sockets[b], static_cast<int>(b)));
+    for (std::size_t b = 0; b < host.raw.size(); ++b) {
+      buses.push_back(runner.wrap(*host.raw[b], static_cast<int>(b)));
     }
     ControllerNodeConfig nc;
     nc.crane.enabled = o.startup == "crane";
     if (nc.crane.enabled && !(cc.gain_ramp_s > 0.0)) cc.gain_ramp_s = o.gain_ramp_s;
     ControllerNode node(topology, buses, model::icub_model(), cc, nc);
+    if (supervisor != nullptr && monotonic_now_ns() > rc.start_ns) {
+      err << kName << ": warning: configured after the supervisor's start; the first periods are "
+                      "late\n";
+    }
     const RunnerReport r = runner.run(node);
+    if (supervisor != nullptr) supervisor->set_controller_done();
     print_realtime_report(out, r.realtime);
     print_runner_report(out, r);
     print_bus_counters(node.interface(), out);

@@ -1,4 +1,5 @@
-// `icub-sil robot`: the controller on the robot's CAN buses (docs/DEPLOYMENT.md).
+// `icub-controller run`: the controller on the robot's CAN buses (docs/DEPLOYMENT.md), or on the
+// buses of a SIL plant (vcan, shared memory).
 //
 //   configure   the topology file (validated: errors name file, line, field), the privileges
 //               (root refused without --allow-root; CAP_SYS_NICE / CAP_IPC_LOCK or the limits),
@@ -33,10 +34,6 @@ namespace icub::hil {
 
 struct RobotOptions {
   std::string topology_path;  // empty: the built-in firmware_if/topologies/icub_1khz.yaml
-  // The controller's configuration (gains, stepping, placement model, T, gain ramp): an
-  // experiment file (hil/experiments/push_experiment.hpp; its push and judgement are not used). Empty: the
-  // controller's defaults.
-  std::string controller_path;
   bool allow_root = false;
   bool skip_preflight = false;  // the interface checks (privileges are always checked)
   PreflightOptions preflight;
@@ -54,6 +51,13 @@ struct RobotOptions {
   double gain_ramp_s = 2.0;  // the crane start-up's gain ramp (unless the controller file has one)
   std::string csv_path, candump_path;
   int csv_every = 10;
+  // A supervisor on this machine (hil/runtime/supervisor_link.hpp): its segment's name ("" none).
+  // The runner then follows the supervisor's time grid, sync_offset_ms into each of its periods,
+  // takes its requests and publishes the controller's status.
+  std::string supervisor;
+  double supervisor_wait_s = 20.0;
+  double sync_offset_ms = 0.7;
+  double time_scale = 1.0;  // wall time per controller time (RunnerConfig::time_scale)
   bool progress = true;
   std::function<ProcessCredentials()> credentials = current_credentials;  // tests inject them
 };

@@ -21,3 +21,7 @@ icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
 # the controller core) and least privilege (user, capabilities, limits).
 icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
                  DEPS icub_firmware_if icub_can_netlink)
+
+# The link to a supervisor on the same host (an operator's panel, the SIL plant): its time grid
+# and requests in, the controller's status out, through POSIX shared memory.
+icub_add_library(icub_hil_supervisor SOURCES supervisor_link.cpp DEPS icub_hil_realtime_runner)

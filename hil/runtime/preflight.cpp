@@ -242,7 +242,14 @@ class BusChecks {
 PreflightReport check_interfaces(const firmware_if::Topology& topology,
                                  const PreflightOptions& options) {
   PreflightReport report;
-  for (const firmware_if::BusConfig& bus : topology.buses) BusChecks(bus, options, report).run();
+  for (const firmware_if::BusConfig& bus : topology.buses) {
+    if (bus.transport == firmware_if::BusTransport::kSharedMemory) {
+      report.findings.push_back({Severity::kInfo, bus.name, bus.interface, "transport",
+                                 "the user-space virtual bus in shared memory: no CAN checks"});
+      continue;
+    }
+    BusChecks(bus, options, report).run();
+  }
   return report;
 }
 

@@ -81,6 +81,10 @@ RealtimeRunner::RealtimeRunner(const RunnerConfig& config,
                                const std::vector<std::string>& interfaces)
     : config_(config) {
   if (config_.period_ns <= 0) throw std::invalid_argument("runner: period_ns must be positive");
+  if (!(config_.time_scale >= 1.0 && config_.time_scale <= 1000.0)) {
+    throw std::invalid_argument("runner: time_scale must be in [1, 1000], got " +
+                                std::to_string(config_.time_scale));
+  }
   if (config_.csv_every < 1) throw std::invalid_argument("runner: csv_every must be at least 1");
   TelemetryLoggerConfig t;
   t.csv_path = config_.csv_path;
@@ -137,15 +141,26 @@ RunnerReport RealtimeRunner::run(ControllerNode& node) {
   logger_->start();  // before the real-time set-up: the logger thread stays SCHED_OTHER
   report.realtime = apply_realtime(config_.realtime);  // throws when required and refused
 
-  PeriodicSchedule schedule(config_.period_ns, config_.overrun);
+  // The wall-clock grid; the controller's clock counts periods of period_ns.
+  const std::int64_t wall_period_ns =
+      std::llround(static_cast<double>(config_.period_ns) * config_.time_scale);
+  OverrunConfig overrun = config_.overrun;
+  if (overrun.hard_deadline_ns > 0) {
+    overrun.hard_deadline_ns =
+        std::llround(static_cast<double>(overrun.hard_deadline_ns) * config_.time_scale);
+  }
+  PeriodicSchedule schedule(wall_period_ns, overrun);
   const std::int64_t start_ns =
       config_.start_ns > 0 ? config_.start_ns : monotonic_now_ns() + 10'000'000;
   schedule.start(start_ns);
   bool stop_sent = false;
   std::int64_t release_ns = start_ns;
   std::int64_t lateness_ns = 0;
+  auto controller_time_s = [&](std::int64_t release) {
+    return static_cast<double>((release - start_ns) / wall_period_ns * config_.period_ns) * 1e-9;
+  };
   for (;;) {
-    const double now_s = static_cast<double>(release_ns - start_ns) * 1e-9;
+    const double now_s = controller_time_s(release_ns);
     const bool want_stop = stop_.load(std::memory_order_relaxed) ||
                            (config_.handle_signals && stop_requested()) || schedule.faulted() ||
                            (config_.duration_s > 0.0 && now_s >= config_.duration_s);
@@ -175,7 +190,7 @@ RunnerReport RealtimeRunner::run(ControllerNode& node) {
   report.final_state = node.state();
   report.stop_cause = node.stop_cause();
   report.stop_signal = config_.handle_signals ? stop_signal() : 0;
-  report.ran_s = static_cast<double>(release_ns - start_ns) * 1e-9;
+  report.ran_s = controller_time_s(release_ns);
   report.periods = period_index_;
   if (node.state() == NodeState::kFailed || node.stop_cause() == StopCause::kStartupFault) {
     report.error = node.error();

@@ -35,8 +35,8 @@
 
 namespace icub::hil {
 
-// Called in the period around node.cycle() (the two-process SIL's link to the plant: requests
-// from the experiment, the controller's status out). Real-time rules apply: noexcept, no heap,
+// Called in the period around node.cycle() (a supervisor's requests in, the controller's status
+// out: hil/runtime/supervisor_link.hpp). Real-time rules apply: noexcept, no heap,
 // no locks, no I/O.
 class RunnerHook {
  public:
@@ -46,8 +46,13 @@ class RunnerHook {
 };
 
 struct RunnerConfig {
-  std::int64_t period_ns = 1'000'000;
+  std::int64_t period_ns = 1'000'000;  // the controller's period (its logical time step)
   std::int64_t start_ns = 0;  // the first release, CLOCK_MONOTONIC (0: 10 ms after run())
+  // Wall-clock time per controller time, >= 1: the schedule's period is period_ns * time_scale
+  // while the controller's clock still advances by period_ns per cycle (an emulated host slower
+  // than real time). Only over buses without real boards (vcan, shared memory): the run command
+  // refuses it otherwise.
+  double time_scale = 1.0;
   RealtimeConfig realtime;
   OverrunConfig overrun;              // kStrict on the robot, kLenient on shared machines
   double duration_s = 0.0;            // > 0: stop (safe stop) after this long

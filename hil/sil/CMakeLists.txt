@@ -30,4 +30,5 @@ icub_add_library(icub_hil_fault_injector SOURCES fault_injector.cpp
 # SIL modes 2-4 (sil_modes.hpp): the plant and the controller processes over the cross-process
 # virtual buses or SocketCAN, paced or in lockstep, and `icub-sil sil` that starts both.
 icub_add_library(icub_hil_sil SOURCES process_link.cpp plant_process.cpp controller_process.cpp
-                 sil_command.cpp DEPS icub_hil_push_experiment icub_hil_realtime_runner)
+                 sil_command.cpp DEPS icub_hil_push_experiment icub_hil_realtime_runner
+                 icub_hil_supervisor icub_config_yaml)

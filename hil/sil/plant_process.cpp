@@ -250,7 +250,8 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
                                std::to_string(1e-6 * static_cast<double>(T - 200000)) +
                                " ms into the period");
     }
-    SilStatusSegment status(o.session, true);
+    // The controller's supervisor (paced): the time grid, the experiment's requests, its status.
+    SupervisorSegment status(sil_detail::supervisor_segment(o), true);
     PlantBuses buses(o, topology);
     PlantNodeConfig pc;
     pc.sim = e.scenario.sim;
@@ -281,7 +282,7 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const double t0 = plant->time_s();
     const std::int64_t start_ns =
         monotonic_now_ns() + static_cast<std::int64_t>(o.start_delay_s * 1e9);
-    status.publish_start(start_ns, t0, T);
+    status.publish_grid(start_ns, t0, T);
     OverrunConfig oc;  // lenient: a shared machine
     PeriodicSchedule schedule(T, oc);
     schedule.start(start_ns);
@@ -293,21 +294,33 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     std::int64_t k = 0, release = start_ns, lateness = 0, worst_read_pump_late = 0;
     std::int64_t late_read_pumps = 0, late_setpoint_periods = 0, caught_up = 0;
     double verdict_at_s = -1.0;
+    PlantVerdict verdict = PlantVerdict::kRunning;
+    bool one_foot_requested = false;
+    // One-foot balance at the experiment's time (in lockstep the controller asks itself).
+    auto request_one_foot = [&](double t_s) {
+      if (!one_foot_requested && t_s + 0.5 * e.scenario.sim.period_s >= e.one_foot_at_s) {
+        status.request(kRequestOneFoot);
+        one_foot_requested = true;
+      }
+    };
     ControllerStatus cs;
     bool controller_done = false, lockstep_failed = false;
     std::string failure;
     for (;;) {
       const double t = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
       const std::int64_t bus0 = k * T;
-      status.publish_plant_time(t);
-      if (!lockstep) cs = status.status();
+      status.publish_time(t);
+      if (!lockstep) {
+        cs = status.status();
+        request_one_foot(t);
+      }
       judge->before_period(cs);
       plant->begin_period(t);
       if (lockstep) {
         PlantToHost m;
         m.cycle = static_cast<std::uint64_t>(k);
         m.t_s = t;
-        m.verdict = static_cast<std::uint32_t>(status.verdict());
+        m.verdict = static_cast<std::uint32_t>(verdict);
         m.buses = static_cast<std::uint32_t>(topology.buses.size());
         buses.sent_per_bus(m.frames);
         HostToPlant h;
@@ -353,9 +366,11 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
           plant->boards_with_new_setpoint() < model::kNumJoints) {
         ++late_setpoint_periods;
       }
-      if (judge->over() && status.verdict() == PlantVerdict::kRunning) {
-        status.set_verdict(judge->result().recovered ? PlantVerdict::kRecovered
-                                                     : PlantVerdict::kNotRecovered);
+      if (judge->over() && verdict == PlantVerdict::kRunning) {
+        // Judged: the robot is at rest on its feet (or on the floor), held by the ground, so
+        // the controller's shut-down may idle the boards.
+        verdict = judge->result().recovered ? PlantVerdict::kRecovered : PlantVerdict::kNotRecovered;
+        status.request(kRequestStop | kRequestSupported);
         verdict_at_s = plant->time_s();
       }
       if (!lockstep) controller_done = status.controller_done();
@@ -379,7 +394,8 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
         // simulated time stays on the controller's wall-clock grid.
         for (std::int64_t m = 0; m < d.missed_periods && !judge->over(); ++m, ++k, ++caught_up) {
           const double tm = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
-          status.publish_plant_time(tm);
+          status.publish_time(tm);
+          request_one_foot(tm);
           judge->before_period(status.status());
           plant->begin_period(tm);
           buses.pump(k * T);

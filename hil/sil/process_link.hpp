@@ -1,9 +1,9 @@
 // What joins the two processes of SIL modes 2-4 (hil/sil/sil_modes.hpp) besides the CAN buses:
 //
-// - SilStatusSegment: a tiny status channel in POSIX shared memory ("/<session>-status",
-//   created by the plant): the plant publishes the common start time and, at the end, its
-//   verdict; the controller publishes its node state, phase, faults and step target after every
-//   cycle. Lock-free atomics, no system calls after set-up (real-time safe on both sides).
+// - paced (modes 2 and 3): the controller's supervisor link (hil/runtime/supervisor_link.hpp,
+//   "/<session>-supervisor", created by the plant): the plant publishes its time grid, requests
+//   one-foot balance at the experiment's time and, once it has judged, the stop (supported);
+//   the controller (icub-controller) publishes its status after every cycle.
 // - LockstepChannel: mode 4's handshake, fixed-size messages over a socketpair (blocking, with a
 //   timeout; lockstep is for behaviour, not timing). Per cycle k:
 //     plant:      begin_period(t_k) -> PlantToHost{k, frames its boards sent so far, per bus}
@@ -23,59 +23,15 @@
 #include <string>
 
 #include "firmware_if/transport.hpp"
+#include "hil/runtime/supervisor_link.hpp"
 
 namespace icub::hil {
 
 inline constexpr int kSilMaxBuses = 16;
 
-// What the controller tells the plant after each cycle.
-struct ControllerStatus {
-  std::uint32_t node_state = 0;  // hil::NodeState
-  std::uint32_t phase = 0;       // control::Phase
-  std::uint32_t faults = 0;
-  std::uint32_t step_clamped = 0;
-  double step_target_xy[2] = {0.0, 0.0};
-  double capture_point_xy[2] = {0.0, 0.0};
-  std::int64_t cycles = 0;  // cycles run
-};
-
+// The plant's judgement, carried to the controller in lockstep (paced, the plant asks the
+// controller through its supervisor link to stop, supported).
 enum class PlantVerdict : std::uint32_t { kRunning = 0, kRecovered = 1, kNotRecovered = 2 };
-
-class SilStatusSegment {
- public:
-  // create: the plant (replaces a segment left by a crashed run); else attach, waiting up to
-  // wait_s for the plant to have created it. Throws std::runtime_error naming the segment.
-  SilStatusSegment(const std::string& session, bool create, double wait_s = 10.0);
-  ~SilStatusSegment();
-  SilStatusSegment(const SilStatusSegment&) = delete;
-  SilStatusSegment& operator=(const SilStatusSegment&) = delete;
-
-  // The plant, once configured: its first release (CLOCK_MONOTONIC), its simulated time then,
-  // the period. The controller waits (up to wait_s) for it.
-  void publish_start(std::int64_t start_ns, double t0_s, std::int64_t period_ns) noexcept;
-  bool wait_start(double wait_s, std::int64_t& start_ns, double& t0_s,
-                  std::int64_t& period_ns) const noexcept;
-
-  // The plant's simulated time at the start of its current period (the controller's clock for
-  // the experiment's one_foot_at_s, so that periods the plant missed do not shift it).
-  void publish_plant_time(double t_s) noexcept;
-  double plant_time() const noexcept;
-
-  void publish_status(const ControllerStatus& s) noexcept;
-  ControllerStatus status() const noexcept;
-  void set_verdict(PlantVerdict v) noexcept;
-  PlantVerdict verdict() const noexcept;
-  void set_controller_done() noexcept;
-  bool controller_done() const noexcept;
-
-  const std::string& name() const noexcept { return name_; }
-
- private:
-  struct Block;
-  std::string name_;
-  bool owner_;
-  Block* block_ = nullptr;
-};
 
 struct PlantToHost {
   std::uint64_t cycle = 0;

@@ -1,14 +1,22 @@
-// `icub-sil sil`: starts the plant and the controller processes (hil/sil/sil_modes.hpp).
+// `icub-sil sil`: starts the plant and the controller processes (hil/sil/sil_modes.hpp): in
+// modes 2 and 3 the controller is the icub-controller program, in mode 4 icub-sil's lockstep one.
+#include <climits>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 #include <vector>
 
 #include <sys/socket.h>
 #include <sys/wait.h>
+
+#include <yaml-cpp/yaml.h>
 
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/sil/sil_modes.hpp"
@@ -36,16 +44,69 @@ std::vector<std::string> child_args(const SilOptions& o, const char* sub, int fd
   return a;
 }
 
-pid_t spawn(const std::vector<std::string>& args, int close_fd) {
+pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int close_fd) {
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
   if (close_fd >= 0) ::close(close_fd);
   std::vector<char*> argv;
   for (const std::string& s : args) argv.push_back(const_cast<char*>(s.c_str()));
   argv.push_back(nullptr);
-  ::execv("/proc/self/exe", argv.data());
-  std::fprintf(stderr, "icub-sil sil: exec /proc/self/exe failed: %s\n", std::strerror(errno));
+  ::execv(exe.c_str(), argv.data());
+  std::fprintf(stderr, "icub-sil sil: exec %s failed: %s\n", exe.c_str(), std::strerror(errno));
   ::_exit(127);
+}
+
+// icub-controller: $ICUB_CONTROLLER, else beside this program.
+std::string controller_program() {
+  if (const char* env = std::getenv("ICUB_CONTROLLER"); env != nullptr && *env != '\0') return env;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot read /proc/self/exe: " + ec.message());
+  const std::filesystem::path exe = self.parent_path() / "icub-controller";
+  if (::access(exe.c_str(), X_OK) != 0) {
+    throw std::runtime_error(exe.string() +
+                             ": not found (build the icub-controller target, or set "
+                             "ICUB_CONTROLLER to the program)");
+  }
+  return exe.string();
+}
+
+// The topology icub-controller runs on: the experiment's, each bus's interface what the plant
+// opens (paced: the shared virtual bus /<session>-<bus>; vcan: vcan0.. unless kept).
+void write_controller_topology(const SilOptions& o, const std::string& path) {
+  YAML::Node root = o.topology_path.empty() ? YAML::Load(firmware_if::default_topology_yaml())
+                                            : YAML::LoadFile(o.topology_path);
+  const firmware_if::Topology t = sil_detail::topology(o);  // validated, interfaces renamed
+  YAML::Node buses = root["buses"];
+  for (std::size_t b = 0; b < t.buses.size(); ++b) {
+    if (o.mode == SilMode::kPaced) {
+      buses[b]["interface"] = sil_detail::bus_segment_name(o, t.buses[b]);
+      buses[b]["transport"] = "shared_memory";
+    } else {
+      buses[b]["interface"] = t.buses[b].interface;
+      buses[b]["transport"] = "socketcan";
+    }
+  }
+  YAML::Emitter out;
+  out << root;
+  std::ofstream f(path);
+  f << "# Written by icub-sil sil for icub-controller (session " << o.session << ")\n"
+    << out.c_str() << '\n';
+  if (!f) throw std::runtime_error(path + ": cannot write the controller's topology");
+}
+
+std::vector<std::string> controller_args(const SilOptions& o, const PushExperiment& e,
+                                         const std::string& topology_path) {
+  std::vector<std::string> a = {"icub-controller", "run", "--topology", topology_path,
+                                "--startup", "standing", "--lenient", "--supervisor",
+                                sil_detail::supervisor_segment(o), "--sync-offset-ms",
+                                std::to_string(o.read_at_ms), "--duration",
+                                std::to_string(e.max_duration_s + 5.0)};
+  if (::geteuid() == 0) a.push_back("--allow-root");  // the SIL's own processes, not the robot
+  if (!o.csv_path.empty()) a.insert(a.end(), {"--csv", o.csv_path, "--csv-every", "1"});
+  if (!o.candump_path.empty()) a.insert(a.end(), {"--candump", o.candump_path});
+  if (!o.progress) a.push_back("--quiet");
+  return a;
 }
 
 int exit_code(int status) {
@@ -69,10 +130,28 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
                                      : "4 (lockstep, SocketCAN vcan)")
       << ", session " << o.session << '\n'
       << std::flush;
+  // Modes 2 and 3: the controller is the deployed program, on a topology written for it.
+  std::string controller_exe = "/proc/self/exe", topology_file;
+  std::vector<std::string> controller;
+  try {
+    if (o.mode == SilMode::kLockstep) {
+      controller = child_args(o, "sil-controller", fds[1], o.csv_path, o.candump_path);
+    } else {
+      controller_exe = controller_program();
+      const char* tmp = std::getenv("TMPDIR");
+      topology_file = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" +
+                      o.session + "-topology.yaml";
+      write_controller_topology(o, topology_file);
+      controller = controller_args(o, sil_detail::experiment(o), topology_file);
+    }
+  } catch (const std::exception& ex) {
+    err << "icub-sil sil: error: " << ex.what() << '\n';
+    return 2;
+  }
   const std::int64_t t_start = monotonic_now_ns();
-  const pid_t plant = spawn(child_args(o, "sil-plant", fds[0], o.plant_csv_path, ""), fds[1]);
-  const pid_t controller =
-      spawn(child_args(o, "sil-controller", fds[1], o.csv_path, o.candump_path), fds[0]);
+  const pid_t plant =
+      spawn("/proc/self/exe", child_args(o, "sil-plant", fds[0], o.plant_csv_path, ""), fds[1]);
+  const pid_t controller_pid = spawn(controller_exe, controller, fds[0]);
   if (fds[0] >= 0) {
     ::close(fds[0]);
     ::close(fds[1]);
@@ -80,30 +159,32 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
   int plant_status = -1, controller_status = -1;
   const std::int64_t deadline = t_start + static_cast<std::int64_t>(o.timeout_s * 1e9);
   bool killed = false;
-  std::int64_t plant_gone_ns = 0;
+  std::int64_t first_gone_ns = 0;
   while (plant_status < 0 || controller_status < 0) {
     int st = 0;
     const pid_t p = ::waitpid(-1, &st, WNOHANG);
     if (p == plant) plant_status = exit_code(st);
-    if (p == controller) controller_status = exit_code(st);
+    if (p == controller_pid) controller_status = exit_code(st);
     if (p > 0) continue;
     if (p < 0 && errno == ECHILD) break;
     if (!killed && monotonic_now_ns() > deadline) {
       err << "icub-sil sil: timeout after " << o.timeout_s << " s: stopping both processes\n";
       if (plant_status < 0) ::kill(plant, SIGKILL);
-      if (controller_status < 0) ::kill(controller, SIGKILL);
+      if (controller_status < 0) ::kill(controller_pid, SIGKILL);
       killed = true;
     }
-    // The plant gone, the controller keeps holding: ask it to stop.
-    if (plant_status >= 0 && controller_status < 0 && !killed) {
-      if (plant_gone_ns == 0) plant_gone_ns = monotonic_now_ns();
-      if (plant_gone_ns > 0 && monotonic_now_ns() - plant_gone_ns > 2'000'000'000) {
-        ::kill(controller, SIGTERM);
-        plant_gone_ns = -1;  // asked once
+    // One process gone, the other keeps running (the controller holding, the plant simulating
+    // a robot nobody controls): ask it to stop, once.
+    if ((plant_status >= 0) != (controller_status >= 0) && !killed) {
+      if (first_gone_ns == 0) first_gone_ns = monotonic_now_ns();
+      if (first_gone_ns > 0 && monotonic_now_ns() - first_gone_ns > 2'000'000'000) {
+        ::kill(plant_status < 0 ? plant : controller_pid, SIGTERM);
+        first_gone_ns = -1;
       }
     }
     sleep_until_ns(monotonic_now_ns() + 20'000'000);
   }
+  if (!topology_file.empty()) std::filesystem::remove(topology_file);
   const double wall = 1e-9 * static_cast<double>(monotonic_now_ns() - t_start);
   const bool recovered = plant_status == 0;
   char buf[256];

@@ -45,8 +45,25 @@ inline firmware_if::Topology topology(const SilOptions& o) {
   return t;
 }
 
+// The shared virtual bus of a topology's bus: "/<session>-<bus>" (the host opens "/" + the
+// interface name of the topology written for it).
+inline std::string bus_segment_name(const SilOptions& o, const firmware_if::BusConfig& b) {
+  return o.session + "-" + b.name;
+}
 inline std::string bus_segment(const SilOptions& o, const firmware_if::BusConfig& b) {
-  return "/" + o.session + "-" + b.name;
+  std::string name = "/";  // appended, not "/" + ...: GCC 12's -Wrestrict misfires on that
+  name += bus_segment_name(o, b);
+  return name;
+}
+
+// The controller's supervisor link, owned by the plant: "/<session>-supervisor".
+inline std::string supervisor_segment(const SilOptions& o) {
+  if (o.session.empty() || o.session.find('/') != std::string::npos) {
+    throw std::runtime_error("--session '" + o.session +
+                             "': a session name is one word without '/' (it names the shared "
+                             "memory segments /<session>-...)");
+  }
+  return o.session + "-supervisor";
 }
 
 // Every standard identifier whose source address is the host's (bits 7..4 = 0): what a board's

@@ -21,3 +21,13 @@ if(TARGET icub_hil_preflight_command)
   icub_add_test(systemd_units_test SOURCES systemd_units_test.cpp LABELS unit)
   target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# icub-controller links no simulator, simulated boards, fault injection or experiments (its
+# symbols), and its help offers no simulation option.
+find_program(ICUB_NM nm)
+if(TARGET icub-controller AND ICUB_NM)
+  add_test(NAME apps.controller_program_has_no_simulation
+           COMMAND ${CMAKE_COMMAND} -DNM=${ICUB_NM} -DEXE=$<TARGET_FILE:icub-controller>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/controller_program.cmake)
+  set_tests_properties(apps.controller_program_has_no_simulation PROPERTIES LABELS unit)
+endif()

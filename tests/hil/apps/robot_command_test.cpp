@@ -1,4 +1,4 @@
-// `icub-sil robot` before it sends anything: root is refused without --allow-root; a missing
+// `icub-controller run` before it sends anything: root is refused without --allow-root; a missing
 // interface stops it at the pre-flight checks; a bad topology file names itself (exit 2); on a
 // kernel without CAN the sockets' error says so; a bad controller file or start-up is refused
 // (exit 2) naming the file and field. Credentials and sysfs are injected, so the
@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -63,30 +64,33 @@ TEST(RobotCommand, ABadTopologyFileNamesItself) {
   EXPECT_NE(err.find("/nonexistent/topology.yaml"), std::string::npos) << err;
 }
 
-TEST(RobotCommand, AControllerFileIsValidatedBeforeAnythingIsOpened) {
-  const std::string dir = ::testing::TempDir();
-  const std::string bad_field = dir + "/robot_controller_bad_ramp.yaml";
-  std::ofstream(bad_field) << "experiment:\n  gain_ramp_s: -1\n";
-  const std::string bad_rate = dir + "/robot_controller_100hz.yaml";
-  std::ofstream(bad_rate) << "experiment:\n  rate_hz: 100\n";
+TEST(RobotCommand, BadOptionsAreRefusedBeforeAnythingIsOpened) {
   RobotOptions o;
   o.credentials = icub_user;
   o.skip_preflight = true;
   std::string out, err;
-  o.controller_path = bad_field;
-  EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find(bad_field), std::string::npos) << err;
-  EXPECT_NE(err.find("gain_ramp_s"), std::string::npos) << err;
-  o.controller_path = bad_rate;
-  EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find("experiment.rate_hz: 100 Hz, but the topology"), std::string::npos) << err;
-  o.controller_path = "/nonexistent/controller.yaml";
-  EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find("/nonexistent/controller.yaml"), std::string::npos) << err;
-  o.controller_path.clear();
   o.startup = "sideways";
   EXPECT_EQ(run(o, out, err), 2);
   EXPECT_NE(err.find("--startup: expected crane or standing"), std::string::npos) << err;
+  o.startup = "standing";
+  // A stretched clock on the robot's own CAN buses (can0..) is refused, naming the bus.
+  o.time_scale = 10.0;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("bus torso is on can0"), std::string::npos) << err;
+  o.time_scale = 0.5;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("--time-scale: expected 1 to 1000"), std::string::npos) << err;
+}
+
+TEST(RobotCommand, AMissingSupervisorIsNamed) {
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.skip_preflight = true;
+  o.supervisor = "icub-test-no-supervisor-" + std::to_string(::getpid());
+  o.supervisor_wait_s = 0.05;
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 1);
+  EXPECT_NE(err.find("/" + o.supervisor), std::string::npos) << err;
 }
 
 TEST(RobotCommand, WithoutKernelCanTheSocketSaysSo) {

@@ -38,3 +38,7 @@ if(TARGET crane_startup_test)
   target_compile_definitions(crane_startup_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
+
+# The supervisor link: grid, requests and status across two processes; refusals.
+icub_add_test(supervisor_link_test SOURCES supervisor_link_test.cpp DEPS icub_hil_supervisor
+              LABELS unit)

@@ -5,7 +5,9 @@
 // another process) exercise the running path.
 #include "hil/runtime/realtime_runner.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -113,6 +115,43 @@ TEST(RealtimeRunner, AStopBeforeTheStartSendsNoTorque) {
   EXPECT_EQ(node.control_cycles(), 0u);
   for (const std::string& line : lines_of(f.dir + "/bus.log")) {
     EXPECT_EQ(line.find(" 10F#"), std::string::npos) << line;
+  }
+}
+
+// A stretched wall clock: the controller's clock still advances one period per cycle (the same
+// failed start-up at the same logical time), the wall clock by time_scale periods per cycle.
+TEST(RealtimeRunner, ATimeScaleStretchesTheWallClockNotTheControllersClock) {
+  Fixture f;
+  RunnerConfig c = quiet_config(f);
+  c.time_scale = 3.0;
+  RealtimeRunner runner(c, f.interfaces());
+  std::vector<firmware_if::CanTransport*> buses;
+  for (int b = 0; b < static_cast<int>(f.ports.size()); ++b) {
+    buses.push_back(runner.wrap(*f.ports[static_cast<std::size_t>(b)], b));
+  }
+  ControllerNode node(f.topology, buses, model::icub_model(), control::ControllerConfig{});
+  const std::int64_t t0 = monotonic_now_ns();
+  const RunnerReport r = runner.run(node);
+  const std::int64_t wall_ns = monotonic_now_ns() - t0;
+  EXPECT_EQ(r.final_state, NodeState::kFailed);
+  const auto grid_periods = r.periods + r.schedule.missed_periods;
+  EXPECT_GE(grid_periods, 61);
+  EXPECT_LE(grid_periods, 61 + r.schedule.missed_periods);
+  EXPECT_NEAR(r.ran_s, static_cast<double>(grid_periods - 1) * 1e-3, 1e-9);
+  // A lower bound only (the schedule sleeps at least that long): 60 stretched periods.
+  EXPECT_GE(wall_ns, 60 * 3'000'000);
+  const std::vector<std::string> csv = lines_of(f.dir + "/state.csv");
+  ASSERT_GE(csv.size(), 3u);
+  EXPECT_EQ(csv[1].rfind("0.000000,", 0), 0u) << csv[1];
+  EXPECT_EQ(csv[2].rfind("0.001000,", 0), 0u) << csv[2];  // one controller period per row
+}
+
+TEST(RealtimeRunner, ATimeScaleOutsideOneToAThousandIsRefused) {
+  Fixture f;
+  for (const double bad : {0.5, 0.0, -1.0, 1e9, std::nan("")}) {
+    RunnerConfig c = quiet_config(f);
+    c.time_scale = bad;
+    EXPECT_THROW(RealtimeRunner(c, f.interfaces()), std::invalid_argument) << bad;
   }
 }
 
