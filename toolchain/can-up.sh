@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Brings every CAN interface of a topology up at its bitrate, as root: the one privileged step of
 # the deployment (icub-can-up.service runs it; docs/DEPLOYMENT.md). The interface and bitrate of
-# each bus come from `icub-sil interfaces TOPOLOGY` ("<interface> <bitrate>" lines). A real CAN
+# each bus come from `icub-controller interfaces TOPOLOGY` ("<interface> <bitrate>" lines). A real CAN
 # controller is set to its bitrate with restart-ms 0 (no automatic restart after bus-off: the
 # controller sees the bus-off and stops safely); virtual CAN (vcan, no bit timing) is only set
 # up. Every interface gets txqueuelen 1024 (SocketCAN's default 10 overflows at 1 kHz).
 #
 # Usage: can-up.sh [--dry-run] [--down] [TOPOLOGY.yaml]
-#   no TOPOLOGY: icub-sil's built-in default topology
+#   no TOPOLOGY: icub-controller's built-in default topology
 #   --dry-run    print the ip commands instead of running them (no root needed)
 #   --down       bring the interfaces down instead (ExecStop of icub-can-up.service)
-# Environment: ICUB_SIL (default /usr/local/bin/icub-sil), ICUB_TXQUEUELEN (default 1024),
+# Environment: ICUB_CONTROLLER (default /usr/local/bin/icub-controller), ICUB_TXQUEUELEN (default 1024),
 #   ICUB_SYSFS (default /sys; tests point it at a fake tree)
 set -eu
 
-ICUB_SIL=${ICUB_SIL:-/usr/local/bin/icub-sil}
+ICUB_CONTROLLER=${ICUB_CONTROLLER:-/usr/local/bin/icub-controller}
 TXQUEUELEN=${ICUB_TXQUEUELEN:-1024}
 SYSFS=${ICUB_SYSFS:-/sys}
 
@@ -47,14 +47,14 @@ run() {
   "$@" || die "'$*' failed (exit $?): see ip's message above, and ip -details link show $4"
 }
 
-[ -x "${ICUB_SIL}" ] || die "${ICUB_SIL} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_SIL"
+[ -x "${ICUB_CONTROLLER}" ] || die "${ICUB_CONTROLLER} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_CONTROLLER"
 if [ "${dry_run}" -eq 0 ]; then
   [ "$(id -u)" -eq 0 ] || die "must run as root (it configures network interfaces); try --dry-run"
   command -v ip >/dev/null 2>&1 || die "'ip' not found: sudo apt install iproute2"
 fi
 
-if ! lines=$("${ICUB_SIL}" interfaces ${topology:+"${topology}"}); then
-  die "'${ICUB_SIL} interfaces ${topology}' failed (the message above names the file and field)"
+if ! lines=$("${ICUB_CONTROLLER}" interfaces ${topology:+"${topology}"}); then
+  die "'${ICUB_CONTROLLER} interfaces ${topology}' failed (the message above names the file and field)"
 fi
 [ -n "${lines}" ] || die "${source_name} has no buses"
 
@@ -62,7 +62,7 @@ count=0
 while read -r iface bitrate; do
   [ -n "${iface}" ] || continue
   case "${bitrate}" in
-    '' | *[!0-9]*) die "bad line from icub-sil interfaces: '${iface} ${bitrate}'" ;;
+    '' | *[!0-9]*) die "bad line from icub-controller interfaces: '${iface} ${bitrate}'" ;;
   esac
   dir="${SYSFS}/class/net/${iface}"
   [ -e "${dir}" ] ||
@@ -88,5 +88,5 @@ done <<<"${lines}"
 if [ "${down}" -eq 1 ]; then
   echo "can-up: ${count} interface(s) down (${source_name})"
 else
-  echo "can-up: ${count} interface(s) up (${source_name}); check with: icub-sil preflight ${topology}"
+  echo "can-up: ${count} interface(s) up (${source_name}); check with: icub-controller preflight ${topology}"
 fi

@@ -1,6 +1,6 @@
 # The default CAN topology: the iCub's 23 torque-controlled joints, the two foot F/T sensors and
 # the IMU, all at the 1 kHz control rate, on nine 1 Mbit/s buses (README "CAN buses" says why).
-# Check it with `icub-sil bus-load firmware_if/topologies/icub_1khz.yaml`.
+# Check it with `icub-controller bus-load firmware_if/topologies/icub_1khz.yaml`.
 #
 # One 1 ms cycle holds at most 7 full frames (135 bits each, DESIGN.md section 6); a bus is
 # refused above 80% worst-case load. Each joint board owns one joint and reads one word of the

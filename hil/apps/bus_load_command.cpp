@@ -63,7 +63,7 @@ int bus_load_command(const BusLoadOptions& o, std::ostream& out, std::ostream& e
     t = o.topology_path.empty() ? firmware_if::default_topology()
                                 : firmware_if::load_topology(o.topology_path);
   } catch (const std::exception& e) {
-    err << "icub-sil bus-load: error: " << e.what() << "\n";
+    err << "icub-controller bus-load: error: " << e.what() << "\n";
     return 2;
   }
   if (o.limit > 0.0) {
@@ -115,7 +115,7 @@ int bus_load_command(const BusLoadOptions& o, std::ostream& out, std::ostream& e
     try {
       write_json(o.json_path, t, loads, bounds);
     } catch (const std::exception& e) {
-      err << "icub-sil bus-load: error: " << e.what() << "\n";
+      err << "icub-controller bus-load: error: " << e.what() << "\n";
       return 2;
     }
     out << "\n  JSON: " << o.json_path << "\n";

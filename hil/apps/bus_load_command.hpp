@@ -1,4 +1,4 @@
-// `icub-sil bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]`: the worst-case load
+// `icub-controller bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]`: the worst-case load
 // of every CAN bus of a topology (firmware_if/bus_load.hpp): periodic traffic at the configured
 // rates, STATUS on change at its budgeted maximum, the polling budget, every frame at its
 // worst-case stuffed length. Prints a table per bus (with --detail, every stream), the traffic

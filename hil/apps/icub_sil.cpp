@@ -14,16 +14,16 @@
 //            [--every N] [--precision D] [--plot FILE.png] [--quiet]  (hil/experiments/balance_command.hpp)
 //   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
 //   icub-sil model-summary
-//   icub-sil bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
+//   icub-controller bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
 //   (hil/apps/bus_load_command.hpp)
-//   icub-sil preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
+//   icub-controller preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
 //            [--no-privileges] [--no-host]                 (hil/apps/preflight_command.hpp)
-//   icub-sil interfaces [TOPOLOGY.yaml]
+//   icub-controller interfaces [TOPOLOGY.yaml]
 //   icub-sil timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock]
 //            [--quiet]                                        (hil/experiments/timing_command.hpp)
 //   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet]
 //            (hil/experiments/fault_matrix.hpp)
-//   icub-sil robot [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
+//   icub-controller run [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
 //            [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
 //            [--duration S] [--supported] [--csv FILE] [--csv-every N] [--candump FILE]
 //            [--quiet]                                        (hil/apps/robot_command.hpp)

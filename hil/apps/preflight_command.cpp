@@ -16,7 +16,7 @@ bool load(const std::string& path, const char* command, firmware_if::Topology& t
     t = path.empty() ? firmware_if::default_topology() : firmware_if::load_topology(path);
     return true;
   } catch (const std::exception& e) {
-    err << "icub-sil " << command << ": error: " << e.what() << "\n";
+    err << "icub-controller " << command << ": error: " << e.what() << "\n";
     return false;
   }
 }

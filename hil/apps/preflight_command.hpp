@@ -1,10 +1,10 @@
-// `icub-sil preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
-// [--no-privileges] [--no-host]`: the control PC's pre-flight checks before `icub-sil robot`
+// `icub-controller preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
+// [--no-privileges] [--no-host]`: the control PC's pre-flight checks before `icub-controller run`
 // (hil/runtime/preflight.hpp, hil/runtime/privileges.hpp), printed as a table (bus, interface, check, result).
 // Exit status: 0 no error (warnings allowed), 1 an error, 2 a bad topology file (the message
 // names the file, line and field).
 //
-// `icub-sil interfaces [TOPOLOGY.yaml]`: one `<interface> <bitrate>` line per bus, for the root
+// `icub-controller interfaces [TOPOLOGY.yaml]`: one `<interface> <bitrate>` line per bus, for the root
 // bring-up script toolchain/can-up.sh. Exit status 0, or 2 for a bad topology file.
 #pragma once
 
@@ -35,7 +35,7 @@ struct InterfacesCommandOptions {
 
 int run_interfaces(const InterfacesCommandOptions& options, std::ostream& out, std::ostream& err);
 
-// The table of run_preflight (also for `icub-sil robot`'s start-up log).
+// The table of run_preflight (also for `icub-controller run`'s start-up log).
 void print_findings(const PreflightReport& report, std::ostream& out);
 
 }  // namespace icub::hil

@@ -1,4 +1,4 @@
-// Pre-flight checks of the control PC before `icub-sil robot` (docs/DEPLOYMENT.md): per bus of a
+// Pre-flight checks of the control PC before `icub-controller run` (docs/DEPLOYMENT.md): per bus of a
 // topology, its SocketCAN interface exists, is CAN, is up with a carrier, has a transmit queue long
 // enough for a 1 kHz cycle and runs at the topology's bitrate; and, for the host, a PREEMPT_RT
 // kernel, the controller core isolated, its frequency governor and SMT. Every read of the system

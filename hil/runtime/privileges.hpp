@@ -1,4 +1,4 @@
-// Least privilege for `icub-sil robot` (docs/DEPLOYMENT.md): the controller runs as the
+// Least privilege for `icub-controller run` (docs/DEPLOYMENT.md): the controller runs as the
 // unprivileged user `icub` with exactly the two capabilities it needs, CAP_SYS_NICE (SCHED_FIFO,
 // CPU affinity) and CAP_IPC_LOCK (mlockall), which icub-controller.service grants as ambient
 // capabilities; or, without them, RLIMIT_RTPRIO / RLIMIT_MEMLOCK large enough. Running as root is

@@ -457,7 +457,7 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
       out << buf;
       if (rt.warnings() > 0) {
         out << "[sil-plant] real-time set-up: " << rt.warnings()
-            << " step(s) refused (SCHED_FIFO, mlockall: see `icub-sil preflight`)\n";
+            << " step(s) refused (SCHED_FIFO, mlockall: see `icub-controller preflight`)\n";
       }
     } else {
       out << "[sil-plant] periods running without every board's new setpoint: "

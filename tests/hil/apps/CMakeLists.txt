@@ -1,12 +1,12 @@
 # tests/hil/apps: the tests of hil/apps/. Label sim: seconds of simulated time, release only.
 
-# `icub-sil robot` up to its first frame: root refused, pre-flight errors, file errors, no CAN.
+# `icub-controller run` up to its first frame: root refused, pre-flight errors, file errors, no CAN.
 if(TARGET icub_hil_robot_command)
   icub_add_test(robot_command_test SOURCES robot_command_test.cpp DEPS icub_hil_robot_command
                 LABELS unit)
 endif()
 
-# `icub-sil bus-load` through its library function: the default topology passes (exit 0), a
+# `icub-controller bus-load` through its library function: the default topology passes (exit 0), a
 # topology above the limit is refused (1), a bad file names itself (2), the JSON report.
 if(TARGET icub_hil_bus_load_command)
   icub_add_test(bus_load_command_test SOURCES bus_load_command_test.cpp

@@ -1,4 +1,4 @@
-// `icub-sil preflight` and `icub-sil interfaces` (hil/apps/preflight_command.hpp) on a fake sysfs tree:
+// `icub-controller preflight` and `icub-controller interfaces` (hil/apps/preflight_command.hpp) on a fake sysfs tree:
 // the table, the exit codes (0 ready, 1 an error, 2 a bad topology file), the interface lines.
 #include "hil/apps/preflight_command.hpp"
 
@@ -105,12 +105,12 @@ TEST(PreflightCommand, ABadTopologyExitsTwoNamingTheFile) {
   o.topology_path = path;
   const CommandRun r = preflight(o);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("icub-sil preflight: error: " + path + ":5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("icub-controller preflight: error: " + path + ":5"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bitrate_bps"), std::string::npos) << r.err;
 
   std::ostringstream out, err;
   EXPECT_EQ(run_interfaces({path}, out, err), 2);
-  EXPECT_NE(err.str().find("icub-sil interfaces: error: " + path + ":5"), std::string::npos)
+  EXPECT_NE(err.str().find("icub-controller interfaces: error: " + path + ":5"), std::string::npos)
       << err.str();
   EXPECT_EQ(out.str(), "");
 }

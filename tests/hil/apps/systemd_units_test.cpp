@@ -1,7 +1,7 @@
 // The deployment files (toolchain/systemd/*.service, toolchain/can-up.sh,
 // toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
 // `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh --dry-run on a fake sysfs
-// tree with a stand-in icub-sil.
+// tree with a stand-in icub-controller.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -65,7 +65,7 @@ TEST(SystemdUnits, ControllerKeyLines) {
            "LimitRTPRIO=99",
            "LimitMEMLOCK=infinity",
            "EnvironmentFile=/etc/icub/controller.env",
-           "ExecStart=/usr/bin/taskset --cpu-list ${ICUB_CPUS} /usr/local/bin/icub-sil robot "
+           "ExecStart=/usr/bin/taskset --cpu-list ${ICUB_CPUS} /usr/local/bin/icub-controller run "
            "--topology ${ICUB_TOPOLOGY} $ICUB_ROBOT_ARGS",
            "ProtectSystem=strict",
            "ReadWritePaths=/var/log/icub",
@@ -108,7 +108,7 @@ TEST(SystemdUnits, SystemdAnalyzeVerify) {
   fs::permissions(fake, fs::perms::owner_all);
   for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
     std::string text = read(kToolchain / "systemd" / name);
-    for (const std::string exe : {"/usr/local/bin/icub-sil", "/usr/local/lib/icub/can-up.sh"}) {
+    for (const std::string exe : {"/usr/local/bin/icub-controller", "/usr/local/lib/icub/can-up.sh"}) {
       for (std::size_t at; (at = text.find(exe)) != std::string::npos;) {
         text.replace(at, exe.size(), fake.string());
       }
@@ -142,14 +142,14 @@ TEST(Scripts, Shellcheck) {
 class CanUpDryRun : public ::testing::Test {
  protected:
   CanUpDryRun() : sysfs_("can_up") {
-    sil_ = fs::path(sysfs_.root()) / "icub-sil";
+    sil_ = fs::path(sysfs_.root()) / "icub-controller";
     std::ofstream(sil_) << "#!/bin/sh\n[ \"$1\" = interfaces ] || exit 3\n"
                            "[ -z \"$2\" ] || { echo \"$2:3:5: bitrate_bps: bad\" >&2; exit 2; }\n"
                            "echo 'can0 1000000'\necho 'vcan0 500000'\n";
     fs::permissions(sil_, fs::perms::owner_all);
   }
   Shell run(const std::string& args) {
-    return sh("ICUB_SIL='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
+    return sh("ICUB_CONTROLLER='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
               (kToolchain / "can-up.sh").string() + "' --dry-run " + args);
   }
   icub::hil::testing::FakeSysfs sysfs_;
@@ -197,7 +197,7 @@ TEST_F(CanUpDryRun, ClearErrors) {
   EXPECT_NE(r.output.find("vcan0 is not a CAN interface (link type 1"), std::string::npos)
       << r.output;
 
-  r = run("robot.yaml");  // the stand-in rejects any file, as icub-sil does a bad one
+  r = run("robot.yaml");  // the stand-in rejects any file, as icub-controller does a bad one
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("robot.yaml:3:5: bitrate_bps: bad"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("interfaces robot.yaml' failed"), std::string::npos) << r.output;
