@@ -32,6 +32,8 @@ set(ICUB_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference/icub" CACHE PATH
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/toolchain/cmake")
 include(IcubFlags)
+include(IcubInstall)
+icub_add_version_header()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -46,3 +48,20 @@ if(ICUB_BUILD_HOST_TOOLS)
     add_subdirectory(tests)
   endif()
 endif()
+
+# The documentation (README's links kept: the repository's paths under the doc directory), the
+# model's source, authors and licence, the control PC's units and bring-up script; then the
+# package of every library above.
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+install(FILES docs/ARCHITECTURE.md docs/DEPLOYMENT.md docs/FAULTS.md
+        DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT runtime)
+install(FILES firmware_if/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/firmware_if
+        COMPONENT runtime)
+install(FILES model/generated/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/model/generated
+        COMPONENT runtime)
+if(ICUB_BUILD_APPS AND ICUB_BUILD_HOST_TOOLS)
+  install(FILES toolchain/systemd/icub-can-up.service toolchain/systemd/icub-controller.service
+          DESTINATION ${ICUB_INSTALL_SYSTEMD_UNITDIR} COMPONENT runtime)
+  install(PROGRAMS toolchain/can-up.sh DESTINATION lib/icub COMPONENT runtime)
+endif()
+icub_install_package()

@@ -12,3 +12,4 @@ icub_add_library(icub_control
     swing_trajectory.cpp
     whole_body_torques.cpp
   DEPS icub_model)
+icub_install_headers()

@@ -29,3 +29,6 @@ icub_add_library(icub_firmware_if
 # A CAN interface's bit timing and state over rtnetlink, for the pre-flight checks
 # (hil/runtime/preflight.hpp). No dependencies; the second file that may include a CAN kernel header.
 icub_add_library(icub_can_netlink SOURCES can_netlink.cpp)
+
+icub_install_headers(EXCLUDE topologies)
+icub_install_data(firmware_if/topologies PATTERN "*.yaml")

@@ -11,6 +11,7 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Python3 COMPONENTS Interpreter)
 find_package(Threads REQUIRED)
+icub_install_data(hil/plots PATTERN "*.py")
 add_subdirectory(runtime)
 add_subdirectory(sil)
 add_subdirectory(experiments)

@@ -5,3 +5,6 @@ icub_add_library(icub_sim
   DEPS icub_model)
 
 icub_add_library(icub_sim_scenario SOURCES scenario.cpp DEPS icub_sim icub_config_yaml)
+
+icub_install_headers(EXCLUDE scenarios)
+icub_install_data(sim/scenarios PATTERN "*.yaml")

@@ -1,4 +1,8 @@
 # hil/apps/: the programs and the commands that are not experiments.
+icub_install_headers(EXCLUDE model_summary.hpp)  # model_summary: icub-sil's own
+
+# The programs' --version line (the generated icub_version.hpp).
+icub_add_library(icub_hil_program_version SOURCES program_version.cpp DEPS icub_version)
 
 icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp DEPS icub_firmware_if)
 
@@ -14,9 +18,9 @@ icub_add_library(icub_hil_robot_command SOURCES robot_command.cpp
 set(ICUB_SIL_LIBRARIES icub_model icub_control icub_sim icub_sim_scenario icub_hil_sim_command
     icub_hil_balance_command icub_hil_push_experiment icub_hil_bus_load_command
     icub_hil_preflight_command icub_hil_robot_command icub_hil_fault_matrix icub_hil_timing
-    icub_hil_sil CLI11::CLI11)
+    icub_hil_sil icub_hil_program_version CLI11::CLI11)
 add_library(icub_sil_main OBJECT icub_sil.cpp model_summary.cpp)
 target_link_libraries(icub_sil_main PRIVATE ${ICUB_SIL_LIBRARIES} icub_flags)
 add_executable(icub-sil $<TARGET_OBJECTS:icub_sil_main>)
 target_link_libraries(icub-sil PRIVATE ${ICUB_SIL_LIBRARIES} icub_flags)
-set_target_properties(icub-sil PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+icub_install_program(icub-sil)

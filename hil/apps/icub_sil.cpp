@@ -4,6 +4,7 @@
 // right 1.35 s later -> a step chosen by the capture point -> rest on two feet) and accepts the
 // push-recovery options before any subcommand.
 //   icub-sil [push-recovery options]
+//   icub-sil --version
 //   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
 //            --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100] [--mass-spread S]
 //            [--transport can|direct] [--candump FILE] [--csv FILE]
@@ -21,7 +22,7 @@
 //   icub-sil interfaces [TOPOLOGY.yaml]
 //   icub-sil timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock]
 //            [--quiet]                                        (hil/experiments/timing_command.hpp)
-//   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet]
+//   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet] [--list]
 //            (hil/experiments/fault_matrix.hpp)
 //   icub-sil robot [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
 //            [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
@@ -42,6 +43,7 @@
 #include "hil/experiments/fault_matrix.hpp"
 #include "hil/apps/model_summary.hpp"
 #include "hil/apps/preflight_command.hpp"
+#include "hil/apps/program_version.hpp"
 #include "hil/experiments/push_recovery_command.hpp"
 #include "hil/experiments/push_sweep_command.hpp"
 #include "hil/apps/robot_command.hpp"
@@ -136,6 +138,8 @@ int main(int argc, char** argv) {
       "paper's push-recovery experiment around the simulator (`push-recovery`); its options "
       "apply."};
   app.require_subcommand(0, 1);
+  app.set_version_flag("--version", icub::hil::program_version("icub-sil"),
+                       "Print the version and exit");
   icub::hil::PushRecoveryOptions default_options;
   bool default_quiet = false;
   add_push_recovery_options(app, default_options, default_quiet);
@@ -309,6 +313,8 @@ int main(int argc, char** argv) {
                      "Experiment file (default: the built-in paper experiment)");
   faults->add_option("--json", faults_options.json_path, "Write the matrix as JSON to this file");
   faults->add_flag("--quiet", faults_quiet, "No progress lines on stderr");
+  faults->add_flag("--list", faults_options.list,
+                   "Read the scenarios and print `<name> <fault> <file>` per line; run nothing");
 
   icub::hil::TimingOptions timing_options;
   auto* timing = app.add_subcommand(

@@ -1,4 +1,6 @@
 # hil/experiments/: the simulated experiments, their reports and their commands.
+icub_install_headers(EXCLUDE faults scenarios)
+icub_install_data(hil/experiments/scenarios hil/experiments/faults PATTERN "*.yaml")
 
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
 if(NOT ICUB_BUILD_APPS)
@@ -6,11 +8,8 @@ if(NOT ICUB_BUILD_APPS)
 endif()
 
 # Output files, temporary CSVs and the plot tools (run with the interpreter found here; without
-# one, --plot warns).
-icub_add_library(icub_hil_run_files SOURCES run_files.cpp DEPS icub_control)
-target_compile_definitions(icub_hil_run_files PRIVATE
-  ICUB_HIL_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/hil/plots"
-  ICUB_HIL_FAULTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/faults")
+# one, --plot warns), found with the fault scenarios in the data directory.
+icub_add_library(icub_hil_run_files SOURCES run_files.cpp DEPS icub_control icub_hil_data_dir)
 if(Python3_Interpreter_FOUND)
   target_compile_definitions(icub_hil_run_files PRIVATE ICUB_PYTHON3="${Python3_EXECUTABLE}")
 else()

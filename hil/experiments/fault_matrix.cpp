@@ -186,6 +186,12 @@ int faults_command(const FaultsOptions& o, std::ostream& out, std::ostream& err)
         o.scenario_paths.empty() ? shipped_fault_scenarios() : o.scenario_paths;
     std::vector<FaultScenario> scenarios;
     for (const std::string& p : paths) scenarios.push_back(load_fault_scenario(p));
+    if (o.list) {
+      for (const FaultScenario& s : scenarios) {
+        out << s.name << ' ' << fault_kind_name(s.kind) << ' ' << s.source << '\n';
+      }
+      return 0;
+    }
     if (!o.json_path.empty()) check_writable(o.json_path, "JSON report");
     const double push = push_start_s(e);
     std::vector<FaultMatrixRow> rows;

@@ -47,10 +47,12 @@ struct FaultsOptions {
   std::string experiment_path;              // empty: the built-in paper experiment
   std::string json_path;
   bool progress = true;
+  bool list = false;  // read the scenarios and print "<name> <fault> <file>" per line, run nothing
 };
 int faults_command(const FaultsOptions& options, std::ostream& out, std::ostream& err);
 
-// The shipped scenarios: hil/experiments/faults/*.yaml in the source tree, sorted.
+// The shipped scenarios: hil/experiments/faults/*.yaml of the data directory (installed or the
+// source tree, hil/runtime/data_dir.hpp), sorted.
 std::vector<std::string> shipped_fault_scenarios();
 
 }  // namespace icub::hil

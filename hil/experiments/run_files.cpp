@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 
 #include "control/command.hpp"
+#include "hil/runtime/data_dir.hpp"
 
 extern char** environ;
 
@@ -46,21 +47,9 @@ TempCsv::~TempCsv() {
   std::filesystem::remove(path_, ec);
 }
 
-const char* hil_script_dir() noexcept {
-#ifdef ICUB_HIL_SCRIPT_DIR
-  return ICUB_HIL_SCRIPT_DIR;
-#else
-  return "hil/plots";
-#endif
-}
+std::string hil_script_dir() { return data_path("hil/plots").string(); }
 
-const char* hil_faults_dir() noexcept {
-#ifdef ICUB_HIL_FAULTS_DIR
-  return ICUB_HIL_FAULTS_DIR;
-#else
-  return "hil/experiments/faults";
-#endif
-}
+std::string hil_faults_dir() { return data_path("hil/experiments/faults").string(); }
 
 bool run_plot_script(const std::string& script, const std::string& csv_path,
                      const std::string& png_path, const char* command, std::ostream& err) {

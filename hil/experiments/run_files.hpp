@@ -34,10 +34,11 @@ bool run_plot_script(const std::string& script, const std::string& csv_path,
 // "none" or the set bits of a control::FaultBit mask as "a|b".
 std::string fault_names(std::uint32_t faults);
 
-// The directory of the plot tools (the source tree's hil/plots/).
-const char* hil_script_dir() noexcept;
+// The directory of the plot tools, hil/plots/ of the data directory (hil/runtime/data_dir.hpp:
+// installed or the source tree); throws std::runtime_error when there is none.
+std::string hil_script_dir();
 
-// The directory of the shipped fault scenarios (the source tree's hil/experiments/faults/).
-const char* hil_faults_dir() noexcept;
+// The directory of the shipped fault scenarios, hil/experiments/faults/ of the data directory.
+std::string hil_faults_dir();
 
 }  // namespace icub::hil

@@ -1,5 +1,6 @@
 # hil/runtime/: what runs on the control PC. No simulator, no simulated boards, no fault
 # injection (tests/architecture checks the includes).
+icub_install_headers()
 
 # The real-time runner's primitives, independent of the controller: the activate-time thread
 # set-up, the absolute-time schedule and its overrun policy, the telemetry ring and logger thread
@@ -21,3 +22,9 @@ icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
 # the controller core) and least privilege (user, capabilities, limits).
 icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
                  DEPS icub_firmware_if icub_can_netlink)
+
+# The data directory of the programs (plot tools, scenarios, topologies) at run time: installed
+# next to the program, or the source tree of the build tree it runs from (data_dir.hpp).
+icub_add_library(icub_hil_data_dir SOURCES data_dir.cpp)
+target_compile_definitions(icub_hil_data_dir PRIVATE
+  ICUB_DATADIR_FROM_BINDIR="${ICUB_DATADIR_FROM_BINDIR}")

@@ -1,5 +1,6 @@
 # hil/sil/: simulation only. The simulated boards, the fault-injecting transport, the plant node,
 # the loops of SIL mode 1 and the two processes of SIL modes 2-4.
+icub_install_headers()
 
 # The joint, strain and inertial boards on the CAN buses of a topology.
 icub_add_library(icub_sil_boards SOURCES virtual_boards.cpp

@@ -22,16 +22,22 @@ endif()
 # Debug builds abort on any Eigen heap allocation inside regions that forbid it.
 target_compile_definitions(icub_flags INTERFACE $<$<CONFIG:Debug>:EIGEN_RUNTIME_NO_MALLOC>)
 
-# icub_add_library(name SOURCES ... DEPS ...): a project library with the flags above.
+# icub_add_library(name SOURCES ... DEPS ...): a project library with the flags above, installed
+# and exported as icub::<name without its icub_ prefix> (toolchain/cmake/IcubInstall.cmake). Its
+# headers are included from the source root in the build tree and from include/icub once
+# installed, so that both read "control/controller.hpp".
 function(icub_add_library name)
   cmake_parse_arguments(ARG "INTERFACE" "" "SOURCES;DEPS" ${ARGN})
+  set(_includes $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${ICUB_INSTALL_INCLUDEDIR}>)
   if(ARG_INTERFACE)
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_include_directories(${name} INTERFACE ${_includes})
     target_link_libraries(${name} INTERFACE ${ARG_DEPS})
   else()
     add_library(${name} STATIC ${ARG_SOURCES})
-    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
-    target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE icub_flags)
+    target_include_directories(${name} PUBLIC ${_includes})
+    # The warning flags are the project's own business: not exported.
+    target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE $<BUILD_INTERFACE:icub_flags>)
   endif()
+  icub_install_library(${name})
 endfunction()

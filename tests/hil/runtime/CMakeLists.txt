@@ -38,3 +38,8 @@ if(TARGET crane_startup_test)
   target_compile_definitions(crane_startup_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
+
+# The data directory: ICUB_DATA_DIR first (a bad one named), else the build tree's source tree
+# (the installed case is tests/install's).
+icub_add_test(data_dir_test SOURCES data_dir_test.cpp DEPS icub_hil_data_dir LABELS unit)
+target_compile_definitions(data_dir_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
