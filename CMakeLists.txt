@@ -59,9 +59,7 @@ install(FILES firmware_if/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/firmwa
         COMPONENT runtime)
 install(FILES model/generated/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/model/generated
         COMPONENT runtime)
-if(ICUB_BUILD_APPS AND ICUB_BUILD_HOST_TOOLS)
-  install(FILES toolchain/systemd/icub-can-up.service toolchain/systemd/icub-controller.service
-          DESTINATION ${ICUB_INSTALL_SYSTEMD_UNITDIR} COMPONENT runtime)
-  install(PROGRAMS toolchain/can-up.sh DESTINATION lib/icub COMPONENT runtime)
+if(TARGET icub-sil)
+  icub_install_units()
 endif()
 icub_install_package()

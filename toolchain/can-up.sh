@@ -10,11 +10,11 @@
 #   no TOPOLOGY: icub-sil's built-in default topology
 #   --dry-run    print the ip commands instead of running them (no root needed)
 #   --down       bring the interfaces down instead (ExecStop of icub-can-up.service)
-# Environment: ICUB_SIL (default /usr/local/bin/icub-sil), ICUB_TXQUEUELEN (default 1024),
-#   ICUB_SYSFS (default /sys; tests point it at a fake tree)
+# Environment: ICUB_SIL (default icub-sil on PATH; icub-can-up.service names the installed one),
+#   ICUB_TXQUEUELEN (default 1024), ICUB_SYSFS (default /sys; tests point it at a fake tree)
 set -eu
 
-ICUB_SIL=${ICUB_SIL:-/usr/local/bin/icub-sil}
+ICUB_SIL=${ICUB_SIL:-icub-sil}
 TXQUEUELEN=${ICUB_TXQUEUELEN:-1024}
 SYSFS=${ICUB_SYSFS:-/sys}
 
@@ -47,7 +47,7 @@ run() {
   "$@" || die "'$*' failed (exit $?): see ip's message above, and ip -details link show $4"
 }
 
-[ -x "${ICUB_SIL}" ] || die "${ICUB_SIL} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_SIL"
+command -v "${ICUB_SIL}" >/dev/null 2>&1 || die "${ICUB_SIL} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_SIL"
 if [ "${dry_run}" -eq 0 ]; then
   [ "$(id -u)" -eq 0 ] || die "must run as root (it configures network interfaces); try --dry-run"
   command -v ip >/dev/null 2>&1 || die "'ip' not found: sudo apt install iproute2"

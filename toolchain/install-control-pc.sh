@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs the controller on a Debian 12 control PC (docs/DEPLOYMENT.md): the system user icub,
-# icub-sil, the root bring-up script, /etc/icub (topology and unit environment), /var/log/icub and
-# the two systemd units. Prints every step. Enables only icub-can-up.service: the controller is
-# started by hand, with the robot on its crane. Never run by the tests.
+# then `cmake --install` of the build's runtime component into /usr/local (the programs, their
+# data, the documentation, the root bring-up script can-up.sh and the two systemd units written
+# for that prefix), /etc/icub (topology and unit environment) and /var/log/icub. Prints every
+# step. Enables only icub-can-up.service: the controller is started by hand, with the robot on
+# its crane. Never run by the tests.
 #
 # Usage: sudo toolchain/install-control-pc.sh [--build-dir DIR] [--topology FILE] [--cpus LIST]
-#   --build-dir DIR   where icub-sil was built (default build/release; build it with
-#                     cmake --preset release && cmake --build --preset release --target icub-sil)
+#   --build-dir DIR   the build tree (default build/release; build the programs with
+#                     cmake --preset release && cmake --build --preset release --target icub_programs)
 #   --topology FILE   the robot's topology (default firmware_if/topologies/icub_1khz.yaml);
 #                     copied to /etc/icub/topology.yaml unless one is there already
 #   --cpus LIST       the controller's CPU list for ICUB_CPUS (default 2,3: the isolated
@@ -18,6 +20,8 @@ repo=$(dirname "${here}")
 build_dir="${repo}/build/release"
 topology="${repo}/firmware_if/topologies/icub_1khz.yaml"
 cpus="2,3"
+prefix=/usr/local  # systemd reads its units in /usr/local/lib/systemd/system
+units="icub-can-up.service icub-controller.service"
 
 die() {
   echo "install-control-pc: ERROR: $*" >&2
@@ -38,7 +42,8 @@ done
 
 [ "$(id -u)" -eq 0 ] || die "run as root: sudo $0"
 [ -x "${build_dir}/bin/icub-sil" ] ||
-  die "${build_dir}/bin/icub-sil not found: cmake --preset release && cmake --build --preset release --target icub-sil"
+  die "${build_dir}/bin/icub-sil not found: cmake --preset release && cmake --build --preset release --target icub_programs"
+command -v cmake >/dev/null 2>&1 || die "cmake not found: toolchain/install-deps.sh"
 [ -r "${topology}" ] || die "topology ${topology} not readable"
 command -v systemctl >/dev/null 2>&1 || die "systemctl not found: this needs a systemd host"
 
@@ -53,14 +58,17 @@ else
   useradd --system --user-group --no-create-home --home-dir /nonexistent --shell /usr/sbin/nologin icub
 fi
 
-step "installing /usr/local/bin/icub-sil"
-install -m 0755 "${build_dir}/bin/icub-sil" /usr/local/bin/icub-sil
-step "installing /usr/local/lib/icub/can-up.sh"
-install -d -m 0755 /usr/local/lib/icub
-install -m 0755 "${here}/can-up.sh" /usr/local/lib/icub/can-up.sh
-step "installing /usr/local/share/doc/icub/DEPLOYMENT.md"
-install -d -m 0755 /usr/local/share/doc/icub
-install -m 0644 "${repo}/docs/DEPLOYMENT.md" /usr/local/share/doc/icub/DEPLOYMENT.md
+step "cmake --install ${build_dir} --prefix ${prefix} --component runtime"
+cmake --install "${build_dir}" --prefix "${prefix}" --component runtime ||
+  die "cmake --install failed (see above): build the programs first (--target icub_programs)"
+# Earlier installs copied the units into /etc/systemd/system, where they would hide these.
+for unit in ${units}; do
+  if [ -e "/etc/systemd/system/${unit}" ]; then
+    step "removing the earlier copy /etc/systemd/system/${unit} (now in ${prefix}/lib/systemd/system)"
+    systemctl disable "${unit}" >/dev/null 2>&1 || true
+    rm -f "/etc/systemd/system/${unit}"
+  fi
+done
 
 install -d -m 0755 /etc/icub
 if [ -e /etc/icub/topology.yaml ]; then
@@ -87,9 +95,6 @@ fi
 step "creating /var/log/icub (owner icub)"
 install -d -m 0750 -o icub -g icub /var/log/icub
 
-step "installing the units in /etc/systemd/system"
-install -m 0644 "${here}/systemd/icub-can-up.service" /etc/systemd/system/icub-can-up.service
-install -m 0644 "${here}/systemd/icub-controller.service" /etc/systemd/system/icub-controller.service
 step "systemctl daemon-reload; systemctl enable icub-can-up.service"
 systemctl daemon-reload
 systemctl enable icub-can-up.service

@@ -43,7 +43,7 @@ if(STEP STREQUAL "install")
             include/icub/icub_version.hpp include/icub/hil/runtime/data_dir.hpp
             lib/cmake/icub_push_recovery/icub_push_recoveryConfig.cmake
             lib/cmake/icub_push_recovery/icub_push_recoveryConfigVersion.cmake
-            lib/systemd/system/icub-controller.service lib/icub/can-up.sh
+            lib/systemd/system/icub-controller.service libexec/icub_push_recovery/can-up.sh
             share/icub_push_recovery/firmware_if/topologies/icub_1khz.yaml
             share/icub_push_recovery/hil/experiments/scenarios/paper_push_recovery.yaml
             share/icub_push_recovery/sim/scenarios/standing.yaml
@@ -51,6 +51,12 @@ if(STEP STREQUAL "install")
             share/doc/icub_push_recovery/model/generated/README.md)
     expect("EXISTS;${PREFIX}/${p}" "${PREFIX}/${p}: not installed")
   endforeach()
+  # The units run the installed programs.
+  file(STRINGS "${PREFIX}/lib/systemd/system/icub-controller.service" exec REGEX "^ExecStart=")
+  expect("exec;MATCHES; ${PREFIX}/bin/icub-sil robot " "icub-controller.service: ${exec}")
+  file(STRINGS "${PREFIX}/lib/systemd/system/icub-can-up.service" exec REGEX "^ExecStart=")
+  expect("exec;STREQUAL;ExecStart=${PREFIX}/libexec/icub_push_recovery/can-up.sh \${ICUB_TOPOLOGY}"
+         "icub-can-up.service: ${exec}")
   # The installed files name neither the source nor the build tree (binaries included).
   file(GLOB_RECURSE files "${PREFIX}/*")
   foreach(f IN LISTS files)

@@ -6,7 +6,8 @@
 #   <prefix>/share/icub_push_recovery/             the data, laid out as the repository's folders
 #                                                  (icub_install_data; hil/runtime/data_dir.hpp)
 #   <prefix>/share/doc/icub_push_recovery/         the documentation and the model's licence
-#   <prefix>/lib/systemd/system/, lib/icub/        the units and can-up.sh of the control PC
+#   <prefix>/lib/systemd/system/                   the control PC's units, written for the prefix
+#   <prefix>/libexec/icub_push_recovery/can-up.sh  their root bring-up script
 # Two components: runtime (programs, data, documentation, units) for the control PC, development
 # (libraries, headers, package) for programs built on the controller.
 include_guard(GLOBAL)
@@ -16,6 +17,7 @@ set(ICUB_PACKAGE_NAME icub_push_recovery)
 set(ICUB_INSTALL_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}/icub")
 set(ICUB_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/${ICUB_PACKAGE_NAME}")
 set(ICUB_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/${ICUB_PACKAGE_NAME}")
+set(ICUB_INSTALL_HELPERDIR "${CMAKE_INSTALL_LIBEXECDIR}/${ICUB_PACKAGE_NAME}")
 set(ICUB_INSTALL_SYSTEMD_UNITDIR "lib/systemd/system" CACHE STRING
     "Where the systemd units go, relative to the prefix (systemd reads /usr/local/lib/systemd/system)")
 
@@ -44,8 +46,11 @@ function(icub_install_library name)
 endfunction()
 
 # icub_install_program(target): a program, built into <build>/bin and installed into <prefix>/bin.
+# The target icub_programs builds them all (what the runtime component installs).
+add_custom_target(icub_programs)
 function(icub_install_program name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  add_dependencies(icub_programs ${name})
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 endfunction()
 
@@ -71,6 +76,33 @@ function(icub_install_data)
     install(DIRECTORY "${PROJECT_SOURCE_DIR}/${_dir}" DESTINATION "${ICUB_INSTALL_DATADIR}/${_parent}"
             COMPONENT runtime FILES_MATCHING PATTERN "${ARG_PATTERN}" PATTERN "__pycache__" EXCLUDE)
   endforeach()
+endfunction()
+
+# The control PC's units with the paths of the prefix given at install time (cmake --install
+# --prefix; toolchain/systemd/configure_units.cmake), written straight into the destination so that
+# an install as root leaves nothing in the build tree; and can-up.sh.
+function(icub_install_units)
+  if(IS_ABSOLUTE "${ICUB_INSTALL_SYSTEMD_UNITDIR}")
+    set(_dest "\$ENV{DESTDIR}${ICUB_INSTALL_SYSTEMD_UNITDIR}")
+  else()
+    set(_dest "\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${ICUB_INSTALL_SYSTEMD_UNITDIR}")
+  endif()
+  install(CODE "block()
+    set(PREFIX \"\${CMAKE_INSTALL_PREFIX}\")
+    set(BINDIR \"${CMAKE_INSTALL_BINDIR}\")
+    set(HELPERDIR \"${ICUB_INSTALL_HELPERDIR}\")
+    set(DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
+    set(OUT \"${_dest}\")
+    include(\"${PROJECT_SOURCE_DIR}/toolchain/systemd/configure_units.cmake\")
+    foreach(unit icub-can-up.service icub-controller.service)
+      message(STATUS \"Installing: \${OUT}/\${unit}\")
+      list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${OUT}/\${unit}\")
+    endforeach()
+    set(CMAKE_INSTALL_MANIFEST_FILES \"\${CMAKE_INSTALL_MANIFEST_FILES}\" PARENT_SCOPE)
+    endblock()"
+    COMPONENT runtime)
+  install(PROGRAMS "${PROJECT_SOURCE_DIR}/toolchain/can-up.sh" DESTINATION "${ICUB_INSTALL_HELPERDIR}"
+          COMPONENT runtime)
 endfunction()
 
 # The generated version header: icub_version.hpp in both trees (the build tree's generated/,

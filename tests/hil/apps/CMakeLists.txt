@@ -19,5 +19,15 @@ if(TARGET icub_hil_preflight_command)
   icub_add_test(preflight_command_test SOURCES preflight_command_test.cpp
                 DEPS icub_hil_preflight_command LABELS unit)
   icub_add_test(systemd_units_test SOURCES systemd_units_test.cpp LABELS unit)
-  target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The units as the control PC's install writes them (prefix /usr/local).
+  block()
+    set(PREFIX /usr/local)
+    set(BINDIR bin)
+    set(HELPERDIR libexec/icub_push_recovery)
+    set(DOCDIR share/doc/icub_push_recovery)
+    set(OUT "${CMAKE_CURRENT_BINARY_DIR}/units")
+    include("${PROJECT_SOURCE_DIR}/toolchain/systemd/configure_units.cmake")
+  endblock()
+  target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ICUB_UNITS_DIR="${CMAKE_CURRENT_BINARY_DIR}/units")
 endif()

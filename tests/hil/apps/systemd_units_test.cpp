@@ -1,5 +1,5 @@
-// The deployment files (toolchain/systemd/*.service, toolchain/can-up.sh,
-// toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
+// The deployment files (toolchain/systemd/*.service.in as written for the prefix /usr/local,
+// toolchain/can-up.sh, toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
 // `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh --dry-run on a fake sysfs
 // tree with a stand-in icub-sil.
 #include <array>
@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 const fs::path kToolchain = fs::path(ICUB_SOURCE_DIR) / "toolchain";
+const fs::path kUnits = ICUB_UNITS_DIR;
 
 std::string read(const fs::path& p) {
   std::ifstream f(p);
@@ -53,7 +54,7 @@ bool has_line(const std::string& text, const std::string& line) {
 }
 
 TEST(SystemdUnits, ControllerKeyLines) {
-  const std::string unit = read(kToolchain / "systemd/icub-controller.service");
+  const std::string unit = read(kUnits / "icub-controller.service");
   for (const char* line : {
            "Requires=icub-can-up.service",
            "After=icub-can-up.service",
@@ -82,18 +83,32 @@ TEST(SystemdUnits, ControllerKeyLines) {
 }
 
 TEST(SystemdUnits, CanUpKeyLines) {
-  const std::string unit = read(kToolchain / "systemd/icub-can-up.service");
+  const std::string unit = read(kUnits / "icub-can-up.service");
   for (const char* line : {
            "Type=oneshot",
            "RemainAfterExit=yes",
            "User=root",
            "Before=icub-controller.service",
-           "ExecStart=/usr/local/lib/icub/can-up.sh ${ICUB_TOPOLOGY}",
-           "ExecStop=/usr/local/lib/icub/can-up.sh --down ${ICUB_TOPOLOGY}",
+           "ExecStart=/usr/local/libexec/icub_push_recovery/can-up.sh ${ICUB_TOPOLOGY}",
+           "ExecStop=/usr/local/libexec/icub_push_recovery/can-up.sh --down ${ICUB_TOPOLOGY}",
            "CapabilityBoundingSet=CAP_NET_ADMIN",
+           "Environment=ICUB_SIL=/usr/local/bin/icub-sil",
            "WantedBy=multi-user.target",
        }) {
     EXPECT_TRUE(has_line(unit, line)) << line;
+  }
+}
+
+// Every path of the units comes from the install prefix: none is written in the templates.
+TEST(SystemdUnits, PathsFromThePrefix) {
+  for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
+    const std::string in = read(kToolchain / "systemd" / (std::string(name) + ".in"));
+    ASSERT_FALSE(in.empty()) << name;
+    EXPECT_EQ(in.find("/usr/local"), std::string::npos) << name;
+    EXPECT_TRUE(has_line(read(kUnits / name),
+                         "Documentation=file:/usr/local/share/doc/icub_push_recovery/docs/"
+                         "DEPLOYMENT.md"))
+        << name;
   }
 }
 
@@ -107,8 +122,9 @@ TEST(SystemdUnits, SystemdAnalyzeVerify) {
   std::ofstream(fake) << "#!/bin/sh\nexit 0\n";
   fs::permissions(fake, fs::perms::owner_all);
   for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
-    std::string text = read(kToolchain / "systemd" / name);
-    for (const std::string exe : {"/usr/local/bin/icub-sil", "/usr/local/lib/icub/can-up.sh"}) {
+    std::string text = read(kUnits / name);
+    for (const std::string exe :
+         {"/usr/local/bin/icub-sil", "/usr/local/libexec/icub_push_recovery/can-up.sh"}) {
       for (std::size_t at; (at = text.find(exe)) != std::string::npos;) {
         text.replace(at, exe.size(), fake.string());
       }

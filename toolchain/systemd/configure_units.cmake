@@ -1,0 +1,15 @@
+# Writes the systemd units for an install prefix: icub-*.service.in -> OUT/icub-*.service, with
+# the absolute paths of the program, can-up.sh and the documentation under PREFIX. Variables:
+# PREFIX (absolute), BINDIR, HELPERDIR, DOCDIR (relative to PREFIX, or absolute), OUT.
+# Run at install time (IcubInstall.cmake, with the prefix the install is given) and at configure
+# time for the tests (prefix /usr/local).
+foreach(_var BINDIR HELPERDIR DOCDIR)
+  if(IS_ABSOLUTE "${${_var}}")
+    set(ICUB_UNIT_${_var} "${${_var}}")
+  else()
+    set(ICUB_UNIT_${_var} "${PREFIX}/${${_var}}")
+  endif()
+endforeach()
+foreach(_unit icub-can-up.service icub-controller.service)
+  configure_file("${CMAKE_CURRENT_LIST_DIR}/${_unit}.in" "${OUT}/${_unit}" @ONLY)
+endforeach()
