@@ -405,15 +405,18 @@ std::string format_balance_summary(const BalanceSummary& s) {
 }
 
 bool plot_balance(const std::string& csv_path, const std::string& png_path, std::ostream& err) {
-  return run_plot_script(std::string(hil_script_dir()) + "/plot_balance.py", csv_path, png_path,
-                         "icub-sil balance", err);
+  return run_plot_script(plot_script("plot_balance.py"), csv_path, png_path, "icub-sil balance",
+                         err);
 }
 
 int balance_command(const BalanceOptions& options, std::ostream& out, std::ostream& err) {
   try {
     validate(options);
     if (!options.csv_path.empty()) check_writable(options.csv_path, "CSV file");
-    if (!options.plot_path.empty()) check_writable(options.plot_path, "plot file");
+    if (!options.plot_path.empty()) {
+      check_writable(options.plot_path, "plot file");
+      plot_script("plot_balance.py");  // a missing plot tool stops before the run, not after
+    }
     std::string csv_path = options.csv_path;
     BalanceOptions run_options = options;
     std::unique_ptr<TempCsv> temp_csv;

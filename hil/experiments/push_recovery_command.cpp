@@ -66,7 +66,10 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
   try {
     const PushExperiment e = experiment_of(o);
     if (!o.csv_path.empty()) check_writable(o.csv_path, "CSV file");
-    if (!o.plot_path.empty()) check_writable(o.plot_path, "plot file");
+    if (!o.plot_path.empty()) {
+      check_writable(o.plot_path, "plot file");
+      plot_script("plot_push_recovery.py");  // a missing plot tool stops before the run
+    }
     std::unique_ptr<TempCsv> temp;
     std::string csv_path = o.csv_path;
     if (csv_path.empty() && !o.plot_path.empty()) {
@@ -123,8 +126,8 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
           << ")\n";
     }
     if (!o.plot_path.empty()) {
-      const bool ok = run_plot_script(std::string(hil_script_dir()) + "/plot_push_recovery.py",
-                                      csv_path, o.plot_path, kName, err);
+      const bool ok =
+          run_plot_script(plot_script("plot_push_recovery.py"), csv_path, o.plot_path, kName, err);
       out << "  plot: " << (ok ? o.plot_path : std::string("skipped (see the warning)")) << '\n';
     }
     return r.recovered ? 0 : 1;

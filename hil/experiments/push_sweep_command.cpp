@@ -70,7 +70,10 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
     std::vector<std::array<double, 2>> dirs;
     for (const std::string& n : o.directions) dirs.push_back(direction_of(n));
     if (!o.csv_path.empty()) check_writable(o.csv_path, "CSV file");
-    if (!o.plot_path.empty()) check_writable(o.plot_path, "plot file");
+    if (!o.plot_path.empty()) {
+      check_writable(o.plot_path, "plot file");
+      plot_script("plot_push_sweep.py");  // a missing plot tool stops before the sweep
+    }
 
     const PushExperiment e =
         o.experiment_path.empty() ? PushExperiment{} : load_push_experiment(o.experiment_path);
@@ -140,8 +143,8 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
     }
     if (!o.csv_path.empty()) out << "  CSV: " << o.csv_path << '\n';
     if (!o.plot_path.empty()) {
-      const bool ok = run_plot_script(std::string(hil_script_dir()) + "/plot_push_sweep.py",
-                                      csv_path, o.plot_path, kName, err);
+      const bool ok =
+          run_plot_script(plot_script("plot_push_sweep.py"), csv_path, o.plot_path, kName, err);
       out << "  plot: " << (ok ? o.plot_path : std::string("skipped (see the warning)")) << '\n';
     }
     return 0;

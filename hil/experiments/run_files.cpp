@@ -47,7 +47,9 @@ TempCsv::~TempCsv() {
   std::filesystem::remove(path_, ec);
 }
 
-std::string hil_script_dir() { return data_path("hil/plots").string(); }
+std::string plot_script(std::string_view file) {
+  return data_path(std::string("hil/plots/").append(file)).string();
+}
 
 std::string hil_faults_dir() { return data_path("hil/experiments/faults").string(); }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <string_view>
 
 namespace icub::hil {
 
@@ -34,9 +35,9 @@ bool run_plot_script(const std::string& script, const std::string& csv_path,
 // "none" or the set bits of a control::FaultBit mask as "a|b".
 std::string fault_names(std::uint32_t faults);
 
-// The directory of the plot tools, hil/plots/ of the data directory (hil/runtime/data_dir.hpp:
-// installed or the source tree); throws std::runtime_error when there is none.
-std::string hil_script_dir();
+// A plot tool, hil/plots/<file> of the data directory (hil/runtime/data_dir.hpp: installed or the
+// source tree); throws std::runtime_error when it is not there.
+std::string plot_script(std::string_view file);
 
 // The directory of the shipped fault scenarios, hil/experiments/faults/ of the data directory.
 std::string hil_faults_dir();

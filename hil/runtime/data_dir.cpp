@@ -52,7 +52,9 @@ fs::path data_dir() {
     return env;
   }
   const fs::path bin = program_dir();
-  if (bin.empty()) throw std::runtime_error("cannot read /proc/self/exe to find the data directory");
+  if (bin.empty()) {
+    throw std::runtime_error("cannot read /proc/self/exe to find the data directory");
+  }
   const fs::path installed = (bin / ICUB_DATADIR_FROM_BINDIR).lexically_normal();
   if (fs::is_directory(installed, ec)) return installed;
   if (fs::path built = build_tree_data_dir(bin); !built.empty()) return built;

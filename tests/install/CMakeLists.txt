@@ -3,8 +3,8 @@
 # (consumer/: find_package, the controller on the installed model, one tick), and the installed
 # icub-sil run from a directory outside the trees: its --version, the shipped fault scenarios and
 # a plot tool found under the prefix, no source or build path anywhere in the prefix. The install
-# reuses what the build made (run after building everything, or at least the libraries, icub-sil
-# and their headers' generators); it builds nothing of the project.
+# reuses what the build made (run after building everything, or the target icub_installable); it
+# builds nothing of the project.
 if(NOT TARGET icub-sil)
   return()
 endif()

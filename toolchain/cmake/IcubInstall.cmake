@@ -36,18 +36,26 @@ endif()
 # through this marker, searched from their own directory upwards (never installed).
 file(WRITE "${PROJECT_BINARY_DIR}/icub_data_dir.txt" "${PROJECT_SOURCE_DIR}\n")
 
+# Aggregate targets: icub_programs builds every program (what the runtime component installs),
+# icub_installable everything `cmake --install` installs.
+add_custom_target(icub_programs)
+add_custom_target(icub_installable)
+add_dependencies(icub_installable icub_programs)
+
 # Installs and exports a library of icub_add_library() as icub::<name without icub_>.
 function(icub_install_library name)
   string(REGEX REPLACE "^icub_" "" _export_name "${name}")
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${_export_name})
   add_library(icub::${_export_name} ALIAS ${name})
+  get_target_property(_type ${name} TYPE)
+  if(NOT _type STREQUAL "INTERFACE_LIBRARY")
+    add_dependencies(icub_installable ${name})
+  endif()
   install(TARGETS ${name} EXPORT ${ICUB_PACKAGE_NAME}_targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
 endfunction()
 
 # icub_install_program(target): a program, built into <build>/bin and installed into <prefix>/bin.
-# The target icub_programs builds them all (what the runtime component installs).
-add_custom_target(icub_programs)
 function(icub_install_program name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   add_dependencies(icub_programs ${name})

@@ -1,7 +1,7 @@
 // The deployment files (toolchain/systemd/*.service.in as written for the prefix /usr/local,
-// toolchain/can-up.sh, toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
-// `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh --dry-run on a fake sysfs
-// tree with a stand-in icub-sil.
+// toolchain/can-up.sh, toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze
+// verify` when it exists, `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh
+// --dry-run on a fake sysfs tree with a stand-in icub-sil.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
