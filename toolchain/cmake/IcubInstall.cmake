@@ -32,7 +32,7 @@ else()
        "/prefix/${ICUB_INSTALL_DATADIR}")
 endif()
 
-# The build tree's data directory is the source tree: the programs and tests built here find it
+# The build tree's data directory is the source tree: the programs and tests of this build find it
 # through this marker, searched from their own directory upwards (never installed).
 file(WRITE "${PROJECT_BINARY_DIR}/icub_data_dir.txt" "${PROJECT_SOURCE_DIR}\n")
 
