@@ -10,11 +10,11 @@
 #   no TOPOLOGY: icub-controller's built-in default topology
 #   --dry-run    print the ip commands instead of running them (no root needed)
 #   --down       bring the interfaces down instead (ExecStop of icub-can-up.service)
-# Environment: ICUB_CONTROLLER (default /usr/local/bin/icub-controller), ICUB_TXQUEUELEN (default 1024),
-#   ICUB_SYSFS (default /sys; tests point it at a fake tree)
+# Environment: ICUB_CONTROLLER (default icub-controller on PATH; icub-can-up.service names the installed one),
+#   ICUB_TXQUEUELEN (default 1024), ICUB_SYSFS (default /sys; tests point it at a fake tree)
 set -eu
 
-ICUB_CONTROLLER=${ICUB_CONTROLLER:-/usr/local/bin/icub-controller}
+ICUB_CONTROLLER=${ICUB_CONTROLLER:-icub-controller}
 TXQUEUELEN=${ICUB_TXQUEUELEN:-1024}
 SYSFS=${ICUB_SYSFS:-/sys}
 
@@ -47,7 +47,7 @@ run() {
   "$@" || die "'$*' failed (exit $?): see ip's message above, and ip -details link show $4"
 }
 
-[ -x "${ICUB_CONTROLLER}" ] || die "${ICUB_CONTROLLER} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_CONTROLLER"
+command -v "${ICUB_CONTROLLER}" >/dev/null 2>&1 || die "${ICUB_CONTROLLER} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_CONTROLLER"
 if [ "${dry_run}" -eq 0 ]; then
   [ "$(id -u)" -eq 0 ] || die "must run as root (it configures network interfaces); try --dry-run"
   command -v ip >/dev/null 2>&1 || die "'ip' not found: sudo apt install iproute2"

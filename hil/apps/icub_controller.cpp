@@ -13,15 +13,13 @@
 
 #include "hil/apps/bus_load_command.hpp"
 #include "hil/apps/preflight_command.hpp"
+#include "hil/apps/program_version.hpp"
 #include "hil/apps/robot_command.hpp"
-
-#ifndef ICUB_VERSION_STRING
-#define ICUB_VERSION_STRING "unknown"
-#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"icub-controller: the iCub push-recovery controller on the robot's CAN buses"};
-  app.set_version_flag("--version", std::string("icub-controller ") + ICUB_VERSION_STRING);
+  app.set_version_flag("--version", icub::hil::program_version("icub-controller"),
+                       "Print the version and exit");
   app.require_subcommand(0, 1);
 
   icub::hil::RobotOptions robot_options;

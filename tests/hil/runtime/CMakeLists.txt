@@ -42,3 +42,8 @@ endif()
 # The supervisor link: grid, requests and status across two processes; refusals.
 icub_add_test(supervisor_link_test SOURCES supervisor_link_test.cpp DEPS icub_hil_supervisor
               LABELS unit)
+
+# The data directory: ICUB_DATA_DIR first (a bad one named), else the build tree's source tree
+# (the installed case is tests/install's).
+icub_add_test(data_dir_test SOURCES data_dir_test.cpp DEPS icub_hil_data_dir LABELS unit)
+target_compile_definitions(data_dir_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
