@@ -233,6 +233,13 @@ int main(int argc, char** argv) {
                "vcan modes: the topology's interface names instead of vcan0..vcan8");
     a.add_option("--read-at", sil_options.read_at_ms,
                  "The host's read, ms into the plant's period (default 0.7)");
+    a.add_option("--time-scale", sil_options.time_scale,
+                 "Paced modes: wall-clock time per simulated time, >= 1 (a host slower than "
+                 "real time); the controller's period and logical latencies are unchanged")
+        ->check(CLI::Range(1.0, 1000.0));
+    a.add_flag("--strict-latency", sil_options.strict_latency,
+               "Paced: fail if a controller cycle ended after its period (its setpoints a period "
+               "late); deadline misses are reported");
     a.add_option("--start-delay", sil_options.start_delay_s,
                  "The first period this long after the plant is configured, s (default 1)")
         ->check(CLI::PositiveNumber);

@@ -29,6 +29,7 @@ struct SupervisorSegment::Block {
   std::atomic<std::uint32_t> node_state{0}, phase{0}, faults{0}, clamped{0};
   std::atomic<double> target_x{0.0}, target_y{0.0}, cp_x{0.0}, cp_y{0.0};
   std::atomic<std::int64_t> cycles{0};
+  std::atomic<double> controller_time_s{-1.0};
   std::atomic<double> time_s{0.0};
   std::atomic<std::uint32_t> requests{0};
   std::atomic<std::uint32_t> controller_done{0};
@@ -128,6 +129,7 @@ void SupervisorSegment::publish_status(const ControllerStatus& s) noexcept {
   b.cp_x.store(s.capture_point_xy[0], std::memory_order_relaxed);
   b.cp_y.store(s.capture_point_xy[1], std::memory_order_relaxed);
   b.cycles.store(s.cycles, std::memory_order_relaxed);
+  b.controller_time_s.store(s.controller_time_s, std::memory_order_relaxed);
   b.phase.store(s.phase, std::memory_order_release);  // last
 }
 
@@ -143,6 +145,7 @@ ControllerStatus SupervisorSegment::status() const noexcept {
   s.capture_point_xy[0] = b.cp_x.load(std::memory_order_relaxed);
   s.capture_point_xy[1] = b.cp_y.load(std::memory_order_relaxed);
   s.cycles = b.cycles.load(std::memory_order_relaxed);
+  s.controller_time_s = b.controller_time_s.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -166,7 +169,8 @@ bool SupervisorSegment::controller_done() const noexcept {
   return block_->controller_done.load(std::memory_order_acquire) != 0;
 }
 
-ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycles) noexcept {
+ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycles,
+                                   double now_s) noexcept {
   const control::Command& c = node.command();
   const control::ControllerDiagnostics& d = node.controller().diagnostics();
   ControllerStatus s;
@@ -179,6 +183,7 @@ ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycl
   s.capture_point_xy[0] = d.capture_point_at_touchdown_W.x();
   s.capture_point_xy[1] = d.capture_point_at_touchdown_W.y();
   s.cycles = cycles;
+  s.controller_time_s = now_s;
   return s;
 }
 
@@ -195,8 +200,8 @@ void SupervisorHook::before_cycle(ControllerNode& node, double) noexcept {
   }
 }
 
-void SupervisorHook::after_cycle(const ControllerNode& node, double) noexcept {
-  segment_->publish_status(controller_status(node, ++cycles_));
+void SupervisorHook::after_cycle(const ControllerNode& node, double now_s) noexcept {
+  segment_->publish_status(controller_status(node, ++cycles_, now_s));
 }
 
 }  // namespace icub::hil

@@ -28,11 +28,13 @@ struct ControllerStatus {
   std::uint32_t step_clamped = 0;
   double step_target_xy[2] = {0.0, 0.0};
   double capture_point_xy[2] = {0.0, 0.0};
-  std::int64_t cycles = 0;  // cycles run
+  std::int64_t cycles = 0;       // cycles run
+  double controller_time_s = -1;  // the controller's clock at its last cycle (-1: none yet)
 };
 
-// The node's status after a cycle (cycles: the count to report).
-ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycles) noexcept;
+// The node's status after the cycle at now_s (cycles: the count to report).
+ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycles,
+                                   double now_s) noexcept;
 
 // Requests, as bits: set by the supervisor, never cleared.
 inline constexpr std::uint32_t kRequestOneFoot = 1u << 0;    // request one-foot balance

@@ -41,8 +41,8 @@ class ControllerLink {
       stop_sent_ = true;
     }
   }
-  void after_cycle(const ControllerNode& node) noexcept {
-    status_ = controller_status(node, status_.cycles + 1);
+  void after_cycle(const ControllerNode& node, double now_s) noexcept {
+    status_ = controller_status(node, status_.cycles + 1, now_s);
   }
   const ControllerStatus& status() const noexcept { return status_; }
 
@@ -130,7 +130,7 @@ int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream&
       const double now_s = m.t_s - t0_s;
       link.before_cycle(node, now_s, static_cast<PlantVerdict>(m.verdict));
       const NodeState s = node.cycle(now_s);
-      link.after_cycle(node);
+      link.after_cycle(node, now_s);
       ++cycles;
       HostToPlant h;
       h.cycle = m.cycle;

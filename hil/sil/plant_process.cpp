@@ -245,6 +245,17 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const firmware_if::Topology topology = sil_detail::topology(o);
     const std::int64_t T = std::llround(e.scenario.sim.period_s * 1e9);
     const auto read_at = static_cast<std::int64_t>(std::llround(o.read_at_ms * 1e6));
+    if (!(o.time_scale >= 1.0 && o.time_scale <= 1000.0)) {
+      throw std::runtime_error("--time-scale " + std::to_string(o.time_scale) +
+                               ": expected 1 to 1000");
+    }
+    if (o.time_scale != 1.0 && o.mode == SilMode::kLockstep) {
+      throw std::runtime_error("--time-scale: lockstep has no wall clock to stretch");
+    }
+    // Wall time of a bus time offset in the period (the clock stretched by the time scale).
+    const auto wall = [&o](std::int64_t bus_ns) {
+      return static_cast<std::int64_t>(std::llround(static_cast<double>(bus_ns) * o.time_scale));
+    };
     if (read_at <= 200'000 || read_at >= T - 200'000) {
       throw std::runtime_error("--read-at " + std::to_string(o.read_at_ms) + ": expected 0.2 to " +
                                std::to_string(1e-6 * static_cast<double>(T - 200000)) +
@@ -282,9 +293,9 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const double t0 = plant->time_s();
     const std::int64_t start_ns =
         monotonic_now_ns() + static_cast<std::int64_t>(o.start_delay_s * 1e9);
-    status.publish_grid(start_ns, t0, T);
-    OverrunConfig oc;  // lenient: a shared machine
-    PeriodicSchedule schedule(T, oc);
+    status.publish_grid(start_ns, t0, wall(T));
+    OverrunConfig oc;  // lenient: the host's other load must not end the run
+    PeriodicSchedule schedule(wall(T), oc);
     schedule.start(start_ns);
     // Wall offsets of the pumps in the period (paced, virtual buses): bus time = wall offset,
     // except ahead of the host's read (bus read_at at wall read_at - lead) and the end (bus T).
@@ -293,6 +304,11 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
 
     std::int64_t k = 0, release = start_ns, lateness = 0, worst_read_pump_late = 0;
     std::int64_t late_read_pumps = 0, late_setpoint_periods = 0, caught_up = 0;
+    // Paced: each controller cycle of the running node should end inside its own period (its
+    // setpoints reach the boards in the period of the feedback they used). Counted at each
+    // period's setpoint pump from the controller's status: cycles that ended in a later period
+    // (late), and periods whose cycle had not ended (deadline misses).
+    std::int64_t late_cycles = 0, missed_cycles = 0, cycles_seen = 0;
     double verdict_at_s = -1.0;
     PlantVerdict verdict = PlantVerdict::kRunning;
     bool one_foot_requested = false;
@@ -346,15 +362,23 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
       } else {
         buses.pump(bus0);
         for (const std::int64_t off : mid_pumps) {
-          sleep_until_ns(release + off);
+          sleep_until_ns(release + wall(off));
           buses.pump(bus0 + off);
         }
-        sleep_until_ns(release + read_at - lead);
-        const std::int64_t late = monotonic_now_ns() - (release + read_at);
+        sleep_until_ns(release + wall(read_at - lead));
+        const std::int64_t late = monotonic_now_ns() - (release + wall(read_at));
         if (late > 0) ++late_read_pumps;
         worst_read_pump_late = std::max(worst_read_pump_late, late);
         buses.pump(bus0 + read_at);
-        sleep_until_ns(release + setpoint_pump);
+        sleep_until_ns(release + wall(setpoint_pump));
+        const ControllerStatus now = status.status();  // before the pump: its frames are sent
+        if (static_cast<NodeState>(now.node_state) == NodeState::kRunning && !plant->on_crane()) {
+          const bool done = now.controller_time_s >= t - t0 - 0.25 * e.scenario.sim.period_s;
+          const std::int64_t ended = now.cycles - cycles_seen;
+          late_cycles += done ? ended - 1 : ended;
+          missed_cycles += done ? 0 : 1;
+        }
+        cycles_seen = now.cycles;
         buses.pump(bus0 + setpoint_pump);
         buses.pump(bus0 + T);
       }
@@ -433,7 +457,7 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     for (const auto& c : buses.counted) r.can.frames += c->sent() + c->received();
     if (r.can.busiest_bus.empty()) r.can.busiest_bus = "(no wire time on vcan)";
     out << "[sil-plant] " << format_push_result(e, r);
-    char buf[512];
+    char buf[768];
     std::snprintf(buf, sizeof buf,
                   "[sil-plant] %s: %lld periods (%.3f s simulated) in %.2f s wall; on the crane "
                   "%lld periods\n",
@@ -447,13 +471,16 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
           "[sil-plant] schedule (lenient): %lld overruns, %lld missed periods, worst lateness "
           "%.1f us, worst wake-up %.1f us; %lld periods simulated at once to catch up; read pump "
           "late %lld times (worst %.1f us); periods running without every board's new "
-          "setpoint: %lld\n",
+          "setpoint: %lld\n"
+          "[sil-plant] controller cycles: %lld ended after their period (late), %lld periods "
+          "whose cycle had not ended (deadline misses)\n",
           static_cast<long long>(sc.overruns), static_cast<long long>(sc.missed_periods),
           1e-3 * static_cast<double>(sc.worst_lateness_ns),
           1e-3 * static_cast<double>(schedule.worst_wakeup_latency_ns()),
           static_cast<long long>(caught_up), static_cast<long long>(late_read_pumps),
           1e-3 * static_cast<double>(std::max<std::int64_t>(worst_read_pump_late, 0)),
-          static_cast<long long>(late_setpoint_periods));
+          static_cast<long long>(late_setpoint_periods), static_cast<long long>(late_cycles),
+          static_cast<long long>(missed_cycles));
       out << buf;
       if (rt.warnings() > 0) {
         out << "[sil-plant] real-time set-up: " << rt.warnings()
@@ -468,6 +495,11 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
           << ts.states_dropped << " dropped)\n";
     }
     out << std::flush;
+    if (failure.empty() && o.strict_latency && !lockstep && late_cycles > 0) {
+      failure = std::to_string(late_cycles) +
+                " controller cycle(s) ended after their period: setpoints applied a period "
+                "after the feedback they used (--strict-latency)";
+    }
     if (!failure.empty()) {
       err << "[sil-plant] error: " << failure << '\n';
       return 2;

@@ -35,6 +35,8 @@ std::vector<std::string> child_args(const SilOptions& o, const char* sub, int fd
             std::to_string(o.read_at_ms), "--start-delay", std::to_string(o.start_delay_s)});
   if (!o.topology_path.empty()) a.insert(a.end(), {"--topology", o.topology_path});
   if (o.keep_interfaces) a.push_back("--keep-interfaces");
+  if (o.time_scale != 1.0) a.insert(a.end(), {"--time-scale", std::to_string(o.time_scale)});
+  if (o.strict_latency) a.push_back("--strict-latency");
   if (o.max_duration_s > 0.0)
     a.insert(a.end(), {"--max-duration", std::to_string(o.max_duration_s)});
   if (fd >= 0) a.insert(a.end(), {"--lockstep-fd", std::to_string(fd)});
@@ -103,6 +105,7 @@ std::vector<std::string> controller_args(const SilOptions& o, const PushExperime
                                 std::to_string(o.read_at_ms), "--duration",
                                 std::to_string(e.max_duration_s + 5.0)};
   if (::geteuid() == 0) a.push_back("--allow-root");  // the SIL's own processes, not the robot
+  if (o.time_scale != 1.0) a.insert(a.end(), {"--time-scale", std::to_string(o.time_scale)});
   if (!o.csv_path.empty()) a.insert(a.end(), {"--csv", o.csv_path, "--csv-every", "1"});
   if (!o.candump_path.empty()) a.insert(a.end(), {"--candump", o.candump_path});
   if (!o.progress) a.push_back("--quiet");

@@ -57,6 +57,12 @@ struct SilOptions {
   std::string plant_csv_path;        // plant: the simulator's truth
   int lockstep_fd = -1;              // lockstep: the socketpair's end (set by `sil`)
   double timeout_s = 600.0;          // `sil`: both processes are killed after this
+  // Paced modes: wall time per simulated time (>= 1), for a host slower than real time (an
+  // emulated guest); the controller's period and every logical latency stay as they are.
+  double time_scale = 1.0;
+  // Paced: the plant fails the run if a controller cycle ended after its period (its setpoints
+  // applied a period after the feedback they used); deadline misses are reported only.
+  bool strict_latency = false;
   bool progress = true;
 };
 

@@ -26,9 +26,21 @@ target_link_options(icub_sil_static PRIVATE -static)
 set_target_properties(icub_sil_static PROPERTIES
   RULE_LAUNCH_LINK ${CMAKE_CURRENT_SOURCE_DIR}/static_link.sh)
 
+# icub-controller, static, the controller process of SIL mode 3 in the guest (beside icub-sil,
+# which starts it).
+add_executable(icub_controller_static $<TARGET_OBJECTS:icub_controller_main>)
+get_target_property(ICUB_CONTROLLER_LIBRARIES icub-controller LINK_LIBRARIES)
+target_link_libraries(icub_controller_static PRIVATE ${ICUB_CONTROLLER_LIBRARIES})
+target_link_options(icub_controller_static PRIVATE -static)
+set_target_properties(icub_controller_static PROPERTIES
+  RULE_LAUNCH_LINK ${CMAKE_CURRENT_SOURCE_DIR}/static_link.sh)
+
+# One boot: the SocketCAN tests, SIL mode 4 (lockstep; also the calibration of the guest's
+# slowdown), then SIL mode 3 time-dilated (icub-controller and the plant paced over vcan0-8 with
+# the wall clock stretched by twice the measured slowdown, at least 10x).
 add_test(NAME vcan.guest
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_guest.sh ${CMAKE_CURRENT_BINARY_DIR}/guest
-                 --sil $<TARGET_FILE:icub_sil_static>
+                 --sil $<TARGET_FILE:icub_sil_static> $<TARGET_FILE:icub_controller_static>
                  ${PROJECT_SOURCE_DIR}/hil/experiments/scenarios/paper_push_recovery.yaml
                  $<TARGET_FILE:socketcan_static>)
 set_tests_properties(vcan.guest PROPERTIES LABELS "vcan" TIMEOUT 900)
