@@ -1,37 +1,23 @@
-// icub-sil: the project's main executable. Its default is the paper's push-recovery experiment in
-// software-in-the-loop over CAN (SIL mode 1, lockstep, hil/sil/can_loop.hpp): `icub-sil` alone runs
-// `icub-sil push-recovery` (two feet -> one foot on the left -> a push on the chest toward the
-// right 1.35 s later -> a step chosen by the capture point -> rest on two feet) and accepts the
-// push-recovery options before any subcommand.
-//   icub-sil [push-recovery options]
-//   icub-sil --version
+// icub-sil: everything simulated. Without a subcommand it prints its help; the robot's own program
+// is icub-controller (hil/apps/icub_controller.cpp), which SIL modes 2 and 3 start.
 //   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
 //            --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100] [--mass-spread S]
-//            [--transport can|direct] [--candump FILE] [--csv FILE]
-//            [--plot FILE.png] [--quiet]                  (hil/experiments/push_recovery_command.hpp)
-//   icub-sil push-sweep [options]                         (hil/experiments/push_sweep_command.hpp)
-//   icub-sil balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F]
-//            [--push-at S] [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE]
-//            [--every N] [--precision D] [--plot FILE.png] [--quiet]  (hil/experiments/balance_command.hpp)
+//            [--transport can|direct] [--startup standing|crane] [--candump FILE] [--csv FILE]
+//            [--plot FILE.png] [--quiet]   SIL mode 1 (hil/experiments/push_recovery_command.hpp)
+//   icub-sil push-sweep [options]          (hil/experiments/push_sweep_command.hpp)
+//   icub-sil balance [options]             (hil/experiments/balance_command.hpp)
 //   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
 //   icub-sil model-summary
-//   icub-controller bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
-//   (hil/apps/bus_load_command.hpp)
-//   icub-controller preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
-//            [--no-privileges] [--no-host]                 (hil/apps/preflight_command.hpp)
-//   icub-controller interfaces [TOPOLOGY.yaml]
 //   icub-sil timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock]
-//            [--quiet]                                        (hil/experiments/timing_command.hpp)
+//            [--quiet]                     (hil/experiments/timing_command.hpp)
 //   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet] [--list]
-//            (hil/experiments/fault_matrix.hpp)
-//   icub-controller run [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
-//            [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
-//            [--duration S] [--supported] [--csv FILE] [--csv-every N] [--candump FILE]
-//            [--quiet]                                        (hil/apps/robot_command.hpp)
+//                                          (hil/experiments/fault_matrix.hpp)
 //   icub-sil sil [EXPERIMENT.yaml] [--mode paced|vcan|lockstep] [--session NAME] [--topology F]
-//            [--keep-interfaces] [--read-at MS] [--start-delay S] [--max-duration S]
-//            [--csv FILE] [--candump FILE] [--plant-csv FILE] [--timeout S] [--quiet]
-//   icub-sil sil-plant | sil-controller [the same options]      (SIL modes 2-4, hil/sil/sil_modes.hpp)
+//            [--keep-interfaces] [--read-at MS] [--time-scale S] [--strict-latency]
+//            [--start-delay S] [--max-duration S] [--csv FILE] [--candump FILE] [--plant-csv FILE]
+//            [--timeout S] [--quiet]       SIL modes 2-4 (hil/sil/sil_modes.hpp)
+//   icub-sil sil-plant | sil-controller [the same options]
+//   icub-sil --version
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -131,9 +117,8 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "iCub stepping push recovery: software-in-the-loop runner. Without a subcommand: the "
-      "paper's push-recovery experiment around the simulator (`push-recovery`); its options "
-      "apply."};
+      "icub-sil: the iCub push-recovery controller in simulation (software in the loop). The "
+      "robot's own program is icub-controller."};
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", icub::hil::program_version("icub-sil"),
                        "Print the version and exit");
@@ -142,7 +127,8 @@ int main(int argc, char** argv) {
   bool push_quiet = false;
   auto* push = app.add_subcommand(
       "push-recovery",
-      "The paper's push experiment: one foot, a push on the chest, a step (in process, no CAN)");
+      "The paper's push experiment: one foot, a push on the chest, a step (over the virtual CAN "
+      "buses in lockstep by default; --transport direct without CAN)");
   add_push_recovery_options(*push, push_options, push_quiet);
 
   icub::hil::PushSweepOptions sweep_options;
@@ -264,10 +250,12 @@ int main(int argc, char** argv) {
   auto* sil_cmd = app.add_subcommand(
       "sil", "SIL modes 2-4: the plant and the controller in two processes; exit 0 if recovered");
   add_sil_options(*sil_cmd, true);
-  auto* sil_plant = app.add_subcommand("sil-plant", "SIL modes 2-4: the plant process");
+  auto* sil_plant = app.add_subcommand("sil-plant", "SIL modes 2-4: the plant process alone");
   add_sil_options(*sil_plant, false);
   auto* sil_controller =
-      app.add_subcommand("sil-controller", "SIL modes 2-4: the controller process");
+      app.add_subcommand("sil-controller",
+                         "SIL mode 4: the lockstep controller process (modes 2 and 3 run "
+                         "icub-controller)");
   add_sil_options(*sil_controller, false);
 
   CLI11_PARSE(app, argc, argv);

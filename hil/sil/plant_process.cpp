@@ -361,15 +361,20 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
         controller_done = h.done != 0;
       } else {
         buses.pump(bus0);
-        for (const std::int64_t off : mid_pumps) {
-          sleep_until_ns(release + wall(off));
-          buses.pump(bus0 + off);
+        // The virtual buses run their wire time through the period; vcan has none (frames are
+        // delivered as they are sent), so there the boards only take the host's frames at the
+        // setpoint pump: one wake-up per period fewer exposed to the host's timer jitter.
+        if (o.mode == SilMode::kPaced) {
+          for (const std::int64_t off : mid_pumps) {
+            sleep_until_ns(release + wall(off));
+            buses.pump(bus0 + off);
+          }
+          sleep_until_ns(release + wall(read_at - lead));
+          const std::int64_t late = monotonic_now_ns() - (release + wall(read_at));
+          if (late > 0) ++late_read_pumps;
+          worst_read_pump_late = std::max(worst_read_pump_late, late);
+          buses.pump(bus0 + read_at);
         }
-        sleep_until_ns(release + wall(read_at - lead));
-        const std::int64_t late = monotonic_now_ns() - (release + wall(read_at));
-        if (late > 0) ++late_read_pumps;
-        worst_read_pump_late = std::max(worst_read_pump_late, late);
-        buses.pump(bus0 + read_at);
         sleep_until_ns(release + wall(setpoint_pump));
         const ControllerStatus now = status.status();  // before the pump: its frames are sent
         if (static_cast<NodeState>(now.node_state) == NodeState::kRunning && !plant->on_crane()) {
