@@ -11,7 +11,7 @@ set -euo pipefail
 # One list for the whole project; later milestones' needs are listed here too.
 PACKAGES=(
   # Build
-  build-essential cmake ninja-build g++ file
+  build-essential cmake ninja-build g++ file git   # git: the hygiene check scans the files under git
   # Libraries
   libeigen3-dev        # model/, control/ (header-only)
   liburdfdom-dev       # model/gen: URDF reduction and code generation (host, build time)
