@@ -1,5 +1,4 @@
-# control/: the controller, pure computation over model/ (no firmware_if, sim or hil). [M3], [M4]
-# Sources are added as the stages land.
+# control/: the controller, pure computation over model/ (no firmware_if, sim or hil).
 icub_add_library(icub_control
   SOURCES
     contact_wrench_problem.cpp

@@ -1,8 +1,8 @@
-// Capture-point geometry of the stepping strategy (paper section III, DESIGN.md section 3 steps
-// 2-3 and section 9): the instantaneous capture point (ICP) of the linear inverted pendulum (LIP),
-// its prediction at the end of a step with the CoP held at the foot centre (LIP, paper eq. 7) or
-// at the measured CoP (FLIP, finite-sized foot, paper eq. 8), the one-step capturability bounds,
-// and the planar sole pose the step trigger and the foot placement share.
+// Capture-point geometry of the stepping strategy (paper section III; docs/design.md: one tick,
+// steps 2-3, and targets): the instantaneous capture point (ICP) of the linear inverted pendulum
+// (LIP), its prediction at the end of a step with the CoP held at the foot centre (LIP, paper eq.
+// 7) or at the measured CoP (FLIP, finite-sized foot, paper eq. 8), the one-step capturability
+// bounds, and the planar sole pose the step trigger and the foot placement share.
 //
 // Frames and units: world frame W, z up, origin on the ground. Every ground-plane point is an
 // Eigen::Vector2d of world (x, y), m; omega0 in 1/s, times in s. Header-only, pure, noexcept, no
@@ -67,7 +67,7 @@ inline Eigen::Vector2d flip_capture_point_at(const Eigen::Vector2d& x_cp_t,
   return std::exp(omega0 * (step_time - elapsed)) * (x_cp_t - x_cop_t) + x_cop_t;
 }
 
-// One-step capturability (Koolen et al. 2012, DESIGN.md section 9), N s. mass_kg: total mass,
+// One-step capturability (Koolen et al. 2012, docs/design.md, targets), N s. mass_kg: total mass,
 // kg; omega0: 1/s; r_max_m: CoP reach from the foot centre toward the push inside the control
 // rectangle, m; l_max_m: largest step from the stance foot, m; T: step time, s.
 // Balancing alone: J0 = m omega0 r_max.

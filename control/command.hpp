@@ -15,7 +15,7 @@ enum class Phase : std::uint8_t {
   kUnloadRight,     // right foot's normal force ramps to zero
   kLiftRight,       // right foot rises
   kOneFootBalance,  // on the left foot
-  kStep,            // the right foot swings to the capture-point target ([M4])
+  kStep,            // the right foot swings to the capture-point target
   kTouchdown,       // the right foot loads, the CoM goes to the middle of the feet
   kSafeStop,        // joint damping and position hold; never zero torque
 };

@@ -1,4 +1,4 @@
-// The balancing and stepping controller: one tick of DESIGN.md section 3 (estimation, momentum
+// The balancing and stepping controller: one tick (docs/design.md: estimation, momentum
 // control with the contact-wrench QP, whole-body torques, the set-up state machine, the step on
 // one foot when the ICP leaves the stance foot: trigger, capture-point target, swing, touchdown,
 // recentring; safety).

@@ -82,7 +82,7 @@ struct SequenceConfig {
   double com_lowering_m = 0.02;
 };
 
-// The stepping strategy on one foot (paper III, [M4]): the trigger on the ICP leaving the left
+// The stepping strategy on one foot (paper III): the trigger on the ICP leaving the left
 // foot's control rectangle (the CoP's reach), the target from eq. 7 (LIP, at the trigger) or eq. 8
 // (FLIP, every tick) clamped to the reachable set, the swing reference, touchdown and recentring.
 struct StepConfig {
@@ -162,7 +162,7 @@ struct SafetyConfig {
 
 struct ControllerConfig {
   double period_s = 0.001;
-  // Activation gain ramp (crane start-up, DESIGN.md section 7), s, in [0, 600]; 0: off, the gains
+  // Activation gain ramp (crane start-up, docs/design.md), s, in [0, 600]; 0: off, the gains
   // at full from activate(). > 0: the feedback gains scale by s(t) = 10 u^3 - 15 u^4 + 6 u^5, u = t
   // / gain_ramp_s from activate() (Controller::gain_scale()), rounded to whole periods: at s = 0
   // the command is the feed-forward alone, gravity compensation of the standing robot with the
@@ -187,7 +187,7 @@ struct ControllerConfig {
   SafetyConfig safety;
 };
 
-// The 100 Hz profile (the paper's controller rate; DESIGN.md section 3): the same gains, every
+// The 100 Hz profile (the paper's controller rate; docs/design.md, one tick): the same gains, every
 // period 10 ms. Tested in closed loop with the simulator at 100 Hz (tests/control/balance_test).
 inline ControllerConfig controller_config_100hz() {
   ControllerConfig c;

@@ -1,6 +1,6 @@
-// State estimation, step 1 of the control tick (DESIGN.md section 3): the floating base from the
-// IMU and legged odometry, filtered joint velocities, CoM and ICP, foot wrenches and CoPs from the
-// foot F/T sensors, contact state. Pure computation over model/.
+// State estimation, step 1 of the control tick (docs/design.md, one tick): the floating base from
+// the IMU and legged odometry, filtered joint velocities, CoM and ICP, foot wrenches and CoPs from
+// the foot F/T sensors, contact state. Pure computation over model/.
 //
 // World frame W: z up (against model.gravity_W), origin on the ground (the contact plane, z = 0),
 // placed at start by EstimatorConfig's initial_* fields: by default where

@@ -1,9 +1,9 @@
-// Foot placement, step 3 of the control tick (paper III-B, DESIGN.md section 3): the swing foot
-// goes where the capture point will be at touchdown, predicted with the LIP (eq. 7) or the FLIP
-// (eq. 8, refined every tick with the measured CoP), clamped to what the leg can reach: at most
-// the largest step from the stance foot, at least the minimum step / distance between the feet,
-// and no crossing of the stance foot's sagittal line (unless asked). The swing foot stays parallel
-// to the stance foot (same yaw).
+// Foot placement, step 3 of the control tick (paper III-B, docs/design.md, one tick): the swing
+// foot goes where the capture point will be at touchdown, predicted with the LIP (eq. 7) or the
+// FLIP (eq. 8, refined every tick with the measured CoP), clamped to what the leg can reach: at
+// most the largest step from the stance foot, at least the minimum step / distance between the
+// feet, and no crossing of the stance foot's sagittal line (unless asked). The swing foot stays
+// parallel to the stance foot (same yaw).
 //
 // Frames and units: world W, z up; ground-plane points are world (x, y) in m, Eigen::Vector2d;
 // the stance foot's frame is its sole frame (x forward, y left) at its PlanarPose
@@ -20,8 +20,8 @@ namespace icub::control {
 // (predicted_step_target); with parallel feet and the same rectangle in both sole frames the two
 // are equal.
 struct StepLimits {
-  double max_step_length_m = 0.3;  // largest distance from the stance foot, m (l_max, DESIGN.md 9)
-  // Smallest distance from the stance foot, m: the larger of the two is enforced (DESIGN.md's
+  double max_step_length_m = 0.3;  // largest distance from the stance foot, m (l_max of J1)
+  // Smallest distance from the stance foot, m: the larger of the two is enforced (the
   // minimum step length, and the centre-to-centre clearance that keeps the feet apart).
   double min_step_length_m = 0.1;
   double min_feet_distance_m = 0.12;

@@ -1,9 +1,10 @@
-// Foot F/T offset calibration for the crane start-up (DESIGN.md section 7): with the robot held by
-// the crane, feet free and still in the home posture, a perfect foot F/T reads only the weight of
-// the load below it (the foot link, model::generated::kFtSensors). The calibrator averages each
-// foot's reading, the joint positions and the IMU's gravity direction over a window and gives
-// offset = mean reading - predicted free-foot reading, per foot, in the sensor frame S. The host
-// subtracts the offsets from the raw readings; the estimator then sees offset-free readings.
+// Foot F/T offset calibration for the crane start-up (docs/design.md, start-up): with the robot
+// held by the crane, feet free and still in the home posture, a perfect foot F/T reads only the
+// weight of the load below it (the foot link, model::generated::kFtSensors). The calibrator
+// averages each foot's reading, the joint positions and the IMU's gravity direction over a window
+// and gives offset = mean reading - predicted free-foot reading, per foot, in the sensor frame S.
+// The host subtracts the offsets from the raw readings; the estimator then sees offset-free
+// readings.
 //
 // Reading convention (control/sensor_state.hpp, sim/sensors.hpp): child_to_parent, the wrench the
 // load exerts on the leg, sensor frame, moment about the sensor origin. Standing still with no

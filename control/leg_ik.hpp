@@ -1,7 +1,7 @@
-// Inverse kinematics of the legs for the stepping references (paper III-C, DESIGN.md section 3
+// Inverse kinematics of the legs for the stepping references (paper III-C, docs/design.md, one tick
 // step 4, whole-body variant): the base (root_link) pose is given, from the CoM reference, and
 // each leg's six joints (hip pitch, roll, yaw, knee, ankle pitch, roll) are solved for its sole
-// pose. The paper's IK took about 30 ms; this one is a few microseconds (DESIGN.md section 9:
+// pose. The paper's IK took about 30 ms; this one is a few microseconds (docs/design.md, targets:
 // <= 20 us for both legs), so it runs every tick.
 //
 // Method: damped Newton (Levenberg-Marquardt) on the 6 x 6 leg Jacobian, started from the current

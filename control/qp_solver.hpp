@@ -1,6 +1,6 @@
-// Dense, fixed-size, allocation-free strictly convex QP solver (issue [M3]): the contact-wrench
-// problem of the momentum controller (DESIGN.md section 3, step 5) and any other small QP of the
-// tick. Header-only template: QpSolver<N, M> for N variables and M inequality rows.
+// Dense, fixed-size, allocation-free strictly convex QP solver: the contact-wrench
+// problem of the momentum controller (docs/design.md, one tick, step 5) and any other small QP of
+// the tick. Header-only template: QpSolver<N, M> for N variables and M inequality rows.
 //
 // Problem:
 //   minimise    1/2 x^T H x + g^T x
@@ -70,8 +70,8 @@
 // A strictly convex QP ends after finitely many steps (the dual objective increases strictly
 // unless a step has zero length); the iteration cap bounds the time in every case.
 //
-// Real time (DESIGN.md section 7): every member function is noexcept, allocates nothing (all
-// storage is fixed-size Eigen matrices and std::arrays inside the object, a few kB: keep the
+// Real time (docs/design.md, real-time rules): every member function is noexcept, allocates nothing
+// (all storage is fixed-size Eigen matrices and std::arrays inside the object, a few kB: keep the
 // solver as a member, not on a small stack), throws nothing, does no I/O.
 #pragma once
 

@@ -1,6 +1,6 @@
 // What the controller reads each tick: the boards' measurements in SI units, with validity and
-// freshness per source (DESIGN.md section 3). firmware_if::read() fills it from CAN frames; the
-// in-process tests fill it from the simulator's sensor models. Fixed size, no heap.
+// freshness per source (docs/design.md, one tick). firmware_if::read() fills it from CAN frames;
+// the in-process tests fill it from the simulator's sensor models. Fixed size, no heap.
 #pragma once
 
 #include <array>

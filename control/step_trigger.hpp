@@ -1,5 +1,5 @@
-// Step trigger, step 2 of the control tick (paper III-A, DESIGN.md section 3): in single support,
-// "do not step" while the ICP is inside the support polygon, i.e. step when
+// Step trigger, step 2 of the control tick (paper III-A, docs/design.md, one tick): in single
+// support, "do not step" while the ICP is inside the support polygon, i.e. step when
 //   |x_cp - x_foot| > |x_edge - x_foot| + margin,
 // x_foot the centre of the stance foot's rectangle, x_edge the point where the ray from x_foot
 // through the ICP crosses the rectangle's contour. Distances are along that ray, so the margin is

@@ -1,5 +1,5 @@
 // Worst-case CAN bus load of a topology, and the fault-detection latencies its rates imply
-// (DESIGN.md section 6; firmware_if/PROTOCOL.md section 7). Every frame is counted at its
+// (docs/design.md, CAN; firmware_if/PROTOCOL.md section 7). Every frame is counted at its
 // worst-case length with bit stuffing (worst_case_frame_bits). Configure-time; allocates.
 #pragma once
 

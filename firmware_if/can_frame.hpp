@@ -61,7 +61,7 @@ constexpr CanId split_can_id(std::uint16_t id) noexcept {
 }
 
 // Worst-case bits on the wire of a classical 11-bit frame with `data_bytes` bytes, bit stuffing,
-// CRC delimiter, ACK, EOF and interframe space included (DESIGN.md section 6):
+// CRC delimiter, ACK, EOF and interframe space included (docs/design.md, CAN):
 // 34 + 8 s + 13 + floor((34 + 8 s - 1) / 4), i.e. 55 + 10 s rounded down: 135 bits for 8 bytes.
 constexpr int worst_case_frame_bits(int data_bytes) noexcept {
   const int stuffed_region = 34 + 8 * data_bytes;  // SOF to CRC, the bits stuffing applies to

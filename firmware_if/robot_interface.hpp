@@ -6,7 +6,7 @@
 //   start-up:  startup_step(now) each period until kDone or kFailed  (noexcept, no heap)
 //   run:       read(now, sensors); ... controller ...; write(command) (noexcept, no heap)
 //   shut-down: shutdown_step(now, supported) each period until kDone
-// The crane start-up (DESIGN.md section 7) starts the joint boards in position mode instead
+// The crane start-up (docs/design.md, start-up) starts the joint boards in position mode instead
 // (StartupConfig::joint_mode); the host then moves them (move_to), calibrates the F/T offsets
 // (set_ft_offsets) and switches them to torque (torque_switch_step) after its first setpoints.
 //

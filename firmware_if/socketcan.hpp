@@ -53,8 +53,8 @@ class SocketCan final : public CanTransport {
   Buffers* buffers_ = nullptr;
 };
 
-// Whether this kernel can open a CAN_RAW socket at all (false here: no AF_CAN; true in the vcan
-// guest and on the robot).
+// Whether this kernel can open a CAN_RAW socket at all (false on a kernel without AF_CAN; true in
+// the vcan guest and on the robot).
 bool kernel_has_can() noexcept;
 
 }  // namespace icub::firmware_if

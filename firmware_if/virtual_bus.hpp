@@ -1,4 +1,4 @@
-// A CAN bus in user space, for machines whose kernel has no CAN (DESIGN.md section 6). Nodes
+// A CAN bus in user space, for machines whose kernel has no CAN (docs/design.md, CAN). Nodes
 // attach; a frame occupies the bus for its worst-case wire time at the configured bitrate
 // (worst_case_frame_bits, the same length the bus-load tool budgets) and then reaches every other
 // node, stamped with the end of its transmission; when several nodes have a frame waiting, the

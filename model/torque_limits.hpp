@@ -1,5 +1,5 @@
-// The one per-joint torque-limit table (DESIGN.md section 3): min(URDF effort, configured limit).
-// The controller's saturation, the simulator's actuators, the CAN setpoint encoding and the
+// The one per-joint torque-limit table (docs/design.md, one tick): min(URDF effort, configured
+// limit). The controller's saturation, the simulator's actuators, the CAN setpoint encoding and the
 // over-limit checks all read Model::torque_limit_Nm, which make_model() fills from this.
 #pragma once
 

@@ -1,5 +1,5 @@
-// The start-up crane (DESIGN.md section 7): the robot hangs in a harness from a rope on a hook;
-// the operator lowers the hook until the feet carry the weight. In the physics step, every
+// The start-up crane (docs/design.md, start-up): the robot hangs in a harness from a rope on a
+// hook; the operator lowers the hook until the feet carry the weight. In the physics step, every
 // sub-step (the rope is stiff).
 //
 // Rope: from the hook p_WHook to the harness point p_W on one body (the chest), of rest length L0;

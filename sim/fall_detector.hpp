@@ -1,5 +1,5 @@
-// Fall detection (DESIGN.md section 5): a fall is the base below a height, the base tilted beyond
-// an angle, or any link other than the soles touching the ground.
+// Fall detection (docs/design.md, simulator): a fall is the base below a height, the base tilted
+// beyond an angle, or any link other than the soles touching the ground.
 //
 // "Touching" is judged without collision geometry (the model has none besides the foot boxes):
 // a body other than the two foot bodies (the bodies that carry l_sole and r_sole) touches when

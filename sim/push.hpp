@@ -1,5 +1,5 @@
-// A push (DESIGN.md section 5): a rectangular force profile of magnitude F over [start, start +
-// duration) on a point of a body, along a world direction. Impulse = F * duration.
+// A push (docs/design.md, simulator): a rectangular force profile of magnitude F over [start, start
+// + duration) on a point of a body, along a world direction. Impulse = F * duration.
 #pragma once
 
 #include "model/spatial.hpp"

@@ -1,4 +1,5 @@
-// The fixed-step rigid-body simulator of iCub: the plant of every SIL run (DESIGN.md section 5).
+// The fixed-step rigid-body simulator of iCub: the plant of every SIL run (docs/design.md,
+// simulator).
 //
 // Lockstep use: set_torque_command(), step() (one controller period = SimConfig::substeps physics
 // steps), then read state() / the sensors. Semi-implicit Euler on the floating-base dynamics of

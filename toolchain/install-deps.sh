@@ -8,7 +8,7 @@
 #   --check   only report what is missing; exit 1 if anything is.
 set -euo pipefail
 
-# One list for the whole project; later milestones' needs are listed here too.
+# One list for the whole project.
 PACKAGES=(
   # Build
   build-essential cmake ninja-build g++ file git   # git: the hygiene check scans the files under git
@@ -29,7 +29,7 @@ PACKAGES=(
   python3 python3-numpy python3-matplotlib python3-cvxopt
   # Sanitizers and fuzzing with clang
   clang-14 libclang-rt-14-dev
-  # vcan virtual machine harness (later milestones)
+  # vcan virtual machine harness (tests/vcan/)
   qemu-system-x86 busybox-static can-utils
 )
 

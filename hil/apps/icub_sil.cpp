@@ -279,7 +279,7 @@ int main(int argc, char** argv) {
       ->add_option("--startup", robot_options.startup,
                    "crane: the robot on the crane, feet free: homing in position mode, F/T "
                    "offset calibration, then lower it onto its feet; torque mode from gravity "
-                   "compensation and the gain ramp (DESIGN.md section 7); standing: the boards "
+                   "compensation and the gain ramp (docs/design.md); standing: the boards "
                    "straight to torque mode")
       ->capture_default_str()
       ->check(CLI::IsMember({"crane", "standing"}));

@@ -4,13 +4,13 @@
 //               (root refused without --allow-root; CAP_SYS_NICE / CAP_IPC_LOCK or the limits),
 //               the pre-flight checks of every interface (up, CAN, bitrate, txqueuelen; an error
 //               stops here), one SocketCAN socket per bus
-//   activate    the real-time runner (hil/runtime/realtime_runner.hpp): logger thread, mlockall, stack
-//               prefault, SCHED_FIFO, affinity; the strict overrun policy by default
+//   activate    the real-time runner (hil/runtime/realtime_runner.hpp): logger thread, mlockall,
+//               stack prefault, SCHED_FIFO, affinity; the strict overrun policy by default
 //   run         the boards' start-up (firmware versions, broadcast policies, the mode read
 //               back, every stream seen); with --startup crane (the default) the crane start-up
-//               of DESIGN.md section 7 (hil/runtime/controller_node.hpp): homing in position mode, F/T
-//               calibration with the feet free, waiting for the operator to lower the robot,
-//               torque mode from gravity compensation, the gain ramp; then read -> update ->
+//               (docs/design.md, start-up; hil/runtime/controller_node.hpp): homing in position
+//               mode, F/T calibration with the feet free, waiting for the operator to lower the
+//               robot, torque mode from gravity compensation, the gain ramp; then read -> update ->
 //               write each 1 ms period
 //   deactivate  SIGINT/SIGTERM, --duration, a strict overrun or a controller fault: damping, then
 //               position hold on every joint board; idle only with --supported (the robot on

@@ -105,7 +105,7 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
   update_truth(sim, *truth);
 
   BalanceSummary s;
-  // J0 = m w0 r_max (DESIGN.md section 9), r_max the CoP's reach toward -y.
+  // J0 = m w0 r_max (docs/design.md, targets), r_max the CoP's reach toward -y.
   const double z0 = truth->data.p_WCom.z();
   s.j0_Ns = plant.total_mass_kg * std::sqrt(plant.gravity_W.norm() / z0) *
             -controller.config().contact.cop_rectangle.y_min;

@@ -1,5 +1,5 @@
-// The fault matrix ([M6], docs/FAULTS.md): each fault scenario (hil/experiments/faults/*.yaml) applied to the
-// paper's push experiment in SIL mode 1 (lockstep over CAN), and judged: detected within its
+// The fault matrix (docs/FAULTS.md): each fault scenario (hil/experiments/faults/*.yaml) applied to
+// the paper's push experiment in SIL mode 1 (lockstep over CAN), and judged: detected within its
 // bound (when it has one), the reaction as documented (ride through, degrade, safe stop; a safe
 // stop within the controller's ride-through allowance after the detection), no non-finite or
 // over-limit torque ever commanded, and the push recovered where the scenario says it must.

@@ -81,7 +81,7 @@ struct PushResult {
   double wall_s = 0.0;
   std::int64_t rows = 0;  // CSV rows written
 
-  // The bounds (DESIGN.md section 9) at the start of the run, toward the push: r_max the CoP's
+  // The bounds (docs/design.md, targets) at the start of the run, toward the push: r_max the CoP's
   // reach in the control rectangle along the push direction, l_max the largest step.
   double omega0 = 0.0;
   double r_max_m = 0.0;

@@ -19,7 +19,7 @@ namespace {
 
 using control::Phase;
 
-constexpr double kSettleSpeed_mps = 0.01;  // "at rest": the 1 cm/s
+constexpr double kSettleSpeed_mps = 0.01;  // "at rest": the CoM slower than 1 cm/s
 constexpr double kAfterFall_s = 0.5;       // the log goes on this long after a fall
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

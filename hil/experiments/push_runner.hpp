@@ -44,7 +44,7 @@ struct PushLoopOptions {
   double crane_gain_ramp_s = 2.0;
 };
 
-// J0 and J1 toward a direction (DESIGN.md section 9): the CoP's reach r_max in the control
+// J0 and J1 toward a direction (docs/design.md, targets): the CoP's reach r_max in the control
 // rectangle from the one-foot CoM target (the left sole's pose from truth), the largest step
 // toward d, omega0 at the start of the run.
 void push_bounds(const control::ControllerConfig& config, const Truth& truth, double mass_kg,
@@ -73,7 +73,7 @@ class BasicPushRunner {
 
   // The experiment's own impulse: j0_fraction x J0 toward its direction, or impulse_Ns.
   double default_impulse_Ns() const noexcept;
-  // J0 and J1 toward a direction (DESIGN.md section 9) with the current step time.
+  // J0 and J1 toward a direction (docs/design.md, targets) with the current step time.
   void bounds(std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
               double& j1_Ns) const noexcept;
 

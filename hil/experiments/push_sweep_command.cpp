@@ -93,7 +93,7 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
     }
     char buf[256];
     out << "push sweep from one-foot balance (FLIP, bisection to " << o.resolution_Ns
-        << " N s; J0, J1: DESIGN.md section 9)\n";
+        << " N s; J0, J1: docs/design.md, targets)\n";
     out << "direction  T (s)  balancing alone (N s)  stepping (N s)    J0     J1   step/alone  "
            "step/J1\n";
     for (std::size_t k = 0; k < dirs.size(); ++k) {

@@ -344,7 +344,7 @@ void print_timing_table(std::ostream& out, const TimingReport& r) {
                   us(p.cycle.p999_ns).c_str(), us(p.cycle.max_ns).c_str());
     out << line;
   }
-  out << "  DESIGN.md section 9: a controller tick median <= 50 us, p99.9 <= 100 us (update "
+  out << "  target: a controller tick median <= 50 us, p99.9 <= 100 us (update "
          "above); wall-clock figures are reports, not pass/fail\n";
 }
 

@@ -1,4 +1,4 @@
-// The timing budget of one host period in SIL mode 1 (hil/sil/can_loop.hpp), [M6]: the paper's push
+// The timing budget of one host period in SIL mode 1 (hil/sil/can_loop.hpp): the paper's push
 // experiment (or any experiment file, hil/experiments/push_experiment.hpp) runs over the virtual CAN buses
 // with a CLOCK_MONOTONIC phase clock on the ControllerNode (read, update, write) and a tick
 // observer on the Controller (control/tick_phases.hpp: estimation, stepping, dynamics, QP,

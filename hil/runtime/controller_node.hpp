@@ -5,7 +5,7 @@
 //   cycle(now) each period:                                           (noexcept, no heap)
 //     kStartingUp  RobotInterface::startup_step until the boards run in torque mode; then
 //                  Controller::activate() and the first tick in the same period
-//     with the crane start-up (CraneStartupConfig::enabled; DESIGN.md section 7) the boards
+//     with the crane start-up (CraneStartupConfig::enabled; docs/design.md, start-up) the boards
 //     start in position mode instead, the robot hanging on the crane with its feet free:
 //     kHoming      every joint moves to the home posture (POSITION_MOVE) until all are there
 //                  and still

@@ -1,9 +1,9 @@
-// Activate-time set-up of the calling thread for the control loop (DESIGN.md section 7): lock the
-// process's memory, prefault the stack (and optionally the heap) so that no page fault lands in a
-// tick, SCHED_FIFO priority and CPU affinity. Each step's outcome goes into the report; a step
-// the system refuses is a warning that names the call, the error and what to do, unless the
-// configuration says the real-time set-up is required (the robot's strict mode): then the first
-// refusal throws std::runtime_error with that text (steps already applied stay applied).
+// Activate-time set-up of the calling thread for the control loop (docs/design.md, real-time
+// rules): lock the process's memory, prefault the stack (and optionally the heap) so that no page
+// fault lands in a tick, SCHED_FIFO priority and CPU affinity. Each step's outcome goes into the
+// report; a step the system refuses is a warning that names the call, the error and what to do,
+// unless the configuration says the real-time set-up is required (the robot's strict mode): then
+// the first refusal throws std::runtime_error with that text (steps already applied stay applied).
 //
 //   const RealtimeReport report = apply_realtime(RealtimeConfig{.priority = 80, .cpu = 3});
 //   print_realtime_report(std::cerr, report);

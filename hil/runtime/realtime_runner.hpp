@@ -49,7 +49,7 @@ struct RunnerConfig {
   std::int64_t period_ns = 1'000'000;
   std::int64_t start_ns = 0;  // the first release, CLOCK_MONOTONIC (0: 10 ms after run())
   RealtimeConfig realtime;
-  OverrunConfig overrun;              // kStrict on the robot, kLenient on shared machines
+  OverrunConfig overrun;              // kStrict on the robot, kLenient in SIL
   double duration_s = 0.0;            // > 0: stop (safe stop) after this long
   bool supported = false;             // the robot is held: the shut-down may idle the boards
   double exit_holding_after_s = 5.0;  // in position hold without support, then return

@@ -1,7 +1,7 @@
-// How telemetry leaves the control loop (DESIGN.md section 7): a lock-free ring with one
-// producer (the loop) and one consumer (the logger thread). Storage is allocated at construction;
-// try_push and try_pop are noexcept, heap-free and never wait: a full ring refuses the record and
-// counts it as dropped, so a slow logger costs records, never a deadline.
+// How telemetry leaves the control loop (docs/design.md, real-time rules): a lock-free ring with
+// one producer (the loop) and one consumer (the logger thread). Storage is allocated at
+// construction; try_push and try_pop are noexcept, heap-free and never wait: a full ring refuses
+// the record and counts it as dropped, so a slow logger costs records, never a deadline.
 //
 // Indices grow without wrapping (64 bits) and are published with release stores and read with
 // acquire loads; each side keeps its own index, its cached copy of the other's and its counter

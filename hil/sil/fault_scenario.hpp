@@ -1,4 +1,4 @@
-// Fault scenarios ([M6], docs/FAULTS.md): one YAML file per fault of the fault matrix
+// Fault scenarios (docs/FAULTS.md): one YAML file per fault of the fault matrix
 // (hil/experiments/faults/*.yaml): what goes wrong, where, when, with which parameters, and what the
 // controller is expected to do. The fault-matrix test and command apply them to the lockstep SIL
 // (the simulator's virtual boards, the fault-injecting transports, the robot interface, the
@@ -22,7 +22,7 @@
 
 namespace icub::hil {
 
-// The faults of issue 7's list, by their YAML names.
+// The faults of the fault matrix (docs/FAULTS.md), by their YAML names.
 enum class FaultKind : std::uint8_t {
   kFrameLoss,          // frame_loss: each frame lost with `probability`
   kLossBurst,          // loss_burst: every frame lost for burst_cycles every burst_period_cycles

@@ -15,7 +15,8 @@
 //   simulator gets the gravity-compensated posture hold of sim/posture_hold.hpp (a stand-in for
 //   the labs' crane and position-control phase, called "on the crane" here), not the boards'
 //   torques. The constructor puts the robot standing in the home posture at static equilibrium.
-// - hanging (PlantNodeConfig::start_hanging): the crane start-up of DESIGN.md section 7 with the
+// - hanging (PlantNodeConfig::start_hanging): the crane start-up (docs/design.md, start-up) with
+// the
 //   simulator's crane (sim/crane.hpp): the robot hangs with its soles clearance_m above the
 //   ground, in initial_posture_rad, at rest; the simulator gets the boards' torques from the
 //   first period (the boards start idle: limp joints, as at power-on). The host homes the joints

@@ -282,7 +282,7 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const std::int64_t start_ns =
         monotonic_now_ns() + static_cast<std::int64_t>(o.start_delay_s * 1e9);
     status.publish_start(start_ns, t0, T);
-    OverrunConfig oc;  // lenient: a shared machine
+    OverrunConfig oc;  // lenient: SIL on a desktop, not the robot
     PeriodicSchedule schedule(T, oc);
     schedule.start(start_ns);
     // Wall offsets of the pumps in the period (paced, virtual buses): bus time = wall offset,

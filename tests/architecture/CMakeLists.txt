@@ -1,12 +1,11 @@
-# The one-way arrows of DESIGN.md section 2, checked on the sources.
+# The one-way arrows between the folders (docs/design.md, layers), checked on the sources.
 add_test(NAME architecture.layering
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 set_tests_properties(architecture.layering PROPERTIES LABELS "unit")
 
-# The project speaks of itself alone: no milestone or issue tags, no words about the build
-# machine, no files outside the repository (rules in toolchain/check-hygiene.sh), on every file
-# under git; skipped outside a git work tree.
+# The project speaks of itself alone (the rules are in toolchain/check-hygiene.sh), checked on
+# every file under git; skipped outside a git work tree.
 add_test(NAME architecture.hygiene
          COMMAND bash ${PROJECT_SOURCE_DIR}/toolchain/check-hygiene.sh ${PROJECT_SOURCE_DIR})
 # The check itself: a fixture with each forbidden phrase is caught, the allowed lines pass.

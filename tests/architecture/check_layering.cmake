@@ -45,7 +45,7 @@ foreach(folder firmware_if sim)
     endforeach()
   endforeach()
 endforeach()
-# SocketCAN's kernel headers stay in one file (DESIGN.md section 6), plus the rtnetlink query of
+# SocketCAN's kernel headers stay in one file (docs/design.md, CAN), plus the rtnetlink query of
 # a CAN interface's bit timing (<linux/can/netlink.h> only, for the pre-flight checks).
 set(all_sources "")
 foreach(dir model control firmware_if sim hil tests)

@@ -1,5 +1,5 @@
 # tests/bench: Google Benchmark timings of model/ beside MuJoCo 2.2.2 and KDL 1.5 on the same
-# reduced iCub model, in the same run (DESIGN.md section 9). See README.md here.
+# reduced iCub model, in the same run (docs/design.md, targets). See tests/bench/README.md.
 #   model_bench                the benchmark binary (Google Benchmark flags)
 #   bench-table                builds and runs it (ICUB_BENCH_REPETITIONS repetitions) and prints
 #                              the table, also written to <build>/tests/bench/model_bench_table.md

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs model_bench (or reads its JSON output) and prints the DESIGN.md section 9 table.
+"""Runs model_bench (or reads its JSON output) and prints the table of the targets (docs/design.md, targets).
 
     bench_table.py --bench build/tests/bench/model_bench [--repetitions 10] [--markdown out.md]
     bench_table.py --json model_bench.json             # an earlier run's --benchmark_out
@@ -36,7 +36,7 @@ MUJOCO = ["mujoco/rnea_bias", "mujoco/rnea_full", "mujoco/crba", "mujoco/aba_smo
 KDL = ["kdl/rnea_fixed_base", "kdl/kinematics_bundle"]
 
 # Rows: (what, ours, MuJoCo, KDL, target us, target ratio). None = no such benchmark / target.
-# The first four are DESIGN.md section 9's targets; the rest are informational.
+# The first four have targets (docs/design.md, targets); the rest are informational.
 ROWS = [
     ("RNEA", "ours/rnea", "mujoco/rnea_bias", "kdl/rnea_fixed_base", 3.0, 0.5),
     ("CRBA", "ours/crba", "mujoco/crba", None, 2.0, 0.5),

@@ -1,7 +1,7 @@
 // The CAN layer's costs per control cycle (firmware_if/): decoding a frame, encoding a setpoint
 // frame, the host's read() of a cycle's frames from the default topology's nine buses and its
 // write() of their setpoints, and the virtual boards' side, in lockstep with the virtual buses
-// (tests/tools/can_rig.hpp). These belong to the tick's budget ([M6]: read and write phases).
+// (tests/tools/can_rig.hpp). These belong to the tick's budget (its read and write phases).
 //   can_bench [Google Benchmark flags] [--icub_iterations=N]
 #include <cstdio>
 #include <vector>

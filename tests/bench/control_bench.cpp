@@ -1,8 +1,8 @@
 // control_bench: the momentum controller (control/), on realistic inputs.
 //
 // 1. The contact-wrench QP (control/qp_solver.hpp), one foot (6 variables, 12 rows) and two feet
-// (12 variables, 24 rows), on a fixed set of synthetic problems (DESIGN.md section 9: median
-// <= 5 / 10 us, bounded iterations; issue [M3]).
+// (12 variables, 24 rows), on a fixed set of synthetic problems (docs/design.md, targets: median
+// <= 5 / 10 us, bounded iterations).
 //
 // The set: kScenarios random scenarios (foot geometry, yaw within +-0.3 rad and tilt within
 // +-0.05 rad, CoM lever ~0.5 m, regulariser 1e-6..1e-4 on forces and 1e-6..1e-2 on moments, a
@@ -13,7 +13,7 @@
 // variants keep the solver's warm start, which carries over from tick to tick and jumps once per
 // scenario. Counters: iterations and active rows per solve, averaged over the set.
 //
-// 2. One whole controller tick, Controller::update (issue [M3]: median <= 30 us), and two of its
+// 2. One whole controller tick, Controller::update (balancing: median <= 30 us), and two of its
 // stages, on SensorStates recorded from the controller balancing the simulated robot
 // (tests/tools/balance_loop.hpp, default configs): kRequestTick ticks on two feet (the first
 // 0.2 s are the estimator's start-up), then request_one_foot_balance() and the whole set-up
@@ -28,7 +28,7 @@
 //   step      after a lateral push on the chest (kPushImpulse_Ns): the swing to the capture point
 //   touchdown the landed foot loads, the CoM goes to the middle of the feet
 // BM_ControllerTickDistribution/stepping: every tick of step + touchdown timed alone (p50, p99,
-// p99.9, max: the issue's [M4] budget, median <= 50 us, p99.9 <= 100 us).
+// p99.9, max: the stepping budget, median <= 50 us, p99.9 <= 100 us).
 // BM_ControllerTick/<window>: Controller::update (estimation, references, the contact-wrench QP,
 // the whole-body torques, safety). BM_EstimatorUpdate/<window>: control::Estimator::update
 // alone. BM_ContactWrenchProblem/<window>: ContactWrenchProblem::solve on the inputs the
@@ -468,7 +468,7 @@ void BM_ControllerTick(benchmark::State& st, int window) {
   st.counters["qp_iters"] = per_tick(qp_iterations, ticks);
 }
 
-// The per-tick latency distribution over the step and touchdown windows together (the issue's
+// The per-tick latency distribution over the step and touchdown windows together (the
 // p99.9 while stepping): each benchmark iteration replays both windows once through fresh copies
 // and times every tick with the steady clock; counters p50_us, p99_us, p999_us and max_us over
 // all ticks of all iterations. A wall-clock report, never a pass/fail check.

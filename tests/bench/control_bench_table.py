@@ -10,7 +10,7 @@ Rows: one whole controller tick (Controller::update) per window of the recorded 
 (two feet, unloading the right foot, lifting it, one foot), with its estimator and contact-wrench
 problem stages where control_bench has them, and the contact-wrench QP on its synthetic set
 (control_bench.cpp). Times are the median over repetitions of CPU time (--time real: wall clock).
-Targets (issue [M3]): a whole tick <= 30 us, the QP <= 5 us (6 variables) and <= 10 us (12).
+Targets: a whole tick <= 30 us (50 us while stepping), the QP <= 5 us (6 variables) and <= 10 us (12).
 Timing never fails this script: only --smoke checks, and only that every benchmark ran without
 error, with a finite positive time. The run, parse and callgrind helpers are bench_table.py's.
 
@@ -34,7 +34,7 @@ WINDOWS = [("two_feet", "two-feet balance"), ("unload", "unloading the right foo
            ("lift", "lifting the right foot"), ("one_foot", "one-foot balance"),
            ("step", "stepping (the swing)"), ("touchdown", "touchdown and recentring")]
 STAGED = ["two_feet", "one_foot"]  # windows with estimator and wrench-problem benchmarks
-TICK_TARGET_US = {"step": 50.0, "touchdown": 50.0}  # [M4]; the others [M3]'s 30 us
+TICK_TARGET_US = {"step": 50.0, "touchdown": 50.0}  # stepping; the others 30 us
 DISTRIBUTION = "BM_ControllerTickDistribution/stepping"
 DISTRIBUTION_TARGETS_US = {"p50_us": 50.0, "p999_us": 100.0}
 QP_ROWS = [("6 variables, 12 rows (one foot)", "BM_Qp6", 5.0),

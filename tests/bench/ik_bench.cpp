@@ -1,5 +1,5 @@
-// ik_bench: the stepping references' inverse kinematics (control/leg_ik.hpp; DESIGN.md section 9:
-// leg IK <= 20 us, the paper's took about 30 ms).
+// ik_bench: the stepping references' inverse kinematics (control/leg_ik.hpp; docs/design.md,
+// targets: leg IK <= 20 us, the paper's took about 30 ms).
 //
 // The set: one step at 1 kHz, kTicks ticks. The robot stands at home (model/postures.hpp) with
 // the left sole level; over the step the base (root_link) moves 5 cm toward the left foot and

@@ -1,6 +1,6 @@
 // model_bench: our rigid-body algorithms timed beside MuJoCo 2.2.2 and KDL 1.5 on the same
 // reduced iCub model, in the same run. See tests/bench/README.md; bench_table.py turns the JSON
-// output into the comparison table of DESIGN.md section 9.
+// output into the comparison table of the targets (docs/design.md).
 #include "tests/bench/model_bench.hpp"
 
 #include <cstdio>

@@ -1,4 +1,4 @@
-// MuJoCo 2.2.2 chains equivalent to our algorithms (DESIGN.md section 9), on the same reduced
+// MuJoCo 2.2.2 chains equivalent to our algorithms (docs/design.md, targets), on the same reduced
 // model with a free joint (tests/tools/oracle_models). Each iteration copies the state (qpos,
 // qvel and, where used, qacc or qfrc_applied: about 120 doubles) from precomputed arrays into
 // one mjData; that copy is timed with the chain (a few ns of several us).
@@ -100,7 +100,7 @@ void report_rel_err(benchmark::State& st, double err) {
 // --- RNEA -----------------------------------------------------------------------------------
 
 // mj_kinematics + mj_comPos + mj_comVel + mj_rne: flg_acc = 0 gives the bias forces
-// C(q, v) v + g(q) (DESIGN's chain, the primary RNEA column); flg_acc = 1 adds M(q) qacc,
+// C(q, v) v + g(q) (the targets' chain, the primary RNEA column); flg_acc = 1 adds M(q) qacc,
 // the full inverse dynamics that our rnea computes.
 template <int kFlgAcc>
 void mujoco_rne(benchmark::State& st) {
@@ -245,7 +245,7 @@ void mujoco_aba_minimal(benchmark::State& st) {
 
 // --- Kinematics bundle ----------------------------------------------------------------------
 
-// DESIGN's chain (primary): mj_kinematics + mj_comPos (subtree CoMs, cdof) + mj_comVel +
+// The targets' chain (primary): mj_kinematics + mj_comPos (subtree CoMs, cdof) + mj_comVel +
 // mj_subtreeVel (subtree linear velocity and angular momentum). It computes the CoM and the
 // momentum, not the Jacobians nor the centroidal momentum matrix.
 void mujoco_kinematics_bundle(benchmark::State& st) {
@@ -279,7 +279,7 @@ void mujoco_kinematics_bundle(benchmark::State& st) {
   }
 }
 
-// DESIGN's chain + the Jacobians (informational): + mj_jacBody(l_sole) + mj_jacBody(r_sole)
+// The targets' chain + the Jacobians (informational): + mj_jacBody(l_sole) + mj_jacBody(r_sole)
 // (3 x nv translational and rotational each, dense) + mj_jacSubtreeCom(root_link) (CoM
 // Jacobian). Still no centroidal momentum matrix (MuJoCo has no function for it).
 void mujoco_kinematics_bundle_jacobians(benchmark::State& st) {

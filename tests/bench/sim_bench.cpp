@@ -1,6 +1,6 @@
 // sim_bench: the simulator stepping iCub standing on both feet (8 contacts) at the shipped
 // sub-step, beside MuJoCo 2.2.2 stepping the same model with its own contacts at the same physics
-// step, in the same run (DESIGN.md section 9, issue [M2]). See tests/bench/README.md;
+// step, in the same run (docs/design.md, targets). See tests/bench/README.md;
 // sim_bench_table.py prints the real-time factors.
 //
 // One benchmark iteration is one 1 ms controller period for both: a joint PD law with constant

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs sim_bench (or reads its JSON output) and prints the simulator row of DESIGN.md section 9.
+"""Runs sim_bench (or reads its JSON output) and prints the simulator row of the targets (docs/design.md).
 
     sim_bench_table.py --bench build/tests/bench/sim_bench [--repetitions 10] [--markdown out.md]
     sim_bench_table.py --json sim_bench.json               # an earlier run's --benchmark_out

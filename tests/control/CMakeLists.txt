@@ -52,17 +52,17 @@ icub_add_test(capture_point_test SOURCES capture_point_test.cpp DEPS icub_contro
 icub_add_test(step_trigger_test SOURCES step_trigger_test.cpp DEPS icub_control LABELS unit)
 icub_add_test(foot_placement_test SOURCES foot_placement_test.cpp DEPS icub_control LABELS unit)
 
-# The swing-foot reference of a step ([M4]).
+# The swing-foot reference of a step.
 icub_add_test(swing_trajectory_test SOURCES swing_trajectory_test.cpp DEPS icub_control LABELS unit)
 
-# The stepping references' inverse kinematics ([M4]): random reachable targets, joint limits,
+# The stepping references' inverse kinematics: random reachable targets, joint limits,
 # unreachable and invalid inputs, the base for a CoM, no heap; and the minimum-jerk filter of the
 # CoM reference against the min-jerk profile and the continuous system.
 icub_add_test(leg_ik_test SOURCES leg_ik_test.cpp DEPS icub_control LABELS unit)
 icub_add_test(min_jerk_filter_test SOURCES min_jerk_filter_test.cpp DEPS icub_control LABELS unit)
 
-# The degradation when a foot F/T becomes unusable during the paper's push experiment ([M6],
-# docs/FAULTS.md): the LIP placement and the kinematic touchdown, recovered, no safe stop.
+# The degradation when a foot F/T becomes unusable during the paper's push experiment
+# (docs/FAULTS.md): the LIP placement and the kinematic touchdown, recovered, no safe stop.
 if(TARGET icub_hil_push_experiment)
   icub_add_test(ft_degradation_test SOURCES ft_degradation_test.cpp
                 DEPS icub_hil_push_experiment LABELS sim)

@@ -1,5 +1,5 @@
 // The balancing controller closed around the simulator with its sensor models, in one process
-// (no CAN yet): CoM tracking on two feet, the transition to one-foot balance and its hold, a push
+// (no CAN): CoM tracking on two feet, the transition to one-foot balance and its hold, a push
 // rejected without stepping, model mismatch. Ground truth comes from the simulator.
 #include <cmath>
 #include <cstdio>
@@ -190,7 +190,7 @@ TEST(Balance, RejectsHalfTheBalancingBoundPushOnOneFoot) {
   Truth t;
   truth_of(loop.sim(), t);
   const model::Vec3 com_before = t.p_WCom;
-  // J0 = m w0 r_max with r_max the CoP reach toward the push (DESIGN.md section 9).
+  // J0 = m w0 r_max with r_max the CoP reach toward the push (docs/design.md, targets).
   const double m = loop.sim().model().total_mass_kg;
   const double w0 = std::sqrt(9.81 / t.p_WCom.z());
   const double r_max = -loop.controller().config().contact.cop_rectangle.y_min;

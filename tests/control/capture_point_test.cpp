@@ -1,4 +1,4 @@
-// Capture-point geometry (paper eq. 7 and 8, DESIGN.md section 9) against hand-computed values.
+// Capture-point geometry (paper eq. 7 and 8, docs/design.md, targets) against hand-computed values.
 #include "control/capture_point.hpp"
 
 #include <cmath>
@@ -12,7 +12,7 @@
 namespace icub::control {
 namespace {
 
-constexpr double kOmega0 = 4.22;  // 1/s, DESIGN.md section 9
+constexpr double kOmega0 = 4.22;  // 1/s, docs/design.md, targets
 // Hand values: e^{4.22 * 0.55} = e^{2.321} and e^{4.22 * 0.3} = e^{1.266}.
 constexpr double kExp2321 = 10.185855069912932;
 constexpr double kExp1266 = 3.5466376009821214;
@@ -80,13 +80,13 @@ TEST(CapturePoint, CapturabilityBoundsMatchDesignFigures) {
   constexpr double m = 33.06, r_max = 0.02, l_max = 0.3;
   // J0 = 33.06 * 4.22 * 0.02 = 2.790264 N s.
   EXPECT_NEAR(j0_balance_bound(m, kOmega0, r_max), 2.790264, 1e-9);
-  EXPECT_NEAR(j0_balance_bound(m, kOmega0, r_max), 2.8, 0.05);  // DESIGN.md: about 2.8
+  EXPECT_NEAR(j0_balance_bound(m, kOmega0, r_max), 2.8, 0.05);  // docs/design.md: about 2.8
   // J1 = 139.5132 (0.02 + 0.3 / 10.18586) = 6.899292 N s at T = 0.55.
   EXPECT_NEAR(j1_one_step_bound(m, kOmega0, r_max, l_max, 0.55),
               m * kOmega0 * (r_max + l_max / kExp2321), 1e-12);
   EXPECT_NEAR(j1_one_step_bound(m, kOmega0, r_max, l_max, 0.55), 6.89929163810459, 1e-9);
   EXPECT_NEAR(j1_one_step_bound(m, kOmega0, r_max, l_max, 0.55), 6.9, 0.05);  // about 6.9
-  // T = 0.3: 139.5132 (0.02 + 0.3 / 3.54664) = 14.59129 N s (DESIGN.md rounds to about 14.5).
+  // T = 0.3: 139.5132 (0.02 + 0.3 / 3.54664) = 14.59129 N s (docs/design.md rounds to about 14.5).
   EXPECT_NEAR(j1_one_step_bound(m, kOmega0, r_max, l_max, 0.3), 14.591289283330319, 1e-9);
   EXPECT_NEAR(j1_one_step_bound(m, kOmega0, r_max, l_max, 0.3), 14.5, 0.1);
   // No step time: the whole step counts, J1 = m w0 (r_max + l_max).

@@ -435,8 +435,8 @@ TEST(Estimator, ComVelocityAndIcpInMotion) {
   EXPECT_LT(r.omega_rms, 1.5 * r.omega_expected);
 }
 
-// The boards' velocities replaced by plain differences of the 1 icubdeg encoders (DESIGN.md
-// section 3: 0.1 rad/s steps): the filter keeps the ICP error at the delay's share.
+// The boards' velocities replaced by plain differences of the 1 icubdeg encoders (0.1 rad/s
+// steps): the filter keeps the ICP error at the delay's share.
 TEST(Estimator, ComVelocityAndIcpWithEncoderDifferences) {
   const MotionResult r = run_motion(true);
   EXPECT_LT(r.v_com_rms, 1.5 * r.v_com_expected);

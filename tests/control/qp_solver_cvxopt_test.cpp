@@ -1,5 +1,5 @@
-// control/qp_solver.hpp against cvxopt on >= 10,000 contact-wrench and random problems (issue
-// [M3]'s acceptance).
+// control/qp_solver.hpp against cvxopt on >= 10,000 contact-wrench and random problems (the
+// solver's acceptance test).
 //
 // The batched check writes every problem to one file, runs tests/control/qp_cvxopt_check.py once
 // (cvxopt 1.3's interior-point qp at 1e-12 tolerances), and for each problem cvxopt solves takes

@@ -33,7 +33,7 @@ icub_add_test(candump_log_test SOURCES candump_log_test.cpp
 icub_add_test(robot_interface_test SOURCES robot_interface_test.cpp
               DEPS icub_firmware_if icub_can_transport icub_sil_boards icub_sil_fault_transport LABELS unit)
 
-# SocketCAN: the configure-time errors here (this kernel has no CAN); the vcan tests of the same
+# SocketCAN: the configure-time errors on a kernel without CAN; the vcan tests of the same
 # file run in the QEMU guest (tests/vcan, label vcan).
 icub_add_test(socketcan_test SOURCES socketcan_test.cpp DEPS icub_can_transport icub_can_protocol
               LABELS unit)

@@ -1,4 +1,4 @@
-// firmware_if/socketcan.hpp. On a kernel without CAN (this machine) only the configure-time
+// firmware_if/socketcan.hpp. On a kernel without CAN only the configure-time
 // errors run; inside the QEMU guest (tests/vcan/, Debian's kernel with the vcan module) the
 // vcan tests run too: set ICUB_VCAN to an interface that is up (the guest makes vcan0) and
 // ICUB_VCAN_DOWN to one that exists but is down.
@@ -75,7 +75,7 @@ TEST(SocketCan, ConfigureErrorsSayWhatIsWrong) {
 TEST(SocketCan, DownInterfaceIsRefused) {
   const char* down = std::getenv("ICUB_VCAN_DOWN");
   if (down == nullptr || !kernel_has_can()) {
-    GTEST_SKIP() << "no CAN here (runs in the vcan guest)";
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
   }
   SocketCanConfig c;
   c.interface = down;
@@ -87,7 +87,7 @@ TEST(SocketCan, DownInterfaceIsRefused) {
 
 TEST(SocketCan, BatchesArriveInOrderWithTimestamps) {
   if (vcan() == nullptr || !kernel_has_can()) {
-    GTEST_SKIP() << "no CAN here (runs in the vcan guest)";
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
   }
   SocketCan a({vcan(), {}, {}, false, 0}), b({vcan(), {}, {}, false, 0});
   std::vector<CanFrame> sent;
@@ -113,7 +113,7 @@ TEST(SocketCan, BatchesArriveInOrderWithTimestamps) {
 
 TEST(SocketCan, FiltersByIdentifierAndClass) {
   if (vcan() == nullptr || !kernel_has_can()) {
-    GTEST_SKIP() << "no CAN here (runs in the vcan guest)";
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
   }
   SocketCan tx({vcan(), {}, {}, false, 0});
   SocketCan setpoints_only({vcan(), {0x10F}, {}, false, 0});
@@ -138,7 +138,7 @@ TEST(SocketCan, FiltersByIdentifierAndClass) {
 
 TEST(SocketCan, OwnFramesWhenAsked) {
   if (vcan() == nullptr || !kernel_has_can()) {
-    GTEST_SKIP() << "no CAN here (runs in the vcan guest)";
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
   }
   SocketCan s({vcan(), {}, {}, true, 0});
   const CanFrame f = encode_motor_command(MotorCommand::kControllerIdle, 2);
@@ -150,7 +150,7 @@ TEST(SocketCan, OwnFramesWhenAsked) {
 
 TEST(SocketCan, AFullReceiveQueueDropsAndCountsWithoutBlocking) {
   if (vcan() == nullptr || !kernel_has_can()) {
-    GTEST_SKIP() << "no CAN here (runs in the vcan guest)";
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
   }
   SocketCan tx({vcan(), {}, {}, false, 0});
   SocketCan rx({vcan(), {}, {}, false, 4096});  // a tiny socket buffer that nobody reads

@@ -1,6 +1,6 @@
-// Real-time rule: no algorithm touches the heap (DESIGN.md section 7). The counter replaces the
-// allocation functions, so this runs in the non-sanitised builds only; debug builds also define
-// EIGEN_RUNTIME_NO_MALLOC and forbid Eigen allocations outright.
+// Real-time rule: no algorithm touches the heap (docs/design.md, real-time rules). The counter
+// replaces the allocation functions, so this runs in the non-sanitised builds only; debug builds
+// also define EIGEN_RUNTIME_NO_MALLOC and forbid Eigen allocations outright.
 #include <cmath>
 #include <cstdlib>
 #include <memory>

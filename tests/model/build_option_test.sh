@@ -7,7 +7,7 @@
 set -uo pipefail
 src=$1 ref="$2/model.urdf" gen=$3
 if [ ! -f "$ref" ]; then
-  echo "SKIP: reference URDF not found at $ref (../shared is absent on this machine)"
+  echo "SKIP: reference URDF not found at $ref (set ICUB_REFERENCE_DIR to the folder holding it)"
   exit 77
 fi
 work=$(mktemp -d)

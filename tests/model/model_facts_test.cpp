@@ -1,4 +1,4 @@
-// Facts of the full reference URDF that the reduced model must keep (shared/reference/icub).
+// Facts of the full reference URDF that the reduced model must keep (ICUB_REFERENCE_DIR).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -6,7 +6,7 @@ set -euo pipefail
 gen=$1 ref_dir=$2 committed=$3
 ref="$ref_dir/model.urdf"
 if [ ! -f "$ref" ]; then
-  echo "SKIP: reference URDF not found at $ref (../shared is absent on this machine); the committed model cannot be checked against it here"
+  echo "SKIP: reference URDF not found at $ref (set ICUB_REFERENCE_DIR to the folder holding it); the committed model is not checked against it"
   exit 77
 fi
 out=$(mktemp -d)

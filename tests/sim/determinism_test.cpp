@@ -1,4 +1,4 @@
-// Determinism (issue [M2]): the same scenario run twice gives bit-identical logs. The log is the
+// Determinism: the same scenario run twice gives bit-identical logs. The log is the
 // CSV of `icub-sil sim` at 17 significant digits (every double round-trips), written by the
 // command's own code path (hil::run_scenario) twice in one process, and by the executable in two
 // separate processes; all three must be the same bytes. The scenario has a push and sensor noise,

@@ -1,4 +1,4 @@
-// Drop from 5 cm (issue [M2]): after settling, the penetration is within 5 % of the contact
+// Drop from 5 cm: after settling, the penetration is within 5 % of the contact
 // model's static compression; the peak is bounded and reported; the total energy (kinetic,
 // gravity, PD springs, contact springs) never grows. Run on sim/scenarios/drop_5cm.yaml.
 //

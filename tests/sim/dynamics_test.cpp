@@ -1,4 +1,4 @@
-// Dynamics fidelity of the simulator (DESIGN.md section 5, issue [M2]): conservation as identities
+// Dynamics fidelity of the simulator (docs/design.md, simulator): conservation as identities
 // at every visited state and as convergence, the CoM acceleration under gravity, the momentum a
 // push delivers, and the momentum rate while standing on the compliant contacts.
 //
@@ -43,7 +43,7 @@ using model::VelocityVector;
 constexpr double kG0 = 9.81;           // m/s^2, normalisation only
 constexpr double kV0 = 1.0;            // m/s
 constexpr double kL0 = 1.0;            // m
-constexpr double kIdentityTol = 1e-9;  // normalised units (the issue's figure)
+constexpr double kIdentityTol = 1e-9;  // normalised units
 
 
 // Home posture floating at 1 m, turned by a fixed rotation, with a seeded random velocity

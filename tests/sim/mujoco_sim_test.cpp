@@ -1,5 +1,5 @@
 // The simulator beside MuJoCo 2.2.2 (Debian libmujoco-dev) on the same reduced iCub model, without
-// contact (issue [M2]): forward dynamics per state, and trajectories under the same torque
+// contact: forward dynamics per state, and trajectories under the same torque
 // profile with matched integrators.
 //
 // MuJoCo's model comes from tests/tools/oracle_models (free joint to root_link, no damping,
@@ -141,7 +141,7 @@ TEST(SimMujoco, ForwardDynamicsAgreesPerState) {
 // damping, the legs are light, 0.1 N m turns an ankle at 10 rad/s^2; held over each 1 ms
 // controller period) for 1 s, ours at the shipped 4 sub-steps,
 // MuJoCo at opt.timestep = 0.25 ms with mjINT_EULER, 4 mj_step per period. Compared at every
-// period: joint positions (rad; the issue's bound 1e-3), base position (m) and base orientation
+// period: joint positions (rad; bound 1e-3), base position (m) and base orientation
 // (angle of R_ours^T R_mj, rad), both also held to 1e-3. Gravity on: the robot falls freely, which
 // changes nothing in the joint dynamics but exercises the base integration.
 TEST(SimMujoco, TrajectoriesAgreeWithMatchedIntegrators) {

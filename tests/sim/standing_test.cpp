@@ -1,4 +1,4 @@
-// Standing with the gravity-compensated PD hold (issue [M2]): after settling (from 1 s to 10 s)
+// Standing with the gravity-compensated PD hold: after settling (from 1 s to 10 s)
 // the sum of the contact forces equals m g within 0.5 %, no contact anchor slips, and the CoM
 // drifts less than 1 mm. Run on sim/scenarios/standing.yaml, on the nominal plant and on a
 // perturbed one (realistic placeholder inertias and mass errors of a few per cent that the
@@ -29,7 +29,7 @@
 // limit of 2, and the feet chatter (sum f_z off by 50 %, corners slipping). At h = 0.125 ms it is
 // stable (so it is with 4 sub-steps and contact damping <= 500 N s/m).
 //
-// Built twice (tests/sim/scenario_tests.cmake): standing_test runs the issue's 1 s to 10 s window
+// Built twice (tests/sim/scenario_tests.cmake): standing_test runs the 1 s to 10 s window
 // (label sim: about 1 s in Release, too slow under ASan); standing_short_test, with
 // ICUB_STANDING_SHORT, runs the same checks from 0.2 s to 1.2 s (label unit, also under ASan).
 #include <algorithm>

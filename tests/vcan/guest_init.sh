@@ -1,6 +1,6 @@
 #!/bin/busybox sh
 # /init of the vcan guest (tests/vcan/run_guest.sh): Debian's kernel, busybox, the CAN modules
-# and the project's static test binaries. Loads can, can-raw, can-dev, vcan (DESIGN.md section 6),
+# and the project's static test binaries. Loads can, can-raw, can-dev, vcan (docs/design.md, CAN),
 # makes vcan0-vcan8 (up) and vcandown (down), runs every /tests/*_guest binary, then SIL mode 4
 # when /sil/icub-sil is there (its own VCAN-SIL line), prints one VCAN-RESULT line and powers off.
 /bin/busybox --install -s /bin

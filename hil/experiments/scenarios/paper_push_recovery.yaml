@@ -7,7 +7,7 @@
 #
 # The push: 1.8 J0 (J0 = m w0 r_max = 2.76 N s, the most balancing alone can take with the CoP's
 # 2 cm reach; it falls from about 1.1 J0), 4.97 N s over 0.1 s. The one-step bound J1 is 6.9 N s
-# at T = 0.55 s (DESIGN.md section 9).
+# at T = 0.55 s (docs/design.md, targets).
 #   icub-sil push-recovery hil/experiments/scenarios/paper_push_recovery.yaml --csv run.csv --plot run.png
 #   icub-sil push-recovery hil/experiments/scenarios/paper_push_recovery.yaml --model lip
 #   icub-sil push-recovery hil/experiments/scenarios/paper_push_recovery.yaml --no-step     # falls

@@ -5,7 +5,7 @@
 icub_add_test(balance_command_test SOURCES balance_command_test.cpp
               DEPS icub_hil_balance_command LABELS sim)
 
-# The paper's push experiment ([M4]): FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
+# The paper's push experiment: FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
 # allocations, file errors; the experiment file is read from the source tree.
 icub_add_test(push_experiment_test SOURCES push_experiment_test.cpp
               DEPS icub_hil_push_experiment LABELS sim)
@@ -14,7 +14,7 @@ if(TARGET push_experiment_test)
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
 
-# The controller's reactions to a step that goes wrong ([M4]): early, late and missing touchdown
+# The controller's reactions to a step that goes wrong: early, late and missing touchdown
 # (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
 icub_add_test(step_reactions_test SOURCES step_reactions_test.cpp
               DEPS icub_hil_push_experiment LABELS sim)
@@ -30,7 +30,7 @@ if(TARGET icub_hil_fault_matrix)
                 LABELS sim)
 endif()
 
-# The timing budget ([M6]): the logical latency of the lockstep against the bus model, the
+# The timing budget: the logical latency of the lockstep against the bus model, the
 # measured latency's arithmetic, the timing command's table and JSON, its exit status 2.
 if(TARGET icub_hil_timing)
   icub_add_test(timing_budget_test SOURCES timing_budget_test.cpp DEPS icub_hil_timing LABELS sim)

@@ -1,5 +1,5 @@
-// The paper's push experiment ([M4], hil/experiments/push_experiment.hpp) from its experiment file: one foot,
-// a lateral push toward the swing foot 1.35 s later. With FLIP and with LIP, nominal and with
+// The paper's push experiment (hil/experiments/push_experiment.hpp) from its experiment file: one
+// foot, a lateral push toward the swing foot 1.35 s later. With FLIP and with LIP, nominal and with
 // masses x U[0.9, 1.1]: the trigger fires, the right sole lands within 1 cm of the final target,
 // the ICP at touchdown is inside the new support polygon, only the soles touch the ground, and
 // the robot is at rest 2 s after touchdown (CoM between the feet, under 1 cm/s). The same push
@@ -158,7 +158,7 @@ TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
   EXPECT_TRUE(with_l.recovered);
 }
 
-// The forward target (DESIGN.md section 9: >= 80% of J1): at T 0.4 s a push of 0.8 J1 forward
+// The forward target (docs/design.md, targets: >= 80% of J1): at T 0.4 s a push of 0.8 J1 forward
 // recovers with a step; balancing alone falls.
 TEST(PushExperiment, ForwardStepRecoversEightyPercentOfJ1) {
   PushExperiment e = paper();

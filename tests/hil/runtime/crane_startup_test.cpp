@@ -1,9 +1,10 @@
-// The crane start-up of DESIGN.md section 7 over CAN (SIL mode 1, hil/runtime/controller_node.hpp): the
-// robot hangs from the simulated crane with its feet free and its boards idle; the host starts
-// them in position mode, homes every joint, calibrates the F/T offsets against the model's
-// free-foot wrench, waits while the loop lowers the crane, switches to torque mode from the
-// controller's gravity compensation and ramps the gains; then the robot stands. And the ways it
-// refuses: boards that do not speak POSITION_MOVE, a homing that does not finish.
+// The crane start-up (docs/design.md, start-up) over CAN (SIL mode 1,
+// hil/runtime/controller_node.hpp): the robot hangs from the simulated crane with its feet free and
+// its boards idle; the host starts them in position mode, homes every joint, calibrates the F/T
+// offsets against the model's free-foot wrench, waits while the loop lowers the crane, switches to
+// torque mode from the controller's gravity compensation and ramps the gains; then the robot
+// stands. And the ways it refuses: boards that do not speak POSITION_MOVE, a homing that does not
+// finish.
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -1,6 +1,6 @@
-// Pre-flight checks (hil/runtime/preflight.hpp) on a fake sysfs tree, with an injected bit timing query;
-// the rtnetlink query itself (firmware_if/can_netlink.hpp) on this kernel's interfaces, which
-// have no CAN: its failure path and a non-CAN link.
+// Pre-flight checks (hil/runtime/preflight.hpp) on a fake sysfs tree, with an injected bit timing
+// query; the rtnetlink query itself (firmware_if/can_netlink.hpp) on the running kernel's
+// interfaces, which have no CAN: its failure path and a non-CAN link.
 #include "hil/runtime/preflight.hpp"
 
 #include <string>
@@ -204,7 +204,7 @@ TEST(Preflight, EveryBusOfTheDefaultTopologyIsChecked) {
 
 TEST(Preflight, TheRealNetlinkQueryOnAFakeTreeWarnsWhenTheKernelLacksTheInterface) {
   FakeSysfs fs("netlink");
-  fs.add_vcan("icubnone0");  // in the fake tree, not in this kernel
+  fs.add_vcan("icubnone0");  // in the fake tree, not in the running kernel
   PreflightOptions o;
   o.root = fs.root();  // query_link: the default, firmware_if::query_can_link
   const PreflightReport r = check_interfaces(one_bus("icubnone0"), o);

@@ -1,7 +1,7 @@
-// hil/runtime/realtime.hpp: whatever the machine permits (the sandbox may run as root, a CI runner may
-// not), the report agrees with the thread's actual scheduler, affinity and locked memory; refusals
-// forced with an invalid priority, a CPU that does not exist and an oversized stack prefault warn
-// with the call, the error and what to do, and throw the same text when required.
+// hil/runtime/realtime.hpp: whatever the machine permits (a container may run as root, a CI runner
+// may not), the report agrees with the thread's actual scheduler, affinity and locked memory;
+// refusals forced with an invalid priority, a CPU that does not exist and an oversized stack
+// prefault warn with the call, the error and what to do, and throw the same text when required.
 #include "hil/runtime/realtime.hpp"
 
 #include <fstream>

@@ -20,9 +20,9 @@ endif()
 # SIL mode 2 (hil/sil/sil_modes.hpp): the paper's experiment with the plant and the controller in two
 # processes over the cross-process virtual buses, paced in real time (~10 s of wall time; the one
 # such run); `icub-sil sil` exits 0 only if the plant judged the robot recovered. Label paced:
-# its outcome depends on wall-clock scheduling (on this shared 2-core machine 2 of 7 runs fell
+# its outcome depends on wall-clock scheduling (on a loaded 2-core host 2 of 7 runs fell
 # after wake-ups 2-7 ms late), so the release suite leaves it out; `ctest --preset paced` runs
-# it, on a quiet machine or a control PC.
+# it, on a quiet host or a control PC.
 if(TARGET icub-sil)
   add_test(NAME SilPaced.ThePaperExperimentRecovers
            COMMAND $<TARGET_FILE:icub-sil> sil --mode paced

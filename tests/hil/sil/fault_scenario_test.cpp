@@ -1,6 +1,6 @@
-// hil/sil/fault_scenario.hpp: every shipped fault file (hil/experiments/faults/*.yaml) loads, is named after its
-// file and together they cover the fault list of issue 7; bad files give messages that name the
-// file, line, column, field and what was expected.
+// hil/sil/fault_scenario.hpp: every shipped fault file (hil/experiments/faults/*.yaml) loads, is
+// named after its file and together they cover the fault matrix (docs/FAULTS.md); bad files give
+// messages that name the file, line, column, field and what was expected.
 #include "hil/sil/fault_scenario.hpp"
 
 #include <algorithm>
@@ -56,7 +56,7 @@ TEST(FaultScenario, EveryShippedFileLoadsAndTheyCoverTheFaultList) {
     EXPECT_GE(kinds[static_cast<FaultKind>(k)], 1) << fault_kind_name(static_cast<FaultKind>(k));
   }
   EXPECT_EQ(kinds[FaultKind::kFrameLoss], 2) << "1% and 10%";
-  // The issue's requirement: the push experiment still recovers under 1% random loss.
+  // The requirement: the push experiment still recovers under 1% random loss.
   const FaultScenario loss =
       load_fault_scenario(std::string(ICUB_HIL_FAULTS_DIR) + "/loss_1pct.yaml");
   EXPECT_DOUBLE_EQ(loss.parameters.probability, 0.01);

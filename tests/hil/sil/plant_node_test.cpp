@@ -1,4 +1,4 @@
-// hil/sil/plant_node.hpp's hanging start (the crane start-up of DESIGN.md section 7) driven over the
+// hil/sil/plant_node.hpp's hanging start (the crane start-up, docs/design.md) driven over the
 // default topology's in-process virtual buses by a tiny hand-written host: position mode and
 // CONTROLLER_RUN on every joint board, POSITION_MOVE to the home posture; the joints reach it
 // within the boards' documented accuracy (0.3 deg) while the robot hangs; the crane lowered, the

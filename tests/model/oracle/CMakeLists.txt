@@ -1,5 +1,5 @@
-# Oracle tests: our model against KDL 1.5 (kdl_parser) and MuJoCo 2.2.2, libraries nobody here
-# wrote. icub_oracle_models (tests/tools/oracle_models.cpp) loads the reduced URDF into both and
+# Oracle tests: our model against KDL 1.5 (kdl_parser) and MuJoCo 2.2.2, libraries written
+# independently of this project. icub_oracle_models (tests/tools/oracle_models.cpp) loads the reduced URDF into both and
 # maps the conventions; the benchmarks link it too.
 #
 # Neither package's CMake config is usable as installed by Debian, hence the direct look-ups.
