@@ -1,5 +1,5 @@
 // Parameters of the balancing controller (control/controller.hpp). Defaults are the ones tuned in
-// simulation for the 1 kHz profile; docs/ARCHITECTURE.md says where they come from.
+// simulation for the 1 kHz profile; docs/decisions.md says where they come from.
 #pragma once
 
 #include "control/capture_point.hpp"

@@ -22,7 +22,7 @@
 // SourceStatus's) grows from the last good frame. docs/FAULTS.md has the whole table. Frames from
 // addresses the topology does not have on a bus are counted, as are frames the decoder rejects. The
 // controller's I/O types (control/sensor_state.hpp, control/command.hpp) are plain data;
-// firmware_if includes them and nothing else of control/ (docs/ARCHITECTURE.md).
+// firmware_if includes them and nothing else of control/ (docs/decisions.md).
 #pragma once
 
 #include <array>

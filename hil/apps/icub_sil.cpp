@@ -1,36 +1,39 @@
 // icub-sil: the project's main executable. Its default is the paper's push-recovery experiment in
-// software-in-the-loop over CAN (SIL mode 1, lockstep, hil/sil/can_loop.hpp): `icub-sil` alone runs
-// `icub-sil push-recovery` (two feet -> one foot on the left -> a push on the chest toward the
-// right 1.35 s later -> a step chosen by the capture point -> rest on two feet) and accepts the
-// push-recovery options before any subcommand.
-//   icub-sil [push-recovery options]
-//   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
-//            --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100] [--mass-spread S]
-//            [--transport can|direct] [--candump FILE] [--csv FILE]
-//            [--plot FILE.png] [--quiet]                  (hil/experiments/push_recovery_command.hpp)
-//   icub-sil push-sweep [options]                         (hil/experiments/push_sweep_command.hpp)
-//   icub-sil balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F]
-//            [--push-at S] [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE]
-//            [--every N] [--precision D] [--plot FILE.png] [--quiet]  (hil/experiments/balance_command.hpp)
-//   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
-//   icub-sil model-summary
-//   icub-sil bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
-//   (hil/apps/bus_load_command.hpp)
-//   icub-sil preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
-//            [--no-privileges] [--no-host]                 (hil/apps/preflight_command.hpp)
-//   icub-sil interfaces [TOPOLOGY.yaml]
-//   icub-sil timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock]
-//            [--quiet]                                        (hil/experiments/timing_command.hpp)
-//   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet]
-//            (hil/experiments/fault_matrix.hpp)
-//   icub-sil robot [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
-//            [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
-//            [--duration S] [--supported] [--csv FILE] [--csv-every N] [--candump FILE]
-//            [--quiet]                                        (hil/apps/robot_command.hpp)
-//   icub-sil sil [EXPERIMENT.yaml] [--mode paced|vcan|lockstep] [--session NAME] [--topology F]
-//            [--keep-interfaces] [--read-at MS] [--start-delay S] [--max-duration S]
-//            [--csv FILE] [--candump FILE] [--plant-csv FILE] [--timeout S] [--quiet]
-//   icub-sil sil-plant | sil-controller [the same options]      (SIL modes 2-4, hil/sil/sil_modes.hpp)
+// software-in-the-loop over CAN (SIL mode 1, lockstep, hil/sil/can_loop.hpp): `icub-sil` alone
+// runs `icub-sil push-recovery` (two feet -> one foot on the left -> a push on the chest toward
+// the right 1.35 s later -> a step chosen by the capture point -> rest on two feet) and accepts
+// the push-recovery options before any subcommand. One subcommand per command; `--help` on each
+// gives its options:
+//   push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step]
+//        [--push-j0 F | --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100]
+//        [--mass-spread S] [--mass-seed N] [--transport can|direct] [--startup standing|crane]
+//        [--candump FILE] [--csv FILE] [--plot FILE.png] [--quiet]
+//                                                        (hil/experiments/push_recovery_command.hpp)
+//   push-sweep [EXPERIMENT.yaml] [--directions ...] [--step-times ...] [--resolution NS]
+//        [--csv FILE] [--plot FILE.png] [--quiet]        (hil/experiments/push_sweep_command.hpp)
+//   balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F] [--push-at S]
+//        [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE] [--every N]
+//        [--precision D] [--plot FILE.png] [--quiet]     (hil/experiments/balance_command.hpp)
+//   sim SCENARIO.yaml [--csv FILE] [--duration S] [--every N] [--precision D] [--quiet]
+//                                                        (hil/experiments/sim_command.hpp)
+//   model-summary                                        (hil/apps/model_summary.hpp)
+//   bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
+//                                                        (hil/apps/bus_load_command.hpp)
+//   preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
+//        [--no-privileges] [--no-host]                   (hil/apps/preflight_command.hpp)
+//   interfaces [TOPOLOGY.yaml]                           (toolchain/can-up.sh reads it)
+//   robot [--topology FILE] [--controller FILE] [--allow-root] [--skip-preflight] [--priority P]
+//        [--cpu N] [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
+//        [--duration S] [--supported] [--startup crane|standing] [--gain-ramp S] [--csv FILE]
+//        [--csv-every N] [--candump FILE] [--quiet]      (hil/apps/robot_command.hpp)
+//   faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet]
+//                                                        (hil/experiments/fault_matrix.hpp)
+//   timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock] [--quiet]
+//                                                        (hil/experiments/timing_command.hpp)
+//   sil [EXPERIMENT.yaml] [--mode paced|vcan|lockstep] [--session NAME] [--topology FILE]
+//        [--keep-interfaces] [--read-at MS] [--start-delay S] [--max-duration S] [--csv FILE]
+//        [--candump FILE] [--plant-csv FILE] [--timeout S] [--quiet]
+//   sil-plant | sil-controller [the same options]       (SIL modes 2-4, hil/sil/sil_modes.hpp)
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -144,7 +147,8 @@ int main(int argc, char** argv) {
   bool push_quiet = false;
   auto* push = app.add_subcommand(
       "push-recovery",
-      "The paper's push experiment: one foot, a push on the chest, a step (in process, no CAN)");
+      "The paper's push experiment: one foot, a push on the chest, a step (over CAN, SIL mode 1, "
+      "by default; --transport direct: in process, no CAN)");
   add_push_recovery_options(*push, push_options, push_quiet);
 
   icub::hil::PushSweepOptions sweep_options;

@@ -330,7 +330,7 @@ void read_expect(const Reader& r, const YAML::Node& root, FaultExpectation& e) {
   e.recovers = r.boolean(n["recovers"], "expect.recovers");
   if (e.recovers && e.reaction == FaultReaction::kSafeStop) {
     r.fail(n["recovers"], "expect.recovers", "true with reaction safe_stop",
-           "false (the safe stop does not recover the push: docs/ARCHITECTURE.md)");
+           "false (the safe stop does not recover the push: docs/decisions.md)");
   }
   optional(n, "detection_bound_s",
            [&](auto& x) { e.detection_bound_s = r.positive(x, "expect.detection_bound_s"); });

@@ -179,7 +179,7 @@ TEST(Balance, MovesToOneFootAndHoldsItTenSeconds) {
   EXPECT_LT(max_swing_force, 5.0);
   EXPECT_GT(min_icp_margin, 0.0);
   // The stated bound: 1 N m per tick (1.8% of the hip pitch's 55.5 N m limit per millisecond);
-  // measured 0.27 N m.
+  // measured 0.47 N m.
   EXPECT_LT(max_dtau, 1.0) << "torques stay continuous through the contact switch";
 }
 

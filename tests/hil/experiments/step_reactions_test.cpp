@@ -1,4 +1,4 @@
-// The controller's documented reactions to a step that goes wrong (docs/ARCHITECTURE.md
+// The controller's documented reactions to a step that goes wrong (docs/decisions.md
 // "Controller", control::StepConfig, control::SwingConfig), in closed loop with the simulator.
 // From one snapshot of the paper's set-up (one-foot balance on the left foot for 1.35 s), a
 // lateral push on the chest toward -y, and the right foot's F/T reading tampered with in the

@@ -146,7 +146,7 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
        "safe_stop"},
       {"name: x\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: true}\n",
        "bad.yaml:3:41: expect.recovers: found true with reaction safe_stop, expected false (the "
-       "safe stop does not recover the push: docs/ARCHITECTURE.md)"},
+       "safe stop does not recover the push: docs/decisions.md)"},
       {"name: x\nfault: imu_loss\n",
        "bad.yaml:1:1: expect: found nothing, expected a map with reaction and recovers"},
       {"name: x\nfault: controller_overrun\nparameters: {overrun_cycles: 0}\n" + ok_expect,
