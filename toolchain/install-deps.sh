@@ -21,6 +21,7 @@ PACKAGES=(
   libtinyxml2-dev      # oracle: URDF text edits for MuJoCo and KDL
   libcli11-dev         # command-line parsing of the executables
   libyaml-cpp-dev      # configuration files
+  nlohmann-json3-dev   # the JSON reports (bus load, timing, fault matrix)
   # Tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   # Cross-compilation of the embedded libraries

@@ -1,6 +1,7 @@
 # hil/apps/: the programs and the commands that are not experiments.
 
-icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp DEPS icub_firmware_if)
+icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp
+                 DEPS icub_firmware_if icub_json_report)
 
 # The `preflight` and `interfaces` commands (docs/DEPLOYMENT.md).
 icub_add_library(icub_hil_preflight_command SOURCES preflight_command.cpp DEPS icub_hil_preflight)

@@ -8,7 +8,7 @@
 
 #include "firmware_if/bus_load.hpp"
 #include "firmware_if/topology.hpp"
-#include "hil/runtime/json_text.hpp"
+#include "hil/runtime/json_report.hpp"
 
 namespace icub::hil {
 namespace {
@@ -28,31 +28,36 @@ void write_json(const std::string& path, const firmware_if::Topology& t,
                 const std::vector<firmware_if::DetectionBound>& bounds) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot write the JSON report");
-  f << "{\n  \"topology\": " << json_string(t.source)
-    << ",\n  \"control_rate_hz\": " << t.control_rate_hz << ",\n  \"buses\": [\n";
-  for (std::size_t i = 0; i < loads.size(); ++i) {
-    const firmware_if::BusLoad& b = loads[i];
-    f << "    {\"name\": " << json_string(b.bus) << ", \"bitrate_bps\": " << b.bitrate_bps
-      << ", \"periodic_bps\": " << b.periodic_bps << ", \"sporadic_bps\": " << b.sporadic_bps
-      << ", \"polling_bps\": " << b.polling_bps << ", \"load\": " << b.load()
-      << ", \"limit\": " << b.limit << ", \"every_cycle_busy_s\": " << b.every_cycle_busy_s
-      << ", \"over_limit\": " << (b.over_limit() ? "true" : "false") << ", \"streams\": [";
-    for (std::size_t k = 0; k < b.lines.size(); ++k) {
-      const firmware_if::TrafficLine& l = b.lines[k];
-      f << (k ? ", " : "") << "{\"what\": " << json_string(l.what)
-        << ", \"class\": " << json_string(firmware_if::traffic_class_name(l.traffic))
-        << ", \"frames_per_s\": " << l.frames_per_s << ", \"bits_per_frame\": " << l.bits_per_frame
-        << "}";
+  JsonReport buses = JsonReport::array();
+  for (const firmware_if::BusLoad& b : loads) {
+    JsonReport streams = JsonReport::array();
+    for (const firmware_if::TrafficLine& l : b.lines) {
+      streams.push_back({{"what", l.what},
+                         {"class", firmware_if::traffic_class_name(l.traffic)},
+                         {"frames_per_s", l.frames_per_s},
+                         {"bits_per_frame", l.bits_per_frame}});
     }
-    f << "]}" << (i + 1 < loads.size() ? "," : "") << "\n";
+    buses.push_back({{"name", b.bus},
+                     {"bitrate_bps", b.bitrate_bps},
+                     {"periodic_bps", b.periodic_bps},
+                     {"sporadic_bps", b.sporadic_bps},
+                     {"polling_bps", b.polling_bps},
+                     {"load", b.load()},
+                     {"limit", b.limit},
+                     {"every_cycle_busy_s", b.every_cycle_busy_s},
+                     {"over_limit", b.over_limit()},
+                     {"streams", std::move(streams)}});
   }
-  f << "  ],\n  \"detection_bounds\": [\n";
-  for (std::size_t i = 0; i < bounds.size(); ++i) {
-    f << "    {\"fault\": " << json_string(bounds[i].fault)
-      << ", \"bound_s\": " << bounds[i].bound_s << ", \"where\": " << json_string(bounds[i].where)
-      << "}" << (i + 1 < bounds.size() ? "," : "") << "\n";
+  JsonReport detection = JsonReport::array();
+  for (const firmware_if::DetectionBound& d : bounds) {
+    detection.push_back({{"fault", d.fault}, {"bound_s", d.bound_s}, {"where", d.where}});
   }
-  f << "  ]\n}\n";
+  JsonReport report;
+  report["topology"] = t.source;
+  report["control_rate_hz"] = t.control_rate_hz;
+  report["buses"] = std::move(buses);
+  report["detection_bounds"] = std::move(detection);
+  write_json_report(f, report);
 }
 
 }  // namespace

@@ -26,11 +26,12 @@ icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runne
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN.
 icub_add_library(icub_hil_fault_matrix SOURCES fault_matrix.cpp
-                 DEPS icub_hil_push_experiment icub_hil_fault_injector icub_hil_run_files)
+                 DEPS icub_hil_push_experiment icub_hil_fault_injector icub_hil_run_files
+                      icub_json_report)
 
 # The timing budget: the push experiment over CAN (SIL mode 1) with a CLOCK_MONOTONIC phase clock
 # on the node and the tick observer on the controller, per-tick timings, the sensor-to-setpoint
 # latency with the modelled wire time, percentiles and deadline misses (timing_budget.hpp); and
 # the `timing` command (table and JSON).
 icub_add_library(icub_hil_timing SOURCES timing_budget.cpp timing_command.cpp
-                 DEPS icub_hil_push_experiment icub_hil_can_loop icub_hil_runtime)
+                 DEPS icub_hil_push_experiment icub_hil_can_loop icub_hil_runtime icub_json_report)

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "hil/runtime/json_text.hpp"
+#include "hil/runtime/json_report.hpp"
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
 
@@ -144,26 +144,30 @@ std::string format_fault_matrix(const std::vector<FaultMatrixRow>& rows) {
 }
 
 std::string fault_matrix_json(const std::vector<FaultMatrixRow>& rows) {
-  std::ostringstream j;
-  j << "{\n  \"scenarios\": [\n";
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const FaultMatrixRow& r = rows[k];
+  JsonReport scenarios = JsonReport::array();
+  for (const FaultMatrixRow& r : rows) {
     const FaultObservation& o = r.observed;
-    j << "    {\"name\": " << json_string(r.scenario.name) << ", \"fault\": \""
-      << fault_kind_name(r.scenario.kind) << "\", \"source\": " << json_string(r.scenario.source)
-      << ", \"bound_s\": " << r.scenario.expect.detection_bound_s << ", \"start_s\": " << o.start_s
-      << ", \"detected_s\": " << o.detected_s << ", \"latency_s\": " << r.latency_s
-      << ", \"degraded_s\": " << o.degraded_s << ", \"safe_stop_s\": " << o.safe_stop_s
-      << ", \"expected\": \"" << fault_reaction_name(r.scenario.expect.reaction)
-      << "\", \"reaction\": \"" << fault_reaction_name(r.reaction)
-      << "\", \"worst_torque_ratio\": " << o.worst_torque_ratio
-      << ", \"torques_ok\": " << (r.torques_ok ? "true" : "false")
-      << ", \"must_recover\": " << (r.scenario.expect.recovers ? "true" : "false")
-      << ", \"recovered\": " << (r.push.recovered ? "true" : "false")
-      << ", \"pass\": " << (r.pass() ? "true" : "false") << "}" << (k + 1 < rows.size() ? "," : "")
-      << "\n";
+    scenarios.push_back({{"name", r.scenario.name},
+                         {"fault", fault_kind_name(r.scenario.kind)},
+                         {"source", r.scenario.source},
+                         {"bound_s", r.scenario.expect.detection_bound_s},
+                         {"start_s", o.start_s},
+                         {"detected_s", o.detected_s},
+                         {"latency_s", r.latency_s},
+                         {"degraded_s", o.degraded_s},
+                         {"safe_stop_s", o.safe_stop_s},
+                         {"expected", fault_reaction_name(r.scenario.expect.reaction)},
+                         {"reaction", fault_reaction_name(r.reaction)},
+                         {"worst_torque_ratio", o.worst_torque_ratio},
+                         {"torques_ok", r.torques_ok},
+                         {"must_recover", r.scenario.expect.recovers},
+                         {"recovered", r.push.recovered},
+                         {"pass", r.pass()}});
   }
-  j << "  ]\n}\n";
+  JsonReport report;
+  report["scenarios"] = std::move(scenarios);
+  std::ostringstream j;
+  write_json_report(j, report);
   return j.str();
 }
 

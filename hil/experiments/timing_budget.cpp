@@ -8,7 +8,7 @@
 #include <ostream>
 
 #include "firmware_if/protocol.hpp"
-#include "hil/runtime/json_text.hpp"
+#include "hil/runtime/json_report.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/experiments/push_runner.hpp"
 
@@ -292,9 +292,12 @@ TimingReport summarise_timing(const std::vector<TimingRun>& runs, const std::str
 
 namespace {
 
-void stats_json(std::ostream& out, const TimingStats& s) {
-  out << "\"count\": " << s.count << ", \"p50_ns\": " << s.p50_ns << ", \"p99_ns\": " << s.p99_ns
-      << ", \"p99_9_ns\": " << s.p999_ns << ", \"max_ns\": " << s.max_ns;
+JsonReport stats_json(const TimingStats& s) {
+  return {{"count", s.count},
+          {"p50_ns", s.p50_ns},
+          {"p99_ns", s.p99_ns},
+          {"p99_9_ns", s.p999_ns},
+          {"max_ns", s.max_ns}};
 }
 
 std::string us(std::int64_t ns) {
@@ -349,40 +352,46 @@ void print_timing_table(std::ostream& out, const TimingReport& r) {
 }
 
 void write_timing_json(std::ostream& out, const TimingReport& r) {
-  out << "{\n  \"experiment\": " << json_string(r.experiment)
-      << ",\n  \"clock\": " << json_string(r.clock ? "CLOCK_MONOTONIC" : "none")
-      << ",\n  \"realtime\": " << json_string(r.realtime) << ",\n  \"runs\": " << r.runs
-      << ",\n  \"period_ns\": " << r.period_ns << ",\n  \"read_at_ns\": " << r.read_at_ns
-      << ",\n  \"setpoint_buses\": " << r.setpoint_buses << ",\n  \"ticks\": " << r.ticks
-      << ",\n  \"dropped_ticks\": " << r.dropped_ticks
-      << ",\n  \"deadline_misses\": " << r.deadline_misses
-      << ",\n  \"missing_setpoints\": " << r.missing_setpoints
-      << ",\n  \"feedback_end_max_ns\": " << r.feedback_end_max_ns << ",\n  \"series\": [\n";
+  JsonReport series = JsonReport::array();
   for (int k = 0; k < kNumTimingSeries; ++k) {
     const TimingStats& s = r.series[static_cast<std::size_t>(k)];
-    out << "    {\"name\": " << json_string(timing_series_name(static_cast<TimingSeries>(k)))
-        << ", ";
-    stats_json(out, s);
-    out << ", \"misses\": " << s.misses << "}" << (k + 1 < kNumTimingSeries ? "," : "") << "\n";
+    JsonReport row = {{"name", timing_series_name(static_cast<TimingSeries>(k))}};
+    row.update(stats_json(s));
+    row["misses"] = s.misses;
+    series.push_back(std::move(row));
   }
-  out << "  ],\n  \"by_phase\": [\n";
-  for (std::size_t i = 0; i < r.by_phase.size(); ++i) {
-    const TimingReport::PhaseRow& p = r.by_phase[i];
-    out << "    {\"phase\": " << json_string(control::phase_name(p.phase)) << ", \"update\": {";
-    stats_json(out, p.update);
-    out << "}, \"host_cycle\": {";
-    stats_json(out, p.cycle);
-    out << "}}" << (i + 1 < r.by_phase.size() ? "," : "") << "\n";
+  JsonReport by_phase = JsonReport::array();
+  for (const TimingReport::PhaseRow& p : r.by_phase) {
+    by_phase.push_back({{"phase", control::phase_name(p.phase)},
+                        {"update", stats_json(p.update)},
+                        {"host_cycle", stats_json(p.cycle)}});
   }
-  out << "  ],\n  \"per_run\": [\n";
-  for (std::size_t i = 0; i < r.per_run.size(); ++i) {
-    const TimingReport::Run& p = r.per_run[i];
-    out << "    {\"ticks\": " << p.ticks << ", \"deadline_misses\": " << p.deadline_misses
-        << ", \"recovered\": " << (p.recovered ? "true" : "false")
-        << ", \"trigger_s\": " << p.trigger_s << ", \"touchdown_s\": " << p.touchdown_s
-        << ", \"wall_s\": " << p.wall_s << "}" << (i + 1 < r.per_run.size() ? "," : "") << "\n";
+  JsonReport per_run = JsonReport::array();
+  for (const TimingReport::Run& p : r.per_run) {
+    per_run.push_back({{"ticks", p.ticks},
+                       {"deadline_misses", p.deadline_misses},
+                       {"recovered", p.recovered},
+                       {"trigger_s", p.trigger_s},
+                       {"touchdown_s", p.touchdown_s},
+                       {"wall_s", p.wall_s}});
   }
-  out << "  ]\n}\n";
+  JsonReport report;
+  report["experiment"] = r.experiment;
+  report["clock"] = r.clock ? "CLOCK_MONOTONIC" : "none";
+  report["realtime"] = r.realtime;
+  report["runs"] = r.runs;
+  report["period_ns"] = r.period_ns;
+  report["read_at_ns"] = r.read_at_ns;
+  report["setpoint_buses"] = r.setpoint_buses;
+  report["ticks"] = r.ticks;
+  report["dropped_ticks"] = r.dropped_ticks;
+  report["deadline_misses"] = r.deadline_misses;
+  report["missing_setpoints"] = r.missing_setpoints;
+  report["feedback_end_max_ns"] = r.feedback_end_max_ns;
+  report["series"] = std::move(series);
+  report["by_phase"] = std::move(by_phase);
+  report["per_run"] = std::move(per_run);
+  write_json_report(out, report);
 }
 
 }  // namespace icub::hil

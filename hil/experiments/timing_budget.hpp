@@ -174,7 +174,7 @@ struct TimingReport {
 TimingReport summarise_timing(const std::vector<TimingRun>& runs, const std::string& experiment,
                               bool clock);
 
-// The table (us) and the JSON (ns integers; hand-written, no dependency).
+// The table (us) and the JSON (ns integers; hil/runtime/json_report.hpp).
 void print_timing_table(std::ostream& out, const TimingReport& report);
 void write_timing_json(std::ostream& out, const TimingReport& report);
 

@@ -21,3 +21,7 @@ icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
 # the controller core) and least privilege (user, capabilities, limits).
 icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
                  DEPS icub_firmware_if icub_can_netlink)
+
+# How the reports write JSON (json_report.hpp): nlohmann::json, header-only.
+find_package(nlohmann_json 3 REQUIRED)
+icub_add_library(icub_json_report INTERFACE DEPS nlohmann_json::nlohmann_json)

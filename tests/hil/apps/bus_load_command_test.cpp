@@ -6,6 +6,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "firmware_if/topology.hpp"
 
@@ -40,11 +41,25 @@ TEST(BusLoadCommand, DefaultTopologyPasses) {
       << r.out;
   EXPECT_NE(r.out.find("silent joint board                 12.0 ms"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("every bus within its limit"), std::string::npos);
-  std::ifstream json(o.json_path);
-  std::stringstream text;
-  text << json.rdbuf();
-  EXPECT_NE(text.str().find("\"name\": \"feet_ft\""), std::string::npos);
-  EXPECT_NE(text.str().find("\"load\": 0.7398"), std::string::npos) << text.str().substr(0, 400);
+  std::ifstream file(o.json_path);
+  const nlohmann::json json = nlohmann::json::parse(file);  // throws on invalid JSON
+  EXPECT_EQ(json.at("control_rate_hz"), 1000);
+  const nlohmann::json& buses = json.at("buses");
+  ASSERT_EQ(buses.size(), 9u);
+  bool feet = false, arm = false;
+  for (const nlohmann::json& b : buses) {
+    feet = feet || b.at("name") == "feet_ft";
+    if (b.at("name") == "left_arm") {
+      arm = true;
+      EXPECT_NEAR(b.at("load").get<double>(), 0.7398, 5e-5);
+      EXPECT_EQ(b.at("over_limit"), false);
+      EXPECT_FALSE(b.at("streams").empty());
+      EXPECT_TRUE(b.at("streams").at(0).at("class").is_string());
+    }
+  }
+  EXPECT_TRUE(feet);
+  EXPECT_TRUE(arm);
+  EXPECT_FALSE(json.at("detection_bounds").empty());
 }
 
 TEST(BusLoadCommand, OverTheLimitExitsOne) {

@@ -7,11 +7,13 @@
 #include "hil/experiments/fault_matrix.hpp"
 
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace icub::hil {
 namespace {
@@ -76,9 +78,35 @@ TEST(FaultMatrixReport, EveryShippedFaultKindHasARowInTheTableAndTheJson) {
   row.scenario = load_fault_scenario(paths.front());
   const std::string table = format_fault_matrix({row, row});
   EXPECT_NE(table.find("fault matrix: 0 of 2 scenarios pass"), std::string::npos) << table;
-  const std::string json = fault_matrix_json({row, row});
-  EXPECT_NE(json.find("\"name\": \"" + row.scenario.name + "\""), std::string::npos);
-  EXPECT_NE(json.find("},\n"), std::string::npos);
+  const nlohmann::json json = nlohmann::json::parse(fault_matrix_json({row, row}));
+  ASSERT_EQ(json.at("scenarios").size(), 2u);
+  for (const nlohmann::json& r : json.at("scenarios")) {
+    EXPECT_EQ(r.at("name"), row.scenario.name);
+    EXPECT_EQ(r.at("fault"), fault_kind_name(row.scenario.kind));
+    EXPECT_EQ(r.at("pass"), false);
+  }
+}
+
+// Names with quotes, backslashes and control characters, and values that are NaN or infinite,
+// still give JSON that parses back: the strings as they were, the non-finite numbers as null.
+TEST(FaultMatrixReport, TheJsonParsesBackWithControlCharactersAndNaN) {
+  FaultMatrixRow row;
+  row.scenario.name = std::string("a\"b\\c\n\t\x01\x1f") + '\0' + "end";
+  row.scenario.source = "dir/\x7f\r.yaml";
+  row.latency_s = std::numeric_limits<double>::quiet_NaN();
+  row.observed.worst_torque_ratio = std::numeric_limits<double>::infinity();
+  row.observed.start_s = -std::numeric_limits<double>::infinity();
+  row.observed.detected_s = 0.25;
+  const std::string text = fault_matrix_json({row});
+  for (const char c : text) EXPECT_FALSE(c >= 0 && c < 0x20 && c != '\n') << int(c);
+  const nlohmann::json json = nlohmann::json::parse(text);
+  const nlohmann::json& r = json.at("scenarios").at(0);
+  EXPECT_EQ(r.at("name").get<std::string>(), row.scenario.name);
+  EXPECT_EQ(r.at("source").get<std::string>(), row.scenario.source);
+  EXPECT_TRUE(r.at("latency_s").is_null());
+  EXPECT_TRUE(r.at("worst_torque_ratio").is_null());
+  EXPECT_TRUE(r.at("start_s").is_null());
+  EXPECT_EQ(r.at("detected_s"), 0.25);
 }
 
 }  // namespace

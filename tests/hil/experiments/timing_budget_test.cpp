@@ -16,6 +16,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "firmware_if/protocol.hpp"
 #include "firmware_if/topology.hpp"
@@ -152,36 +153,43 @@ TEST(TimingCommand, TheTableAndTheJsonCountEveryTickRun) {
 
   std::ifstream f(json_path);
   ASSERT_TRUE(f) << json_path;
-  std::stringstream buf;
-  buf << f.rdbuf();
-  const std::string json = buf.str();
-  for (const char* key : {"\"experiment\"", "\"clock\": \"CLOCK_MONOTONIC\"", "\"realtime\"",
-                          "\"runs\": 2", "\"period_ns\": 1000000", "\"read_at_ns\": 700000",
-                          "\"setpoint_buses\": 7", "\"deadline_misses\"", "\"missing_setpoints\"",
-                          "\"feedback_end_max_ns\"", "\"series\"", "\"by_phase\"", "\"per_run\""}) {
-    EXPECT_NE(json.find(key), std::string::npos) << key;
+  const nlohmann::json json = nlohmann::json::parse(f);  // throws on invalid JSON
+  EXPECT_TRUE(json.at("experiment").is_string());
+  EXPECT_EQ(json.at("clock"), "CLOCK_MONOTONIC");
+  EXPECT_TRUE(json.at("realtime").is_string());
+  EXPECT_EQ(json.at("runs"), 2);
+  EXPECT_EQ(json.at("period_ns"), 1000000);
+  EXPECT_EQ(json.at("read_at_ns"), 700000);
+  EXPECT_EQ(json.at("setpoint_buses"), 7);
+  EXPECT_EQ(json.at("ticks"), 2 * ticks_per_run);
+  for (const char* key : {"dropped_ticks", "deadline_misses", "missing_setpoints",
+                          "feedback_end_max_ns"}) {
+    EXPECT_TRUE(json.at(key).is_number_integer()) << key;
   }
-  EXPECT_NE(json.find("\"ticks\": " + n + ","), std::string::npos);
+  const nlohmann::json& series = json.at("series");
+  ASSERT_EQ(series.size(), static_cast<std::size_t>(kNumTimingSeries));
   for (int k = 0; k < kNumTimingSeries; ++k) {
-    const std::string name = timing_series_name(TimingSeries(k));
-    const std::regex entry("\\{\"name\": \"" + name + "\", \"count\": " + n +
-                           ", \"p50_ns\": -?[0-9]+, \"p99_ns\": -?[0-9]+, \"p99_9_ns\": -?[0-9]+, "
-                           "\"max_ns\": -?[0-9]+, \"misses\": [0-9]+\\}");
-    EXPECT_TRUE(std::regex_search(json, entry)) << name;
+    const nlohmann::json& e = series[static_cast<std::size_t>(k)];
+    EXPECT_EQ(e.at("name"), timing_series_name(TimingSeries(k)));
+    EXPECT_EQ(e.at("count"), 2 * ticks_per_run) << e;
+    for (const char* key : {"p50_ns", "p99_ns", "p99_9_ns", "max_ns", "misses"}) {
+      EXPECT_TRUE(e.at(key).is_number_integer()) << key;
+    }
   }
-  EXPECT_EQ(count(json, "{\"ticks\": " + std::to_string(ticks_per_run) + ","), 2);
-  EXPECT_EQ(count(json, "\"recovered\": true"), 2);
+  const nlohmann::json& per_run = json.at("per_run");
+  ASSERT_EQ(per_run.size(), 2u);
+  for (const nlohmann::json& run : per_run) {
+    EXPECT_EQ(run.at("ticks"), ticks_per_run);
+    EXPECT_EQ(run.at("recovered"), true);
+  }
   // The by-phase counts add up to the ticks.
   std::int64_t by_phase = 0;
-  const std::regex phase_row("\"phase\": \"[a-z_]+\", \"update\": \\{\"count\": ([0-9]+)");
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), phase_row);
-       it != std::sregex_iterator(); ++it) {
-    by_phase += std::stoll((*it)[1].str());
+  for (const nlohmann::json& p : json.at("by_phase")) {
+    EXPECT_TRUE(p.at("phase").is_string());
+    EXPECT_EQ(p.at("update").at("count"), p.at("host_cycle").at("count"));
+    by_phase += p.at("update").at("count").get<std::int64_t>();
   }
   EXPECT_EQ(by_phase, static_cast<std::int64_t>(2 * ticks_per_run));
-  // JSON's own brackets balance (hand-written JSON).
-  EXPECT_EQ(count(json, "{"), count(json, "}"));
-  EXPECT_EQ(count(json, "["), count(json, "]"));
   std::filesystem::remove(json_path);
 }
 

@@ -38,3 +38,6 @@ if(TARGET crane_startup_test)
   target_compile_definitions(crane_startup_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
+
+# The reports' JSON writer: control characters, NaN and infinities, invalid UTF-8, key order.
+icub_add_test(json_report_test SOURCES json_report_test.cpp DEPS icub_json_report LABELS unit)
