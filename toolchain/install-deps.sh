@@ -15,6 +15,7 @@ PACKAGES=(
   # Libraries
   libeigen3-dev        # model/, control/ (header-only)
   liburdfdom-dev       # model/gen: URDF reduction and code generation (host, build time)
+  libssl-dev           # model/gen: the source URDF's SHA-256 (libcrypto)
   liborocos-kdl-dev    # oracle: KDL dynamics
   libkdl-parser-dev    # oracle: URDF -> KDL tree
   libmujoco-dev        # oracle: MuJoCo kinematics and dynamics

@@ -1,5 +1,5 @@
-// SHA-256 (FIPS 180-4) of a byte string, as lowercase hex. Self-contained so the generator needs
-// no crypto library; used only to record which URDF a model was generated from.
+// SHA-256 of a byte string, as lowercase hex, through libcrypto (OpenSSL); used only to record
+// which URDF a model was generated from.
 #pragma once
 
 #include <string>
