@@ -16,7 +16,7 @@ bool load(const std::string& path, const char* command, firmware_if::Topology& t
     t = path.empty() ? firmware_if::default_topology() : firmware_if::load_topology(path);
     return true;
   } catch (const std::exception& e) {
-    err << "icub-sil " << command << ": error: " << e.what() << "\n";
+    err << "icub-controller " << command << ": error: " << e.what() << "\n";
     return false;
   }
 }
@@ -76,6 +76,7 @@ int run_interfaces(const InterfacesCommandOptions& o, std::ostream& out, std::os
   firmware_if::Topology topology;
   if (!load(o.topology_path, "interfaces", topology, err)) return 2;
   for (const firmware_if::BusConfig& b : topology.buses) {
+    if (b.transport != firmware_if::BusTransport::kSocketCan) continue;  // nothing to bring up
     out << b.interface << " " << static_cast<long long>(b.bitrate_bps) << "\n";
   }
   return 0;

@@ -1,5 +1,6 @@
 # hil/runtime/: what runs on the control PC. No simulator, no simulated boards, no fault
 # injection (tests/architecture checks the includes).
+icub_install_headers()
 
 # The real-time runner's primitives, independent of the controller: the activate-time thread
 # set-up, the absolute-time schedule and its overrun policy, the telemetry ring and logger thread
@@ -25,3 +26,13 @@ icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
 # How the reports write JSON (json_report.hpp): nlohmann::json, header-only.
 find_package(nlohmann_json 3 REQUIRED)
 icub_add_library(icub_json_report INTERFACE DEPS nlohmann_json::nlohmann_json)
+
+# The link to a supervisor on the same host (an operator's panel, the SIL plant): its time grid
+# and requests in, the controller's status out, through POSIX shared memory.
+icub_add_library(icub_hil_supervisor SOURCES supervisor_link.cpp DEPS icub_hil_realtime_runner)
+
+# The data directory of the programs (plot tools, scenarios, topologies) at run time: installed
+# next to the program, or the source tree of the build tree it runs from (data_dir.hpp).
+icub_add_library(icub_hil_data_dir SOURCES data_dir.cpp)
+target_compile_definitions(icub_hil_data_dir PRIVATE
+  ICUB_DATADIR_FROM_BINDIR="${ICUB_DATADIR_FROM_BINDIR}")

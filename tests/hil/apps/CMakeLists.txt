@@ -1,12 +1,12 @@
 # tests/hil/apps: the tests of hil/apps/. Label sim: seconds of simulated time, release only.
 
-# `icub-sil robot` up to its first frame: root refused, pre-flight errors, file errors, no CAN.
+# `icub-controller run` up to its first frame: root refused, pre-flight errors, file errors, no CAN.
 if(TARGET icub_hil_robot_command)
   icub_add_test(robot_command_test SOURCES robot_command_test.cpp DEPS icub_hil_robot_command
                 LABELS unit)
 endif()
 
-# `icub-sil bus-load` through its library function: the default topology passes (exit 0), a
+# `icub-controller bus-load` through its library function: the default topology passes (exit 0), a
 # topology above the limit is refused (1), a bad file names itself (2), the JSON report.
 if(TARGET icub_hil_bus_load_command)
   icub_add_test(bus_load_command_test SOURCES bus_load_command_test.cpp
@@ -19,5 +19,25 @@ if(TARGET icub_hil_preflight_command)
   icub_add_test(preflight_command_test SOURCES preflight_command_test.cpp
                 DEPS icub_hil_preflight_command LABELS unit)
   icub_add_test(systemd_units_test SOURCES systemd_units_test.cpp LABELS unit)
-  target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The units as the control PC's install writes them (prefix /usr/local).
+  block()
+    set(PREFIX /usr/local)
+    set(BINDIR bin)
+    set(HELPERDIR libexec/icub_push_recovery)
+    set(DOCDIR share/doc/icub_push_recovery)
+    set(OUT "${CMAKE_CURRENT_BINARY_DIR}/units")
+    include("${PROJECT_SOURCE_DIR}/toolchain/systemd/configure_units.cmake")
+  endblock()
+  target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             ICUB_UNITS_DIR="${CMAKE_CURRENT_BINARY_DIR}/units")
+endif()
+
+# icub-controller links no simulator, simulated boards, fault injection or experiments (its
+# symbols), and its help offers no simulation option.
+find_program(ICUB_NM nm)
+if(TARGET icub-controller AND ICUB_NM)
+  add_test(NAME apps.controller_program_has_no_simulation
+           COMMAND ${CMAKE_COMMAND} -DNM=${ICUB_NM} -DEXE=$<TARGET_FILE:icub-controller>
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/controller_program.cmake)
+  set_tests_properties(apps.controller_program_has_no_simulation PROPERTIES LABELS unit)
 endif()

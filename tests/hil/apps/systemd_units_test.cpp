@@ -1,7 +1,7 @@
-// The deployment files (toolchain/systemd/*.service, toolchain/can-up.sh,
-// toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze verify` when it exists,
-// `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh --dry-run on a fake sysfs
-// tree with a stand-in icub-sil.
+// The deployment files (toolchain/systemd/*.service.in as written for the prefix /usr/local,
+// toolchain/can-up.sh, toolchain/install-control-pc.sh): the units' key lines, `systemd-analyze
+// verify` when it exists, `bash -n` (and shellcheck when it exists) on the scripts, and can-up.sh
+// --dry-run on a fake sysfs tree with a stand-in icub-controller.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 const fs::path kToolchain = fs::path(ICUB_SOURCE_DIR) / "toolchain";
+const fs::path kUnits = ICUB_UNITS_DIR;
 
 std::string read(const fs::path& p) {
   std::ifstream f(p);
@@ -53,7 +54,7 @@ bool has_line(const std::string& text, const std::string& line) {
 }
 
 TEST(SystemdUnits, ControllerKeyLines) {
-  const std::string unit = read(kToolchain / "systemd/icub-controller.service");
+  const std::string unit = read(kUnits / "icub-controller.service");
   for (const char* line : {
            "Requires=icub-can-up.service",
            "After=icub-can-up.service",
@@ -65,7 +66,7 @@ TEST(SystemdUnits, ControllerKeyLines) {
            "LimitRTPRIO=99",
            "LimitMEMLOCK=infinity",
            "EnvironmentFile=/etc/icub/controller.env",
-           "ExecStart=/usr/bin/taskset --cpu-list ${ICUB_CPUS} /usr/local/bin/icub-sil robot "
+           "ExecStart=/usr/bin/taskset --cpu-list ${ICUB_CPUS} /usr/local/bin/icub-controller run "
            "--topology ${ICUB_TOPOLOGY} $ICUB_ROBOT_ARGS",
            "ProtectSystem=strict",
            "ReadWritePaths=/var/log/icub",
@@ -82,18 +83,32 @@ TEST(SystemdUnits, ControllerKeyLines) {
 }
 
 TEST(SystemdUnits, CanUpKeyLines) {
-  const std::string unit = read(kToolchain / "systemd/icub-can-up.service");
+  const std::string unit = read(kUnits / "icub-can-up.service");
   for (const char* line : {
            "Type=oneshot",
            "RemainAfterExit=yes",
            "User=root",
            "Before=icub-controller.service",
-           "ExecStart=/usr/local/lib/icub/can-up.sh ${ICUB_TOPOLOGY}",
-           "ExecStop=/usr/local/lib/icub/can-up.sh --down ${ICUB_TOPOLOGY}",
+           "ExecStart=/usr/local/libexec/icub_push_recovery/can-up.sh ${ICUB_TOPOLOGY}",
+           "ExecStop=/usr/local/libexec/icub_push_recovery/can-up.sh --down ${ICUB_TOPOLOGY}",
            "CapabilityBoundingSet=CAP_NET_ADMIN",
+           "Environment=ICUB_CONTROLLER=/usr/local/bin/icub-controller",
            "WantedBy=multi-user.target",
        }) {
     EXPECT_TRUE(has_line(unit, line)) << line;
+  }
+}
+
+// Every path of the units comes from the install prefix: none is written in the templates.
+TEST(SystemdUnits, PathsFromThePrefix) {
+  for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
+    const std::string in = read(kToolchain / "systemd" / (std::string(name) + ".in"));
+    ASSERT_FALSE(in.empty()) << name;
+    EXPECT_EQ(in.find("/usr/local"), std::string::npos) << name;
+    EXPECT_TRUE(has_line(read(kUnits / name),
+                         "Documentation=file:/usr/local/share/doc/icub_push_recovery/docs/"
+                         "DEPLOYMENT.md"))
+        << name;
   }
 }
 
@@ -107,8 +122,9 @@ TEST(SystemdUnits, SystemdAnalyzeVerify) {
   std::ofstream(fake) << "#!/bin/sh\nexit 0\n";
   fs::permissions(fake, fs::perms::owner_all);
   for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
-    std::string text = read(kToolchain / "systemd" / name);
-    for (const std::string exe : {"/usr/local/bin/icub-sil", "/usr/local/lib/icub/can-up.sh"}) {
+    std::string text = read(kUnits / name);
+    for (const std::string exe :
+         {"/usr/local/bin/icub-controller", "/usr/local/libexec/icub_push_recovery/can-up.sh"}) {
       for (std::size_t at; (at = text.find(exe)) != std::string::npos;) {
         text.replace(at, exe.size(), fake.string());
       }
@@ -142,14 +158,14 @@ TEST(Scripts, Shellcheck) {
 class CanUpDryRun : public ::testing::Test {
  protected:
   CanUpDryRun() : sysfs_("can_up") {
-    sil_ = fs::path(sysfs_.root()) / "icub-sil";
+    sil_ = fs::path(sysfs_.root()) / "icub-controller";
     std::ofstream(sil_) << "#!/bin/sh\n[ \"$1\" = interfaces ] || exit 3\n"
                            "[ -z \"$2\" ] || { echo \"$2:3:5: bitrate_bps: bad\" >&2; exit 2; }\n"
                            "echo 'can0 1000000'\necho 'vcan0 500000'\n";
     fs::permissions(sil_, fs::perms::owner_all);
   }
   Shell run(const std::string& args) {
-    return sh("ICUB_SIL='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
+    return sh("ICUB_CONTROLLER='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
               (kToolchain / "can-up.sh").string() + "' --dry-run " + args);
   }
   icub::hil::testing::FakeSysfs sysfs_;
@@ -197,7 +213,7 @@ TEST_F(CanUpDryRun, ClearErrors) {
   EXPECT_NE(r.output.find("vcan0 is not a CAN interface (link type 1"), std::string::npos)
       << r.output;
 
-  r = run("robot.yaml");  // the stand-in rejects any file, as icub-sil does a bad one
+  r = run("robot.yaml");  // the stand-in rejects any file, as icub-controller does a bad one
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.output.find("robot.yaml:3:5: bitrate_bps: bad"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("interfaces robot.yaml' failed"), std::string::npos) << r.output;
