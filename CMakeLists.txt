@@ -53,7 +53,7 @@ endif()
 # model's source, authors and licence, the control PC's units and bring-up script; then the
 # package of every library above.
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
-install(FILES docs/ARCHITECTURE.md docs/DEPLOYMENT.md docs/FAULTS.md
+install(FILES docs/design.md docs/decisions.md docs/results.md docs/DEPLOYMENT.md docs/FAULTS.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs COMPONENT runtime)
 install(FILES firmware_if/PROTOCOL.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/firmware_if
         COMPONENT runtime)

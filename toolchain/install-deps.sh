@@ -8,19 +8,21 @@
 #   --check   only report what is missing; exit 1 if anything is.
 set -euo pipefail
 
-# One list for the whole project; later milestones' needs are listed here too.
+# One list for the whole project.
 PACKAGES=(
   # Build
-  build-essential cmake ninja-build g++ file
+  build-essential cmake ninja-build g++ file git   # git: the hygiene check scans the files under git
   # Libraries
   libeigen3-dev        # model/, control/ (header-only)
   liburdfdom-dev       # model/gen: URDF reduction and code generation (host, build time)
+  libssl-dev           # model/gen: the source URDF's SHA-256 (libcrypto)
   liborocos-kdl-dev    # oracle: KDL dynamics
   libkdl-parser-dev    # oracle: URDF -> KDL tree
   libmujoco-dev        # oracle: MuJoCo kinematics and dynamics
   libtinyxml2-dev      # oracle: URDF text edits for MuJoCo and KDL
   libcli11-dev         # command-line parsing of the executables
   libyaml-cpp-dev      # configuration files
+  nlohmann-json3-dev   # the JSON reports (bus load, timing, fault matrix)
   # Tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev valgrind
   # Cross-compilation of the embedded libraries
@@ -29,7 +31,7 @@ PACKAGES=(
   python3 python3-numpy python3-matplotlib python3-cvxopt
   # Sanitizers and fuzzing with clang
   clang-14 libclang-rt-14-dev
-  # vcan virtual machine harness (later milestones)
+  # vcan virtual machine harness (tests/vcan/)
   qemu-system-x86 busybox-static can-utils
 )
 

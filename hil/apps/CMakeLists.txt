@@ -4,7 +4,8 @@ icub_install_headers(EXCLUDE model_summary.hpp)  # model_summary: icub-sil's own
 # The programs' --version line (the generated icub_version.hpp).
 icub_add_library(icub_hil_program_version SOURCES program_version.cpp DEPS icub_version)
 
-icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp DEPS icub_firmware_if)
+icub_add_library(icub_hil_bus_load_command SOURCES bus_load_command.cpp
+                 DEPS icub_firmware_if icub_json_report)
 
 # The `preflight` and `interfaces` commands (docs/DEPLOYMENT.md).
 icub_add_library(icub_hil_preflight_command SOURCES preflight_command.cpp DEPS icub_hil_preflight)

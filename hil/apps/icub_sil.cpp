@@ -1,23 +1,33 @@
-// icub-sil: everything simulated. Without a subcommand it prints its help; the robot's own program
-// is icub-controller (hil/apps/icub_controller.cpp), which SIL modes 2 and 3 start.
-//   icub-sil push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step] [--push-j0 F |
-//            --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100] [--mass-spread S]
-//            [--transport can|direct] [--startup standing|crane] [--candump FILE] [--csv FILE]
-//            [--plot FILE.png] [--quiet]   SIL mode 1 (hil/experiments/push_recovery_command.hpp)
-//   icub-sil push-sweep [options]          (hil/experiments/push_sweep_command.hpp)
-//   icub-sil balance [options]             (hil/experiments/balance_command.hpp)
-//   icub-sil sim SCENARIO.yaml [--csv out.csv] [--duration S] [--every N] [--precision D] [--quiet]
-//   icub-sil model-summary
-//   icub-sil timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock]
-//            [--quiet]                     (hil/experiments/timing_command.hpp)
-//   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet] [--list]
-//                                          (hil/experiments/fault_matrix.hpp)
-//   icub-sil sil [EXPERIMENT.yaml] [--mode paced|vcan|lockstep] [--session NAME] [--topology F]
-//            [--keep-interfaces] [--read-at MS] [--time-scale S] [--strict-latency]
-//            [--start-delay S] [--max-duration S] [--csv FILE] [--candump FILE] [--plant-csv FILE]
-//            [--timeout S] [--quiet]       SIL modes 2-4 (hil/sil/sil_modes.hpp)
-//   icub-sil sil-plant | sil-controller [the same options]
+// icub-sil: the simulation program; without a subcommand it prints its help. Its main experiment
+// is `icub-sil push-recovery`, the paper's push in software-in-the-loop over CAN (SIL mode 1,
+// lockstep, hil/sil/can_loop.hpp: two feet -> one foot on the left -> a push on the chest toward
+// the right 1.35 s later -> a step chosen by the capture point -> rest on two feet). The robot's
+// commands (run, preflight, interfaces, bus-load) are icub-controller's
+// (hil/apps/icub_controller.cpp), which SIL modes 2 and 3 start. `--help` on each subcommand gives
+// its options:
 //   icub-sil --version
+//   push-recovery [EXPERIMENT.yaml] [--model flip|lip] [--no-step]
+//        [--push-j0 F | --push-impulse NS] [--step-time S] [--seed N] [--rate 1000|100]
+//        [--mass-spread S] [--mass-seed N] [--transport can|direct] [--startup standing|crane]
+//        [--candump FILE] [--csv FILE] [--plot FILE.png] [--quiet]
+//                                                        (hil/experiments/push_recovery_command.hpp)
+//   push-sweep [EXPERIMENT.yaml] [--directions ...] [--step-times ...] [--resolution NS]
+//        [--csv FILE] [--plot FILE.png] [--quiet]        (hil/experiments/push_sweep_command.hpp)
+//   balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F] [--push-at S]
+//        [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE] [--every N]
+//        [--precision D] [--plot FILE.png] [--quiet]     (hil/experiments/balance_command.hpp)
+//   sim SCENARIO.yaml [--csv FILE] [--duration S] [--every N] [--precision D] [--quiet]
+//                                                        (hil/experiments/sim_command.hpp)
+//   model-summary                                        (hil/apps/model_summary.hpp)
+//   faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet] [--list]
+//                                                        (hil/experiments/fault_matrix.hpp)
+//   timing [EXPERIMENT.yaml] [--repeat N] [--json FILE] [--realtime] [--no-clock] [--quiet]
+//                                                        (hil/experiments/timing_command.hpp)
+//   sil [EXPERIMENT.yaml] [--mode paced|vcan|lockstep] [--session NAME] [--topology FILE]
+//        [--keep-interfaces] [--read-at MS] [--time-scale S] [--strict-latency] [--start-delay S]
+//        [--max-duration S] [--csv FILE] [--candump FILE] [--plant-csv FILE] [--timeout S]
+//        [--quiet]
+//   sil-plant | sil-controller [the same options]       (SIL modes 2-4, hil/sil/sil_modes.hpp)
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -127,8 +137,8 @@ int main(int argc, char** argv) {
   bool push_quiet = false;
   auto* push = app.add_subcommand(
       "push-recovery",
-      "The paper's push experiment: one foot, a push on the chest, a step (over the virtual CAN "
-      "buses in lockstep by default; --transport direct without CAN)");
+      "The paper's push experiment: one foot, a push on the chest, a step (over CAN, SIL mode 1, "
+      "by default; --transport direct: in process, no CAN)");
   add_push_recovery_options(*push, push_options, push_quiet);
 
   icub::hil::PushSweepOptions sweep_options;

@@ -23,6 +23,10 @@ icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
 icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
                  DEPS icub_firmware_if icub_can_netlink)
 
+# How the reports write JSON (json_report.hpp): nlohmann::json, header-only.
+find_package(nlohmann_json 3 REQUIRED)
+icub_add_library(icub_json_report INTERFACE DEPS nlohmann_json::nlohmann_json)
+
 # The link to a supervisor on the same host (an operator's panel, the SIL plant): its time grid
 # and requests in, the controller's status out, through POSIX shared memory.
 icub_add_library(icub_hil_supervisor SOURCES supervisor_link.cpp DEPS icub_hil_realtime_runner)

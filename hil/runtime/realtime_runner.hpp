@@ -54,7 +54,7 @@ struct RunnerConfig {
   // refuses it otherwise.
   double time_scale = 1.0;
   RealtimeConfig realtime;
-  OverrunConfig overrun;              // kStrict on the robot, kLenient on shared machines
+  OverrunConfig overrun;              // kStrict on the robot, kLenient in SIL
   double duration_s = 0.0;            // > 0: stop (safe stop) after this long
   bool supported = false;             // the robot is held: the shut-down may idle the boards
   double exit_holding_after_s = 5.0;  // in position hold without support, then return

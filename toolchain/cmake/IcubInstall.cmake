@@ -150,6 +150,9 @@ function(icub_install_package)
   if(TARGET icub_hil_runtime)
     string(APPEND ICUB_PACKAGE_DEPENDENCIES "\nfind_dependency(Threads)")
   endif()
+  if(TARGET icub_json_report)
+    string(APPEND ICUB_PACKAGE_DEPENDENCIES "\nfind_dependency(nlohmann_json 3)")
+  endif()
   install(EXPORT ${ICUB_PACKAGE_NAME}_targets NAMESPACE icub::
           FILE ${ICUB_PACKAGE_NAME}Targets.cmake DESTINATION "${ICUB_INSTALL_CMAKEDIR}"
           COMPONENT development)

@@ -39,6 +39,9 @@ if(TARGET crane_startup_test)
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
 
+# The reports' JSON writer: control characters, NaN and infinities, invalid UTF-8, key order.
+icub_add_test(json_report_test SOURCES json_report_test.cpp DEPS icub_json_report LABELS unit)
+
 # The supervisor link: grid, requests and status across two processes; refusals.
 icub_add_test(supervisor_link_test SOURCES supervisor_link_test.cpp DEPS icub_hil_supervisor
               LABELS unit)
