@@ -15,6 +15,7 @@
 #include <limits>
 
 #include "control/qp_solver.hpp"
+#include "control/config_fields.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/spatial.hpp"
 
@@ -35,6 +36,47 @@ struct ContactParameters {
   double regularisation_force = 1e-4;
   double regularisation_moment = 1e-3;
 };
+
+// Cross-field rules (Controller's constructor): the sequence's CoM target and the step's margins
+// inside cop_rectangle.
+template <class V>
+void visit(V& v, ContactParameters& c) {
+  using namespace config;
+  v.number("friction_coefficient", c.friction_coefficient, "the contacts' Coulomb friction",
+           positive());
+  v.number("torsional_coefficient", c.torsional_coefficient, "m, |tau_z| <= this * f_z",
+           positive());
+  v.number("min_normal_force_N", c.min_normal_force_N, "N, a loaded foot's least normal force",
+           non_negative());
+  v.section("cop_rectangle", c.cop_rectangle);
+  v.number("weight_linear", c.weight_linear, "1/N^2, the momentum-rate error's linear weight",
+           positive());
+  v.number("weight_angular", c.weight_angular,
+           "1/(N m)^2, the momentum-rate error's angular weight", positive());
+  v.number("regularisation_force", c.regularisation_force,
+           "the regulariser on each foot's force components", positive());
+  v.number("regularisation_moment", c.regularisation_moment,
+           "the regulariser on each foot's moment components", positive());
+}
+
+}  // namespace icub::control
+
+// In model's namespace, where argument-dependent lookup finds it.
+namespace icub::model {
+
+// The CoP bounds in the sole frame (x forward, y left) around the sole origin.
+template <class V>
+void visit(V& v, FootRectangle& r) {
+  using namespace config;
+  v.number("x_min", r.x_min, "m, heel side", negative());
+  v.number("x_max", r.x_max, "m, toe side", positive());
+  v.number("y_min", r.y_min, "m, right side", negative());
+  v.number("y_max", r.y_max, "m, left side", positive());
+}
+
+}  // namespace icub::model
+
+namespace icub::control {
 
 // One foot's contact this tick: its contact frame in world and its normal-force bounds.
 struct FootContact {

@@ -59,110 +59,44 @@ model::Vec3 rotation_error(const model::Mat3& R_a, const model::Mat3& R_b) noexc
   return aa.angle() * aa.axis();
 }
 
-void require(bool ok, const char* field, const char* expected) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("ControllerConfig.") + field + ": expected " +
-                                expected);
-  }
-}
+using config::require;
 
-bool finite_nonneg(double x) noexcept { return std::isfinite(x) && x >= 0.0; }
-bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
-
-// Configure-time checks; the estimator checks its own section.
+// Configure-time checks: every field's rule (control/controller_config.hpp's field lists), then
+// the rules that relate fields. Messages name the fields as the configuration files do.
 void validate(const ControllerConfig& c) {
-  require(finite_pos(c.period_s), "period_s", "> 0 (s)");
-  require(finite_nonneg(c.gain_ramp_s) && c.gain_ramp_s <= 600.0, "gain_ramp_s",
-          "in [0, 600] (s; 0: no ramp)");
-  require(std::abs(c.period_s - c.estimator.period_s) < 1e-12, "estimator.period_s",
-          "equal to period_s");
-  const ContactParameters& p = c.contact;
-  require(finite_pos(p.friction_coefficient), "contact.friction_coefficient", "> 0");
-  require(finite_pos(p.torsional_coefficient), "contact.torsional_coefficient", "> 0 (m)");
-  require(finite_nonneg(p.min_normal_force_N), "contact.min_normal_force_N", ">= 0 (N)");
-  const model::FootRectangle& r = p.cop_rectangle;
-  require(std::isfinite(r.x_min) && std::isfinite(r.x_max) && r.x_min < 0.0 && r.x_max > 0.0,
-          "contact.cop_rectangle.x_min/x_max", "x_min < 0 < x_max (m, around the sole origin)");
-  require(std::isfinite(r.y_min) && std::isfinite(r.y_max) && r.y_min < 0.0 && r.y_max > 0.0,
-          "contact.cop_rectangle.y_min/y_max", "y_min < 0 < y_max (m, around the sole origin)");
-  require(finite_pos(p.weight_linear) && finite_pos(p.weight_angular), "contact.weight_*", "> 0");
-  require(finite_pos(p.regularisation_force) && finite_pos(p.regularisation_moment),
-          "contact.regularisation_*", "> 0 (the Hessian must be positive definite)");
-  const MomentumGains& m = c.momentum;
-  require(
-      finite_nonneg(m.com_kp_1ps2) && finite_nonneg(m.com_kd_1ps) && finite_nonneg(m.com_ki_1ps3),
-      "momentum.com_*", ">= 0");
-  require(finite_nonneg(m.angular_kd_1ps) && finite_nonneg(m.angular_ki_1ps2) &&
-              finite_nonneg(m.base_orientation_kp_Nmprad) &&
-              finite_nonneg(m.base_orientation_kp_two_feet_Nmprad),
-          "momentum.angular_* / base_orientation_*", ">= 0");
-  require(finite_nonneg(c.postural.kp_1ps2) && finite_nonneg(c.postural.kd_1ps), "postural.k*",
-          ">= 0");
-  require(finite_pos(c.postural.weight_legs) && finite_pos(c.postural.weight_upper_body),
-          "postural.weight_*", "> 0");
-  require(finite_nonneg(c.contact_feedback.kp_1ps2) && finite_nonneg(c.contact_feedback.kd_1ps),
-          "contact_feedback.k*", ">= 0");
-  require(finite_nonneg(c.swing.kp_1ps2) && finite_nonneg(c.swing.kd_1ps), "swing.k*", ">= 0");
-  require(finite_nonneg(c.friction.viscous_fraction) && c.friction.viscous_fraction <= 1.0,
-          "friction.viscous_fraction", "in [0, 1]");
+  config::check_fields("controller", c);
+  require(std::abs(c.period_s - c.estimator.period_s) < 1e-12, "controller.estimator.period_s",
+          "equal to controller.period_s");
+  const model::FootRectangle& r = c.contact.cop_rectangle;
   const SequenceConfig& q = c.sequence;
-  require(finite_pos(q.shift_duration_s) && finite_pos(q.unload_duration_s) &&
-              finite_pos(q.lift_duration_s),
-          "sequence.*_duration_s", "> 0 (s)");
-  require(std::isfinite(q.lift_height_m) && q.lift_height_m >= 0.0 && q.lift_height_m < 0.3,
-          "sequence.lift_height_m", "in [0, 0.3) (m)");
-  require(std::isfinite(q.com_lowering_m) && q.com_lowering_m >= 0.0 && q.com_lowering_m < 0.15,
-          "sequence.com_lowering_m", "in [0, 0.15) (m)");
-  require(std::isfinite(q.com_target_x_m) && std::isfinite(q.com_target_y_m) &&
-              q.com_target_x_m > r.x_min && q.com_target_x_m < r.x_max &&
-              q.com_target_y_m > r.y_min && q.com_target_y_m < r.y_max,
-          "sequence.com_target_*", "inside contact.cop_rectangle (m)");
+  require(q.com_target_x_m > r.x_min && q.com_target_x_m < r.x_max,
+          "controller.sequence.com_target_x_m",
+          "inside controller.contact.cop_rectangle's x_min, x_max (m)");
+  require(q.com_target_y_m > r.y_min && q.com_target_y_m < r.y_max,
+          "controller.sequence.com_target_y_m",
+          "inside controller.contact.cop_rectangle's y_min, y_max (m)");
   const StepConfig& st = c.step;
-  require(std::isfinite(st.min_swing_fraction) && st.min_swing_fraction > 0.0 &&
-              st.min_swing_fraction < 1.0,
-          "step.min_swing_fraction", "in (0, 1)");
-  require(finite_nonneg(st.cop_margin_m) && 2.0 * st.cop_margin_m < r.x_max - r.x_min &&
-              2.0 * st.cop_margin_m < r.y_max - r.y_min,
-          "step.cop_margin_m", ">= 0 and less than half of contact.cop_rectangle's sides (m)");
-  require(finite_nonneg(st.capture_lead_s), "step.capture_lead_s", ">= 0 (s)");
-  require(finite_nonneg(st.trigger_angular_momentum_gain), "step.trigger_angular_momentum_gain",
-          ">= 0");
-  require(finite_nonneg(st.max_late_s), "step.max_late_s", ">= 0 (s)");
-  require(finite_nonneg(st.stance_toe_inset_m) &&
-              st.stance_toe_inset_m + 2.0 * st.cop_margin_m < r.x_max - r.x_min,
-          "step.stance_toe_inset_m", ">= 0 and leaving the rectangle more than 2 cop_margin_m (m)");
-  require(finite_nonneg(st.stance_outer_widen_m), "step.stance_outer_widen_m", ">= 0 (m)");
-  require(finite_nonneg(st.touchdown_capture_s) && st.touchdown_capture_s < st.recentre_duration_s,
-          "step.touchdown_capture_s", ">= 0 and < step.recentre_duration_s (s)");
-  require(finite_pos(st.load_duration_s), "step.load_duration_s", "> 0 (s)");
-  require(finite_pos(st.recentre_duration_s), "step.recentre_duration_s", "> 0 (s)");
-  require(finite_nonneg(st.kinematic_touchdown_height_m) && st.kinematic_touchdown_height_m < 0.05,
-          "step.kinematic_touchdown_height_m", "in [0, 0.05) (m)");
+  require(2.0 * st.cop_margin_m < r.x_max - r.x_min && 2.0 * st.cop_margin_m < r.y_max - r.y_min,
+          "controller.step.cop_margin_m",
+          "less than half of controller.contact.cop_rectangle's sides (m)");
+  require(st.stance_toe_inset_m + 2.0 * st.cop_margin_m < r.x_max - r.x_min,
+          "controller.step.stance_toe_inset_m",
+          "leaving the rectangle more than 2 controller.step.cop_margin_m (m)");
+  require(st.touchdown_capture_s < st.recentre_duration_s, "controller.step.touchdown_capture_s",
+          "< controller.step.recentre_duration_s (s)");
   const SwingConfig& sw = st.swing;
-  require(std::isfinite(sw.step_time_s) && sw.step_time_s >= 0.1 && sw.step_time_s <= 2.0,
-          "step.swing.step_time_s", "in [0.1, 2] (s)");
-  require(std::isfinite(sw.swing_height_m) && sw.swing_height_m >= 0.0 && sw.swing_height_m < 0.2,
-          "step.swing.swing_height_m", "in [0, 0.2) (m)");
-  require(finite_nonneg(sw.freeze_before_landing_s) && sw.freeze_before_landing_s < sw.step_time_s,
-          "step.swing.freeze_before_landing_s", ">= 0 and < step_time_s (s)");
-  require(finite_nonneg(sw.late_descent_mps), "step.swing.late_descent_mps", ">= 0 (m/s)");
+  require(sw.freeze_before_landing_s < sw.step_time_s,
+          "controller.step.swing.freeze_before_landing_s",
+          "< controller.step.swing.step_time_s (s)");
   const StepLimits& sl = st.limits;
-  require(finite_pos(sl.max_step_length_m) && finite_nonneg(sl.min_step_length_m) &&
-              finite_nonneg(sl.min_feet_distance_m) &&
-              std::max(sl.min_step_length_m, sl.min_feet_distance_m) < sl.max_step_length_m,
-          "step.limits.*_m", ">= 0, the minimum distances below max_step_length_m (m)");
-  require(std::isfinite(sl.min_lateral_offset_m) && sl.min_lateral_offset_m <= sl.max_step_length_m,
-          "step.limits.min_lateral_offset_m", "finite and <= max_step_length_m (m)");
-  require(finite_pos(sl.max_forward_m) && finite_pos(sl.max_backward_m),
-          "step.limits.max_forward_m / max_backward_m", "> 0 (m)");
-  const SafetyConfig& f = c.safety;
-  require(finite_nonneg(f.hold_kp_Nmprad) && finite_nonneg(f.hold_kd_Nmsprad), "safety.hold_k*",
-          ">= 0");
-  require(f.max_failed_ticks >= 0 && f.max_invalid_input_ticks >= 0, "safety.max_*_ticks", ">= 0");
-  require(finite_pos(f.min_com_height_m) && finite_pos(f.max_tilt_rad),
-          "safety.min_com_height_m "
-          "/ max_tilt_rad",
-          "> 0");
+  require(sl.min_step_length_m < sl.max_step_length_m, "controller.step.limits.min_step_length_m",
+          "< controller.step.limits.max_step_length_m (m)");
+  require(sl.min_feet_distance_m < sl.max_step_length_m,
+          "controller.step.limits.min_feet_distance_m",
+          "< controller.step.limits.max_step_length_m (m)");
+  require(sl.min_lateral_offset_m <= sl.max_step_length_m,
+          "controller.step.limits.min_lateral_offset_m",
+          "<= controller.step.limits.max_step_length_m (m)");
 }
 
 // Gains times the ramp's scale s (ControllerConfig::gain_ramp_s). Each gain times s, so that

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "control/capture_point.hpp"
+#include "control/config_fields.hpp"
 #include "control/contact_wrench_problem.hpp"
 #include "control/estimator.hpp"
 #include "control/foot_placement.hpp"
@@ -186,6 +187,155 @@ struct ControllerConfig {
   StepConfig step;
   SafetyConfig safety;
 };
+
+// The field lists (control/config_fields.hpp). Rules relating fields stay in Controller's
+// constructor (control/controller.cpp), which names them the same way.
+
+template <class V>
+void visit(V& v, MomentumGains& c) {
+  using namespace config;
+  v.number("com_kp_1ps2", c.com_kp_1ps2, "1/s^2 (times the mass), the CoM's stiffness",
+           non_negative());
+  v.number("com_kd_1ps", c.com_kd_1ps, "1/s (times the mass), the CoM's damping", non_negative());
+  v.number("com_ki_1ps3", c.com_ki_1ps3, "1/s^3 (times the mass), the CoM's integral",
+           non_negative());
+  v.number("angular_kd_1ps", c.angular_kd_1ps, "1/s, damping on the angular momentum",
+           non_negative());
+  v.number("base_orientation_kp_Nmprad", c.base_orientation_kp_Nmprad,
+           "N m/rad, stiffness on the base orientation error on one foot", non_negative());
+  v.number("base_orientation_kp_two_feet_Nmprad", c.base_orientation_kp_two_feet_Nmprad,
+           "N m/rad, the same on two feet", non_negative());
+  v.number("angular_ki_1ps2", c.angular_ki_1ps2, "1/s^2, on the angular momentum's integral",
+           non_negative());
+}
+
+template <class V>
+void visit(V& v, PosturalGains& c) {
+  using namespace config;
+  v.number("kp_1ps2", c.kp_1ps2, "1/s^2, the postural task's stiffness", non_negative());
+  v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
+  v.number("weight_legs", c.weight_legs, "the torque problem's weight of the leg joints",
+           positive());
+  v.number("weight_upper_body", c.weight_upper_body, "the same for the torso and arms",
+           positive());
+}
+
+template <class V>
+void visit(V& v, ContactFeedbackGains& c) {
+  using namespace config;
+  v.number("kp_1ps2", c.kp_1ps2, "1/s^2, a sole in contact back to lying flat", non_negative());
+  v.number("kd_1ps", c.kd_1ps, "1/s, damping of its velocity", non_negative());
+}
+
+template <class V>
+void visit(V& v, FrictionCompensation& c) {
+  using namespace config;
+  v.number("viscous_fraction", c.viscous_fraction,
+           "the fraction of the legs' viscous friction fed forward", closed(0.0, 1.0));
+}
+
+template <class V>
+void visit(V& v, SwingGains& c) {
+  using namespace config;
+  v.number("kp_1ps2", c.kp_1ps2, "1/s^2, the swing sole's stiffness", non_negative());
+  v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
+}
+
+template <class V>
+void visit(V& v, SequenceConfig& c) {
+  using namespace config;
+  v.number("shift_duration_s", c.shift_duration_s, "s, the CoM moves over the left foot",
+           positive());
+  v.number("unload_duration_s", c.unload_duration_s, "s, the right foot's load ramps to zero",
+           positive());
+  v.number("lift_duration_s", c.lift_duration_s, "s, the right foot rises", positive());
+  v.number("lift_height_m", c.lift_height_m, "m, how high", closed_open(0.0, 0.3));
+  v.number("com_target_x_m", c.com_target_x_m,
+           "m, the CoM's target in the left sole frame, x (inside contact.cop_rectangle)",
+           finite());
+  v.number("com_target_y_m", c.com_target_y_m, "m, y (inside contact.cop_rectangle)", finite());
+  v.number("com_lowering_m", c.com_lowering_m, "m, the CoM goes down by this on the way",
+           closed_open(0.0, 0.15));
+}
+
+template <class V>
+void visit(V& v, StepConfig& c) {
+  using namespace config;
+  v.flag("enabled", c.enabled, "step when the ICP leaves the foot (false: balance alone)");
+  v.choice("model", c.model, {{"lip", PlacementModel::kLip}, {"flip", PlacementModel::kFlip}},
+           "the placement model: lip (eq. 7, at the trigger) or flip (eq. 8, every tick)");
+  v.section("trigger", c.trigger);
+  v.section("limits", c.limits);
+  v.section("swing", c.swing);
+  v.number("min_swing_fraction", c.min_swing_fraction,
+           "contact before this fraction of the step time is a stumble", open(0.0, 1.0));
+  v.number("cop_margin_m", c.cop_margin_m,
+           "m, the stance CoP this far inside the control rectangle during the swing",
+           non_negative());
+  v.number("stance_toe_inset_m", c.stance_toe_inset_m,
+           "m, the stance sole's toe bound this far further in during the swing", non_negative());
+  v.number("stance_outer_widen_m", c.stance_outer_widen_m,
+           "m, its outer bound this far further out", non_negative());
+  v.flag("steer_icp_to_swing_side", c.steer_icp_to_swing_side,
+         "the CoP on the outer edge while the no-crossing line clamps the target");
+  v.number("capture_lead_s", c.capture_lead_s,
+           "s, the capture point is predicted this long after the planned touchdown",
+           non_negative());
+  v.number("trigger_angular_momentum_gain", c.trigger_angular_momentum_gain,
+           "the trigger watches the ICP plus this times the angular momentum's equivalent "
+           "(0: the ICP alone)",
+           non_negative());
+  v.number("max_late_s", c.max_late_s, "s, no touchdown by T + this: safe stop", non_negative());
+  v.number("kinematic_touchdown_height_m", c.kinematic_touchdown_height_m,
+           "m, touchdown from kinematics (the swing F/T unusable) at this sole height",
+           closed_open(0.0, 0.05));
+  v.number("load_duration_s", c.load_duration_s, "s, the landed foot's load bound ramps up",
+           positive());
+  v.number("recentre_duration_s", c.recentre_duration_s,
+           "s, the CoM goes to the middle of the feet over this", positive());
+  v.number("touchdown_capture_s", c.touchdown_capture_s,
+           "s, the CoM comes to rest over the touchdown ICP first (< recentre_duration_s)",
+           non_negative());
+  v.flag("posture_from_ik", c.posture_from_ik, "the legs' postural references from IK");
+  v.flag("com_from_ik_filter", c.com_from_ik_filter,
+         "at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM");
+  v.number("com_filter_duration_s", c.com_filter_duration_s, "s, that filter's 90% time",
+           positive());
+}
+
+template <class V>
+void visit(V& v, SafetyConfig& c) {
+  using namespace config;
+  v.number("hold_kp_Nmprad", c.hold_kp_Nmprad, "N m/rad, the safe stop's position hold",
+           non_negative());
+  v.number("hold_kd_Nmsprad", c.hold_kd_Nmsprad, "N m s/rad, its damping", non_negative());
+  v.integer("max_failed_ticks", c.max_failed_ticks,
+            "ticks, consecutive QP or torque failures before the safe stop", at_least(0));
+  v.integer("max_invalid_input_ticks", c.max_invalid_input_ticks,
+            "ticks, a joint or the IMU invalid or stale this long is ridden through",
+            at_least(0));
+  v.number("min_com_height_m", c.min_com_height_m, "m, the CoM below this: fall", positive());
+  v.number("max_tilt_rad", c.max_tilt_rad, "rad, base tilt beyond this: fall", positive());
+}
+
+template <class V>
+void visit(V& v, ControllerConfig& c) {
+  using namespace config;
+  v.number("period_s", c.period_s, "s, the control period (the topology's rate)", positive());
+  v.number("gain_ramp_s", c.gain_ramp_s,
+           "s, the feedback gains ramp from 0 over this from activation (0: off)",
+           closed(0.0, 600.0));
+  v.section("estimator", c.estimator);
+  v.section("contact", c.contact);
+  v.section("momentum", c.momentum);
+  v.section("postural", c.postural);
+  v.section("contact_feedback", c.contact_feedback);
+  v.section("swing", c.swing);
+  v.section("friction", c.friction);
+  v.section("sequence", c.sequence);
+  v.section("step", c.step);
+  v.section("safety", c.safety);
+}
 
 // The 100 Hz profile (the paper's controller rate; DESIGN.md section 3): the same gains, every
 // period 10 ms. Tested in closed loop with the simulator at 100 Hz (tests/control/balance_test).

@@ -22,11 +22,7 @@ namespace {
 constexpr std::array<model::Frame, 2> kFtFrames = {model::Frame::kLeftFootFt,
                                                    model::Frame::kRightFootFt};
 
-void require(bool ok, const char* field, const char* expected) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("EstimatorConfig.") + field + ": expected " + expected);
-  }
-}
+using config::require;
 
 double wrap_angle(double a) noexcept { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -60,32 +56,15 @@ Eigen::Quaterniond rot_z(double angle) noexcept {
 Estimator::Estimator(const model::Model& model, const EstimatorConfig& config)
     : model_(model), config_(config) {
   const EstimatorConfig& c = config;
-  require(std::isfinite(c.period_s) && c.period_s > 0.0, "period_s", "> 0 (s)");
-  require(std::isfinite(c.joint_velocity_cutoff_hz) && c.joint_velocity_cutoff_hz > 0.0 &&
-              c.joint_velocity_cutoff_hz < 0.5 / c.period_s,
-          "joint_velocity_cutoff_hz", "> 0 and below the Nyquist frequency 0.5 / period_s (Hz)");
-  require(std::isfinite(c.gyro_bias_window_s) && c.gyro_bias_window_s >= c.period_s,
-          "gyro_bias_window_s", ">= period_s (s)");
-  require(std::isfinite(c.orientation_time_constant_s) && c.orientation_time_constant_s > 0.0,
-          "orientation_time_constant_s", "> 0 (s)");
-  require(std::isfinite(c.contact_off_N) && c.contact_off_N > 0.0, "contact_off_N", "> 0 (N)");
-  require(std::isfinite(c.contact_on_N) && c.contact_on_N > c.contact_off_N, "contact_on_N",
-          "> contact_off_N (N)");
-  require(
-      c.initial_heading_foot == model::Foot::kLeft || c.initial_heading_foot == model::Foot::kRight,
-      "initial_heading_foot", "model::Foot::kLeft or kRight");
-  require(c.initial_xy_m.allFinite(), "initial_xy_m", "finite x, y (m)");
-  require(std::isfinite(c.initial_yaw_rad), "initial_yaw_rad", "a finite angle (rad)");
-  require(std::isfinite(c.max_stale_s) && c.max_stale_s > 0.0, "max_stale_s", "> 0 (s)");
-  require(std::isfinite(c.joint_limit_margin_rad) && c.joint_limit_margin_rad >= 0.0,
-          "joint_limit_margin_rad", ">= 0 (rad)");
-  require(std::isfinite(c.max_joint_speed_radps) && c.max_joint_speed_radps > 0.0,
-          "max_joint_speed_radps", "> 0 (rad/s)");
-  require(std::isfinite(c.quaternion_norm_tolerance) && c.quaternion_norm_tolerance > 0.0 &&
-              c.quaternion_norm_tolerance < 0.5,
-          "quaternion_norm_tolerance", "in (0, 0.5)");
-  require(std::isfinite(c.min_com_height_m) && c.min_com_height_m > 0.0, "min_com_height_m",
-          "> 0 (m)");
+  // Messages name the fields as the configuration files do (controller.estimator.*).
+  config::check_fields("controller.estimator", c);
+  require(c.joint_velocity_cutoff_hz < 0.5 / c.period_s,
+          "controller.estimator.joint_velocity_cutoff_hz",
+          "below the Nyquist frequency 0.5 / controller.estimator.period_s (Hz)");
+  require(c.gyro_bias_window_s >= c.period_s, "controller.estimator.gyro_bias_window_s",
+          ">= controller.estimator.period_s (s)");
+  require(c.contact_on_N > c.contact_off_N, "controller.estimator.contact_on_N",
+          "> controller.estimator.contact_off_N (N)");
   if (!(model.gravity_W.z() < 0.0) || !model.gravity_W.allFinite()) {
     throw std::invalid_argument("model.gravity_W: expected a finite vector with z < 0 (z up)");
   }

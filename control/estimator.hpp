@@ -63,6 +63,7 @@
 #include <array>
 #include <cstdint>
 
+#include "control/config_fields.hpp"
 #include "control/ft_calibration.hpp"
 #include "control/sensor_state.hpp"
 #include "model/data.hpp"
@@ -101,6 +102,42 @@ struct EstimatorConfig {
   double quaternion_norm_tolerance = 0.01;  // | |q| - 1 | above this: invalid IMU sample
   double min_com_height_m = 0.05;           // z0 floor for omega0, m
 };
+
+// Cross-field rules (Estimator's constructor): joint_velocity_cutoff_hz below 0.5 / period_s,
+// gyro_bias_window_s >= period_s, contact_on_N > contact_off_N.
+template <class V>
+void visit(V& v, EstimatorConfig& c) {
+  using namespace config;
+  v.number("period_s", c.period_s, "s, the tick period (the controller's period_s)", positive());
+  v.number("joint_velocity_cutoff_hz", c.joint_velocity_cutoff_hz,
+           "Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s)",
+           positive());
+  v.number("gyro_bias_window_s", c.gyro_bias_window_s,
+           "s, standing-still averaging of the gyro bias and heading at start (>= period_s)",
+           positive());
+  v.number("orientation_time_constant_s", c.orientation_time_constant_s,
+           "s, the complementary filter's pull of the base orientation to the IMU", positive());
+  v.number("contact_on_N", c.contact_on_N,
+           "N, a foot's normal force above this turns its contact on (> contact_off_N)",
+           positive());
+  v.number("contact_off_N", c.contact_off_N, "N, below this the contact turns off", positive());
+  v.choice("initial_heading_foot", c.initial_heading_foot,
+           {{"left", model::Foot::kLeft}, {"right", model::Foot::kRight}},
+           "the sole whose heading is initial_yaw_rad at start");
+  v.numbers("initial_xy_m", c.initial_xy_m,
+            "m, world x, y of the midpoint of the two sole origins at start", finite());
+  v.number("initial_yaw_rad", c.initial_yaw_rad, "rad, that sole's heading at start", finite());
+  v.flag("angular_velocity_from_contacts", c.angular_velocity_from_contacts,
+         "base angular velocity from the contacts (true) or the gyro (false)");
+  v.number("max_stale_s", c.max_stale_s, "s, sources older than this are stale", positive());
+  v.number("joint_limit_margin_rad", c.joint_limit_margin_rad,
+           "rad, joint positions beyond the model's limits by more are invalid", non_negative());
+  v.number("max_joint_speed_radps", c.max_joint_speed_radps,
+           "rad/s, joint speeds above this are invalid", positive());
+  v.number("quaternion_norm_tolerance", c.quaternion_norm_tolerance,
+           "| |q| - 1 | above this: the IMU sample is invalid", open(0.0, 0.5));
+  v.number("min_com_height_m", c.min_com_height_m, "m, z0 floor for omega0", positive());
+}
 
 struct FootEstimate {
   // Contact wrench the ground exerts on the foot, world axes, moment about the contact point

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "control/capture_point.hpp"
+#include "control/config_fields.hpp"
 #include "model/foot_geometry.hpp"
 
 namespace icub::control {
@@ -40,6 +41,26 @@ struct StepLimits {
   double max_forward_m = 0.2;
   double max_backward_m = 0.2;
 };
+
+// Cross-field rules (Controller's constructor): max(min_step_length_m, min_feet_distance_m) <
+// max_step_length_m, min_lateral_offset_m <= max_step_length_m.
+template <class V>
+void visit(V& v, StepLimits& c) {
+  using namespace config;
+  v.number("max_step_length_m", c.max_step_length_m, "m, largest distance from the stance foot",
+           positive());
+  v.number("min_step_length_m", c.min_step_length_m, "m, smallest distance from the stance foot",
+           non_negative());
+  v.number("min_feet_distance_m", c.min_feet_distance_m,
+           "m, the feet's smallest centre-to-centre distance", non_negative());
+  v.number("min_lateral_offset_m", c.min_lateral_offset_m,
+           "m, the swing foot stays this far on its own side of the stance foot (may be < 0)",
+           finite());
+  v.flag("allow_crossing", c.allow_crossing, "ignore min_lateral_offset_m");
+  v.number("max_forward_m", c.max_forward_m, "m, the leg's reach forward of the stance point",
+           positive());
+  v.number("max_backward_m", c.max_backward_m, "m, the leg's reach backward", positive());
+}
 
 // A clamped step target.
 struct StepTarget {

@@ -22,15 +22,6 @@ constexpr std::array<model::Frame, 2> kFtFrames = {model::Frame::kLeftFootFt,
 constexpr std::array<const char*, 2> kFtSensorNames = {"l_foot_ft_sensor", "r_foot_ft_sensor"};
 constexpr std::array<const char*, 2> kFootNames = {"left", "right"};
 
-void require(bool ok, const char* field, const char* expected) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("FtCalibrationConfig.") + field + ": expected " +
-                                expected);
-  }
-}
-
-bool finite_pos(double x) noexcept { return std::isfinite(x) && x > 0.0; }
-
 bool fresh(const SourceStatus& s, double max_age) noexcept {
   return s.valid && s.age_s <= max_age;  // false for a NaN age
 }
@@ -90,19 +81,8 @@ void FtCalibrator::Stats<N>::add(const Eigen::Matrix<double, N, 1>& x, int n) no
 FtCalibrator::FtCalibrator(const model::Model& model, const FtCalibrationConfig& config)
     : model_(model), config_(config) {
   const FtCalibrationConfig& c = config;
-  require(c.samples >= 10, "samples", ">= 10 (ticks)");
-  require(finite_pos(c.max_stale_s), "max_stale_s", "> 0 (s)");
-  require(finite_pos(c.quaternion_norm_tolerance) && c.quaternion_norm_tolerance < 0.5,
-          "quaternion_norm_tolerance", "in (0, 0.5)");
-  require(finite_pos(c.max_force_std_N), "max_force_std_N", "> 0 (N)");
-  require(finite_pos(c.max_torque_std_Nm), "max_torque_std_Nm", "> 0 (N m)");
-  require(finite_pos(c.max_tilt_std_rad), "max_tilt_std_rad", "> 0 (rad)");
-  require(finite_pos(c.max_gyro_rms_radps), "max_gyro_rms_radps", "> 0 (rad/s)");
-  require(finite_pos(c.max_joint_velocity_rms_radps), "max_joint_velocity_rms_radps",
-          "> 0 (rad/s)");
-  require(finite_pos(c.max_joint_range_rad), "max_joint_range_rad", "> 0 (rad)");
-  require(finite_pos(c.max_offset_force_N), "max_offset_force_N", "> 0 (N)");
-  require(finite_pos(c.max_offset_torque_Nm), "max_offset_torque_Nm", "> 0 (N m)");
+  // Named as the configuration files do (the crane start-up's calibration).
+  config::check_fields("startup.crane.calibration", c);
   if (!model.gravity_W.allFinite() || !(model.gravity_W.norm() > 0.0)) {
     throw std::invalid_argument("model.gravity_W: expected a finite, non-zero vector (m/s^2)");
   }

@@ -29,6 +29,7 @@
 #include <array>
 
 #include "control/sensor_state.hpp"
+#include "control/config_fields.hpp"
 #include "model/data.hpp"
 #include "model/foot_geometry.hpp"
 
@@ -90,6 +91,32 @@ struct FtCalibrationConfig {
   double max_offset_force_N = 50.0;   // |offset force|, N
   double max_offset_torque_Nm = 5.0;  // |offset torque|, N m
 };
+
+template <class V>
+void visit(V& v, FtCalibrationConfig& c) {
+  using namespace config;
+  v.integer("samples", c.samples, "ticks averaged", at_least(10));
+  v.number("max_stale_s", c.max_stale_s, "s, a source older than this in any sample refuses",
+           positive());
+  v.number("quaternion_norm_tolerance", c.quaternion_norm_tolerance,
+           "| |q| - 1 | above this: the IMU sample is invalid", open(0.0, 0.5));
+  v.number("max_force_std_N", c.max_force_std_N,
+           "N, standard deviation per axis of each foot's force", positive());
+  v.number("max_torque_std_Nm", c.max_torque_std_Nm,
+           "N m, standard deviation per axis of each foot's torque", positive());
+  v.number("max_tilt_std_rad", c.max_tilt_std_rad,
+           "rad, standard deviation per axis of the IMU's gravity direction", positive());
+  v.number("max_gyro_rms_radps", c.max_gyro_rms_radps, "rad/s, RMS of |angular velocity|",
+           positive());
+  v.number("max_joint_velocity_rms_radps", c.max_joint_velocity_rms_radps,
+           "rad/s, RMS of each joint's velocity", positive());
+  v.number("max_joint_range_rad", c.max_joint_range_rad, "rad, each joint's max - min position",
+           positive());
+  v.number("max_offset_force_N", c.max_offset_force_N,
+           "N, |offset force| of a free foot (more: the foot touches something)", positive());
+  v.number("max_offset_torque_Nm", c.max_offset_torque_Nm, "N m, |offset torque| of a free foot",
+           positive());
+}
 
 enum class FtCalibrationStatus {
   kCollecting,     // the window is not full yet

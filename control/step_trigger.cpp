@@ -15,13 +15,6 @@ bool rectangle_valid(const model::FootRectangle& r) noexcept {
          std::isfinite(r.y_max) && r.x_max > r.x_min && r.y_max > r.y_min;
 }
 
-void require(bool ok, const char* field, const char* expected) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("StepTriggerConfig::") + field + ": expected " +
-                                expected);
-  }
-}
-
 }  // namespace
 
 SupportGeometry support_geometry(const model::FootRectangle& rectangle_sole,
@@ -58,11 +51,8 @@ SupportGeometry support_geometry(const model::FootRectangle& rectangle_sole,
 }
 
 StepTrigger::StepTrigger(const StepTriggerConfig& config) : config_(config) {
-  require(std::isfinite(config.margin_m) && config.margin_m >= 0.0, "margin_m",
-          "a finite length >= 0 (m)");
-  require(std::isfinite(config.hysteresis_m) && config.hysteresis_m >= 0.0, "hysteresis_m",
-          "a finite length >= 0 (m)");
-  require(config.min_ticks >= 1, "min_ticks", "a tick count >= 1");
+  // Named as the configuration files do (a controller's trigger).
+  config::check_fields("controller.step.trigger", config);
 }
 
 void StepTrigger::reset() noexcept {

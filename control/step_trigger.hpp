@@ -25,6 +25,7 @@
 #pragma once
 
 #include "control/capture_point.hpp"
+#include "control/config_fields.hpp"
 #include "model/foot_geometry.hpp"
 
 namespace icub::control {
@@ -53,6 +54,17 @@ struct StepTriggerConfig {
   double hysteresis_m = 0.004;  // a request is withdrawn below margin_m - hysteresis_m, m (>= 0)
   int min_ticks = 3;            // consecutive ticks above margin_m before firing (>= 1)
 };
+
+template <class V>
+void visit(V& v, StepTriggerConfig& c) {
+  using namespace config;
+  v.number("margin_m", c.margin_m, "m, the ICP's excess beyond the rectangle's edge that fires",
+           non_negative());
+  v.number("hysteresis_m", c.hysteresis_m,
+           "m, a request is withdrawn below margin_m - hysteresis_m", non_negative());
+  v.integer("min_ticks", c.min_ticks, "ticks, consecutive ticks above margin_m before firing",
+            at_least(1));
+}
 
 // The debounced, hysteretic trigger. update() once per tick in single support; reset() when the
 // phase changes (a new stance foot, double support).

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include "control/config_fields.hpp"
 
 namespace icub::control {
 
@@ -24,6 +25,20 @@ struct SwingConfig {
   double freeze_before_landing_s = 0.08;  // the target is held over the last part
   double late_descent_mps = 0.05;         // downward speed after T until touchdown
 };
+
+// Cross-field rule (Controller's constructor): freeze_before_landing_s < step_time_s.
+template <class V>
+void visit(V& v, SwingConfig& c) {
+  using namespace config;
+  v.number("step_time_s", c.step_time_s, "s, T: lift-off to planned touchdown", closed(0.1, 2.0));
+  v.number("swing_height_m", c.swing_height_m, "m, apex above the line start -> target",
+           closed_open(0.0, 0.2));
+  v.number("freeze_before_landing_s", c.freeze_before_landing_s,
+           "s, the target is held over the last part of the swing (< step_time_s)",
+           non_negative());
+  v.number("late_descent_mps", c.late_descent_mps, "m/s, downward speed after T until touchdown",
+           non_negative());
+}
 
 struct SwingSample {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // m

@@ -67,21 +67,8 @@ RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport*
                                   topology_.buses[i].name + "'");
     }
   }
-  if (!(startup.reply_timeout_s > 0.0) || startup.attempts < 1 ||
-      !(startup.streams_timeout_s > 0.0)) {
-    throw std::invalid_argument(
-        "RobotInterface: StartupConfig needs reply_timeout_s > 0, attempts >= 1, "
-        "streams_timeout_s > 0");
-  }
-  if (startup.joint_mode != ControlMode::kTorque && startup.joint_mode != ControlMode::kPosition) {
-    throw std::invalid_argument(
-        "RobotInterface: StartupConfig.joint_mode: expected torque or position, got " +
-        std::string(control_mode_name(startup.joint_mode)));
-  }
-  if (startup.min_protocol_minor < 0 || startup.min_protocol_minor > 255) {
-    throw std::invalid_argument(
-        "RobotInterface: StartupConfig.min_protocol_minor: expected 0..255");
-  }
+  // Named as the robot configuration file does (startup.interface.*).
+  config::check_fields("startup.interface", startup);
   const PlausibilityConfig& p = plausibility;
   auto require = [](bool ok, const char* field, const char* expected) {
     if (!ok) {

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "control/command.hpp"
+#include "control/config_fields.hpp"
 #include "control/sensor_state.hpp"
 #include "firmware_if/protocol.hpp"
 #include "firmware_if/topology.hpp"
@@ -50,6 +51,21 @@ struct StartupConfig {
   // The lowest protocol minor version every board must speak (POSITION_MOVE needs 1.1).
   int min_protocol_minor = 0;
 };
+
+template <class V>
+void visit(V& v, StartupConfig& c) {
+  using namespace config;
+  v.number("reply_timeout_s", c.reply_timeout_s, "s, per request", positive());
+  v.integer("attempts", c.attempts, "requests per stage before the sequence fails", at_least(1));
+  v.number("streams_timeout_s", c.streams_timeout_s,
+           "s, after CONTROLLER_RUN every board's periodic frames must be seen", positive());
+  v.choice("joint_mode", c.joint_mode,
+           {{"torque", ControlMode::kTorque}, {"position", ControlMode::kPosition}},
+           "the joint boards' mode when the start-up is done (the crane start-up: position)");
+  v.integer("min_protocol_minor", c.min_protocol_minor,
+            "the lowest protocol minor version every board must speak (the crane start-up: 1)",
+            at_least(0, 255));
+}
 
 // Offsets subtracted from a foot F/T's readings (sensor frame; the crane start-up's calibration).
 struct FtOffset {

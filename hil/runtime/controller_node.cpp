@@ -17,35 +17,18 @@ firmware_if::StartupConfig startup_for(const ControllerNodeConfig& node) {
   return s;
 }
 
-void validate(const CraneStartupConfig& c) {
-  auto require = [](bool ok, const char* field, const char* expected) {
-    if (!ok) {
-      throw std::invalid_argument(std::string("ControllerNodeConfig.crane.") + field +
-                                  ": expected " + expected);
-    }
-  };
+}  // namespace
+
+void check_crane_startup_config(const CraneStartupConfig& c) {
   if (!c.enabled) return;
-  require(c.home_rad.allFinite(), "home_rad", "finite joint angles (rad)");
-  require(std::isfinite(c.homing_speed_radps) && c.homing_speed_radps > 0.0 &&
-              c.homing_speed_radps <= 2.0,
-          "homing_speed_radps", "in (0, 2] rad/s");
-  require(std::isfinite(c.homing_tolerance_rad) && c.homing_tolerance_rad > 0.0,
-          "homing_tolerance_rad", "> 0 (rad)");
-  require(std::isfinite(c.still_radps) && c.still_radps > 0.0, "still_radps", "> 0 (rad/s)");
-  require(std::isfinite(c.homing_settle_s) && c.homing_settle_s >= 0.0, "homing_settle_s",
-          ">= 0 (s)");
-  require(std::isfinite(c.homing_timeout_s) && c.homing_timeout_s > c.homing_settle_s,
-          "homing_timeout_s", "> homing_settle_s (s)");
-  require(std::isfinite(c.ground_load_fraction) && c.ground_load_fraction > 0.0 &&
-              c.ground_load_fraction <= 1.0,
-          "ground_load_fraction", "in (0, 1]");
-  require(std::isfinite(c.still_gyro_radps) && c.still_gyro_radps > 0.0, "still_gyro_radps",
-          "> 0 (rad/s)");
-  require(std::isfinite(c.ground_settle_s) && c.ground_settle_s >= 0.0, "ground_settle_s",
-          ">= 0 (s)");
-  require(std::isfinite(c.ground_timeout_s) && c.ground_timeout_s > c.ground_settle_s,
-          "ground_timeout_s", "> ground_settle_s (s)");
+  config::check_fields("startup.crane", c);
+  config::require(c.homing_timeout_s > c.homing_settle_s, "startup.crane.homing_timeout_s",
+                  "> startup.crane.homing_settle_s (s)");
+  config::require(c.ground_timeout_s > c.ground_settle_s, "startup.crane.ground_timeout_s",
+                  "> startup.crane.ground_settle_s (s)");
 }
+
+namespace {
 
 }  // namespace
 
@@ -98,7 +81,7 @@ ControllerNode::ControllerNode(const firmware_if::Topology& topology,
       config_(node),
       calibrator_(model, node.crane.calibration),
       weight_N_(model.total_mass_kg * model.gravity_W.norm()) {
-  validate(node.crane);
+  check_crane_startup_config(node.crane);
 }
 
 void ControllerNode::enter(NodeState s, double now_s) noexcept {

@@ -34,6 +34,7 @@
 #include <span>
 
 #include "control/command.hpp"
+#include "control/config_fields.hpp"
 #include "control/controller.hpp"
 #include "control/ft_calibration.hpp"
 #include "control/sensor_state.hpp"
@@ -80,6 +81,33 @@ struct CraneStartupConfig {
   double ground_timeout_s = 300.0;  // the operator has this long to lower the crane
 };
 
+// Cross-field rules (ControllerNode's constructor): homing_timeout_s > homing_settle_s,
+// ground_timeout_s > ground_settle_s.
+template <class V>
+void visit(V& v, CraneStartupConfig& c) {
+  using namespace config;
+  v.flag("enabled", c.enabled,
+         "the crane start-up (homing, F/T calibration, lowering); false: straight to torque mode");
+  v.numbers("home_rad", c.home_rad, "rad, the homing target in the model's joint order", finite());
+  v.number("homing_speed_radps", c.homing_speed_radps, "rad/s, POSITION_MOVE's reference speed",
+           open_closed(0.0, 2.0));
+  v.number("homing_tolerance_rad", c.homing_tolerance_rad, "rad, every joint within this of home",
+           positive());
+  v.number("still_radps", c.still_radps, "rad/s, and slower than this", positive());
+  v.number("homing_settle_s", c.homing_settle_s, "s, for this long", non_negative());
+  v.number("homing_timeout_s", c.homing_timeout_s, "s, from the start of homing (> homing_settle_s)",
+           positive());
+  v.section("calibration", c.calibration);
+  v.number("ground_load_fraction", c.ground_load_fraction,
+           "the feet carry this fraction of the weight: on the ground",
+           open_closed(0.0, 1.0));
+  v.number("still_gyro_radps", c.still_gyro_radps, "rad/s, the IMU's angular speed below this",
+           positive());
+  v.number("ground_settle_s", c.ground_settle_s, "s, for this long", non_negative());
+  v.number("ground_timeout_s", c.ground_timeout_s,
+           "s, the operator has this long to lower the crane (> ground_settle_s)", positive());
+}
+
 struct ControllerNodeConfig {
   // With the crane start-up the node sets joint_mode position and min_protocol_minor 1.
   firmware_if::StartupConfig startup;
@@ -88,6 +116,20 @@ struct ControllerNodeConfig {
   // the controller's damping first, so the hold takes a still posture.
   double safe_stop_damping_s = 0.5;
 };
+
+// The rules of every field and the ones relating them, when enabled; throws std::invalid_argument
+// naming the field as the robot configuration file does ("startup.crane.homing_timeout_s").
+void check_crane_startup_config(const CraneStartupConfig& c);
+
+// The robot configuration file's startup: section (hil/runtime/robot_config.hpp).
+template <class V>
+void visit(V& v, ControllerNodeConfig& c) {
+  using namespace config;
+  v.section("interface", c.startup);
+  v.section("crane", c.crane);
+  v.number("safe_stop_damping_s", c.safe_stop_damping_s,
+           "s, damping before the boards are switched to position hold", non_negative());
+}
 
 // Why the node left kRunning (first cause only).
 enum class StopCause : std::uint8_t { kNone, kRequested, kControllerFault, kStartupFault };

@@ -26,6 +26,8 @@
 
 #include <cstdint>
 
+#include "control/config_fields.hpp"
+
 namespace icub::hil {
 
 enum class OverrunPolicy { kLenient, kStrict };
@@ -37,6 +39,19 @@ struct OverrunConfig {
   // both policies, a fault under kStrict); 0: no hard deadline.
   std::int64_t hard_deadline_ns = 0;
 };
+
+template <class V>
+void visit(V& v, OverrunConfig& c) {
+  using namespace config;
+  v.choice("policy", c.policy,
+           {{"lenient", OverrunPolicy::kLenient}, {"strict", OverrunPolicy::kStrict}},
+           "strict: overruns past the limits are a fault (the robot); lenient: count and skip");
+  v.integer("max_consecutive_overruns", c.max_consecutive_overruns,
+            "strict: this many overruns in a row are tolerated", at_least(0));
+  v.integer("hard_deadline_ns", c.hard_deadline_ns,
+            "ns, a tick ending later than this after its release is a deadline miss (0: none)",
+            at_least(0, 1'000'000'000LL));
+}
 
 enum class ScheduleFault { kNone, kConsecutiveOverruns, kHardDeadline };
 const char* describe(ScheduleFault fault) noexcept;

@@ -13,8 +13,11 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <iosfwd>
 #include <string>
+
+#include "control/config_fields.hpp"
 
 namespace icub::hil {
 
@@ -28,6 +31,21 @@ struct RealtimeConfig {
   int cpu = -1;           // pin the thread to this CPU; -1: leave the affinity alone
   bool required = false;  // a refused step throws instead of warning
 };
+
+template <class V>
+void visit(V& v, RealtimeConfig& c) {
+  using namespace config;
+  v.flag("lock_memory", c.lock_memory, "mlockall(MCL_CURRENT | MCL_FUTURE)");
+  v.integer("prefault_stack_bytes", c.prefault_stack_bytes, "bytes of stack touched once (0: none)",
+            at_least(0, 1LL << 30));
+  v.integer("prefault_heap_bytes", c.prefault_heap_bytes,
+            "bytes of heap made resident up front (0: none)", at_least(0, 1LL << 34));
+  v.integer("priority", c.priority, "SCHED_FIFO priority (0: leave the scheduler alone)",
+            at_least(0, 99));
+  v.integer("cpu", c.cpu, "pin the control thread to this CPU (-1: leave the affinity alone)",
+            at_least(-1, 4095));
+  v.flag("required", c.required, "a refused real-time step is an error instead of a warning");
+}
 
 enum class StepStatus {
   kNotRequested,  // the configuration asked for nothing

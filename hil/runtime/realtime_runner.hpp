@@ -61,6 +61,25 @@ struct RunnerConfig {
   RunnerHook* hook = nullptr;         // around each period's node.cycle() (must outlive run())
 };
 
+// The robot configuration file's runner: section (hil/runtime/robot_config.hpp). Not in the file:
+// the period (the controller's period_s), the start time, the progress stream and the hook.
+template <class V>
+void visit(V& v, RunnerConfig& c) {
+  using namespace config;
+  v.section("realtime", c.realtime);
+  v.section("overrun", c.overrun);
+  v.number("duration_s", c.duration_s, "s, > 0: safe stop after this long (0: until stopped)",
+           non_negative());
+  v.flag("supported", c.supported, "the robot is held: the shut-down may idle the boards");
+  v.number("exit_holding_after_s", c.exit_holding_after_s,
+           "s, in position hold without support this long, then return", non_negative());
+  v.flag("handle_signals", c.handle_signals, "SIGINT/SIGTERM -> safe stop");
+  v.text("csv_path", c.csv_path, "the state log (CSV; \"\": none)");
+  v.integer("csv_every", c.csv_every, "a state record every this many periods", at_least(1));
+  v.text("candump_path", c.candump_path,
+         "the frames the host sent and received (candump -l; \"\": none)");
+}
+
 // One state record (the CSV's row): what the period did and the controller's estimate.
 struct RunnerRecord {
   double time_s = 0.0;

@@ -1,7 +1,8 @@
 # Fails when a folder includes one it must not depend on, when model/ or control/ use
 # dynamic-size Eigen types, or when firmware_if/ or sim/ carry simulated boards or fault injection
 # (they live in hil/sil/). firmware_if/ may include the controller's two I/O contract headers
-# (plain data: control/sensor_state.hpp, control/command.hpp) and nothing else of control/; sim/
+# (plain data: control/sensor_state.hpp, control/command.hpp) and the configuration field lists'
+# vocabulary (control/config_fields.hpp, standard library only) and nothing else of control/; sim/
 # may include the configuration files' YAML reader (firmware_if/yaml_reader.hpp) only.
 set(rules
   "control:firmware_if|sim|hil|tests"
@@ -19,7 +20,8 @@ foreach(rule ${rules})
   foreach(f ${files})
     file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"](${forbidden})/")
     foreach(l ${lines})
-      if(folder STREQUAL "firmware_if" AND l MATCHES "control/(sensor_state|command)\\.hpp")
+      if(folder STREQUAL "firmware_if" AND
+         l MATCHES "control/(sensor_state|command|config_fields)\\.hpp")
         continue()
       endif()
       if(folder STREQUAL "sim" AND l MATCHES "firmware_if/yaml_reader\\.hpp")

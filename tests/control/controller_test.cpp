@@ -213,16 +213,16 @@ TEST(Controller, ConfigErrorsNameTheField) {
   };
   ControllerConfig c;
   c.contact.friction_coefficient = -1.0;
-  EXPECT_NE(message_of(c).find("ControllerConfig.contact.friction_coefficient"), std::string::npos);
+  EXPECT_NE(message_of(c).find("controller.contact.friction_coefficient"), std::string::npos);
   c = ControllerConfig{};
   c.sequence.shift_duration_s = 0.0;
-  EXPECT_NE(message_of(c).find("sequence.*_duration_s"), std::string::npos);
+  EXPECT_NE(message_of(c).find("controller.sequence.shift_duration_s"), std::string::npos);
   c = ControllerConfig{};
   c.sequence.com_target_y_m = 0.05;
-  EXPECT_NE(message_of(c).find("sequence.com_target_*"), std::string::npos);
+  EXPECT_NE(message_of(c).find("controller.sequence.com_target_y_m"), std::string::npos);
   c = ControllerConfig{};
   c.estimator.contact_on_N = 1.0;  // below contact_off_N: the estimator's own check
-  EXPECT_NE(message_of(c).find("EstimatorConfig."), std::string::npos);
+  EXPECT_NE(message_of(c).find("controller.estimator.contact_on_N"), std::string::npos);
   c = ControllerConfig{};
   c.step.min_swing_fraction = 1.5;
   EXPECT_NE(message_of(c).find("step.min_swing_fraction"), std::string::npos);
@@ -368,7 +368,7 @@ TEST(ControllerGainRamp, InvalidRampNamesTheField) {
       Controller controller(model::icub_model(), c);
       ADD_FAILURE() << "gain_ramp_s " << bad << " accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("ControllerConfig.gain_ramp_s"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("controller.gain_ramp_s"), std::string::npos)
           << e.what();
     }
   }

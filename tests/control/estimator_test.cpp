@@ -779,7 +779,7 @@ TEST(Estimator, InvalidConfigNamesTheField) {
       const Estimator est(model::icub_model(), config);
       ADD_FAILURE() << c.field << ": accepted";
     } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string("EstimatorConfig.") + c.field),
+      EXPECT_NE(std::string(e.what()).find(std::string("controller.estimator.") + c.field),
                 std::string::npos)
           << e.what();
     }

@@ -391,13 +391,13 @@ TEST(FtCalibrator, ConfigErrorsNameTheField) {
   };
   FtCalibrationConfig c;
   c.samples = 0;
-  EXPECT_NE(message_of(c).find("FtCalibrationConfig.samples"), std::string::npos);
+  EXPECT_NE(message_of(c).find("startup.crane.calibration.samples"), std::string::npos);
   c = FtCalibrationConfig{};
   c.max_offset_force_N = std::nan("");
-  EXPECT_NE(message_of(c).find("FtCalibrationConfig.max_offset_force_N"), std::string::npos);
+  EXPECT_NE(message_of(c).find("startup.crane.calibration.max_offset_force_N"), std::string::npos);
   c = FtCalibrationConfig{};
   c.max_tilt_std_rad = -1.0;
-  EXPECT_NE(message_of(c).find("FtCalibrationConfig.max_tilt_std_rad"), std::string::npos);
+  EXPECT_NE(message_of(c).find("startup.crane.calibration.max_tilt_std_rad"), std::string::npos);
   EXPECT_EQ(message_of(FtCalibrationConfig{}), "");
 }
 
