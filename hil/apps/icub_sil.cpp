@@ -23,7 +23,9 @@
 //            [--quiet]                                        (hil/experiments/timing_command.hpp)
 //   icub-sil faults [SCENARIO.yaml ...] [--experiment FILE] [--json FILE] [--quiet]
 //            (hil/experiments/fault_matrix.hpp)
-//   icub-sil robot [--topology FILE] [--allow-root] [--skip-preflight] [--priority P] [--cpu N]
+//   icub-sil print-config [--config FILE]                  (hil/apps/print_config_command.hpp)
+//   icub-sil robot [--config FILE] [--topology FILE] [--allow-root] [--skip-preflight]
+//            [--priority P] [--cpu N]
 //            [--require-realtime] [--lenient] [--max-overruns N] [--deadline-ms D]
 //            [--duration S] [--supported] [--csv FILE] [--csv-every N] [--candump FILE]
 //            [--quiet]                                        (hil/apps/robot_command.hpp)
@@ -42,6 +44,7 @@
 #include "hil/experiments/fault_matrix.hpp"
 #include "hil/apps/model_summary.hpp"
 #include "hil/apps/preflight_command.hpp"
+#include "hil/apps/print_config_command.hpp"
 #include "hil/experiments/push_recovery_command.hpp"
 #include "hil/experiments/push_sweep_command.hpp"
 #include "hil/apps/robot_command.hpp"
@@ -247,8 +250,13 @@ int main(int argc, char** argv) {
                   "CAP_IPC_LOCK)");
   robot->add_flag("--skip-preflight", robot_options.skip_preflight,
                   "Skip the interface checks (the privileges are always checked)");
-  robot->add_option("--priority", robot_options.priority, "SCHED_FIFO priority")
-      ->capture_default_str()
+  // The file's settings (--config) with these options' overrides: an option given replaces
+  // the file's field (hil/apps/robot_command.hpp).
+  robot->add_option("--config", robot_options.config_path,
+                    "The robot configuration file (controller, startup, runner; "
+                    "hil/runtime/robot.yaml; default: its values)");
+  robot->add_option("--priority", robot_options.priority,
+                    "SCHED_FIFO priority (runner.realtime.priority; default 80)")
       ->check(CLI::Range(1, 99));
   robot->add_option("--cpu", robot_options.cpu, "Pin the control thread to this core")
       ->check(CLI::NonNegativeNumber);
@@ -258,43 +266,41 @@ int main(int argc, char** argv) {
                   "Lenient overrun policy (count and skip; never on the robot)");
   robot
       ->add_option("--max-overruns", robot_options.max_consecutive_overruns,
-                   "Strict policy: consecutive overruns tolerated")
-      ->capture_default_str()
+                   "Strict policy: consecutive overruns tolerated (default 2)")
       ->check(CLI::NonNegativeNumber);
   robot
       ->add_option("--deadline-ms", robot_options.hard_deadline_ms,
-                   "Strict policy: a period's work past this is a fault (0: none)")
-      ->capture_default_str()
+                   "Strict policy: a period's work past this is a fault (0: none; default 0.9)")
       ->check(CLI::Range(0.0, 1.0));
   robot->add_option("--duration", robot_options.duration_s, "Safe stop after this long, s")
       ->check(CLI::PositiveNumber);
   robot->add_flag("--supported", robot_options.supported,
                   "The robot is on the crane: the shut-down idles the boards (otherwise they "
                   "are left holding position)");
-  robot->add_option("--controller", robot_options.controller_path,
-                    "The controller's gains, stepping, placement model, T and gain ramp from "
-                    "this experiment file (its push is not used; default: the built-in "
-                    "defaults)");
   robot
       ->add_option("--startup", robot_options.startup,
-                   "crane: the robot on the crane, feet free: homing in position mode, F/T "
-                   "offset calibration, then lower it onto its feet; torque mode from gravity "
-                   "compensation and the gain ramp (DESIGN.md section 7); standing: the boards "
-                   "straight to torque mode")
-      ->capture_default_str()
+                   "crane (default): the robot on the crane, feet free: homing in position mode, "
+                   "F/T offset calibration, then lower it onto its feet; torque mode from "
+                   "gravity compensation and the gain ramp (DESIGN.md section 7); standing: the "
+                   "boards straight to torque mode")
       ->check(CLI::IsMember({"crane", "standing"}));
   robot
       ->add_option("--gain-ramp", robot_options.gain_ramp_s,
-                   "Crane start-up: the controller's gains ramp from 0 over this long, s")
-      ->capture_default_str()
+                   "The controller's gains ramp from 0 over this long, s (default 2)")
       ->check(CLI::Range(0.0, 30.0));
   robot->add_option("--csv", robot_options.csv_path, "State log (CSV, from the logger thread)");
-  robot->add_option("--csv-every", robot_options.csv_every, "A state row every N periods")
-      ->capture_default_str()
+  robot->add_option("--csv-every", robot_options.csv_every, "A state row every N periods (default 10)")
       ->check(CLI::Range(1, 1000000));
   robot->add_option("--candump", robot_options.candump_path,
                     "Every frame sent and received (candump -l)");
   robot->add_flag("--quiet", robot_quiet, "No progress lines on stderr");
+
+  icub::hil::PrintConfigOptions print_config_options;
+  auto* print_config = app.add_subcommand(
+      "print-config",
+      "Write the effective robot configuration (controller, startup, runner) as YAML");
+  print_config->add_option("--config", print_config_options.config_path,
+                           "The robot configuration file (default: the defaults)");
 
   icub::hil::FaultsOptions faults_options;
   bool faults_quiet = false;
@@ -404,6 +410,9 @@ int main(int argc, char** argv) {
   if (faults->parsed()) {
     faults_options.progress = !faults_quiet;
     return icub::hil::faults_command(faults_options, std::cout, std::cerr);
+  }
+  if (print_config->parsed()) {
+    return icub::hil::print_config_command(print_config_options, std::cout, std::cerr);
   }
   if (robot->parsed()) {
     robot_options.progress = !robot_quiet;

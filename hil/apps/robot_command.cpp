@@ -12,7 +12,6 @@
 #include "firmware_if/topology.hpp"
 #include "hil/runtime/controller_node.hpp"
 #include "hil/apps/preflight_command.hpp"
-#include "hil/experiments/push_experiment.hpp"
 #include "hil/runtime/realtime_runner.hpp"
 #include "model/model.hpp"
 
@@ -34,9 +33,38 @@ void print_bus_counters(const firmware_if::RobotInterface& host, std::ostream& o
 
 }  // namespace
 
+RobotConfig robot_config_of(const RobotOptions& o) {
+  RobotConfig c =
+      o.config_path.empty() ? default_robot_config() : load_robot_config(o.config_path);
+  if (o.priority) c.runner.realtime.priority = *o.priority;
+  if (o.cpu) c.runner.realtime.cpu = *o.cpu;
+  if (o.require_realtime) c.runner.realtime.required = true;
+  if (o.lenient) c.runner.overrun.policy = OverrunPolicy::kLenient;
+  if (o.max_consecutive_overruns) c.runner.overrun.max_consecutive_overruns = *o.max_consecutive_overruns;
+  if (o.hard_deadline_ms) {
+    c.runner.overrun.hard_deadline_ns = static_cast<std::int64_t>(std::llround(*o.hard_deadline_ms * 1e6));
+  }
+  if (o.duration_s) c.runner.duration_s = *o.duration_s;
+  if (o.supported) c.runner.supported = true;
+  if (o.startup) {
+    if (*o.startup != "crane" && *o.startup != "standing") {
+      throw std::runtime_error("--startup: expected crane or standing, got '" + *o.startup + "'");
+    }
+    c.startup.crane.enabled = *o.startup == "crane";
+  }
+  if (o.gain_ramp_s) c.controller.gain_ramp_s = *o.gain_ramp_s;
+  if (o.csv_path) c.runner.csv_path = *o.csv_path;
+  if (o.csv_every) c.runner.csv_every = *o.csv_every;
+  if (o.candump_path) c.runner.candump_path = *o.candump_path;
+  return c;
+}
+
 int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
-  if (o.startup != "crane" && o.startup != "standing") {
-    err << kName << ": error: --startup: expected crane or standing, got '" << o.startup << "'\n";
+  RobotConfig config;
+  try {
+    config = robot_config_of(o);
+  } catch (const std::exception& e) {
+    err << kName << ": error: " << e.what() << '\n';
     return 2;
   }
   firmware_if::Topology topology;
@@ -48,28 +76,21 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     return 2;
   }
   out << kName << ": topology " << topology.source << " (" << topology.buses.size() << " buses)\n";
-  control::ControllerConfig cc;
-  if (!o.controller_path.empty()) {
-    try {
-      const PushExperiment e = load_push_experiment(o.controller_path);
-      const double topology_hz = topology.control_rate_hz;
-      if (e.rate_hz != static_cast<int>(std::lround(topology_hz))) {
-        err << kName << ": error: " << o.controller_path << ": experiment.rate_hz: " << e.rate_hz
-            << " Hz, but the topology " << topology.source << " runs at " << topology_hz << " Hz\n";
-        return 2;
-      }
-      cc = experiment_controller_config(e);
-    } catch (const std::exception& e) {
-      err << kName << ": error: " << e.what() << '\n';
-      return 2;
-    }
-    out << kName << ": controller from " << o.controller_path << '\n';
+  control::ControllerConfig& cc = config.controller;
+  const double topology_hz = topology.control_rate_hz;
+  if (std::abs(cc.period_s * topology_hz - 1.0) > 1e-9) {
+    err << kName << ": error: "
+        << (o.config_path.empty() ? std::string("the default configuration") : o.config_path)
+        << ": controller.period_s: " << cc.period_s << " s (" << 1.0 / cc.period_s
+        << " Hz), but the topology " << topology.source << " runs at " << topology_hz << " Hz\n";
+    return 2;
   }
+  if (!o.config_path.empty()) out << kName << ": configuration from " << o.config_path << '\n';
 
   // Least privilege first: nothing is opened as root unless asked for.
   PrivilegeOptions po;
   po.allow_root = o.allow_root;
-  po.rt_priority = o.priority;
+  po.rt_priority = config.runner.realtime.priority;
   PreflightReport checks =
       check_privileges(po, o.credentials ? o.credentials() : current_credentials());
   if (!o.skip_preflight) checks.append(check_interfaces(topology, o.preflight));
@@ -89,28 +110,15 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
       sockets.push_back(std::make_unique<firmware_if::SocketCan>(sc));
       interfaces.push_back(b.interface);
     }
-    RunnerConfig rc;
-    rc.realtime.priority = o.priority;
-    rc.realtime.cpu = o.cpu;
-    rc.realtime.required = o.require_realtime;
-    rc.overrun.policy = o.lenient ? OverrunPolicy::kLenient : OverrunPolicy::kStrict;
-    rc.overrun.max_consecutive_overruns = o.max_consecutive_overruns;
-    rc.overrun.hard_deadline_ns = static_cast<std::int64_t>(o.hard_deadline_ms * 1e6);
-    rc.duration_s = o.duration_s;
-    rc.supported = o.supported;
-    rc.csv_path = o.csv_path;
-    rc.csv_every = o.csv_every;
-    rc.candump_path = o.candump_path;
+    RunnerConfig rc = config.runner;
+    rc.period_ns = static_cast<std::int64_t>(std::llround(cc.period_s * 1e9));
     rc.progress = o.progress ? &err : nullptr;
     RealtimeRunner runner(rc, interfaces);
     std::vector<firmware_if::CanTransport*> buses;
     for (std::size_t b = 0; b < sockets.size(); ++b) {
       buses.push_back(runner.wrap(*sockets[b], static_cast<int>(b)));
     }
-    ControllerNodeConfig nc;
-    nc.crane.enabled = o.startup == "crane";
-    if (nc.crane.enabled && !(cc.gain_ramp_s > 0.0)) cc.gain_ramp_s = o.gain_ramp_s;
-    ControllerNode node(topology, buses, model::icub_model(), cc, nc);
+    ControllerNode node(topology, buses, model::icub_model(), cc, config.startup);
     const RunnerReport r = runner.run(node);
     print_realtime_report(out, r.realtime);
     print_runner_report(out, r);

@@ -1,5 +1,7 @@
 // `icub-sil robot`: the controller on the robot's CAN buses (docs/DEPLOYMENT.md).
 //
+//   configuration  the robot configuration file (--config; controller gains, start-up, runner),
+//               with the command line's overrides; its rate checked against the topology's
 //   configure   the topology file (validated: errors name file, line, field), the privileges
 //               (root refused without --allow-root; CAP_SYS_NICE / CAP_IPC_LOCK or the limits),
 //               the pre-flight checks of every interface (up, CAN, bitrate, txqueuelen; an error
@@ -24,39 +26,47 @@
 
 #include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
 
 #include "hil/runtime/preflight.hpp"
 #include "hil/runtime/privileges.hpp"
+#include "hil/runtime/robot_config.hpp"
 
 namespace icub::hil {
 
+// The command line's settings over the configuration file's: each option set overrides the
+// file's field (an unset option leaves it).
 struct RobotOptions {
   std::string topology_path;  // empty: the built-in firmware_if/topologies/icub_1khz.yaml
-  // The controller's configuration (gains, stepping, placement model, T, gain ramp): an
-  // experiment file (hil/experiments/push_experiment.hpp; its push and judgement are not used). Empty: the
-  // controller's defaults.
-  std::string controller_path;
+  // The robot configuration file (hil/runtime/robot_config.hpp: controller, startup, runner).
+  // Empty: the defaults (hil/runtime/robot.yaml's values). Its controller.period_s must match
+  // the topology's control rate.
+  std::string config_path;
   bool allow_root = false;
   bool skip_preflight = false;  // the interface checks (privileges are always checked)
   PreflightOptions preflight;
-  int priority = 80;              // SCHED_FIFO
-  int cpu = -1;                   // affinity
-  bool require_realtime = false;  // refuse to run without SCHED_FIFO and mlockall
-  bool lenient = false;           // the lenient overrun policy (never on the robot)
-  int max_consecutive_overruns = 2;
-  double hard_deadline_ms = 0.9;  // strict: a period's work past this is a fault
-  double duration_s = 0.0;        // > 0: safe stop after this long
-  bool supported = false;         // the robot is on the crane: the shut-down idles the boards
-  // "crane" (default): the crane start-up; "standing": the boards straight to torque mode (a
-  // robot already standing and supported, e.g. for bench tests of the buses).
-  std::string startup = "crane";
-  double gain_ramp_s = 2.0;  // the crane start-up's gain ramp (unless the controller file has one)
-  std::string csv_path, candump_path;
-  int csv_every = 10;
+  std::optional<int> priority;             // runner.realtime.priority (SCHED_FIFO)
+  std::optional<int> cpu;                  // runner.realtime.cpu (affinity)
+  bool require_realtime = false;           // true: runner.realtime.required
+  bool lenient = false;                    // true: runner.overrun.policy lenient (never on the robot)
+  std::optional<int> max_consecutive_overruns;  // runner.overrun.max_consecutive_overruns
+  std::optional<double> hard_deadline_ms;  // runner.overrun.hard_deadline_ns / 1e6
+  std::optional<double> duration_s;        // runner.duration_s
+  bool supported = false;                  // true: runner.supported (the robot is on the crane)
+  // "crane": startup.crane.enabled true; "standing": false (the boards straight to torque mode,
+  // a robot already standing and supported, e.g. for bench tests of the buses).
+  std::optional<std::string> startup;
+  std::optional<double> gain_ramp_s;  // controller.gain_ramp_s
+  std::optional<std::string> csv_path, candump_path;  // runner.csv_path, runner.candump_path
+  std::optional<int> csv_every;                       // runner.csv_every
   bool progress = true;
   std::function<ProcessCredentials()> credentials = current_credentials;  // tests inject them
 };
+
+// The effective configuration: the file's (or the defaults) with the options' overrides. Throws
+// std::runtime_error naming the file, line and field, or the option.
+RobotConfig robot_config_of(const RobotOptions& options);
 
 int robot_command(const RobotOptions& options, std::ostream& out, std::ostream& err);
 

@@ -21,3 +21,8 @@ icub_add_library(icub_hil_realtime_runner SOURCES realtime_runner.cpp
 # the controller core) and least privilege (user, capabilities, limits).
 icub_add_library(icub_hil_preflight SOURCES preflight.cpp privileges.cpp
                  DEPS icub_firmware_if icub_can_netlink)
+
+# The robot configuration file (controller, start-up, runner) read and written through the
+# structs' field lists; its checks construct the controller, hence the model.
+icub_add_library(icub_hil_robot_config SOURCES robot_config.cpp
+                 DEPS icub_hil_realtime_runner icub_control icub_model icub_config_yaml)

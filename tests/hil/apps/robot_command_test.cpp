@@ -1,6 +1,6 @@
 // `icub-sil robot` before it sends anything: root is refused without --allow-root; a missing
 // interface stops it at the pre-flight checks; a bad topology file names itself (exit 2); on a
-// kernel without CAN the sockets' error says so; a bad controller file or start-up is refused
+// kernel without CAN the sockets' error says so; a bad configuration file or start-up is refused
 // (exit 2) naming the file and field. Credentials and sysfs are injected, so the
 // outcome does not depend on who runs the test.
 #include "hil/apps/robot_command.hpp"
@@ -63,27 +63,31 @@ TEST(RobotCommand, ABadTopologyFileNamesItself) {
   EXPECT_NE(err.find("/nonexistent/topology.yaml"), std::string::npos) << err;
 }
 
-TEST(RobotCommand, AControllerFileIsValidatedBeforeAnythingIsOpened) {
+TEST(RobotCommand, AConfigurationFileIsValidatedBeforeAnythingIsOpened) {
   const std::string dir = ::testing::TempDir();
-  const std::string bad_field = dir + "/robot_controller_bad_ramp.yaml";
-  std::ofstream(bad_field) << "experiment:\n  gain_ramp_s: -1\n";
-  const std::string bad_rate = dir + "/robot_controller_100hz.yaml";
-  std::ofstream(bad_rate) << "experiment:\n  rate_hz: 100\n";
+  const std::string bad_field = dir + "/robot_config_bad_ramp.yaml";
+  std::ofstream(bad_field) << "controller:\n  gain_ramp_s: -1\n";
+  const std::string bad_rate = dir + "/robot_config_100hz.yaml";
+  std::ofstream(bad_rate) << "controller:\n  period_s: 0.01\n  estimator:\n    period_s: 0.01\n";
   RobotOptions o;
   o.credentials = icub_user;
   o.skip_preflight = true;
   std::string out, err;
-  o.controller_path = bad_field;
+  o.config_path = bad_field;
   EXPECT_EQ(run(o, out, err), 2);
   EXPECT_NE(err.find(bad_field), std::string::npos) << err;
-  EXPECT_NE(err.find("gain_ramp_s"), std::string::npos) << err;
-  o.controller_path = bad_rate;
+  EXPECT_NE(err.find(bad_field + ":2: controller.gain_ramp_s: expected a finite number in [0, 600], got '-1'"),
+            std::string::npos)
+      << err;
+  o.config_path = bad_rate;
   EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find("experiment.rate_hz: 100 Hz, but the topology"), std::string::npos) << err;
-  o.controller_path = "/nonexistent/controller.yaml";
+  EXPECT_NE(err.find(bad_rate + ": controller.period_s: 0.01 s (100 Hz), but the topology"),
+            std::string::npos)
+      << err;
+  o.config_path = "/nonexistent/robot.yaml";
   EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find("/nonexistent/controller.yaml"), std::string::npos) << err;
-  o.controller_path.clear();
+  EXPECT_NE(err.find("/nonexistent/robot.yaml"), std::string::npos) << err;
+  o.config_path.clear();
   o.startup = "sideways";
   EXPECT_EQ(run(o, out, err), 2);
   EXPECT_NE(err.find("--startup: expected crane or standing"), std::string::npos) << err;
