@@ -281,7 +281,8 @@ void write_fields(std::string& out, const char* key, const S& s, int indent = 0)
 inline std::string read_config_file(const std::string& path, const char* what) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    throw std::runtime_error(path + ": is a directory, expected the " + std::string(what));
+    throw std::runtime_error(path + ": (top level): expected the " + std::string(what) +
+                             ", got a directory");
   }
   return read_text_file(path, what);
 }
