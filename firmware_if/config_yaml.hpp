@@ -291,6 +291,7 @@ inline std::string read_config_file(const std::string& path, const char* what) {
 // the file does not have it: for the constructors' cross-field messages.
 inline int line_of(const YAML::Node& doc, const std::string& dotted) {
   YAML::Node n;
+  if (!doc.IsDefined()) return 0;
   n.reset(doc);  // reset() rebinds; operator= would write into the document
   std::size_t start = 0;
   while (true) {

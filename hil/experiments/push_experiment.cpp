@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "control/controller.hpp"
+#include "firmware_if/config_yaml.hpp"
 #include "firmware_if/yaml_reader.hpp"
 #include "hil/experiments/csv_row.hpp"
 #include "hil/experiments/push_runner.hpp"
@@ -115,14 +117,82 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
 
 }  // namespace
 
+namespace {
+
+// The controller: section (every control::ControllerConfig field, as in the robot configuration
+// file). The experiment's own keys for five of them stay: each is mirrored from the section, and
+// a file may give one or the other. The period is the experiment's rate_hz.
+void read_controller(const std::string& source, const YAML::Node& root, PushExperiment& e) {
+  const YAML::Node section = root["controller"];
+  const YAML::Node experiment = root["experiment"];
+  yaml::read_fields(source, section, "controller", e.controller);
+  auto given = [](const YAML::Node& n, std::initializer_list<const char*> path) {
+    const YAML::Node none(YAML::NodeType::Undefined);
+    if (!n.IsDefined()) return none;  // a missing key's node is invalid: no reset() on it
+    YAML::Node at;
+    at.reset(n);
+    for (const char* key : path) {
+      if (!at.IsMap()) return none;
+      const YAML::Node next = static_cast<const YAML::Node&>(at)[key];
+      if (!next.IsDefined()) return none;
+      at.reset(next);
+    }
+    return at;
+  };
+  auto mirror = [&](const char* legacy, std::initializer_list<const char*> path, auto& field,
+                    const auto& value) {
+    const YAML::Node in_section = given(section, path);
+    if (!in_section.IsDefined()) return;
+    if (given(experiment, {legacy}).IsDefined()) {
+      std::string dotted = "controller";
+      for (const char* key : path) dotted += std::string(".") + key;
+      yaml::fail_field(source, in_section, dotted,
+                       "either this or experiment." + std::string(legacy), "both");
+    }
+    field = value;
+  };
+  const control::ControllerConfig& c = e.controller;
+  mirror("stepping", {"step", "enabled"}, e.stepping, c.step.enabled);
+  mirror("placement_model", {"step", "model"}, e.placement_model, c.step.model);
+  mirror("step_time_s", {"step", "swing", "step_time_s"}, e.step_time_s, c.step.swing.step_time_s);
+  mirror("trigger_angular_momentum_gain", {"step", "trigger_angular_momentum_gain"},
+         e.trigger_angular_momentum_gain, c.step.trigger_angular_momentum_gain);
+  mirror("gain_ramp_s", {"gain_ramp_s"}, e.gain_ramp_s, c.gain_ramp_s);
+  const control::ControllerConfig profile = experiment_controller_config(e);
+  auto same_period = [&](std::initializer_list<const char*> path, const char* dotted, double value,
+                         double expected) {
+    const YAML::Node n = given(section, path);
+    if (n.IsDefined() && value != expected) {
+      yaml::fail_field(source, n, dotted,
+                       yaml::format_number(expected) + " s (experiment.rate_hz " +
+                           std::to_string(e.rate_hz) + ")",
+                       yaml::Reader::describe(n));
+    }
+  };
+  same_period({"period_s"}, "controller.period_s", c.period_s, profile.period_s);
+  same_period({"estimator", "period_s"}, "controller.estimator.period_s", c.estimator.period_s,
+              profile.estimator.period_s);
+  // The rules relating fields, with the file and line.
+  try {
+    const control::Controller controller(model::icub_model(), experiment_controller_config(e));
+  } catch (const std::invalid_argument& err) {
+    const std::string what = err.what();
+    const int line = yaml::line_of(root, what.substr(0, what.find(':')));
+    throw std::runtime_error(source + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
+  }
+}
+
+}  // namespace
+
 PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source) {
   PushExperiment e;
-  e.scenario = sim::parse_scenario(yaml_text, source, {"experiment"});
+  e.scenario = sim::parse_scenario(yaml_text, source, {"experiment", "controller"});
   e.source = source;
   if (!e.scenario.description.empty()) e.description = e.scenario.description;
   const Reader r(source);
   const YAML::Node root = YAML::Load(yaml_text);  // parsed without error just above
   if (root.IsMap() && root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
+  if (root.IsMap() && root["controller"].IsDefined()) read_controller(source, root, e);
   return e;
 }
 
@@ -132,8 +202,11 @@ PushExperiment load_push_experiment(const std::string& path) {
 }
 
 control::ControllerConfig experiment_controller_config(const PushExperiment& e) {
-  control::ControllerConfig c =
+  control::ControllerConfig c = e.controller;
+  const control::ControllerConfig profile =
       e.rate_hz == 100 ? control::controller_config_100hz() : control::ControllerConfig{};
+  c.period_s = profile.period_s;
+  c.estimator.period_s = profile.estimator.period_s;
   c.step.enabled = e.stepping;
   c.step.model = e.placement_model;
   c.step.swing.step_time_s = e.step_time_s;

@@ -28,7 +28,14 @@
 //                                   # (finite, >= 0; 0: off; one_foot_at_s waits for its end)
 //     settle_s: 2.0                 # rest is judged this long after touchdown, s
 //     max_duration_s: 30            # the run never goes longer, s
+//   controller:                     # any control::ControllerConfig field, as in the robot
+//     momentum:                     # configuration file (hil/runtime/robot_config.hpp,
+//       com_kp_1ps2: 50             # docs/DEPLOYMENT.md); absent keys keep the defaults
 //
+// The experiment's stepping, placement_model, step_time_s, trigger_angular_momentum_gain and
+// gain_ramp_s set controller.step.enabled, .step.model, .step.swing.step_time_s,
+// .step.trigger_angular_momentum_gain and .gain_ramp_s (a file gives one or the other); the
+// controller's period_s is experiment.rate_hz's.
 // Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 
@@ -65,6 +72,9 @@ struct PushExperiment {
   double gain_ramp_s = control::ControllerConfig{}.gain_ramp_s;
   double settle_s = 2.0;
   double max_duration_s = 30.0;
+  // The controller: section's fields over the defaults (its period and the five fields above
+  // are the experiment's: experiment_controller_config).
+  control::ControllerConfig controller;
   sim::Scenario scenario;  // simulator, sensors (seed), mismatch, fall thresholds
 };
 
@@ -72,8 +82,8 @@ struct PushExperiment {
 PushExperiment load_push_experiment(const std::string& path);
 PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source);
 
-// The controller configuration the experiment runs (its rate's profile, stepping, model, T, the
-// gain ramp).
+// The controller configuration the experiment runs: the controller: section with the rate's
+// period, stepping, model, T, the trigger's angular-momentum gain and the gain ramp.
 control::ControllerConfig experiment_controller_config(const PushExperiment& e);
 
 struct PushResult {
