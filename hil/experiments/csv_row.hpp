@@ -1,13 +1,16 @@
 // One CSV row of numbers, printed with std::to_chars (locale-independent, the same bits give the
 // same text) to a fixed number of significant digits. Reserves its buffer up front so that
-// filling a row does not allocate.
+// filling a row does not allocate. Also the writer visitor of the row structs' column lists
+// (hil/runtime/csv_columns.hpp): visit_columns(row, record) appends the record's values.
 #pragma once
 
 #include <charconv>
+#include <cstring>
 #include <string>
 
 #include <Eigen/Core>
 
+#include "hil/runtime/csv_columns.hpp"
 #include "model/model.hpp"
 
 namespace icub::hil {
@@ -32,6 +35,17 @@ class CsvRow {
     for (Eigen::Index i = 0; i < v.size(); ++i) add(v[i]);
   }
   const std::string& text() const { return text_; }
+
+  // The column-list visitor (hil/runtime/csv_columns.hpp).
+  void column(const char*, double x) { add(x); }
+  template <typename V>
+  void axes(const char*, const char* axes, const char*, const V& v) {
+    for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(std::strlen(axes)); ++i) add(v[i]);
+  }
+  template <typename V>
+  void joints(const char*, const char*, const V& v) {
+    add_all(v);
+  }
 
  private:
   int precision_;

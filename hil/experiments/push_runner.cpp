@@ -195,30 +195,7 @@ double BasicPushRunner<Loop>::default_impulse_Ns() const noexcept {
 
 template <class Loop>
 void BasicPushRunner<Loop>::write_csv_header(std::ostream& csv) const {
-  std::vector<std::string> c = {"time_s", "phase", "faults"};
-  auto add = [&](const std::string& prefix, const char* axes, const char* unit) {
-    for (const char* a = axes; *a; ++a) c.push_back(prefix + "_" + *a + unit);
-  };
-  add("com", "xyz", "_m");
-  add("com_ref", "xyz", "_m");
-  add("icp", "xy", "_m");
-  add("icp_est", "xy", "_m");
-  add("cop_est", "xy", "_m");
-  add("cp_pred", "xy", "_m");
-  add("target", "xy", "_m");
-  add("l_sole", "xy", "_m");
-  add("r_sole", "xyz", "_m");
-  add("swing_ref", "xyz", "_m");
-  for (const char* f : {"l_foot", "r_foot"}) {
-    for (const char* k : {"_x_min_m", "_x_max_m", "_y_min_m", "_y_max_m"}) {
-      c.push_back(std::string(f) + k);
-    }
-  }
-  for (const char* k : {"l_fz_N", "r_fz_N", "push_fx_N", "push_fy_N", "max_abs_tau_Nm"}) {
-    c.push_back(k);
-  }
-  for (std::size_t i = 0; i < c.size(); ++i) csv << (i ? "," : "") << c[i];
-  csv << '\n';
+  csv << csv_header<PushCsvRecord>() << '\n';
 }
 
 template <class Loop>
@@ -258,37 +235,35 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   if (csv != nullptr) {
     const control::EstimatedState& est = controller.estimate();
     const bool stepping = cmd.phase == Phase::kStep || cmd.phase == Phase::kTouchdown;
-    CsvRow& row = row_;
-    row.clear();
-    row.add(t);
-    row.add(static_cast<double>(static_cast<int>(cmd.phase)));
-    row.add(static_cast<double>(cmd.faults));
-    row.add(truth_.data.p_WCom);
-    row.add(diag.p_WCom_ref);
-    row.add_all(truth_.icp);
-    row.add_all(est.icp_W);
-    row.add_all(est.cop_W.head<2>());
+    PushCsvRecord& rec = record_;
+    rec.time_s = t;
+    rec.phase = static_cast<double>(static_cast<int>(cmd.phase));
+    rec.faults = static_cast<double>(cmd.faults);
+    rec.com = truth_.data.p_WCom;
+    rec.com_ref = diag.p_WCom_ref;
+    rec.icp = truth_.icp;
+    rec.icp_est = est.icp_W;
+    rec.cop_est = est.cop_W.head<2>();
     const Eigen::Vector2d nan2(kNaN, kNaN);
-    row.add_all(cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2);
-    row.add_all(stepping ? diag.step_target_W : nan2);
-    row.add_all(xy(X_WL));
-    row.add(X_WR.p);
-    row.add(cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN));
-    for (model::Foot f : {model::Foot::kLeft, model::Foot::kRight}) {
-      double a, b, c, d;
-      box_extent(truth_, f, a, b, c, d);
-      row.add(a);
-      row.add(b);
-      row.add(c);
-      row.add(d);
-    }
+    rec.cp_pred = cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2;
+    rec.target = stepping ? diag.step_target_W : nan2;
+    rec.l_sole = xy(X_WL);
+    rec.r_sole = X_WR.p;
+    rec.swing_ref = cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN);
+    box_extent(truth_, model::Foot::kLeft, rec.l_foot[0], rec.l_foot[1], rec.l_foot[2],
+               rec.l_foot[3]);
+    box_extent(truth_, model::Foot::kRight, rec.r_foot[0], rec.r_foot[1], rec.r_foot[2],
+               rec.r_foot[3]);
     double fz[2] = {0.0, 0.0};
     for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
-    row.add(fz[0]);
-    row.add(fz[1]);
-    row.add(sim.state().push_force_W.x());
-    row.add(sim.state().push_force_W.y());
-    row.add(cmd.tau_Nm.cwiseAbs().maxCoeff());
+    rec.l_fz_N = fz[0];
+    rec.r_fz_N = fz[1];
+    rec.push_fx_N = sim.state().push_force_W.x();
+    rec.push_fy_N = sim.state().push_force_W.y();
+    rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
+    CsvRow& row = row_;
+    row.clear();
+    visit_columns(row, rec);
     *csv << row.text() << '\n';
     ++r_.rows;
   }

@@ -51,6 +51,58 @@ void push_bounds(const control::ControllerConfig& config, const Truth& truth, do
                  double omega0, std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
                  double& j1_Ns) noexcept;
 
+// One row of the push experiment's CSV (NaN where a value does not apply in the phase).
+struct PushCsvRecord {
+  double time_s = 0.0;
+  double phase = 0.0;   // control::Phase's value
+  double faults = 0.0;  // the command's FaultBit mask
+  model::Vec3 com = model::Vec3::Zero();      // true CoM, world, m
+  model::Vec3 com_ref = model::Vec3::Zero();  // the controller's CoM reference
+  Eigen::Vector2d icp = Eigen::Vector2d::Zero();      // true ICP, world xy
+  Eigen::Vector2d icp_est = Eigen::Vector2d::Zero();  // the estimator's
+  Eigen::Vector2d cop_est = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cp_pred = Eigen::Vector2d::Zero();  // predicted capture point (the swing)
+  Eigen::Vector2d target = Eigen::Vector2d::Zero();   // the step target (step, touchdown)
+  Eigen::Vector2d l_sole = Eigen::Vector2d::Zero();
+  model::Vec3 r_sole = model::Vec3::Zero();
+  model::Vec3 swing_ref = model::Vec3::Zero();  // the swing sole's reference (the swing)
+  // The feet's box extents on the ground, world, m: x_min, x_max, y_min, y_max.
+  std::array<double, 4> l_foot{}, r_foot{};
+  double l_fz_N = 0.0, r_fz_N = 0.0;  // contact normal forces, true
+  double push_fx_N = 0.0, push_fy_N = 0.0;
+  double max_abs_tau_Nm = 0.0;  // the command's largest |torque|
+};
+
+template <class V>
+void visit_columns(V& v, const PushCsvRecord& r) {
+  v.column("time_s", r.time_s);
+  v.column("phase", r.phase);
+  v.column("faults", r.faults);
+  v.axes("com", "xyz", "_m", r.com);
+  v.axes("com_ref", "xyz", "_m", r.com_ref);
+  v.axes("icp", "xy", "_m", r.icp);
+  v.axes("icp_est", "xy", "_m", r.icp_est);
+  v.axes("cop_est", "xy", "_m", r.cop_est);
+  v.axes("cp_pred", "xy", "_m", r.cp_pred);
+  v.axes("target", "xy", "_m", r.target);
+  v.axes("l_sole", "xy", "_m", r.l_sole);
+  v.axes("r_sole", "xyz", "_m", r.r_sole);
+  v.axes("swing_ref", "xyz", "_m", r.swing_ref);
+  v.column("l_foot_x_min_m", r.l_foot[0]);
+  v.column("l_foot_x_max_m", r.l_foot[1]);
+  v.column("l_foot_y_min_m", r.l_foot[2]);
+  v.column("l_foot_y_max_m", r.l_foot[3]);
+  v.column("r_foot_x_min_m", r.r_foot[0]);
+  v.column("r_foot_x_max_m", r.r_foot[1]);
+  v.column("r_foot_y_min_m", r.r_foot[2]);
+  v.column("r_foot_y_max_m", r.r_foot[3]);
+  v.column("l_fz_N", r.l_fz_N);
+  v.column("r_fz_N", r.r_fz_N);
+  v.column("push_fx_N", r.push_fx_N);
+  v.column("push_fy_N", r.push_fy_N);
+  v.column("max_abs_tau_Nm", r.max_abs_tau_Nm);
+}
+
 template <class Loop>
 class BasicPushRunner {
  public:
@@ -94,6 +146,7 @@ class BasicPushRunner {
   double one_foot_requested_s_ = -1.0;
   double next_progress_s_ = 1.0;
   double push_end_s_ = -1.0;
+  PushCsvRecord record_;
   CsvRow row_{10};  // reserved once: filling it does not allocate
 };
 

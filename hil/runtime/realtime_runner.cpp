@@ -38,33 +38,22 @@ class RealtimeRunner::LoggedTransport final : public firmware_if::CanTransport {
   TelemetryLogger<RunnerRecord>* logger_;
 };
 
-std::string runner_csv_header() {
-  std::string h =
-      "time_s,node_state,phase,faults,cycle_us,read_us,update_us,write_us,lateness_us,"
-      "com_est_x_m,com_est_y_m,com_est_z_m,icp_est_x_m,icp_est_y_m";
-  for (int j = 0; j < model::kNumJoints; ++j) {
-    h += ",tau_";
-    h += model::kJointNames[j];
-    h += "_Nm";
-  }
-  return h;
+void csv_node_state(std::ostream& o, std::uint8_t node_state) {
+  o << node_state_name(static_cast<NodeState>(node_state));
 }
+void csv_phase(std::ostream& o, std::uint8_t phase) {
+  o << control::phase_name(static_cast<control::Phase>(phase));
+}
+
+std::string runner_csv_header() { return csv_header<RunnerRecord>(); }
 
 namespace {
 
 void format_record(std::ostream& csv, const RunnerRecord& r, std::ostream* progress,
                    double& next_progress_s) {
+  CsvStreamWriter row(csv);
+  visit_columns(row, r);
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%.6f,%s,%s,%u,%.1f,%.1f,%.1f,%.1f,%.1f", r.time_s,
-                node_state_name(static_cast<NodeState>(r.node_state)),
-                control::phase_name(static_cast<control::Phase>(r.phase)), r.faults,
-                1e-3 * static_cast<double>(r.cycle_ns), 1e-3 * static_cast<double>(r.read_ns),
-                1e-3 * static_cast<double>(r.update_ns), 1e-3 * static_cast<double>(r.write_ns),
-                1e-3 * static_cast<double>(r.lateness_ns));
-  csv << buf;
-  for (double v : r.com_W) csv << ',' << v;
-  for (double v : r.icp_W) csv << ',' << v;
-  for (double v : r.tau_Nm) csv << ',' << v;
   if (progress != nullptr && r.time_s >= next_progress_s) {
     std::snprintf(buf, sizeof buf, "[runner] t %7.3f s  %-11s  %-17s  cycle %6.1f us\n", r.time_s,
                   node_state_name(static_cast<NodeState>(r.node_state)),

@@ -29,6 +29,7 @@
 
 #include "firmware_if/transport.hpp"
 #include "hil/runtime/controller_node.hpp"
+#include "hil/runtime/csv_columns.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/runtime/realtime.hpp"
 #include "hil/runtime/telemetry_logger.hpp"
@@ -93,6 +94,24 @@ struct RunnerRecord {
   std::array<double, 2> icp_W{};
   std::array<double, model::kNumJoints> tau_Nm{};
 };
+// The state log's columns (hil/runtime/csv_columns.hpp): header and rows from this one list.
+void csv_node_state(std::ostream& o, std::uint8_t node_state);
+void csv_phase(std::ostream& o, std::uint8_t phase);
+template <class V>
+void visit_columns(V& v, const RunnerRecord& r) {
+  v.column("time_s", r.time_s, CsvFixed{6});
+  v.column("node_state", r.node_state, csv_node_state);
+  v.column("phase", r.phase, csv_phase);
+  v.column("faults", r.faults);
+  v.column("cycle_us", r.cycle_ns, csv_ns_as_us);
+  v.column("read_us", r.read_ns, csv_ns_as_us);
+  v.column("update_us", r.update_ns, csv_ns_as_us);
+  v.column("write_us", r.write_ns, csv_ns_as_us);
+  v.column("lateness_us", r.lateness_ns, csv_ns_as_us);
+  v.axes("com_est", "xyz", "_m", r.com_W);
+  v.axes("icp_est", "xy", "_m", r.icp_W);
+  v.joints("tau_", "_Nm", r.tau_Nm);
+}
 std::string runner_csv_header();
 
 struct RunnerReport {

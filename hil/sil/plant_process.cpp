@@ -11,6 +11,7 @@
 #include "firmware_if/shared_bus.hpp"
 #include "firmware_if/socketcan.hpp"
 #include "firmware_if/virtual_bus.hpp"
+#include "hil/runtime/csv_columns.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/sil/plant_node.hpp"
 #include "hil/experiments/push_runner.hpp"
@@ -152,19 +153,31 @@ struct PlantRecord {
   std::int64_t lateness_ns = 0;
 };
 
-const char* kPlantCsvHeader =
-    "time_s,controller_phase,on_crane,boards_with_new_setpoint,com_x_m,com_y_m,com_z_m,icp_x_m,"
-    "icp_y_m,r_sole_x_m,r_sole_y_m,r_sole_z_m,l_fz_N,r_fz_N,push_fx_N,push_fy_N,lateness_us";
+void csv_phase_name(std::ostream& o, std::uint8_t phase) {
+  o << control::phase_name(static_cast<Phase>(phase));
+}
+void csv_count(std::ostream& o, std::uint8_t n) { o << static_cast<unsigned>(n); }
+
+// The truth CSV's columns (hil/runtime/csv_columns.hpp): header and rows from this one list.
+template <class V>
+void visit_columns(V& v, const PlantRecord& r) {
+  v.column("time_s", r.time_s, CsvFixed{6});
+  v.column("controller_phase", r.phase, csv_phase_name);
+  v.column("on_crane", r.on_crane, csv_count);
+  v.column("boards_with_new_setpoint", r.new_setpoints, csv_count);
+  v.axes("com", "xyz", "_m", r.com, CsvFixed{6});
+  v.axes("icp", "xy", "_m", r.icp, CsvFixed{6});
+  v.axes("r_sole", "xyz", "_m", r.r_sole, CsvFixed{6});
+  v.column("l_fz_N", r.fz[0], CsvFixed{3});
+  v.column("r_fz_N", r.fz[1], CsvFixed{3});
+  v.column("push_fx_N", r.push[0], CsvFixed{3});
+  v.column("push_fy_N", r.push[1], CsvFixed{3});
+  v.column("lateness_us", r.lateness_ns, csv_ns_as_us);
+}
 
 void format_plant(std::ostream& o, const PlantRecord& r) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "%.6f,%s,%u,%u,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f,%.3f,%.3f,%.3f,%.1f",
-                r.time_s, control::phase_name(static_cast<Phase>(r.phase)), r.on_crane,
-                r.new_setpoints, r.com[0], r.com[1], r.com[2], r.icp[0], r.icp[1], r.r_sole[0],
-                r.r_sole[1], r.r_sole[2], r.fz[0], r.fz[1], r.push[0], r.push[1],
-                1e-3 * static_cast<double>(r.lateness_ns));
-  o << buf;
+  CsvStreamWriter row(o);
+  visit_columns(row, r);
 }
 
 // The board side's transports: a shared virtual bus per bus (paced), or a socket per board.
@@ -260,7 +273,7 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const auto judge = std::make_unique<PlantJudge>(e, *plant);
     TelemetryLoggerConfig lc;
     lc.csv_path = o.plant_csv_path;
-    lc.csv_header = kPlantCsvHeader;
+    lc.csv_header = csv_header<PlantRecord>();
     TelemetryLogger<PlantRecord> log(lc, format_plant);
     const bool lockstep = o.mode == SilMode::kLockstep;
     if (lockstep && o.lockstep_fd < 0) {
