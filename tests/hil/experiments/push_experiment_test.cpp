@@ -234,6 +234,74 @@ TEST(PushExperiment, FileErrorsNameTheField) {
             0.75);
 }
 
+// The experiment's CSV: the header from PushCsvRecord's column list, the names and order the plot
+// tools read (hil/plots/), and a row with as many values.
+TEST(PushExperiment, TheCsvColumnsAreTheRecordsOwnList) {
+  const std::string expected =
+      "time_s,phase,faults,com_x_m,com_y_m,com_z_m,com_ref_x_m,com_ref_y_m,com_ref_z_m,icp_x_m,"
+      "icp_y_m,icp_est_x_m,icp_est_y_m,cop_est_x_m,cop_est_y_m,cp_pred_x_m,cp_pred_y_m,target_x_m,"
+      "target_y_m,l_sole_x_m,l_sole_y_m,r_sole_x_m,r_sole_y_m,r_sole_z_m,swing_ref_x_m,"
+      "swing_ref_y_m,swing_ref_z_m,l_foot_x_min_m,l_foot_x_max_m,l_foot_y_min_m,l_foot_y_max_m,"
+      "r_foot_x_min_m,r_foot_x_max_m,r_foot_y_min_m,r_foot_y_max_m,l_fz_N,r_fz_N,push_fx_N,"
+      "push_fy_N,max_abs_tau_Nm";
+  EXPECT_EQ(csv_header<PushCsvRecord>(), expected);
+  PushCsvRecord r;
+  r.time_s = 0.5;
+  r.r_sole = model::Vec3(1.0, 2.0, 3.0);
+  r.r_foot = {4.0, 5.0, 6.0, 7.0};
+  r.max_abs_tau_Nm = 8.0;
+  CsvRow row(10);
+  visit_columns(row, r);
+  EXPECT_EQ(row.text(),
+            "0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,2,3,0,0,0,0,0,0,0,4,5,6,7,0,0,0,0,8");
+}
+
+// The controller: section (the robot configuration file's reader): any controller field, the
+// experiment's own keys mirrored from it, one or the other, the period the experiment's rate's.
+TEST(PushExperiment, TheControllerSectionSetsAnyControllerField) {
+  const PushExperiment e = parse_push_experiment(
+      "experiment:\n  rate_hz: 100\ncontroller:\n  momentum:\n    com_kp_1ps2: 40\n"
+      "  step:\n    model: lip\n    swing:\n      step_time_s: 0.6\n    limits:\n"
+      "      max_forward_m: 0.15\n",
+      "e.yaml");
+  const control::ControllerConfig c = experiment_controller_config(e);
+  EXPECT_EQ(c.momentum.com_kp_1ps2, 40.0);
+  EXPECT_EQ(c.step.limits.max_forward_m, 0.15);
+  EXPECT_EQ(c.step.model, control::PlacementModel::kLip);
+  EXPECT_EQ(e.placement_model, control::PlacementModel::kLip);  // mirrored for the summary
+  EXPECT_EQ(c.step.swing.step_time_s, 0.6);
+  EXPECT_EQ(e.step_time_s, 0.6);
+  EXPECT_EQ(c.period_s, 0.01);  // the rate's profile
+  EXPECT_EQ(c.estimator.period_s, 0.01);
+  EXPECT_EQ(c.momentum.com_kd_1ps, control::ControllerConfig{}.momentum.com_kd_1ps);
+  // The experiment's own key still sets its field.
+  EXPECT_FALSE(experiment_controller_config(
+                   parse_push_experiment("experiment:\n  stepping: false\n", "e.yaml"))
+                   .step.enabled);
+
+  auto message_of = [](const std::string& text) {
+    try {
+      parse_push_experiment(text, "e.yaml");
+    } catch (const std::runtime_error& ex) {
+      return std::string(ex.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message_of("experiment:\n  stepping: false\ncontroller:\n  step:\n    enabled: true\n"),
+            "e.yaml:5: controller.step.enabled: expected either this or experiment.stepping, "
+            "got both");
+  EXPECT_EQ(message_of("controller:\n  period_s: 0.01\n"),
+            "e.yaml:2: controller.period_s: expected 0.001 s (experiment.rate_hz 1000), got "
+            "'0.01'");
+  EXPECT_EQ(message_of("controller:\n  momentum:\n    com_kp_1ps2: -1\n"),
+            "e.yaml:3: controller.momentum.com_kp_1ps2: expected a finite number >= 0, got '-1'");
+  EXPECT_EQ(message_of("controller:\n  sequence:\n    com_target_y_m: 0.03\n"),
+            "e.yaml:3: controller.sequence.com_target_y_m: expected inside "
+            "controller.contact.cop_rectangle's y_min, y_max (m)");
+  EXPECT_EQ(message_of("controller:\n  stepping: true\n").substr(0, 43),
+            "e.yaml:2: controller.stepping: expected one");
+}
+
 TEST(PushRecoveryCommand, WritesTheSummaryAndNamesBadFiles) {
   PushRecoveryOptions o;
   o.experiment_path = "/nonexistent/experiment.yaml";

@@ -38,3 +38,12 @@ if(TARGET crane_startup_test)
   target_compile_definitions(crane_startup_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
+
+# The robot configuration file: round trips field by field, the shipped robot.yaml, every field
+# settable (the controller's through a constructed Controller), bad files naming file, line and
+# field.
+icub_add_test(robot_config_test SOURCES robot_config_test.cpp DEPS icub_hil_robot_config
+              LABELS unit)
+if(TARGET robot_config_test)
+  target_compile_definitions(robot_config_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -5,6 +5,7 @@
 // another process) exercise the running path.
 #include "hil/runtime/realtime_runner.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -97,6 +98,38 @@ TEST(RealtimeRunner, AStartUpWithoutBoardsFailsAndNamesTheBoard) {
     requests += line.find("#5B") != std::string::npos;
   EXPECT_EQ(requests, 26 * 3);
   EXPECT_EQ(static_cast<std::uint64_t>(requests), r.telemetry.frames_written);
+}
+
+// The state log's header and rows come from RunnerRecord's one column list: the names and
+// order of the log as operators' tools read it, and as many values in a row as names.
+TEST(RealtimeRunner, TheStateLogsColumnsAreTheRecordsOwnList) {
+  std::string expected =
+      "time_s,node_state,phase,faults,cycle_us,read_us,update_us,write_us,lateness_us,"
+      "com_est_x_m,com_est_y_m,com_est_z_m,icp_est_x_m,icp_est_y_m";
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    expected += std::string(",tau_") + model::kJointNames[j] + "_Nm";
+  }
+  EXPECT_EQ(runner_csv_header(), expected);
+  RunnerRecord r;
+  r.time_s = 1.25;
+  r.node_state = static_cast<std::uint8_t>(NodeState::kRunning);
+  r.phase = static_cast<std::uint8_t>(control::Phase::kOneFootBalance);
+  r.faults = 5;
+  r.cycle_ns = 123456;
+  r.lateness_ns = 7049;
+  r.com_W = {0.5, -0.25, 0.125};
+  r.tau_Nm[3] = -2.5;
+  std::ostringstream row;
+  CsvStreamWriter writer(row);
+  visit_columns(writer, r);
+  const std::string text = row.str();
+  EXPECT_EQ(text.rfind("1.250000,running,one_foot_balance,5,123.5,0.0,0.0,0.0,7.0,0.5,-0.25,0.125,"
+                       "0,0,0,0,0,-2.5,",
+                       0),
+            0u)
+      << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), ','),
+            std::count(expected.begin(), expected.end(), ','));
 }
 
 TEST(RealtimeRunner, AStopBeforeTheStartSendsNoTorque) {
