@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the controller on a Debian 12 control PC (docs/DEPLOYMENT.md): the system user icub,
-# icub-sil, the root bring-up script, /etc/icub (topology and unit environment), /var/log/icub and
-# the two systemd units. Prints every step. Enables only icub-can-up.service: the controller is
-# started by hand, with the robot on its crane. Never run by the tests.
+# icub-sil, the root bring-up script, /etc/icub (topology, robot configuration and unit
+# environment), /var/log/icub and the two systemd units. Prints every step. Enables only
+# icub-can-up.service: the controller is started by hand, with the robot on its crane. Never run
+# by the tests.
 #
 # Usage: sudo toolchain/install-control-pc.sh [--build-dir DIR] [--topology FILE] [--cpus LIST]
 #   --build-dir DIR   where icub-sil was built (default build/release; build it with
@@ -69,6 +70,12 @@ else
   step "installing ${topology} as /etc/icub/topology.yaml"
   install -m 0644 "${topology}" /etc/icub/topology.yaml
 fi
+if [ -e /etc/icub/robot.yaml ]; then
+  step "keeping /etc/icub/robot.yaml"
+else
+  step "installing hil/runtime/robot.yaml (the defaults) as /etc/icub/robot.yaml"
+  install -m 0644 "${repo}/hil/runtime/robot.yaml" /etc/icub/robot.yaml
+fi
 if [ -e /etc/icub/controller.env ]; then
   step "keeping /etc/icub/controller.env"
 else
@@ -78,8 +85,8 @@ else
 ICUB_TOPOLOGY=/etc/icub/topology.yaml
 # The controller's CPU list (taskset --cpu-list): the isolated controller core and a housekeeping core.
 ICUB_CPUS=${cpus}
-# More icub-sil robot options.
-ICUB_ROBOT_ARGS=
+# More icub-sil robot options: the robot configuration file (controller, startup, runner).
+ICUB_ROBOT_ARGS=--config /etc/icub/robot.yaml
 ENV
   chmod 0644 /etc/icub/controller.env
 fi
