@@ -33,33 +33,50 @@ constexpr double kSettleDelay_s = 2.0;  // the push is judged this long after it
 constexpr double kSettleSpeed_mps = 0.01;
 constexpr double kAfterFall_s = 0.5;  // the run goes on this long after a fall, for the log
 
-std::vector<std::string> csv_columns() {
-  std::vector<std::string> c = {"time_s", "phase", "faults"};
-  auto xyz = [&](const char* prefix, int n) {
-    for (int i = 0; i < n; ++i) {
-      std::string name = prefix;
-      name += '_';
-      name += "xyz"[i];
-      name += "_m";
-      c.push_back(name);
-    }
-  };
-  xyz("com", 3);
-  xyz("com_est", 3);
-  xyz("com_ref", 3);
-  xyz("icp", 2);
-  xyz("icp_est", 2);
-  xyz("cop_est", 2);
-  xyz("cop_qp", 2);
-  for (const char* s :
-       {"l_fn_est_N", "r_fn_est_N", "l_fz_N", "r_fz_N", "r_clearance_m", "l_foot_y_min_m",
-        "l_foot_y_max_m", "push_fx_N", "push_fy_N", "push_fz_N", "max_abs_tau_Nm"}) {
-    c.push_back(s);
-  }
-  for (int j = 0; j < model::kNumJoints; ++j) {
-    c.push_back(std::string("tau_cmd_") + model::kJointNames[j] + "_Nm");
-  }
-  return c;
+// One row of the balance run's CSV.
+struct BalanceCsvRecord {
+  double time_s = 0.0;
+  double phase = 0.0;   // control::Phase's value
+  double faults = 0.0;  // the command's FaultBit mask
+  model::Vec3 com = model::Vec3::Zero();      // true, world, m
+  model::Vec3 com_est = model::Vec3::Zero();  // the estimator's
+  model::Vec3 com_ref = model::Vec3::Zero();  // the controller's reference
+  Eigen::Vector2d icp = Eigen::Vector2d::Zero();  // true
+  Eigen::Vector2d icp_est = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cop_est = Eigen::Vector2d::Zero();
+  Eigen::Vector2d cop_qp = Eigen::Vector2d::Zero();  // the QP's global CoP
+  double l_fn_est_N = 0.0, r_fn_est_N = 0.0;          // estimated normal forces
+  double l_fz_N = 0.0, r_fz_N = 0.0;                  // true contact forces
+  double r_clearance_m = 0.0;                         // the right foot's lowest corner
+  double l_foot_y_min_m = 0.0, l_foot_y_max_m = 0.0;  // the left foot's extent, world y
+  model::Vec3 push_N = model::Vec3::Zero();
+  double max_abs_tau_Nm = 0.0;
+  model::JointVector tau_cmd_Nm = model::JointVector::Zero();
+};
+
+// The columns (hil/runtime/csv_columns.hpp): header and rows from this one list.
+template <class V>
+void visit_columns(V& v, const BalanceCsvRecord& r) {
+  v.column("time_s", r.time_s);
+  v.column("phase", r.phase);
+  v.column("faults", r.faults);
+  v.axes("com_", "xyz", "_m", r.com);
+  v.axes("com_est_", "xyz", "_m", r.com_est);
+  v.axes("com_ref_", "xyz", "_m", r.com_ref);
+  v.axes("icp_", "xy", "_m", r.icp);
+  v.axes("icp_est_", "xy", "_m", r.icp_est);
+  v.axes("cop_est_", "xy", "_m", r.cop_est);
+  v.axes("cop_qp_", "xy", "_m", r.cop_qp);
+  v.column("l_fn_est_N", r.l_fn_est_N);
+  v.column("r_fn_est_N", r.r_fn_est_N);
+  v.column("l_fz_N", r.l_fz_N);
+  v.column("r_fz_N", r.r_fz_N);
+  v.column("r_clearance_m", r.r_clearance_m);
+  v.column("l_foot_y_min_m", r.l_foot_y_min_m);
+  v.column("l_foot_y_max_m", r.l_foot_y_max_m);
+  v.axes("push_f", "xyz", "_N", r.push_N);
+  v.column("max_abs_tau_Nm", r.max_abs_tau_Nm);
+  v.joints("tau_cmd_", "_Nm", r.tau_cmd_Nm);
 }
 
 void validate(const BalanceOptions& o) {
@@ -140,13 +157,10 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
     }  // else: when one-foot balance is reached
   }
 
-  if (csv != nullptr) {
-    const std::vector<std::string> columns = csv_columns();
-    for (std::size_t i = 0; i < columns.size(); ++i) *csv << (i ? "," : "") << columns[i];
-    *csv << '\n';
-  }
+  if (csv != nullptr) *csv << csv_header<BalanceCsvRecord>() << '\n';
 
   CsvRow row(o.precision);
+  BalanceCsvRecord rec;
   model::JointVector tau_prev = model::JointVector::Zero();
   model::Vec3 com_before_push = truth->data.p_WCom;
   double min_clear = 1e9, min_single = 1e9, min_double = 1e9, min_push_margin = 1e9;
@@ -243,24 +257,23 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
     const control::EstimatedState& est = controller.estimate();
     const control::ControllerDiagnostics& diag = controller.diagnostics();
     if (csv != nullptr && n % o.every == 0) {
-      row.clear();
-      row.add(t);
-      row.add(phase_index);
-      row.add(static_cast<double>(cmd.faults));
-      row.add(com);
-      row.add(est.p_WCom);
-      row.add(diag.p_WCom_ref);
-      row.add_all(truth->icp);
-      row.add_all(est.icp_W);
-      row.add_all(est.cop_W.head<2>());
-      row.add_all(diag.cop_qp_global_W.head<2>());
-      row.add(est.feet[0].normal_force_N);
-      row.add(est.feet[1].normal_force_N);
+      rec.time_s = t;
+      rec.phase = phase_index;
+      rec.faults = static_cast<double>(cmd.faults);
+      rec.com = com;
+      rec.com_est = est.p_WCom;
+      rec.com_ref = diag.p_WCom_ref;
+      rec.icp = truth->icp;
+      rec.icp_est = est.icp_W;
+      rec.cop_est = est.cop_W.head<2>();
+      rec.cop_qp = diag.cop_qp_global_W.head<2>();
+      rec.l_fn_est_N = est.feet[0].normal_force_N;
+      rec.r_fn_est_N = est.feet[1].normal_force_N;
       double fz[2] = {0.0, 0.0};
       for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
-      row.add(fz[0]);
-      row.add(fz[1]);
-      row.add(lowest_corner_z(*truth, model::Foot::kRight));
+      rec.l_fz_N = fz[0];
+      rec.r_fz_N = fz[1];
+      rec.r_clearance_m = lowest_corner_z(*truth, model::Foot::kRight);
       std::array<Eigen::Vector2d, 4> left;
       foot_corners_xy(*truth, model::Foot::kLeft, left.data());
       double y_min = left[0].y(), y_max = left[0].y();
@@ -268,11 +281,13 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
         y_min = std::min(y_min, p.y());
         y_max = std::max(y_max, p.y());
       }
-      row.add(y_min);
-      row.add(y_max);
-      row.add(sim.state().push_force_W);
-      row.add(cmd.tau_Nm.cwiseAbs().maxCoeff());
-      row.add_all(cmd.tau_Nm);
+      rec.l_foot_y_min_m = y_min;
+      rec.l_foot_y_max_m = y_max;
+      rec.push_N = sim.state().push_force_W;
+      rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
+      rec.tau_cmd_Nm = cmd.tau_Nm;
+      row.clear();
+      visit_columns(row, rec);
       *csv << row.text() << '\n';
       ++s.rows;
     }

@@ -6,6 +6,7 @@
 
 #include <charconv>
 #include <cstring>
+#include <iterator>
 #include <string>
 
 #include <Eigen/Core>
@@ -45,6 +46,10 @@ class CsvRow {
   template <typename V>
   void joints(const char*, const char*, const V& v) {
     add_all(v);
+  }
+  template <typename Names, typename V>
+  void named(const char*, const Names& names, const char*, const V& v) {
+    for (std::size_t i = 0; i < std::size(names); ++i) add(v[static_cast<Eigen::Index>(i)]);
   }
 
  private:

@@ -1,6 +1,7 @@
 #include "hil/experiments/sim_command.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,50 +20,69 @@ namespace {
 
 // Corner k = 4 * foot + c: bit 0 of c selects x_max (toe), bit 1 y_max (left), as
 // model::foot_corner() does.
-std::string corner_name(int k) {
-  std::string s = (k / 4 == 0) ? "l_" : "r_";
-  s += (k & 1) ? "toe_" : "heel_";
-  s += (k & 2) ? "left" : "right";
-  return s;
-}
+constexpr std::array<const char*, sim::kNumContacts> kCornerNames = {
+    "l_heel_right", "l_toe_right", "l_heel_left", "l_toe_left",
+    "r_heel_right", "r_toe_right", "r_heel_left", "r_toe_left"};
+static_assert(sim::kNumContacts == 8);
 
-std::vector<std::string> csv_columns() {
-  std::vector<std::string> c = {"time_s",        "base_x_m", "base_y_m", "base_z_m",
-                                "base_qx",       "base_qy",  "base_qz",  "base_qw",
-                                "base_tilt_deg", "com_x_m",  "com_y_m",  "com_z_m"};
-  auto per_joint = [&](const char* prefix, const char* unit) {
-    for (int j = 0; j < model::kNumJoints; ++j) {
-      c.push_back(std::string(prefix) + model::kJointNames[j] + unit);
-    }
-  };
-  per_joint("q_", "_rad");
-  per_joint("tau_cmd_", "_Nm");
-  per_joint("tau_act_", "_Nm");
-  for (const char* foot : {"l", "r"}) {
-    for (const char* axis : {"x", "y", "z"})
-      c.push_back(std::string(foot) + "_contact_f" + axis + "_N");
-  }
-  for (int k = 0; k < sim::kNumContacts; ++k) c.push_back("fn_" + corner_name(k) + "_N");
-  for (int k = 0; k < sim::kNumContacts; ++k) c.push_back("slip_" + corner_name(k));
-  c.push_back("max_penetration_m");
-  for (const char* axis : {"x", "y", "z"}) c.push_back(std::string("push_f") + axis + "_N");
-  for (const char* e :
-       {"kinetic_J", "gravity_J", "pd_spring_J", "contact_spring_J", "joint_stop_J", "total_J"}) {
-    c.push_back(e);
-  }
-  c.push_back("fallen");
-  per_joint("enc_", "_rad");
-  per_joint("vel_", "_radps");
-  per_joint("trq_", "_Nm");
-  for (const char* foot : {"l", "r"}) {
-    for (const char* axis : {"x", "y", "z"}) c.push_back(std::string(foot) + "_ft_f" + axis + "_N");
-    for (const char* axis : {"x", "y", "z"})
-      c.push_back(std::string(foot) + "_ft_t" + axis + "_Nm");
-  }
-  for (const char* axis : {"x", "y", "z", "w"}) c.push_back(std::string("imu_q") + axis);
-  for (const char* axis : {"x", "y", "z"}) c.push_back(std::string("imu_w") + axis + "_radps");
-  for (const char* axis : {"x", "y", "z"}) c.push_back(std::string("imu_a") + axis + "_mps2");
-  return c;
+// One row of the simulator's CSV: the truth, the energies and the sensor readings.
+struct SimCsvRecord {
+  double time_s = 0.0;
+  model::Vec3 base_p = model::Vec3::Zero();                // world, m
+  Eigen::Vector4d base_q = Eigen::Vector4d(0, 0, 0, 1);    // x, y, z, w
+  double base_tilt_deg = 0.0;
+  model::Vec3 com = model::Vec3::Zero();
+  model::JointVector q = model::JointVector::Zero();
+  model::JointVector tau_cmd = model::JointVector::Zero();
+  model::JointVector tau_act = model::JointVector::Zero();
+  std::array<model::Vec3, 2> contact_f{};                  // per foot, world, N
+  std::array<double, sim::kNumContacts> fn{}, slip{};      // per corner: normal force, slipping
+  double max_penetration_m = 0.0;
+  model::Vec3 push_f = model::Vec3::Zero();
+  double kinetic_J = 0.0, gravity_J = 0.0, pd_spring_J = 0.0, contact_spring_J = 0.0,
+         joint_stop_J = 0.0, total_J = 0.0;
+  double fallen = 0.0;
+  model::JointVector enc = model::JointVector::Zero(), vel = model::JointVector::Zero(),
+                     trq = model::JointVector::Zero();
+  std::array<model::Vec3, 2> ft_f{}, ft_t{};               // per foot, sensor frame
+  Eigen::Vector4d imu_q = Eigen::Vector4d(0, 0, 0, 1);
+  model::Vec3 imu_w = model::Vec3::Zero(), imu_a = model::Vec3::Zero();
+};
+
+// The columns (hil/runtime/csv_columns.hpp): header and rows from this one list.
+template <class V>
+void visit_columns(V& v, const SimCsvRecord& r) {
+  v.column("time_s", r.time_s);
+  v.axes("base_", "xyz", "_m", r.base_p);
+  v.axes("base_q", "xyzw", "", r.base_q);
+  v.column("base_tilt_deg", r.base_tilt_deg);
+  v.axes("com_", "xyz", "_m", r.com);
+  v.joints("q_", "_rad", r.q);
+  v.joints("tau_cmd_", "_Nm", r.tau_cmd);
+  v.joints("tau_act_", "_Nm", r.tau_act);
+  v.axes("l_contact_f", "xyz", "_N", r.contact_f[0]);
+  v.axes("r_contact_f", "xyz", "_N", r.contact_f[1]);
+  v.named("fn_", kCornerNames, "_N", r.fn);
+  v.named("slip_", kCornerNames, "", r.slip);
+  v.column("max_penetration_m", r.max_penetration_m);
+  v.axes("push_f", "xyz", "_N", r.push_f);
+  v.column("kinetic_J", r.kinetic_J);
+  v.column("gravity_J", r.gravity_J);
+  v.column("pd_spring_J", r.pd_spring_J);
+  v.column("contact_spring_J", r.contact_spring_J);
+  v.column("joint_stop_J", r.joint_stop_J);
+  v.column("total_J", r.total_J);
+  v.column("fallen", r.fallen);
+  v.joints("enc_", "_rad", r.enc);
+  v.joints("vel_", "_radps", r.vel);
+  v.joints("trq_", "_Nm", r.trq);
+  v.axes("l_ft_f", "xyz", "_N", r.ft_f[0]);
+  v.axes("l_ft_t", "xyz", "_Nm", r.ft_t[0]);
+  v.axes("r_ft_f", "xyz", "_N", r.ft_f[1]);
+  v.axes("r_ft_t", "xyz", "_Nm", r.ft_t[1]);
+  v.axes("imu_q", "xyzw", "", r.imu_q);
+  v.axes("imu_w", "xyz", "_radps", r.imu_w);
+  v.axes("imu_a", "xyz", "_mps2", r.imu_a);
 }
 
 using Row = CsvRow;
@@ -82,14 +102,11 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
   const double period = scenario.sim.period_s;
   const auto steps = static_cast<std::int64_t>(std::llround(duration_s / period));
 
-  if (csv != nullptr) {
-    const std::vector<std::string> columns = csv_columns();
-    for (std::size_t i = 0; i < columns.size(); ++i) *csv << (i ? "," : "") << columns[i];
-    *csv << '\n';
-  }
+  if (csv != nullptr) *csv << csv_header<SimCsvRecord>() << '\n';
 
   SimRunSummary summary;
   Row row(precision);
+  SimCsvRecord rec;
   const auto wall_start = std::chrono::steady_clock::now();
   std::int64_t next_progress_s = 1;
   for (std::int64_t n = 1; n <= steps; ++n) {
@@ -99,42 +116,45 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
 
     if (csv != nullptr && n % every == 0) {
       const model::Data& d = runner.kinematics();
-      row.clear();
-      row.add(st.time_s);
-      row.add_all(st.q.head<7>());
-      row.add(std::acos(std::clamp(d.X_WB[0].R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi));
-      row.add(d.p_WCom);
-      row.add_all(st.q.tail<model::kNumJoints>());
-      row.add_all(st.tau_command_Nm);
-      row.add_all(st.tau_actuator_Nm);
-      model::Vec3 f_foot[2] = {model::Vec3::Zero(), model::Vec3::Zero()};
-      double max_pen = 0.0;
+      rec.time_s = st.time_s;
+      rec.base_p = st.q.head<3>();
+      rec.base_q = st.q.segment<4>(3);
+      rec.base_tilt_deg =
+          std::acos(std::clamp(d.X_WB[0].R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi);
+      rec.com = d.p_WCom;
+      rec.q = st.q.tail<model::kNumJoints>();
+      rec.tau_cmd = st.tau_command_Nm;
+      rec.tau_act = st.tau_actuator_Nm;
+      rec.contact_f = {model::Vec3::Zero(), model::Vec3::Zero()};
+      rec.max_penetration_m = 0.0;
       for (int k = 0; k < sim::kNumContacts; ++k) {
-        f_foot[k / 4] += st.contacts[k].force_W;
-        max_pen = std::max(max_pen, st.contacts[k].penetration_m);
+        const sim::ContactPoint& c = st.contacts[k];
+        rec.contact_f[static_cast<std::size_t>(k / 4)] += c.force_W;
+        rec.max_penetration_m = std::max(rec.max_penetration_m, c.penetration_m);
+        rec.fn[static_cast<std::size_t>(k)] = c.force_W.z();
+        rec.slip[static_cast<std::size_t>(k)] = c.slipping ? 1.0 : 0.0;
       }
-      row.add(f_foot[0]);
-      row.add(f_foot[1]);
-      for (const sim::ContactPoint& c : st.contacts) row.add(c.force_W.z());
-      for (const sim::ContactPoint& c : st.contacts) row.add(c.slipping ? 1.0 : 0.0);
-      row.add(max_pen);
-      row.add(st.push_force_W);
+      rec.push_f = st.push_force_W;
       const sim::EnergyTerms e = runner.energy();
-      for (double x : {e.kinetic_J, e.gravity_J, e.pd_spring_J, e.contact_spring_J, e.joint_stop_J,
-                       e.total_J}) {
-        row.add(x);
+      rec.kinetic_J = e.kinetic_J;
+      rec.gravity_J = e.gravity_J;
+      rec.pd_spring_J = e.pd_spring_J;
+      rec.contact_spring_J = e.contact_spring_J;
+      rec.joint_stop_J = e.joint_stop_J;
+      rec.total_J = e.total_J;
+      rec.fallen = runner.fall().fallen ? 1.0 : 0.0;
+      rec.enc = readings.joint_position_rad;
+      rec.vel = readings.joint_velocity_radps;
+      rec.trq = readings.joint_torque_Nm;
+      for (std::size_t f = 0; f < 2; ++f) {
+        rec.ft_f[f] = readings.foot_ft[f].force_N;
+        rec.ft_t[f] = readings.foot_ft[f].torque_Nm;
       }
-      row.add(runner.fall().fallen ? 1.0 : 0.0);
-      row.add_all(readings.joint_position_rad);
-      row.add_all(readings.joint_velocity_radps);
-      row.add_all(readings.joint_torque_Nm);
-      for (const sim::FtReading& ft : readings.foot_ft) {
-        row.add(ft.force_N);
-        row.add(ft.torque_Nm);
-      }
-      row.add_all(readings.imu.orientation_xyzw);
-      row.add(readings.imu.angular_velocity_radps);
-      row.add(readings.imu.linear_acceleration_mps2);
+      rec.imu_q = readings.imu.orientation_xyzw;
+      rec.imu_w = readings.imu.angular_velocity_radps;
+      rec.imu_a = readings.imu.linear_acceleration_mps2;
+      row.clear();
+      visit_columns(row, rec);
       *csv << row.text() << '\n';
       ++summary.rows;
     }

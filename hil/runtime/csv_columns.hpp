@@ -2,7 +2,8 @@
 //
 //   template <class V> void visit_columns(V& v, const SomeRow& r) {
 //     v.column("time_s", r.time_s);                 // one column
-//     v.axes("com", "xyz", "_m", r.com);            // com_x_m, com_y_m, com_z_m
+//     v.axes("com_", "xyz", "_m", r.com);           // com_x_m, com_y_m, com_z_m
+//     v.named("fn_", kCorners, "_N", r.fn);         // fn_<name>_N for each name of a list
 //     v.joints("tau_", "_Nm", r.tau_Nm);            // tau_<joint>_Nm, model::kJointNames' order
 //   }
 //
@@ -15,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <ostream>
 #include <string>
 
@@ -30,7 +32,11 @@ class CsvHeader {
   }
   template <class Vec, class... F>
   void axes(const char* prefix, const char* axes, const char* unit, const Vec&, F&&...) {
-    for (const char* a = axes; *a != '\0'; ++a) add(std::string(prefix) + "_" + *a + unit);
+    for (const char* a = axes; *a != '\0'; ++a) add(std::string(prefix) + *a + unit);
+  }
+  template <class Names, class Vec>
+  void named(const char* prefix, const Names& names, const char* unit, const Vec&) {
+    for (const char* n : names) add(std::string(prefix) + n + unit);
   }
   template <class Vec, class... F>
   void joints(const char* prefix, const char* unit, const Vec&, F&&...) {
@@ -73,6 +79,10 @@ class CsvStreamWriter {
   template <class Vec>
   void joints(const char*, const char*, const Vec& v) {
     for (int j = 0; j < model::kNumJoints; ++j) column("", v[static_cast<std::size_t>(j)]);
+  }
+  template <class Names, class Vec>
+  void named(const char*, const Names& names, const char*, const Vec& v) {
+    for (std::size_t i = 0; i < std::size(names); ++i) column("", v[i]);
   }
 
  private:

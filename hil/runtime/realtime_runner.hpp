@@ -108,8 +108,8 @@ void visit_columns(V& v, const RunnerRecord& r) {
   v.column("update_us", r.update_ns, csv_ns_as_us);
   v.column("write_us", r.write_ns, csv_ns_as_us);
   v.column("lateness_us", r.lateness_ns, csv_ns_as_us);
-  v.axes("com_est", "xyz", "_m", r.com_W);
-  v.axes("icp_est", "xy", "_m", r.icp_W);
+  v.axes("com_est_", "xyz", "_m", r.com_W);
+  v.axes("icp_est_", "xy", "_m", r.icp_W);
   v.joints("tau_", "_Nm", r.tau_Nm);
 }
 std::string runner_csv_header();

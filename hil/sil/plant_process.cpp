@@ -165,9 +165,9 @@ void visit_columns(V& v, const PlantRecord& r) {
   v.column("controller_phase", r.phase, csv_phase_name);
   v.column("on_crane", r.on_crane, csv_count);
   v.column("boards_with_new_setpoint", r.new_setpoints, csv_count);
-  v.axes("com", "xyz", "_m", r.com, CsvFixed{6});
-  v.axes("icp", "xy", "_m", r.icp, CsvFixed{6});
-  v.axes("r_sole", "xyz", "_m", r.r_sole, CsvFixed{6});
+  v.axes("com_", "xyz", "_m", r.com, CsvFixed{6});
+  v.axes("icp_", "xy", "_m", r.icp, CsvFixed{6});
+  v.axes("r_sole_", "xyz", "_m", r.r_sole, CsvFixed{6});
   v.column("l_fz_N", r.fz[0], CsvFixed{3});
   v.column("r_fz_N", r.fz[1], CsvFixed{3});
   v.column("push_fx_N", r.push[0], CsvFixed{3});
