@@ -2,7 +2,7 @@
 # Installs the controller on a Debian 12 control PC (docs/DEPLOYMENT.md): the system user icub,
 # then `cmake --install` of the build's runtime component into /usr/local (the programs, their
 # data, the documentation, the root bring-up script can-up.sh and the two systemd units written
-# for that prefix), /etc/icub (topology and unit environment) and /var/log/icub. Prints every
+# for that prefix), /etc/icub (topology, robot configuration and unit environment) and /var/log/icub. Prints every
 # step. Enables only icub-can-up.service: the controller is started by hand, with the robot on
 # its crane. Never run by the tests.
 #
@@ -77,6 +77,12 @@ else
   step "installing ${topology} as /etc/icub/topology.yaml"
   install -m 0644 "${topology}" /etc/icub/topology.yaml
 fi
+if [ -e /etc/icub/robot.yaml ]; then
+  step "keeping /etc/icub/robot.yaml"
+else
+  step "installing hil/runtime/robot.yaml (the defaults) as /etc/icub/robot.yaml"
+  install -m 0644 "${repo}/hil/runtime/robot.yaml" /etc/icub/robot.yaml
+fi
 if [ -e /etc/icub/controller.env ]; then
   step "keeping /etc/icub/controller.env"
 else
@@ -86,8 +92,8 @@ else
 ICUB_TOPOLOGY=/etc/icub/topology.yaml
 # The controller's CPU list (taskset --cpu-list): the isolated controller core and a housekeeping core.
 ICUB_CPUS=${cpus}
-# More icub-controller run options.
-ICUB_ROBOT_ARGS=
+# More icub-controller run options: the robot configuration file (controller, startup, runner).
+ICUB_ROBOT_ARGS=--config /etc/icub/robot.yaml
 ENV
   chmod 0644 /etc/icub/controller.env
 fi

@@ -14,12 +14,16 @@ icub_add_library(icub_hil_preflight_command SOURCES preflight_command.cpp DEPS i
 # in real time, optionally following a supervisor.
 icub_add_library(icub_hil_robot_command SOURCES robot_command.cpp
                  DEPS icub_hil_preflight_command icub_hil_realtime_runner icub_hil_supervisor
-                      icub_can_transport)
+                      icub_can_transport icub_hil_robot_config)
+
+# `print-config`: the effective robot configuration as YAML.
+icub_add_library(icub_hil_print_config_command SOURCES print_config_command.cpp
+                 DEPS icub_hil_robot_config)
 
 # icub-controller, the program for the robot's control PC: no simulator, no simulated boards, no
 # fault injection, no experiments (tests/hil/apps checks its symbols).
 set(ICUB_CONTROLLER_LIBRARIES icub_hil_robot_command icub_hil_preflight_command
-    icub_hil_bus_load_command icub_hil_program_version CLI11::CLI11)
+    icub_hil_bus_load_command icub_hil_print_config_command icub_hil_program_version CLI11::CLI11)
 add_library(icub_controller_main OBJECT icub_controller.cpp)
 target_link_libraries(icub_controller_main PRIVATE ${ICUB_CONTROLLER_LIBRARIES} icub_flags)
 add_executable(icub-controller $<TARGET_OBJECTS:icub_controller_main>)

@@ -1,7 +1,9 @@
 // icub-controller: the controller on the robot's control PC. It links no simulator and no fault
 // injection (tests/hil/apps/controller_program_test checks its symbols); the software-in-the-loop
 // modes run this same program against a simulated plant.
-//   icub-controller run [--topology FILE] [options]   the controller on the topology's buses
+//   icub-controller run [--config FILE] [--topology FILE] [options]
+//                                         the controller on the topology's buses
+//   icub-controller print-config [--config FILE]   the effective robot configuration as YAML
 //   icub-controller preflight [TOPOLOGY.yaml] [options]
 //   icub-controller interfaces [TOPOLOGY.yaml]
 //   icub-controller bus-load [TOPOLOGY.yaml] [--limit F] [--detail] [--json FILE]
@@ -13,6 +15,7 @@
 
 #include "hil/apps/bus_load_command.hpp"
 #include "hil/apps/preflight_command.hpp"
+#include "hil/apps/print_config_command.hpp"
 #include "hil/apps/program_version.hpp"
 #include "hil/apps/robot_command.hpp"
 
@@ -35,8 +38,13 @@ int main(int argc, char** argv) {
                   "CAP_IPC_LOCK)");
   robot->add_flag("--skip-preflight", robot_options.skip_preflight,
                   "Skip the interface checks (the privileges are always checked)");
-  robot->add_option("--priority", robot_options.priority, "SCHED_FIFO priority")
-      ->capture_default_str()
+  // The file's settings (--config) with these options' overrides: an option given replaces the
+  // file's field (hil/apps/robot_command.hpp).
+  robot->add_option("--config", robot_options.config_path,
+                    "The robot configuration file (controller, startup, runner; "
+                    "hil/runtime/robot.yaml; default: its values)");
+  robot->add_option("--priority", robot_options.priority,
+                    "SCHED_FIFO priority (runner.realtime.priority; default 80)")
       ->check(CLI::Range(1, 99));
   robot->add_option("--cpu", robot_options.cpu, "Pin the control thread to this core")
       ->check(CLI::NonNegativeNumber);
@@ -46,13 +54,11 @@ int main(int argc, char** argv) {
                   "Lenient overrun policy (count and skip; never on the robot)");
   robot
       ->add_option("--max-overruns", robot_options.max_consecutive_overruns,
-                   "Strict policy: consecutive overruns tolerated")
-      ->capture_default_str()
+                   "Strict policy: consecutive overruns tolerated (default 2)")
       ->check(CLI::NonNegativeNumber);
   robot
       ->add_option("--deadline-ms", robot_options.hard_deadline_ms,
-                   "Strict policy: a period's work past this is a fault (0: none)")
-      ->capture_default_str()
+                   "Strict policy: a period's work past this is a fault (0: none; default 0.9)")
       ->check(CLI::Range(0.0, 1.0));
   robot->add_option("--duration", robot_options.duration_s, "Safe stop after this long, s")
       ->check(CLI::PositiveNumber);
@@ -72,25 +78,24 @@ int main(int argc, char** argv) {
   robot
       ->add_option("--time-scale", robot_options.time_scale,
                    "Wall-clock time per controller time, >= 1 (an emulated host slower than "
-                   "real time); refused unless every bus is vcan or shared memory")
-      ->capture_default_str()
+                   "real time; runner.time_scale, default 1); refused unless every bus is vcan "
+                   "or shared memory")
       ->check(CLI::Range(1.0, 1000.0));
   robot
       ->add_option("--startup", robot_options.startup,
                    "crane: the robot on the crane, feet free: homing in position mode, F/T "
                    "offset calibration, then lower it onto its feet; torque mode from gravity "
                    "compensation and the gain ramp (docs/DEPLOYMENT.md); standing: the boards "
-                   "straight to torque mode")
-      ->capture_default_str()
+                   "straight to torque mode (default: crane)")
       ->check(CLI::IsMember({"crane", "standing"}));
   robot
       ->add_option("--gain-ramp", robot_options.gain_ramp_s,
-                   "Crane start-up: the controller's gains ramp from 0 over this long, s")
-      ->capture_default_str()
+                   "The controller's gains ramp from 0 over this long, s "
+                   "(controller.gain_ramp_s; default 2)")
       ->check(CLI::Range(0.0, 30.0));
   robot->add_option("--csv", robot_options.csv_path, "State log (CSV, from the logger thread)");
-  robot->add_option("--csv-every", robot_options.csv_every, "A state row every N periods")
-      ->capture_default_str()
+  robot->add_option("--csv-every", robot_options.csv_every,
+                    "A state row every N periods (default 10)")
       ->check(CLI::Range(1, 1000000));
   robot->add_option("--candump", robot_options.candump_path,
                     "Every frame sent and received (candump -l)");
@@ -136,6 +141,14 @@ int main(int argc, char** argv) {
   bus->add_flag("--detail", bus_options.detail, "Every stream of every bus");
   bus->add_option("--json", bus_options.json_path, "Write the report as JSON to this file");
 
+  icub::hil::PrintConfigOptions print_config_options;
+  auto* print_config = app.add_subcommand(
+      "print-config",
+      "Write the effective robot configuration (controller, startup, runner) as YAML; "
+      "reading it back gives the same configuration");
+  print_config->add_option("--config", print_config_options.config_path,
+                           "The robot configuration file (default: the defaults)");
+
   CLI11_PARSE(app, argc, argv);
 
   if (robot->parsed()) {
@@ -149,6 +162,9 @@ int main(int argc, char** argv) {
   }
   if (interfaces->parsed()) {
     return icub::hil::run_interfaces(interfaces_options, std::cout, std::cerr);
+  }
+  if (print_config->parsed()) {
+    return icub::hil::print_config_command(print_config_options, std::cout, std::cerr);
   }
   if (bus->parsed()) return icub::hil::bus_load_command(bus_options, std::cout, std::cerr);
   std::cout << app.help();

@@ -36,3 +36,11 @@ icub_add_library(icub_hil_supervisor SOURCES supervisor_link.cpp DEPS icub_hil_r
 icub_add_library(icub_hil_data_dir SOURCES data_dir.cpp)
 target_compile_definitions(icub_hil_data_dir PRIVATE
   ICUB_DATADIR_FROM_BINDIR="${ICUB_DATADIR_FROM_BINDIR}")
+# The robot configuration file (controller, start-up, runner) read and written through the
+# structs' field lists; its checks construct the controller, hence the model.
+icub_add_library(icub_hil_robot_config SOURCES robot_config.cpp
+                 DEPS icub_hil_realtime_runner icub_control icub_model icub_config_yaml)
+
+# The robot configuration file's defaults, installed with the data (the control PC's install copies
+# it to /etc/icub/robot.yaml).
+install(FILES robot.yaml DESTINATION "${ICUB_INSTALL_DATADIR}/hil/runtime" COMPONENT runtime)

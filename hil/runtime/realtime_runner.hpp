@@ -29,6 +29,7 @@
 
 #include "firmware_if/transport.hpp"
 #include "hil/runtime/controller_node.hpp"
+#include "hil/runtime/csv_columns.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/runtime/realtime.hpp"
 #include "hil/runtime/telemetry_logger.hpp"
@@ -66,6 +67,29 @@ struct RunnerConfig {
   RunnerHook* hook = nullptr;         // around each period's node.cycle() (must outlive run())
 };
 
+// The robot configuration file's runner: section (hil/runtime/robot_config.hpp). Not in the file:
+// the period (the controller's period_s), the start time, the progress stream and the hook.
+template <class V>
+void visit(V& v, RunnerConfig& c) {
+  using namespace config;
+  v.section("realtime", c.realtime);
+  v.section("overrun", c.overrun);
+  v.number("duration_s", c.duration_s, "s, > 0: safe stop after this long (0: until stopped)",
+           non_negative());
+  v.number("time_scale", c.time_scale,
+           "wall-clock time per controller time (above 1 only with every bus vcan or shared "
+           "memory: a time-dilated SIL run)",
+           closed(1.0, 1000.0));
+  v.flag("supported", c.supported, "the robot is held: the shut-down may idle the boards");
+  v.number("exit_holding_after_s", c.exit_holding_after_s,
+           "s, in position hold without support this long, then return", non_negative());
+  v.flag("handle_signals", c.handle_signals, "SIGINT/SIGTERM -> safe stop");
+  v.text("csv_path", c.csv_path, "the state log (CSV; \"\": none)");
+  v.integer("csv_every", c.csv_every, "a state record every this many periods", at_least(1));
+  v.text("candump_path", c.candump_path,
+         "the frames the host sent and received (candump -l; \"\": none)");
+}
+
 // One state record (the CSV's row): what the period did and the controller's estimate.
 struct RunnerRecord {
   double time_s = 0.0;
@@ -79,6 +103,24 @@ struct RunnerRecord {
   std::array<double, 2> icp_W{};
   std::array<double, model::kNumJoints> tau_Nm{};
 };
+// The state log's columns (hil/runtime/csv_columns.hpp): header and rows from this one list.
+void csv_node_state(std::ostream& o, std::uint8_t node_state);
+void csv_phase(std::ostream& o, std::uint8_t phase);
+template <class V>
+void visit_columns(V& v, const RunnerRecord& r) {
+  v.column("time_s", r.time_s, CsvFixed{6});
+  v.column("node_state", r.node_state, csv_node_state);
+  v.column("phase", r.phase, csv_phase);
+  v.column("faults", r.faults);
+  v.column("cycle_us", r.cycle_ns, csv_ns_as_us);
+  v.column("read_us", r.read_ns, csv_ns_as_us);
+  v.column("update_us", r.update_ns, csv_ns_as_us);
+  v.column("write_us", r.write_ns, csv_ns_as_us);
+  v.column("lateness_us", r.lateness_ns, csv_ns_as_us);
+  v.axes("com_est_", "xyz", "_m", r.com_W);
+  v.axes("icp_est_", "xy", "_m", r.icp_W);
+  v.joints("tau_", "_Nm", r.tau_Nm);
+}
 std::string runner_csv_header();
 
 struct RunnerReport {

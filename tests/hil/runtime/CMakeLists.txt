@@ -50,3 +50,11 @@ icub_add_test(supervisor_link_test SOURCES supervisor_link_test.cpp DEPS icub_hi
 # (the installed case is tests/install's).
 icub_add_test(data_dir_test SOURCES data_dir_test.cpp DEPS icub_hil_data_dir LABELS unit)
 target_compile_definitions(data_dir_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The robot configuration file: round trips field by field, the shipped robot.yaml, every field
+# settable (the controller's through a constructed Controller), bad files naming file, line and
+# field.
+icub_add_test(robot_config_test SOURCES robot_config_test.cpp DEPS icub_hil_robot_config
+              LABELS unit)
+if(TARGET robot_config_test)
+  target_compile_definitions(robot_config_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
