@@ -32,4 +32,4 @@ icub_add_library(icub_hil_fault_injector SOURCES fault_injector.cpp
 # virtual buses or SocketCAN, paced or in lockstep, and `icub-sil sil` that starts both.
 icub_add_library(icub_hil_sil SOURCES process_link.cpp plant_process.cpp controller_process.cpp
                  sil_command.cpp DEPS icub_hil_push_experiment icub_hil_realtime_runner
-                 icub_hil_supervisor icub_config_yaml)
+                 icub_hil_supervisor icub_hil_robot_config icub_config_yaml)

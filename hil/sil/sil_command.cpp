@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "hil/runtime/periodic_schedule.hpp"
+#include "hil/runtime/robot_config.hpp"
 #include "hil/sil/sil_modes.hpp"
 #include "hil/sil/sil_setup.hpp"
 #include "hil/sil/process_link.hpp"
@@ -97,10 +98,25 @@ void write_controller_topology(const SilOptions& o, const std::string& path) {
   if (!f) throw std::runtime_error(path + ": cannot write the controller's topology");
 }
 
+// The robot configuration icub-controller runs with: the experiment's controller (every field its
+// file sets), the boards straight to torque mode (the plant starts standing), the lenient overrun
+// policy (a SIL host is no real-time machine); the rest the robot's defaults.
+void write_controller_config(const PushExperiment& e, const std::string& path) {
+  RobotConfig c = default_robot_config();
+  c.controller = experiment_controller_config(e);
+  c.startup.crane.enabled = false;
+  c.runner.overrun.policy = OverrunPolicy::kLenient;
+  std::ofstream f(path);
+  f << "# Written by icub-sil sil for icub-controller: the experiment's controller\n"
+    << write_robot_config(c);
+  if (!f) throw std::runtime_error(path + ": cannot write the controller's configuration");
+}
+
 std::vector<std::string> controller_args(const SilOptions& o, const PushExperiment& e,
-                                         const std::string& topology_path) {
+                                         const std::string& topology_path,
+                                         const std::string& config_path) {
   std::vector<std::string> a = {"icub-controller", "run", "--topology", topology_path,
-                                "--startup", "standing", "--lenient", "--supervisor",
+                                "--config", config_path, "--supervisor",
                                 sil_detail::supervisor_segment(o), "--sync-offset-ms",
                                 std::to_string(o.read_at_ms), "--duration",
                                 std::to_string(e.max_duration_s + 5.0)};
@@ -134,7 +150,7 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
       << ", session " << o.session << '\n'
       << std::flush;
   // Modes 2 and 3: the controller is the deployed program, on a topology written for it.
-  std::string controller_exe = "/proc/self/exe", topology_file;
+  std::string controller_exe = "/proc/self/exe", topology_file, config_file;
   std::vector<std::string> controller;
   try {
     if (o.mode == SilMode::kLockstep) {
@@ -142,10 +158,14 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
     } else {
       controller_exe = controller_program();
       const char* tmp = std::getenv("TMPDIR");
-      topology_file = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" +
-                      o.session + "-topology.yaml";
+      const std::string stem =
+          std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" + o.session;
+      topology_file = stem + "-topology.yaml";
+      config_file = stem + "-robot.yaml";
+      const PushExperiment e = sil_detail::experiment(o);
       write_controller_topology(o, topology_file);
-      controller = controller_args(o, sil_detail::experiment(o), topology_file);
+      write_controller_config(e, config_file);
+      controller = controller_args(o, e, topology_file, config_file);
     }
   } catch (const std::exception& ex) {
     err << "icub-sil sil: error: " << ex.what() << '\n';
@@ -188,6 +208,7 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
     sleep_until_ns(monotonic_now_ns() + 20'000'000);
   }
   if (!topology_file.empty()) std::filesystem::remove(topology_file);
+  if (!config_file.empty()) std::filesystem::remove(config_file);
   const double wall = 1e-9 * static_cast<double>(monotonic_now_ns() - t_start);
   const bool recovered = plant_status == 0;
   char buf[256];
