@@ -148,6 +148,7 @@ runner:
     max_consecutive_overruns: 2  # strict: this many overruns in a row are tolerated; an integer in [0, 1000000000]
     hard_deadline_ns: 900000  # ns, a tick ending later than this after its release is a deadline miss (0: none); an integer in [0, 1000000000]
   duration_s: 0  # s, > 0: safe stop after this long (0: until stopped); a finite number >= 0
+  time_scale: 1  # wall-clock time per controller time (above 1 only with every bus vcan or shared memory: a time-dilated SIL run); a finite number in [1, 1000]
   supported: false  # the robot is held: the shut-down may idle the boards
   exit_holding_after_s: 5  # s, in position hold without support this long, then return; a finite number >= 0
   handle_signals: true  # SIGINT/SIGTERM -> safe stop

@@ -43,7 +43,7 @@ cp "$here/guest_init.sh" "$root/init" && chmod +x "$root/init"
 
 echo "vcan guest: $(basename "$vmlinuz"), $(du -h "$work/initrd.gz" | cut -f1) initramfs, $# test binaries${sil:+, SIL modes 4 and 3}"
 start=$(date +%s)
-timeout 600 qemu-system-x86_64 -m 512 -smp 1 -nographic -no-reboot -kernel "$vmlinuz" \
+timeout 600 qemu-system-x86_64 -m 512 -smp 1 ${ICUB_VCAN_QEMU_ARGS:-} -nographic -no-reboot -kernel "$vmlinuz" \
   -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" </dev/null >"$work/console.log" 2>&1
 rc=$?
 # The guest's own output, without the firmware's screen control codes.
