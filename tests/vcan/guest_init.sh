@@ -5,10 +5,9 @@
 # /sil/icub-sil is there, SIL mode 4 (lockstep; its VCAN-SIL line) and SIL mode 3 time-dilated
 # (its VCAN-SIL3 line), prints one VCAN-RESULT line and powers off.
 #
-# Mode 3 is paced, and the emulated CPU is several times slower than real time: the wall clock is
+# Mode 3 is paced, and the emulated CPU may be slower than real time: the wall clock is
 # stretched by a time scale (the controller's period and every logical latency unchanged) taken
-# from mode 4's run as the calibration: four times its wall time per simulated second, at least
-# 20 (at twice and 10, half the plant's periods overran on the emulated timer's jitter).
+# from mode 4's run as the calibration: twice its wall time per simulated second, at least 10.
 # The run passes on logical checks only: recovered, and every controller cycle ended inside its
 # own period (--strict-latency: its setpoints in the period of the feedback they used); deadline
 # misses are reported.
@@ -43,8 +42,8 @@ if [ -x /sil/icub-sil ]; then
   cat /tmp/mode4.txt
   # "  8.473 s simulated in 54.20 s; ..." from the plant's report.
   scale=$(sed -n 's/^ *\([0-9.]*\) s simulated in \([0-9.]*\) s.*/\1 \2/p' /tmp/mode4.txt | head -1 |
-          awk '{ s = 4 * $2 / $1; if (s < 20) s = 20; printf "%d", s + 0.999 }')
-  [ -n "$scale" ] || scale=20
+          awk '{ s = 2 * $2 / $1; if (s < 10) s = 10; printf "%d", s + 0.999 }')
+  [ -n "$scale" ] || scale=10
   echo "VCAN-RUN: icub-sil sil --mode vcan --time-scale $scale (calibrated on mode 4)"
   t0=$(date +%s)
   if /sil/icub-sil sil --mode vcan --time-scale "$scale" --strict-latency --start-delay 20 \

@@ -7,8 +7,8 @@
 # With --sil, the guest also runs SIL mode 4 (`icub-sil sil --mode lockstep EXPERIMENT`: the plant
 # and the controller over vcan0-8 in lockstep, hil/sil/sil_modes.hpp) after the tests, then SIL
 # mode 3 time-dilated (icub-controller and the plant paced over vcan0-8, the wall clock stretched
-# by the slowdown mode 4 measured), and must report "VCAN-SIL: PASS" and "VCAN-SIL3: PASS" (the
-# robot recovered) too.
+# by twice the slowdown mode 4 measured, at least 10x), and must report "VCAN-SIL: PASS" and
+# "VCAN-SIL3: PASS" (the robot recovered) too.
 # Usage: run_guest.sh <work dir> [--sil <static icub-sil> <static icub-controller> <experiment>]
 #                     <static test binary>...
 set -uo pipefail
@@ -43,7 +43,10 @@ cp "$here/guest_init.sh" "$root/init" && chmod +x "$root/init"
 
 echo "vcan guest: $(basename "$vmlinuz"), $(du -h "$work/initrd.gz" | cut -f1) initramfs, $# test binaries${sil:+, SIL modes 4 and 3}"
 start=$(date +%s)
-timeout 600 qemu-system-x86_64 -m 512 -smp 1 ${ICUB_VCAN_QEMU_ARGS:-} -nographic -no-reboot -kernel "$vmlinuz" \
+# The guest's clock counts instructions (-icount: 1 ns each) and skips its idle time
+# (sleep=off): its timers fire on time whatever else the host runs, so the paced mode's checks
+# do not depend on the host's load, and waiting costs no wall time.
+timeout 600 qemu-system-x86_64 -m 512 -smp 1 -icount shift=0,sleep=off -nographic -no-reboot -kernel "$vmlinuz" \
   -initrd "$work/initrd.gz" -append "console=ttyS0 quiet panic=-1" </dev/null >"$work/console.log" 2>&1
 rc=$?
 # The guest's own output, without the firmware's screen control codes.
