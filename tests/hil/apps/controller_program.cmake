@@ -34,7 +34,7 @@ if(errors)
   message(FATAL_ERROR "${EXE} links simulation code:\n${errors}")
 endif()
 # Every subcommand's help: nothing about a plant, a simulator, experiments, pushes or faults.
-foreach(sub "" run preflight interfaces bus-load)
+foreach(sub "" run preflight interfaces bus-load print-config)
   if(sub STREQUAL "")
     execute_process(COMMAND ${EXE} --help OUTPUT_VARIABLE help RESULT_VARIABLE rc)
   else()
