@@ -8,9 +8,11 @@
 #include <memory>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
+#include "hil/runtime/csv_columns.hpp"
 
 namespace icub::hil {
 namespace {
@@ -57,6 +59,36 @@ Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std:
   return l;
 }
 
+// One row of the sweep's CSV: a direction and step time, stepping off (balancing alone) or on.
+struct SweepCsvRecord {
+  std::string direction;
+  double dx = 0.0, dy = 0.0;  // the push's direction, world
+  double step_time_s = 0.0;
+  int stepping = 0;
+  Limit limit;
+  double j0_Ns = 0.0, j1_Ns = 0.0;  // the bounds (J1 NaN without stepping)
+};
+
+template <class V>
+void visit_columns(V& v, const SweepCsvRecord& r) {
+  v.column("direction", r.direction);
+  v.column("dx", r.dx, CsvFixed{6});
+  v.column("dy", r.dy, CsvFixed{6});
+  v.column("step_time_s", r.step_time_s, CsvFixed{3});
+  v.column("stepping", r.stepping);
+  v.column("largest_recovered_Ns", r.limit.recovered_Ns, CsvFixed{4});
+  v.column("first_failed_Ns", r.limit.failed_Ns, CsvFixed{4});
+  v.column("j0_Ns", r.j0_Ns, CsvFixed{4});
+  v.column("j1_Ns", r.j1_Ns, CsvFixed{4});
+  v.column("trials", r.limit.trials);
+}
+
+void write_row(std::ostream& csv, const SweepCsvRecord& r) {
+  CsvStreamWriter w(csv);
+  visit_columns(w, r);
+  csv << '\n';
+}
+
 }  // namespace
 
 int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostream& err) {
@@ -91,8 +123,7 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
     if (!csv_path.empty()) {
       csv.open(csv_path, std::ios::binary | std::ios::trunc);
       if (!csv) throw std::runtime_error(csv_path + ": cannot open the CSV file for writing");
-      csv << "direction,dx,dy,step_time_s,stepping,largest_recovered_Ns,first_failed_Ns,j0_Ns,"
-             "j1_Ns,trials\n";
+      csv << csv_header<SweepCsvRecord>() << '\n';
     }
     char buf[256];
     out << "push sweep from one-foot balance (FLIP, bisection to " << o.resolution_Ns
@@ -109,10 +140,8 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
           (r_max + snapshot->loop().controller().config().step.limits.max_step_length_m);
       const Limit off = bisect(*snapshot, false, e.step_time_s, d, hi, o.resolution_Ns);
       if (csv) {
-        std::snprintf(buf, sizeof buf, "%s,%.6f,%.6f,%.3f,0,%.4f,%.4f,%.4f,%.4f,%d\n",
-                      o.directions[k].c_str(), d[0], d[1], e.step_time_s, off.recovered_Ns,
-                      off.failed_Ns, j0, std::numeric_limits<double>::quiet_NaN(), off.trials);
-        csv << buf;
+        write_row(csv, {o.directions[k], d[0], d[1], e.step_time_s, 0, off, j0,
+                        std::numeric_limits<double>::quiet_NaN()});
       }
       for (double T : o.step_times_s) {
         auto at_T = std::make_unique<PushRunner>(*snapshot);
@@ -129,12 +158,7 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
           err << "[push-sweep] " << o.directions[k] << " T " << T
               << " s: " << on.trials + off.trials << " trials\n";
         }
-        if (csv) {
-          std::snprintf(buf, sizeof buf, "%s,%.6f,%.6f,%.3f,1,%.4f,%.4f,%.4f,%.4f,%d\n",
-                        o.directions[k].c_str(), d[0], d[1], T, on.recovered_Ns, on.failed_Ns, j0,
-                        j1, on.trials);
-          csv << buf;
-        }
+        if (csv) write_row(csv, {o.directions[k], d[0], d[1], T, 1, on, j0, j1});
       }
     }
     if (csv) {
