@@ -33,6 +33,9 @@ struct SupervisorSegment::Block {
   std::atomic<double> time_s{0.0};
   std::atomic<std::uint32_t> requests{0};
   std::atomic<std::uint32_t> controller_done{0};
+  // The status's sequence (a seqlock): odd while the controller writes it, so that a reader
+  // never mixes two cycles' fields.
+  std::atomic<std::uint32_t> status_seq{0};
 };
 static_assert(std::atomic<double>::is_always_lock_free,
               "the supervisor link needs lock-free doubles");
@@ -121,6 +124,9 @@ bool SupervisorSegment::wait_grid(double wait_s, std::int64_t& start_ns, double&
 
 void SupervisorSegment::publish_status(const ControllerStatus& s) noexcept {
   Block& b = *block_;
+  const std::uint32_t seq = b.status_seq.load(std::memory_order_relaxed);
+  b.status_seq.store(seq + 1, std::memory_order_relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
   b.node_state.store(s.node_state, std::memory_order_relaxed);
   b.faults.store(s.faults, std::memory_order_relaxed);
   b.clamped.store(s.step_clamped, std::memory_order_relaxed);
@@ -130,13 +136,25 @@ void SupervisorSegment::publish_status(const ControllerStatus& s) noexcept {
   b.cp_y.store(s.capture_point_xy[1], std::memory_order_relaxed);
   b.cycles.store(s.cycles, std::memory_order_relaxed);
   b.controller_time_s.store(s.controller_time_s, std::memory_order_relaxed);
-  b.phase.store(s.phase, std::memory_order_release);  // last
+  b.phase.store(s.phase, std::memory_order_relaxed);
+  b.status_seq.store(seq + 2, std::memory_order_release);
 }
 
 ControllerStatus SupervisorSegment::status() const noexcept {
   const Block& b = *block_;
   ControllerStatus s;
-  s.phase = b.phase.load(std::memory_order_acquire);
+  // Retried while the controller is writing; bounded, should it have died in the middle.
+  for (int attempt = 0; attempt < 10000; ++attempt) {
+    const std::uint32_t before = b.status_seq.load(std::memory_order_acquire);
+    read_status(b, s);
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if ((before & 1u) == 0 && b.status_seq.load(std::memory_order_relaxed) == before) break;
+  }
+  return s;
+}
+
+void SupervisorSegment::read_status(const Block& b, ControllerStatus& s) noexcept {
+  s.phase = b.phase.load(std::memory_order_relaxed);
   s.node_state = b.node_state.load(std::memory_order_relaxed);
   s.faults = b.faults.load(std::memory_order_relaxed);
   s.step_clamped = b.clamped.load(std::memory_order_relaxed);
@@ -146,7 +164,6 @@ ControllerStatus SupervisorSegment::status() const noexcept {
   s.capture_point_xy[1] = b.cp_y.load(std::memory_order_relaxed);
   s.cycles = b.cycles.load(std::memory_order_relaxed);
   s.controller_time_s = b.controller_time_s.load(std::memory_order_relaxed);
-  return s;
 }
 
 void SupervisorSegment::publish_time(double t_s) noexcept {
@@ -193,8 +210,9 @@ void SupervisorHook::before_cycle(ControllerNode& node, double) noexcept {
     node.controller().request_one_foot_balance();
     one_foot_sent_ = true;
   }
+  // Supported only ever turns on: the run's own --supported stays, and a late bit still counts.
+  if ((r & kRequestSupported) != 0) node.set_supported(true);
   if ((r & kRequestStop) != 0 && !stop_sent_) {
-    node.set_supported((r & kRequestSupported) != 0);
     node.request_stop();
     stop_sent_ = true;
   }

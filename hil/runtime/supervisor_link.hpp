@@ -28,7 +28,7 @@ struct ControllerStatus {
   std::uint32_t step_clamped = 0;
   double step_target_xy[2] = {0.0, 0.0};
   double capture_point_xy[2] = {0.0, 0.0};
-  std::int64_t cycles = 0;       // cycles run
+  std::int64_t cycles = 0;        // cycles run
   double controller_time_s = -1;  // the controller's clock at its last cycle (-1: none yet)
 };
 
@@ -73,6 +73,7 @@ class SupervisorSegment {
 
  private:
   struct Block;
+  static void read_status(const Block& b, ControllerStatus& s) noexcept;
   std::string name_;
   bool owner_;
   Block* block_ = nullptr;

@@ -7,22 +7,23 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 #include <unistd.h>
 #include <vector>
 
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
-
 #include <yaml-cpp/yaml.h>
 
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/runtime/robot_config.hpp"
+#include "hil/sil/process_link.hpp"
 #include "hil/sil/sil_modes.hpp"
 #include "hil/sil/sil_setup.hpp"
-#include "hil/sil/process_link.hpp"
 
 namespace icub::hil {
 namespace {
@@ -47,6 +48,7 @@ std::vector<std::string> child_args(const SilOptions& o, const char* sub, int fd
   return a;
 }
 
+// The child's pid, or -1 (errno set) when fork fails.
 pid_t spawn(const std::string& exe, const std::vector<std::string>& args, int close_fd) {
   const pid_t pid = ::fork();
   if (pid != 0) return pid;
@@ -115,11 +117,12 @@ void write_controller_config(const PushExperiment& e, const std::string& path) {
 std::vector<std::string> controller_args(const SilOptions& o, const PushExperiment& e,
                                          const std::string& topology_path,
                                          const std::string& config_path) {
-  std::vector<std::string> a = {"icub-controller", "run", "--topology", topology_path,
-                                "--config", config_path, "--supervisor",
-                                sil_detail::supervisor_segment(o), "--sync-offset-ms",
-                                std::to_string(o.read_at_ms), "--duration",
-                                std::to_string(e.max_duration_s + 5.0)};
+  std::vector<std::string> a = {"icub-controller",  "run",
+                                "--topology",       topology_path,
+                                "--config",         config_path,
+                                "--supervisor",     sil_detail::supervisor_segment(o),
+                                "--sync-offset-ms", std::to_string(o.read_at_ms),
+                                "--duration",       std::to_string(e.max_duration_s + 5.0)};
   if (::geteuid() == 0) a.push_back("--allow-root");  // the SIL's own processes, not the robot
   if (o.time_scale != 1.0) a.insert(a.end(), {"--time-scale", std::to_string(o.time_scale)});
   if (!o.csv_path.empty()) a.insert(a.end(), {"--csv", o.csv_path, "--csv-every", "1"});
@@ -127,6 +130,51 @@ std::vector<std::string> controller_args(const SilOptions& o, const PushExperime
   if (!o.progress) a.push_back("--quiet");
   return a;
 }
+
+// A private directory for the files written for icub-controller, removed with everything in it.
+class RunDirectory {
+ public:
+  explicit RunDirectory(const std::string& session) {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" + session + "-XXXXXX";
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      throw std::runtime_error(pattern + ": cannot create a directory: " + std::strerror(errno));
+    }
+    path_ = pattern;
+  }
+  RunDirectory(const RunDirectory&) = delete;
+  RunDirectory& operator=(const RunDirectory&) = delete;
+  ~RunDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string file(const char* name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+// The session's shared memory segments (the supervisor link, the paced mode's buses): a process
+// killed on the timeout leaves them behind.
+void remove_segments(const SilOptions& o) noexcept {
+  try {
+    std::string supervisor = "/";  // appended: GCC 12's -Wrestrict misfires on "/" + ...
+    supervisor += sil_detail::supervisor_segment(o);
+    ::shm_unlink(supervisor.c_str());
+    if (o.mode != SilMode::kPaced) return;
+    for (const firmware_if::BusConfig& b : sil_detail::topology(o).buses) {
+      ::shm_unlink(sil_detail::bus_segment(o, b).c_str());
+    }
+  } catch (const std::exception&) {
+    // A session or topology the children refused: they created no segment.
+  }
+}
+
+// SIGINT/SIGTERM to icub-sil sil: passed on to both processes (each stops as it does on its
+// own), the files and segments still removed.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
 
 int exit_code(int status) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
@@ -138,6 +186,11 @@ int exit_code(int status) {
 int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
   SilOptions o = given;
   if (o.session == "icub-sil") o.session = "icub-sil-" + std::to_string(::getpid());
+  if (o.mode == SilMode::kLockstep && (!o.csv_path.empty() || !o.candump_path.empty())) {
+    err << "icub-sil sil: error: --csv and --candump are the controller's logs, which the "
+           "lockstep mode does not write; --plant-csv logs the plant\n";
+    return 2;
+  }
   int fds[2] = {-1, -1};
   if (o.mode == SilMode::kLockstep && ::socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0) {
     err << "icub-sil sil: socketpair failed: " << std::strerror(errno) << '\n';
@@ -149,49 +202,68 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
                                      : "4 (lockstep, SocketCAN vcan)")
       << ", session " << o.session << '\n'
       << std::flush;
-  // Modes 2 and 3: the controller is the deployed program, on a topology written for it.
-  std::string controller_exe = "/proc/self/exe", topology_file, config_file;
+  // Modes 2 and 3: the controller is the deployed program, on a topology and a configuration
+  // written for it.
+  std::string controller_exe = "/proc/self/exe";
   std::vector<std::string> controller;
+  std::unique_ptr<RunDirectory> dir;
   try {
     if (o.mode == SilMode::kLockstep) {
       controller = child_args(o, "sil-controller", fds[1], o.csv_path, o.candump_path);
     } else {
       controller_exe = controller_program();
-      const char* tmp = std::getenv("TMPDIR");
-      const std::string stem =
-          std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/" + o.session;
-      topology_file = stem + "-topology.yaml";
-      config_file = stem + "-robot.yaml";
+      dir = std::make_unique<RunDirectory>(o.session);
       const PushExperiment e = sil_detail::experiment(o);
-      write_controller_topology(o, topology_file);
-      write_controller_config(e, config_file);
-      controller = controller_args(o, e, topology_file, config_file);
+      write_controller_topology(o, dir->file("topology.yaml"));
+      write_controller_config(e, dir->file("robot.yaml"));
+      controller = controller_args(o, e, dir->file("topology.yaml"), dir->file("robot.yaml"));
     }
   } catch (const std::exception& ex) {
     err << "icub-sil sil: error: " << ex.what() << '\n';
     return 2;
   }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
   const std::int64_t t_start = monotonic_now_ns();
   const pid_t plant =
       spawn("/proc/self/exe", child_args(o, "sil-plant", fds[0], o.plant_csv_path, ""), fds[1]);
-  const pid_t controller_pid = spawn(controller_exe, controller, fds[0]);
+  const pid_t controller_pid = plant < 0 ? -1 : spawn(controller_exe, controller, fds[0]);
   if (fds[0] >= 0) {
     ::close(fds[0]);
     ::close(fds[1]);
   }
+  if (plant < 0 || controller_pid < 0) {
+    err << "icub-sil sil: error: fork failed: " << std::strerror(errno) << '\n';
+    if (plant > 0) {
+      ::kill(plant, SIGKILL);
+      ::waitpid(plant, nullptr, 0);
+    }
+    remove_segments(o);
+    return 2;
+  }
   int plant_status = -1, controller_status = -1;
-  const std::int64_t deadline = t_start + static_cast<std::int64_t>(o.timeout_s * 1e9);
-  bool killed = false;
+  // The timeout is wall time: it stretches with the clock.
+  const std::int64_t deadline =
+      t_start + static_cast<std::int64_t>(o.timeout_s * o.time_scale * 1e9);
+  bool killed = false, forwarded = false;
   std::int64_t first_gone_ns = 0;
   while (plant_status < 0 || controller_status < 0) {
     int st = 0;
     const pid_t p = ::waitpid(-1, &st, WNOHANG);
-    if (p == plant) plant_status = exit_code(st);
-    if (p == controller_pid) controller_status = exit_code(st);
+    if (p > 0 && p == plant) plant_status = exit_code(st);
+    if (p > 0 && p == controller_pid) controller_status = exit_code(st);
     if (p > 0) continue;
     if (p < 0 && errno == ECHILD) break;
+    if (g_signal != 0 && !forwarded) {
+      if (plant_status < 0) ::kill(plant, SIGTERM);
+      if (controller_status < 0) ::kill(controller_pid, SIGTERM);
+      forwarded = true;
+    }
     if (!killed && monotonic_now_ns() > deadline) {
-      err << "icub-sil sil: timeout after " << o.timeout_s << " s: stopping both processes\n";
+      err << "icub-sil sil: timeout after " << o.timeout_s * o.time_scale
+          << " s: stopping both processes\n";
       if (plant_status < 0) ::kill(plant, SIGKILL);
       if (controller_status < 0) ::kill(controller_pid, SIGKILL);
       killed = true;
@@ -207,8 +279,7 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
     }
     sleep_until_ns(monotonic_now_ns() + 20'000'000);
   }
-  if (!topology_file.empty()) std::filesystem::remove(topology_file);
-  if (!config_file.empty()) std::filesystem::remove(config_file);
+  remove_segments(o);
   const double wall = 1e-9 * static_cast<double>(monotonic_now_ns() - t_start);
   const bool recovered = plant_status == 0;
   char buf[256];
