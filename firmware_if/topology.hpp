@@ -1,5 +1,5 @@
 // The CAN topology: buses, the boards on each (address, what they own), their rates, and the
-// host's detection thresholds (firmware_if/topologies/*.yaml; README "CAN buses"). Configure-time:
+// host's detection thresholds (firmware_if/topologies/*.yaml; docs/results.md, CAN buses). Configure-time:
 // parsing and validation allocate and throw std::runtime_error with "<file>:<line>:<col>: <field>:
 // found <what>, expected <what>"; what the tick uses is the flat, validated result.
 #pragma once

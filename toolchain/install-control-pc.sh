@@ -80,11 +80,14 @@ fi
 if [ -e /etc/icub/robot.yaml ]; then
   step "keeping /etc/icub/robot.yaml"
 else
-  step "installing hil/runtime/robot.yaml (the defaults) as /etc/icub/robot.yaml"
-  install -m 0644 "${repo}/hil/runtime/robot.yaml" /etc/icub/robot.yaml
+  defaults="${prefix}/share/icub_push_recovery/hil/runtime/robot.yaml"
+  step "installing ${defaults} (the defaults) as /etc/icub/robot.yaml"
+  install -m 0644 "${defaults}" /etc/icub/robot.yaml
 fi
 if [ -e /etc/icub/controller.env ]; then
   step "keeping /etc/icub/controller.env"
+  grep -q -- '--config' /etc/icub/controller.env ||
+    step "warning: /etc/icub/controller.env passes no --config: add --config /etc/icub/robot.yaml to ICUB_ROBOT_ARGS, or the controller runs on its built-in defaults"
 else
   step "writing /etc/icub/controller.env (ICUB_CPUS=${cpus})"
   cat >/etc/icub/controller.env <<ENV

@@ -1,8 +1,8 @@
 # The default CAN topology: the iCub's 23 torque-controlled joints, the two foot F/T sensors and
-# the IMU, all at the 1 kHz control rate, on nine 1 Mbit/s buses (README "CAN buses" says why).
+# the IMU, all at the 1 kHz control rate, on nine 1 Mbit/s buses (docs/results.md, CAN buses, says why).
 # Check it with `icub-controller bus-load firmware_if/topologies/icub_1khz.yaml`.
 #
-# One 1 ms cycle holds at most 7 full frames (135 bits each, docs/design.md, CAN); a bus is
+# One 1 ms cycle holds at most 7 full frames (135 bits each, firmware_if/PROTOCOL.md); a bus is
 # refused above 80% worst-case load. Each joint board owns one joint and reads one word of the
 # host's setpoint frame, so a bus holds at most four joints (addresses 1-4): a 1 kHz setpoint
 # plus four 1 kHz feedback frames is already 67.5% of a bus. Legs are split hip / knee-ankle

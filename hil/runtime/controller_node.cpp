@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace icub::hil {
 namespace {
@@ -28,9 +29,22 @@ void check_crane_startup_config(const CraneStartupConfig& c) {
                   "> startup.crane.ground_settle_s (s)");
 }
 
-namespace {
-
-}  // namespace
+void check_controller_node_config(const ControllerNodeConfig& c, const model::Model& model) {
+  check_crane_startup_config(c.crane);
+  config::require(c.crane.enabled || c.startup.joint_mode == firmware_if::ControlMode::kTorque,
+                  "startup.interface.joint_mode",
+                  "torque without the crane start-up (position mode is the crane start-up's, "
+                  "startup.crane.enabled: true)");
+  if (!c.crane.enabled) return;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double q = c.crane.home_rad[j];
+    config::require(
+        q >= model.q_lower_rad[j] && q <= model.q_upper_rad[j], "startup.crane.home_rad",
+        std::string("inside the joint limits: ") + model::kJointNames[j] + " " + std::to_string(q) +
+            " rad outside [" + std::to_string(model.q_lower_rad[j]) + ", " +
+            std::to_string(model.q_upper_rad[j]) + "]");
+  }
+}
 
 const char* node_state_name(NodeState s) noexcept {
   switch (s) {
@@ -81,7 +95,7 @@ ControllerNode::ControllerNode(const firmware_if::Topology& topology,
       config_(node),
       calibrator_(model, node.crane.calibration),
       weight_N_(model.total_mass_kg * model.gravity_W.norm()) {
-  check_crane_startup_config(node.crane);
+  check_controller_node_config(node, model);
 }
 
 void ControllerNode::enter(NodeState s, double now_s) noexcept {

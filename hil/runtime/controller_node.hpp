@@ -95,12 +95,11 @@ void visit(V& v, CraneStartupConfig& c) {
            positive());
   v.number("still_radps", c.still_radps, "rad/s, and slower than this", positive());
   v.number("homing_settle_s", c.homing_settle_s, "s, for this long", non_negative());
-  v.number("homing_timeout_s", c.homing_timeout_s, "s, from the start of homing (> homing_settle_s)",
-           positive());
+  v.number("homing_timeout_s", c.homing_timeout_s,
+           "s, from the start of homing (> homing_settle_s)", positive());
   v.section("calibration", c.calibration);
   v.number("ground_load_fraction", c.ground_load_fraction,
-           "the feet carry this fraction of the weight: on the ground",
-           open_closed(0.0, 1.0));
+           "the feet carry this fraction of the weight: on the ground", open_closed(0.0, 1.0));
   v.number("still_gyro_radps", c.still_gyro_radps, "rad/s, the IMU's angular speed below this",
            positive());
   v.number("ground_settle_s", c.ground_settle_s, "s, for this long", non_negative());
@@ -120,6 +119,11 @@ struct ControllerNodeConfig {
 // The rules of every field and the ones relating them, when enabled; throws std::invalid_argument
 // naming the field as the robot configuration file does ("startup.crane.homing_timeout_s").
 void check_crane_startup_config(const CraneStartupConfig& c);
+
+// The crane start-up's (above, with the home posture inside the model's joint limits) and that
+// the boards end the start-up in torque mode unless the crane start-up takes them from position
+// mode. Throws std::invalid_argument naming the field ("startup.interface.joint_mode").
+void check_controller_node_config(const ControllerNodeConfig& c, const model::Model& model);
 
 // The robot configuration file's startup: section (hil/runtime/robot_config.hpp).
 template <class V>

@@ -75,6 +75,11 @@ RealtimeRunner::RealtimeRunner(const RunnerConfig& config,
                                 std::to_string(config_.time_scale));
   }
   if (config_.csv_every < 1) throw std::invalid_argument("runner: csv_every must be at least 1");
+  if (config_.overrun.hard_deadline_ns >= config_.period_ns) {
+    throw std::invalid_argument("runner.overrun.hard_deadline_ns: expected less than the period (" +
+                                std::to_string(config_.period_ns) + " ns), got " +
+                                std::to_string(config_.overrun.hard_deadline_ns));
+  }
   TelemetryLoggerConfig t;
   t.csv_path = config_.csv_path;
   // Progress lines come from the logger thread as it formats the records; without a CSV the

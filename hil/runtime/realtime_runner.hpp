@@ -68,7 +68,8 @@ struct RunnerConfig {
 };
 
 // The robot configuration file's runner: section (hil/runtime/robot_config.hpp). Not in the file:
-// the period (the controller's period_s), the start time, the progress stream and the hook.
+// the period (the controller's period_s), the start time, the progress stream, the hook and
+// handle_signals (a deployed controller always takes SIGINT/SIGTERM as a safe stop).
 template <class V>
 void visit(V& v, RunnerConfig& c) {
   using namespace config;
@@ -83,7 +84,6 @@ void visit(V& v, RunnerConfig& c) {
   v.flag("supported", c.supported, "the robot is held: the shut-down may idle the boards");
   v.number("exit_holding_after_s", c.exit_holding_after_s,
            "s, in position hold without support this long, then return", non_negative());
-  v.flag("handle_signals", c.handle_signals, "SIGINT/SIGTERM -> safe stop");
   v.text("csv_path", c.csv_path, "the state log (CSV; \"\": none)");
   v.integer("csv_every", c.csv_every, "a state record every this many periods", at_least(1));
   v.text("candump_path", c.candump_path,

@@ -151,7 +151,6 @@ runner:
   time_scale: 1  # wall-clock time per controller time (above 1 only with every bus vcan or shared memory: a time-dilated SIL run); a finite number in [1, 1000]
   supported: false  # the robot is held: the shut-down may idle the boards
   exit_holding_after_s: 5  # s, in position hold without support this long, then return; a finite number >= 0
-  handle_signals: true  # SIGINT/SIGTERM -> safe stop
   csv_path: ""  # the state log (CSV; "": none)
   csv_every: 10  # a state record every this many periods; an integer in [1, 1000000000]
   candump_path: ""  # the frames the host sent and received (candump -l; "": none)

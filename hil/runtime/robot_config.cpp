@@ -16,7 +16,10 @@ namespace {
 void check_relations(const RobotConfig& c, const std::string& source, const YAML::Node& doc) {
   try {
     const control::Controller controller(model::icub_model(), c.controller);
-    check_crane_startup_config(c.startup.crane);
+    check_controller_node_config(c.startup, model::icub_model());
+    config::require(
+        static_cast<double>(c.runner.overrun.hard_deadline_ns) < c.controller.period_s * 1e9,
+        "runner.overrun.hard_deadline_ns", "< controller.period_s (ns; 0: none)");
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     const std::string field = what.substr(0, what.find(':'));
@@ -56,8 +59,8 @@ RobotConfig parse_robot_config(const std::string& yaml_text, const std::string& 
 
 RobotConfig load_robot_config(const std::string& path, const RobotConfig& base) {
   return parse_robot_config(
-      yaml::read_config_file(path, "robot configuration file (YAML, hil/runtime/robot.yaml)"),
-      path, base);
+      yaml::read_config_file(path, "robot configuration file (YAML, hil/runtime/robot.yaml)"), path,
+      base);
 }
 
 std::string write_robot_config(const RobotConfig& config) {

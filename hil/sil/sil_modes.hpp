@@ -1,39 +1,42 @@
 // SIL modes 2-4: the plant (hil/sil/plant_node.hpp: simulator, sensors, virtual boards, crane, and
 // the push experiment's push and judgement from the simulator's truth) and the controller
-// (hil/runtime/controller_node.hpp) in two processes of one executable:
+// (hil/runtime/controller_node.hpp) in two processes:
 //
-//   icub-sil sil [EXPERIMENT.yaml] --mode paced|vcan|lockstep   starts both (fork/exec of
-//        /proc/self/exe), waits, prints both reports and the verdict; exit 0 only if recovered
+//   icub-sil sil [EXPERIMENT.yaml] --mode paced|vcan|lockstep   starts both, waits, prints both
+//        reports and the verdict; exit 0 only if recovered. The plant is `icub-sil sil-plant`;
+//        the controller is `icub-controller run` in modes 2 and 3 (with a topology and a robot
+//        configuration file written for the run) and `icub-sil sil-controller` in mode 4.
 //   icub-sil sil-plant [EXPERIMENT.yaml] --mode ...              the plant process alone
-//   icub-sil sil-controller [EXPERIMENT.yaml] --mode ...         the controller process alone
+//   icub-sil sil-controller [EXPERIMENT.yaml] --mode lockstep    mode 4's controller alone
 //
 // Modes:
 //   paced (2)     the nine buses are cross-process virtual buses (firmware_if/shared_bus.hpp)
 //                 owned by the plant, "/<session>-<bus>"; the plant is paced on CLOCK_MONOTONIC
-//                 (hil/runtime/periodic_schedule.hpp) and pumps the buses several times per period: at
-//                 its start, at 0.2 ms, ahead of the host's read (bus time read_at, at wall
-//                 read_at - 0.3 ms), and at T - 0.14 ms where it queues what the host wrote and
-//                 runs the bus to the period's end (the setpoints' wire time), then steps. After
-//                 an overrun the skipped periods are simulated at once (physics does not pause):
-//                 the simulated time stays on the controller's grid.
-//                 The controller is the real-time runner (hil/runtime/realtime_runner.hpp) on the same
-//                 grid offset by read_at (0.7 ms): the plant publishes the common start.
+//                 (hil/runtime/periodic_schedule.hpp) and pumps the buses several times per
+//                 period: at its start, at 0.2 ms, ahead of the host's read (bus time read_at, at
+//                 wall read_at - 0.3 ms), and at T - 0.14 ms where it queues what the host wrote
+//                 and runs the bus to the period's end (the setpoints' wire time), then steps.
+//                 After an overrun the skipped periods are simulated at once (physics does not
+//                 pause): the simulated time stays on the controller's grid. The controller runs
+//                 under the real-time runner on the same grid offset by read_at (0.7 ms).
 //   vcan (3)      the same, paced, on SocketCAN interfaces (vcan0..8 by default: the topology's
 //                 interfaces renamed, --keep-interfaces keeps them): the host has one socket per
 //                 bus, the plant one per board, filtered on the host's frames (source address 0)
 //                 so that boards do not see each other's traffic; vcan has no wire time.
-//   lockstep (4)  mode 3 in lockstep (hil/sil/process_link.hpp: a socketpair carries the cycle number and
-//                 the cumulative frame counts; no timing dependence): for the QEMU guest.
+//   lockstep (4)  mode 3 in lockstep (hil/sil/process_link.hpp: a socketpair carries the cycle
+//                 number and the cumulative frame counts; no timing dependence).
 //
-// The experiment's timing across the processes: the controller requests one-foot balance at the
-// experiment's one_foot_at_s (its clock is the plant's simulated time minus one period); the
-// controller publishes its phase, faults and step target after every cycle on a status channel
-// (hil/sil/process_link.hpp), so the plant pushes push.after_one_foot_s after the controller reported
-// one-foot balance, as in one process. The plant judges from the simulator's truth: touchdown
-// when the right foot's contact force exceeds 10% of the robot's weight after the push, rest at
-// touchdown + settle_s (as hil/experiments/push_runner.hpp), the fall detector. It then publishes its
-// verdict; the controller stops (safe stop, position hold, idle: the robot is at rest, supported
-// by the ground) and the plant ends when the controller is done.
+// In modes 2 and 3 the plant is the controller's supervisor (hil/runtime/supervisor_link.hpp,
+// "/<session>-supervisor"): it publishes the time grid, requests one-foot balance at the
+// experiment's one_foot_at_s and reads the controller's status after every cycle (phase, faults,
+// step target, cycle count and clock), so it pushes push.after_one_foot_s after the controller
+// reported one-foot balance, as in one process, and counts cycles that ended after their period.
+// In mode 4 the controller asks for one-foot balance itself and the status travels with the
+// handshake. The plant judges from the simulator's truth: touchdown when the right foot's
+// contact force exceeds 10% of the robot's weight after the push, rest at touchdown + settle_s
+// (as hil/experiments/push_runner.hpp), the fall detector. It then requests the stop (the robot
+// is at rest, supported by the ground): safe stop, position hold, idle; the plant ends when the
+// controller is done.
 #pragma once
 
 #include <iosfwd>
@@ -47,7 +50,7 @@ struct SilOptions {
   std::string experiment_path;  // "": the built-in paper experiment
   std::string topology_path;    // "": the built-in icub_1khz.yaml
   SilMode mode = SilMode::kPaced;
-  std::string session = "icub-sil";  // names the shared memory: /<session>-status, -<bus>
+  std::string session = "icub-sil";  // names the shared memory: /<session>-supervisor, -<bus>
   bool keep_interfaces = false;      // vcan modes: the topology's interface names, not vcan0..8
   double read_at_ms = 0.7;           // the host's read, from the plant's period start
   double start_delay_s = 1.0;        // the plant's first period, after its configuration

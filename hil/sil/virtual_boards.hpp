@@ -7,7 +7,7 @@
 // streams feedback and STATUS at its rates (STATUS also at once on a change, rate-limited); the
 // sensor boards stream the simulator's F/T and IMU readings. Tests inject faults on them.
 //
-// One lockstep cycle at time t (hil/ drives it; docs/design.md, CAN):
+// One lockstep cycle at time t (hil/ drives it; docs/design.md, data flow):
 //   send(t, readings)        the boards' periodic frames for this cycle
 //   ... the bus runs, the host reads, the controller updates, the host writes ...
 //   receive(t + period)      setpoints and polling; replies queued for the next bus run

@@ -1,4 +1,4 @@
-// firmware_if/bus_load.hpp against hand arithmetic on the default topology (docs/design.md, CAN:
+// firmware_if/bus_load.hpp against hand arithmetic on the default topology (firmware_if/PROTOCOL.md:
 // 135 bits for 8 data bytes, 125 for 7, 115 for 6), the limit, and the detection bounds.
 #include "firmware_if/bus_load.hpp"
 
@@ -39,7 +39,7 @@ TEST(BusLoad, DefaultTopologyByHand) {
 }
 
 TEST(BusLoad, AFootFtOnALegBusIsRefused) {
-  // The README's reason for the feet_ft bus: 589.95 + 250 kbit/s = 84% > 80%.
+  // The feet_ft bus's reason (docs/results.md, CAN buses): 589.95 + 250 kbit/s = 84% > 80%.
   std::string yaml = default_topology_yaml();
   const std::string from = "      - {address: 3, joint: l_hip_yaw}\n";
   const std::size_t at = yaml.find(from);

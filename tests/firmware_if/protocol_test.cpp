@@ -61,7 +61,7 @@ TEST(CanId, SplitsClassSourceAndLowNibble) {
 }
 
 TEST(CanId, WorstCaseFrameBits) {
-  // docs/design.md, CAN: 34 + 8 s + 13 + floor((34 + 8 s - 1) / 4).
+  // firmware_if/PROTOCOL.md: 34 + 8 s + 13 + floor((34 + 8 s - 1) / 4).
   EXPECT_EQ(worst_case_frame_bits(0), 34 + 13 + 8);
   EXPECT_EQ(worst_case_frame_bits(1), 42 + 13 + 10);
   EXPECT_EQ(worst_case_frame_bits(6), 82 + 13 + 20);

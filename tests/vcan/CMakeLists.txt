@@ -1,4 +1,4 @@
-# The vcan guest (docs/design.md, CAN): Debian's stock kernel with the vcan module under QEMU,
+# The vcan guest (docs/design.md, SIL modes): Debian's stock kernel with the vcan module under QEMU,
 # booted once, running static builds of the tests that need kernel CAN; the suite fails unless
 # the guest reports success. Label vcan. Not under the sanitizers (static linking) nor when
 # cross-compiling.

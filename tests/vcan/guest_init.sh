@@ -1,6 +1,6 @@
 #!/bin/busybox sh
 # /init of the vcan guest (tests/vcan/run_guest.sh): Debian's kernel, busybox, the CAN modules
-# and the project's static test binaries. Loads can, can-raw, can-dev, vcan (docs/design.md, CAN),
+# and the project's static test binaries. Loads can, can-raw, can-dev, vcan (docs/design.md, SIL modes),
 # makes vcan0-vcan8 (up) and vcandown (down), runs every /tests/*_guest binary, then, when
 # /sil/icub-sil is there, SIL mode 4 (lockstep; its VCAN-SIL line) and SIL mode 3 time-dilated
 # (its VCAN-SIL3 line), prints one VCAN-RESULT line and powers off.

@@ -140,8 +140,8 @@ std::vector<std::string> candidates(const Leaf& l) {
     case Leaf::kNumber: {
       const double d = std::stod(l.value);
       const config::Range& r = l.range;
-      std::vector<double> xs = {d * 1.1, d * 0.9, d + 0.01, d - 0.01, d + 0.001, d - 0.001,
-                                d + 1.0, d - 1.0};
+      std::vector<double> xs = {d * 1.1,   d * 0.9,   d + 0.01, d - 0.01,
+                                d + 0.001, d - 0.001, d + 1.0,  d - 1.0};
       if (std::isfinite(r.lo) && std::isfinite(r.hi)) xs.push_back(0.5 * (r.lo + r.hi));
       for (const double x : xs) {
         if (r.contains(x) && x != d) c.push_back(yaml::format_number(x));
@@ -167,7 +167,8 @@ std::vector<std::string> candidates(const Leaf& l) {
       for (const double step : {0.01, -0.01}) {
         std::string v = "[";
         for (std::size_t i = 0; i < l.numbers.size(); ++i) {
-          v += (i > 0 ? ", " : "") + yaml::format_number(l.numbers[i] + step * (1.0 + 0.1 * static_cast<double>(i)));
+          v += (i > 0 ? ", " : "") +
+               yaml::format_number(l.numbers[i] + step * (1.0 + 0.1 * static_cast<double>(i)));
         }
         c.push_back(v + "]");
       }
@@ -227,7 +228,8 @@ TEST(RobotConfig, ANonDefaultConfigurationRoundTripsFieldByField) {
   EXPECT_EQ(back.controller.momentum.com_kp_1ps2, 0.1 + 0.2);
   const std::vector<Leaf> changed = flatten(c), defaults = flatten(default_robot_config());
   int differing = 0;
-  for (std::size_t i = 0; i < changed.size(); ++i) differing += changed[i].value != defaults[i].value;
+  for (std::size_t i = 0; i < changed.size(); ++i)
+    differing += changed[i].value != defaults[i].value;
   EXPECT_EQ(differing, 18);  // all but candump_path ("" by default too)
 }
 
@@ -252,7 +254,8 @@ TEST(RobotConfig, EveryControllerFieldIsSettableFromTheFile) {
         continue;  // bound by another field: the next candidate
       }
       const control::Controller controller(model::icub_model(), read.controller);
-      std::map<std::string, std::string> running = values(flatten(controller.config(), "controller"));
+      std::map<std::string, std::string> running =
+          values(flatten(controller.config(), "controller"));
       std::map<std::string, std::string> expected = before;
       expected[l.path] = v;
       if (l.path == "controller.period_s" || l.path == "controller.estimator.period_s") {
@@ -310,71 +313,106 @@ std::string error_of(const std::string& name, const std::string& text) {
 TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
   const std::string dir = ::testing::TempDir();
   EXPECT_EQ(error_of("unknown.yaml", "controller:\n  momentum:\n    com_kp: 3\n"),
-            dir + "/unknown.yaml:3: controller.momentum.com_kp: expected one of com_kp_1ps2, "
-                  "com_kd_1ps, com_ki_1ps3, angular_kd_1ps, base_orientation_kp_Nmprad, "
-                  "base_orientation_kp_two_feet_Nmprad, angular_ki_1ps2, got the unknown key "
-                  "'com_kp'");
+            dir +
+                "/unknown.yaml:3: controller.momentum.com_kp: expected one of com_kp_1ps2, "
+                "com_kd_1ps, com_ki_1ps3, angular_kd_1ps, base_orientation_kp_Nmprad, "
+                "base_orientation_kp_two_feet_Nmprad, angular_ki_1ps2, got the unknown key "
+                "'com_kp'");
   EXPECT_EQ(error_of("section.yaml", "controllers:\n  period_s: 0.001\n"),
-            dir + "/section.yaml:1: controllers: expected one of controller, startup, runner, "
-                  "got the unknown key 'controllers'");
-  EXPECT_EQ(error_of("duplicate.yaml", "runner:\n  csv_every: 5\n  duration_s: 1\n  csv_every: 6\n"),
-            dir + "/duplicate.yaml:4: runner.csv_every: expected each key once, got a second "
-                  "'csv_every'");
+            dir +
+                "/section.yaml:1: controllers: expected one of controller, startup, runner, "
+                "got the unknown key 'controllers'");
+  EXPECT_EQ(
+      error_of("duplicate.yaml", "runner:\n  csv_every: 5\n  duration_s: 1\n  csv_every: 6\n"),
+      dir +
+          "/duplicate.yaml:4: runner.csv_every: expected each key once, got a second "
+          "'csv_every'");
   EXPECT_EQ(error_of("type.yaml", "controller:\n  momentum:\n    com_kp_1ps2: abc\n"),
-            dir + "/type.yaml:3: controller.momentum.com_kp_1ps2: expected a finite number >= 0, "
-                  "got 'abc'");
+            dir +
+                "/type.yaml:3: controller.momentum.com_kp_1ps2: expected a finite number >= 0, "
+                "got 'abc'");
   EXPECT_EQ(error_of("flag.yaml", "controller:\n  step:\n    enabled: 2\n"),
             dir + "/flag.yaml:3: controller.step.enabled: expected true or false, got '2'");
   EXPECT_EQ(error_of("map.yaml", "controller:\n  step: [1, 2]\n"),
-            dir + "/map.yaml:2: controller.step: expected a map with keys enabled, model, trigger, "
-                  "limits, swing, min_swing_fraction, cop_margin_m, stance_toe_inset_m, "
-                  "stance_outer_widen_m, steer_icp_to_swing_side, capture_lead_s, "
-                  "trigger_angular_momentum_gain, max_late_s, kinematic_touchdown_height_m, "
-                  "load_duration_s, recentre_duration_s, touchdown_capture_s, posture_from_ik, "
-                  "com_from_ik_filter, com_filter_duration_s, got [1, 2]");
+            dir +
+                "/map.yaml:2: controller.step: expected a map with keys enabled, model, trigger, "
+                "limits, swing, min_swing_fraction, cop_margin_m, stance_toe_inset_m, "
+                "stance_outer_widen_m, steer_icp_to_swing_side, capture_lead_s, "
+                "trigger_angular_momentum_gain, max_late_s, kinematic_touchdown_height_m, "
+                "load_duration_s, recentre_duration_s, touchdown_capture_s, posture_from_ik, "
+                "com_from_ik_filter, com_filter_duration_s, got [1, 2]");
   EXPECT_EQ(error_of("nan.yaml", "controller:\n  swing:\n    kp_1ps2: .nan\n"),
-            dir + "/nan.yaml:3: controller.swing.kp_1ps2: expected a finite number >= 0, got "
-                  "'.nan'");
+            dir +
+                "/nan.yaml:3: controller.swing.kp_1ps2: expected a finite number >= 0, got "
+                "'.nan'");
   EXPECT_EQ(error_of("inf.yaml", "startup:\n  crane:\n    home_rad: [0, .inf]\n"),
             dir + "/inf.yaml:3: startup.crane.home_rad: expected a list of " +
                 std::to_string(model::kNumJoints) +
                 " numbers, each a finite number, got [0, .inf]");
   EXPECT_EQ(error_of("range.yaml", "controller:\n  step:\n    swing:\n      step_time_s: 3\n"),
-            dir + "/range.yaml:4: controller.step.swing.step_time_s: expected a finite number in "
-                  "[0.1, 2], got '3'");
+            dir +
+                "/range.yaml:4: controller.step.swing.step_time_s: expected a finite number in "
+                "[0.1, 2], got '3'");
   EXPECT_EQ(error_of("int.yaml", "runner:\n  realtime:\n    priority: 120\n"),
-            dir + "/int.yaml:3: runner.realtime.priority: expected an integer in [0, 99], got "
-                  "'120'");
+            dir +
+                "/int.yaml:3: runner.realtime.priority: expected an integer in [0, 99], got "
+                "'120'");
   EXPECT_EQ(error_of("choice.yaml", "runner:\n  overrun:\n    policy: loose\n"),
             dir + "/choice.yaml:3: runner.overrun.policy: expected lenient or strict, got 'loose'");
   // A rule relating two fields: the constructor's message with the file and the line.
   EXPECT_EQ(error_of("relation.yaml", "controller:\n  step:\n    touchdown_capture_s: 2\n"),
-            dir + "/relation.yaml:3: controller.step.touchdown_capture_s: expected < "
-                  "controller.step.recentre_duration_s (s)");
+            dir +
+                "/relation.yaml:3: controller.step.touchdown_capture_s: expected < "
+                "controller.step.recentre_duration_s (s)");
+  EXPECT_EQ(
+      error_of("position.yaml",
+               "startup:\n  crane:\n    enabled: false\n  interface:\n    joint_mode: position\n"),
+      dir +
+          "/position.yaml:5: startup.interface.joint_mode: expected torque without the crane "
+          "start-up (position mode is the crane start-up's, startup.crane.enabled: true)");
+  std::string home = "[3";  // the first joint far outside its limits
+  for (int j = 1; j < model::kNumJoints; ++j) home += ", 0";
+  const std::string home_error =
+      error_of("home.yaml", "startup:\n  crane:\n    home_rad: " + home + "]\n");
+  EXPECT_EQ(home_error.rfind(dir +
+                                 "/home.yaml:3: startup.crane.home_rad: expected inside the joint "
+                                 "limits: " +
+                                 std::string(model::kJointNames[0]) + " 3.000000 rad outside [",
+                             0),
+            0u)
+      << home_error;
+  EXPECT_EQ(error_of("deadline.yaml", "runner:\n  overrun:\n    hard_deadline_ns: 1000000\n"),
+            dir +
+                "/deadline.yaml:3: runner.overrun.hard_deadline_ns: expected < controller.period_s "
+                "(ns; 0: none)");
   EXPECT_EQ(error_of("empty.yaml", ""),
-            dir + "/empty.yaml:1: (top level): expected a map with the sections controller, "
-                  "startup, runner, got an empty file");
+            dir +
+                "/empty.yaml:1: (top level): expected a map with the sections controller, "
+                "startup, runner, got an empty file");
   EXPECT_EQ(error_of("list.yaml", "- controller\n"),
-            dir + "/list.yaml:1: (top level): expected a map with the sections controller, "
-                  "startup, runner, got [controller]");
+            dir +
+                "/list.yaml:1: (top level): expected a map with the sections controller, "
+                "startup, runner, got [controller]");
   std::filesystem::create_directories(dir + "/robot_config_dir.yaml");
   try {
     load_robot_config(dir + "/robot_config_dir.yaml");
     ADD_FAILURE() << "a directory was read";
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()),
-              dir + "/robot_config_dir.yaml: (top level): expected the robot configuration file "
-                    "(YAML, hil/runtime/robot.yaml), got a directory");
+              dir +
+                  "/robot_config_dir.yaml: (top level): expected the robot configuration file "
+                  "(YAML, hil/runtime/robot.yaml), got a directory");
   }
-  EXPECT_NE(error_of("syntax.yaml", "controller:\n  period_s: [0.001\n").find(dir + "/syntax.yaml:"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("syntax.yaml", "controller:\n  period_s: [0.001\n").find(dir + "/syntax.yaml:"),
+      std::string::npos);
 }
 
 TEST(RobotConfig, AbsentKeysKeepTheBase) {
   RobotConfig base = default_robot_config();
   base.controller.momentum.com_kd_1ps = 12.5;
-  const RobotConfig c = parse_robot_config("controller:\n  momentum:\n    com_kp_1ps2: 40\n",
-                                           "partial.yaml", base);
+  const RobotConfig c =
+      parse_robot_config("controller:\n  momentum:\n    com_kp_1ps2: 40\n", "partial.yaml", base);
   EXPECT_EQ(c.controller.momentum.com_kp_1ps2, 40.0);
   EXPECT_EQ(c.controller.momentum.com_kd_1ps, 12.5);
   EXPECT_EQ(c.runner.csv_every, 10);

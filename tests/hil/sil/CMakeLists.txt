@@ -20,14 +20,13 @@ endif()
 # SIL mode 2 (hil/sil/sil_modes.hpp): the paper's experiment with the plant and the controller in two
 # processes over the cross-process virtual buses, paced in real time (~10 s of wall time; the one
 # such run); `icub-sil sil` exits 0 only if the plant judged the robot recovered. Label paced:
-# its outcome depends on wall-clock scheduling (on a loaded 2-core host 2 of 7 runs fell
-# after wake-ups 2-7 ms late), so the release suite leaves it out; `ctest --preset paced` runs
-# it, on a quiet host or a control PC.
+# its outcome depends on wall-clock scheduling (docs/decisions.md), so the release suite leaves
+# it out; `ctest --preset paced` runs it, on a quiet host or a control PC.
 if(TARGET icub-sil)
   add_test(NAME SilPaced.ThePaperExperimentRecovers
            COMMAND $<TARGET_FILE:icub-sil> sil --mode paced
                    ${PROJECT_SOURCE_DIR}/hil/experiments/scenarios/paper_push_recovery.yaml --quiet)
-  # RUN_SERIAL: real time on two shared cores; the other tests would starve it.
+  # RUN_SERIAL: real time; other tests running beside it would starve it.
   set_tests_properties(SilPaced.ThePaperExperimentRecovers PROPERTIES LABELS paced TIMEOUT 120
                        RUN_SERIAL TRUE)
 endif()
