@@ -49,6 +49,7 @@ if(STEP STREQUAL "install")
             share/icub_push_recovery/firmware_if/topologies/icub_1khz.yaml
             share/icub_push_recovery/hil/experiments/scenarios/paper_push_recovery.yaml
             share/icub_push_recovery/sim/scenarios/standing.yaml
+            share/icub_push_recovery/hil/runtime/robot.yaml
             share/doc/icub_push_recovery/docs/DEPLOYMENT.md
             share/doc/icub_push_recovery/model/generated/README.md)
     expect("EXISTS;${PREFIX}/${p}" "${PREFIX}/${p}: not installed")
@@ -91,6 +92,16 @@ elseif(STEP STREQUAL "program")
   run(COMMAND "${PREFIX}/bin/icub-controller" --version DIR "${run_dir}" OUT out)
   expect("out;MATCHES;^icub-controller ${version_re}( \\([^)/]+\\))?\n$"
          "icub-controller --version: '${out}'")
+
+  # The installed robot configuration reads back as the defaults print-config writes.
+  run(COMMAND "${PREFIX}/bin/icub-controller" print-config --config
+              "${PREFIX}/share/icub_push_recovery/hil/runtime/robot.yaml" DIR "${run_dir}" OUT from_file)
+  run(COMMAND "${PREFIX}/bin/icub-controller" print-config DIR "${run_dir}" OUT defaults)
+  string(REGEX REPLACE "^#[^\n]*\n" "" from_file "${from_file}")
+  string(REGEX REPLACE "^#[^\n]*\n" "" defaults "${defaults}")
+  if(NOT from_file STREQUAL defaults)  # by name: the YAML's comments hold semicolons
+    message(FATAL_ERROR "the installed robot.yaml is not the defaults print-config writes")
+  endif()
 
   # The shipped fault scenarios, read from the prefix.
   run(COMMAND "${sil}" faults --list DIR "${run_dir}" OUT out)
