@@ -86,7 +86,7 @@ class Controller {
   // Stepping parameters (step time, placement model, limits, on/off) from the next trigger on;
   // configure time: validates (std::invalid_argument naming the field) and is refused (false,
   // nothing changed) while a step is under way (kStep, kTouchdown).
-  bool set_step_config(const StepConfig& step);
+  [[nodiscard]] bool set_step_config(const StepConfig& step);
 
   // Told at each phase boundary of update() (control/tick_phases.hpp); nullptr: none. Must
   // outlive its use.
@@ -113,7 +113,7 @@ class Controller {
   // X_WR_flat: the landed right sole, lying flat where it is.
   void rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
-  bool balance() noexcept;
+  [[nodiscard]] bool balance() noexcept;
   void safe_stop_torques() noexcept;
   void saturate(model::JointVector& tau) const noexcept;
   void mark(TickPhase phase) noexcept {

@@ -128,16 +128,18 @@ class LegIk {
 
   // One leg. X_WRoot: the base (root_link) pose, world; X_WSole: the wanted sole pose, world;
   // q_leg: in, the start (current joints, clamped into the limits first); out, the solution.
-  LegIkResult solve_leg(model::Foot leg, const model::Se3& X_WRoot, const model::Se3& X_WSole,
-                        LegJointVector& q_leg) const noexcept;
+  [[nodiscard]] LegIkResult solve_leg(model::Foot leg, const model::Se3& X_WRoot,
+                                      const model::Se3& X_WSole,
+                                      LegJointVector& q_leg) const noexcept;
 
   // Both legs from q_current (23 joints, rad; the start of each leg): q_ref = q_current with
   // both legs' joints replaced by their solutions (the other 11 joints unchanged). A leg whose
   // sole pose is invalid keeps its current joints and reports kInvalidInput. An invalid X_WRoot
   // or q_current: both legs kInvalidInput, q_ref not written. q_ref may alias q_current.
-  LegsIkResult solve_legs(const model::Se3& X_WRoot, const model::Se3& X_WLeftSole,
-                          const model::Se3& X_WRightSole, const model::JointVector& q_current,
-                          model::JointVector& q_ref) const noexcept;
+  [[nodiscard]] LegsIkResult solve_legs(const model::Se3& X_WRoot, const model::Se3& X_WLeftSole,
+                                        const model::Se3& X_WRightSole,
+                                        const model::JointVector& q_current,
+                                        model::JointVector& q_ref) const noexcept;
 
   // The base position for a CoM: finds p_WRoot such that the CoM of (X_WRoot, q_ref), q_ref the
   // two-leg solution for the soles, is p_WCom_desired (world, m), by fixed-point iterations
@@ -147,11 +149,12 @@ class LegIk {
   // (torso, arms) come from q_current. CoM: model::forward_kinematics and model::center_of_mass
   // on the solver's own model::Data (hence not const). q_ref may alias q_current; it is not
   // written when an input is invalid.
-  BaseForComResult solve_base_for_com(const model::Vec3& p_WCom_desired,
-                                      const model::Se3& X_WRoot_guess,
-                                      const model::Se3& X_WLeftSole, const model::Se3& X_WRightSole,
-                                      const model::JointVector& q_current,
-                                      model::JointVector& q_ref) noexcept;
+  [[nodiscard]] BaseForComResult solve_base_for_com(const model::Vec3& p_WCom_desired,
+                                                    const model::Se3& X_WRoot_guess,
+                                                    const model::Se3& X_WLeftSole,
+                                                    const model::Se3& X_WRightSole,
+                                                    const model::JointVector& q_current,
+                                                    model::JointVector& q_ref) noexcept;
 
  private:
   struct Chain {
@@ -162,8 +165,8 @@ class LegIk {
 
   // Damped Newton from q (within the limits) to the target in the root body frame; q is the
   // result, weighted_error its |e|_W.
-  LegIkResult newton(const Chain& chain, const model::Se3& X_B0Target, LegJointVector& q,
-                     double& weighted_error) const noexcept;
+  [[nodiscard]] LegIkResult newton(const Chain& chain, const model::Se3& X_B0Target,
+                                   LegJointVector& q, double& weighted_error) const noexcept;
 
   const model::Model* model_;
   LegIkConfig config_;

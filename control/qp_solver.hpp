@@ -129,7 +129,8 @@ class QpSolver {
   const Settings& settings() const noexcept { return settings_; }
 
   // Solves the problem of the header comment. H must be symmetric positive definite.
-  QpStatus solve(const MatN& H, const VecN& g, const MatMN& C, const VecM& b) noexcept {
+  [[nodiscard]] QpStatus solve(const MatN& H, const VecN& g, const MatMN& C,
+                               const VecM& b) noexcept {
     iterations_ = 0;
     q_ = 0;
     if (!valid_input(H, g, C, b)) return finish_invalid();
@@ -375,7 +376,8 @@ class QpSolver {
 
   // Outputs for a solve that reached x_ with the active set (and candidate p with multiplier
   // u_p, or p < 0).
-  QpStatus finish(QpStatus status, const MatN& H, const VecN& g, int p, double u_p) noexcept {
+  [[nodiscard]] QpStatus finish(QpStatus status, const MatN& H, const VecN& g, int p,
+                                double u_p) noexcept {
     lambda_.setZero();
     for (int j = 0; j < q_; ++j) {
       const int i = active_[static_cast<std::size_t>(j)];
@@ -392,7 +394,7 @@ class QpSolver {
     return status;
   }
 
-  QpStatus finish_invalid() noexcept {
+  [[nodiscard]] QpStatus finish_invalid() noexcept {
     clear_outputs();
     status_ = QpStatus::kInvalidInput;
     return status_;

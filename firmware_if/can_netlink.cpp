@@ -64,7 +64,7 @@ void for_each_attribute(const char* p, std::size_t n, F&& f) {
 }
 
 template <typename T>
-bool read_payload(const Attribute& a, T& out) {
+[[nodiscard]] bool read_payload(const Attribute& a, T& out) {
   if (a.size < sizeof(T)) return false;
   std::memcpy(&out, a.data, sizeof(T));
   return true;

@@ -59,7 +59,8 @@ std::uint8_t polling_byte0(MotorCommand command, std::uint8_t axis) noexcept {
   return static_cast<std::uint8_t>((static_cast<unsigned>(command) & 0x7Fu) | ((axis & 1u) << 7));
 }
 
-DecodeStatus decode_polling_motor(const CanFrame& f, const CanId& id, Message& m) noexcept {
+[[nodiscard]] DecodeStatus decode_polling_motor(const CanFrame& f, const CanId& id,
+                                                Message& m) noexcept {
   if (f.dlc < 1) return DecodeStatus::kWrongDlc;
   m.destination = id.low;
   m.axis = static_cast<std::uint8_t>(f.data[0] >> 7);
@@ -127,7 +128,8 @@ DecodeStatus decode_polling_motor(const CanFrame& f, const CanId& id, Message& m
   }
 }
 
-DecodeStatus decode_periodic_motor(const CanFrame& f, const CanId& id, Message& m) noexcept {
+[[nodiscard]] DecodeStatus decode_periodic_motor(const CanFrame& f, const CanId& id,
+                                                 Message& m) noexcept {
   switch (id.low) {
     case kTypeTorqueSetpoints:
       m.kind = MessageKind::kTorqueSetpoints;
@@ -161,7 +163,8 @@ DecodeStatus decode_periodic_motor(const CanFrame& f, const CanId& id, Message& 
   }
 }
 
-DecodeStatus decode_periodic_analog(const CanFrame& f, const CanId& id, Message& m) noexcept {
+[[nodiscard]] DecodeStatus decode_periodic_analog(const CanFrame& f, const CanId& id,
+                                                  Message& m) noexcept {
   if (id.low != kTypeFtForce && id.low != kTypeFtTorque) return DecodeStatus::kUnknownType;
   m.kind = id.low == kTypeFtForce ? MessageKind::kFtForce : MessageKind::kFtTorque;
   if (f.dlc != 6 && f.dlc != 7) return DecodeStatus::kWrongDlc;
@@ -176,7 +179,8 @@ DecodeStatus decode_periodic_analog(const CanFrame& f, const CanId& id, Message&
   return DecodeStatus::kOk;
 }
 
-DecodeStatus decode_inertial(const CanFrame& f, const CanId& id, Message& m) noexcept {
+[[nodiscard]] DecodeStatus decode_inertial(const CanFrame& f, const CanId& id,
+                                           Message& m) noexcept {
   switch (id.low) {
     case kTypeImuQuaternion: {
       m.kind = MessageKind::kImuQuaternion;

@@ -158,7 +158,7 @@ inline constexpr int kNumDecodeStatuses = 6;
 const char* decode_status_name(DecodeStatus status) noexcept;
 
 // Decodes one frame. On kOk `out` holds the message; otherwise `out` is unspecified.
-DecodeStatus decode(const CanFrame& frame, Message& out) noexcept;
+[[nodiscard]] DecodeStatus decode(const CanFrame& frame, Message& out) noexcept;
 
 // Decoded and rejected frames, by status (index static_cast<int>(DecodeStatus)).
 struct DecodeCounters {
@@ -166,7 +166,7 @@ struct DecodeCounters {
   std::uint64_t rejected() const noexcept;
   std::uint64_t total() const noexcept;
 };
-DecodeStatus decode(const CanFrame& frame, Message& out, DecodeCounters& counters) noexcept;
+[[nodiscard]] DecodeStatus decode(const CanFrame& frame, Message& out, DecodeCounters& counters) noexcept;
 
 // --- Encoding. Addresses are masked to 4 bits; axis to 1 bit. -----------------------------------
 

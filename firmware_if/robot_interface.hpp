@@ -135,11 +135,11 @@ class RobotInterface {
   // policies, joint_mode (joint boards, verified: torque, or position for the crane start-up),
   // PWM on and CONTROLLER_RUN, then every periodic stream seen. Call once per period with the
   // time; on kFailed, startup_error() names the bus, address, board and step.
-  SequenceStatus startup_step(double now_s) noexcept;
+  [[nodiscard]] SequenceStatus startup_step(double now_s) noexcept;
   // Shut-down: position control on every joint board (the boards hold position: the safe
   // state, verified), then, once `supported` (the robot on the crane or on the ground at rest),
   // CONTROLLER_IDLE and PWM off.
-  SequenceStatus shutdown_step(double now_s, bool supported) noexcept;
+  [[nodiscard]] SequenceStatus shutdown_step(double now_s, bool supported) noexcept;
   const char* startup_error() const noexcept { return error_.data(); }
 
   // Position mode: every joint board moves its reference to q_rad (joint order) at speed_radps
@@ -148,7 +148,7 @@ class RobotInterface {
   // From position to torque mode: SET_CONTROL_MODE torque on every joint board, read back.
   // write() the first setpoints before the first call and every period meanwhile: a board
   // starts from the setpoints it already holds.
-  SequenceStatus torque_switch_step(double now_s) noexcept;
+  [[nodiscard]] SequenceStatus torque_switch_step(double now_s) noexcept;
   // Subtracted from every F/T reading from now on (index static_cast<int>(model::Foot)).
   void set_ft_offsets(const std::array<FtOffset, 2>& offsets) noexcept { ft_offsets_ = offsets; }
   const std::array<FtOffset, 2>& ft_offsets() const noexcept { return ft_offsets_; }
@@ -202,13 +202,13 @@ class RobotInterface {
   void send(int bus, const CanFrame& frame) noexcept;
   // Sends the stage's request to every board it concerns that has not replied; true when all
   // replied; fails the sequence after the last attempt.
-  bool request_stage(Sequence& seq, double now_s, const char* what, bool joint_boards_only,
+  [[nodiscard]] bool request_stage(Sequence& seq, double now_s, const char* what, bool joint_boards_only,
                      CanFrame (*make)(const Board&)) noexcept;
   static CanFrame set_torque_mode(const Board& b) noexcept;
   static CanFrame set_position_mode(const Board& b) noexcept;
   void fail(Sequence& seq, const Board& b, const char* what) noexcept;
   // The common entry of both sequences: drains the buses; false once the sequence has ended.
-  bool enter_step(Sequence& seq, double now_s) noexcept;
+  [[nodiscard]] bool enter_step(Sequence& seq, double now_s) noexcept;
   void next_stage(Sequence& seq, double now_s) noexcept;
 
   Topology topology_;

@@ -101,13 +101,17 @@ void SharedBusHost::pump(std::int64_t now_ns) noexcept {
   bus_.advance_to(now_ns);
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     CanFrame f;
-    while (shm_->to_host[i].pop(f)) bus_.enqueue(nodes_[i], f);
+    // A full transmit queue counts the frame in the node's tx_dropped.
+    while (shm_->to_host[i].pop(f)) (void)bus_.enqueue(nodes_[i], f);
   }
   bus_.advance_to(now_ns);
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     for (;;) {
       const int n = bus_.receive(nodes_[i], scratch_);
-      for (int k = 0; k < n; ++k) shm_->to_remote[i].push(scratch_[static_cast<std::size_t>(k)]);
+      // A full ring counts the frame in its dropped (the remote's rx_dropped).
+      for (int k = 0; k < n; ++k) {
+        (void)shm_->to_remote[i].push(scratch_[static_cast<std::size_t>(k)]);
+      }
       if (n < static_cast<int>(scratch_.size())) break;
     }
   }

@@ -37,8 +37,8 @@ struct SharedFrameRing {
   alignas(64) std::atomic<std::uint64_t> dropped{0};  // pushes refused because full
   CanFrame frames[kSharedRingFrames];
 
-  bool push(const CanFrame& f) noexcept;
-  bool pop(CanFrame& f) noexcept;
+  [[nodiscard]] bool push(const CanFrame& f) noexcept;
+  [[nodiscard]] bool pop(CanFrame& f) noexcept;
 };
 static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
               "shared rings need lock-free atomics");
@@ -81,7 +81,7 @@ class SharedBusPort final : public CanTransport {
   SharedBusPort(const SharedBusPort&) = delete;
   SharedBusPort& operator=(const SharedBusPort&) = delete;
 
-  int send(std::span<const CanFrame> frames) noexcept override;
+  [[nodiscard]] int send(std::span<const CanFrame> frames) noexcept override;
   int receive(std::span<CanFrame> out) noexcept override;
   TransportStatus status() const noexcept override;
 

@@ -37,7 +37,7 @@ class SocketCan final : public CanTransport {
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
 
-  int send(std::span<const CanFrame> frames) noexcept override;
+  [[nodiscard]] int send(std::span<const CanFrame> frames) noexcept override;
   // Frames carry the kernel's receive time (SO_TIMESTAMPNS, CLOCK_REALTIME) in timestamp_ns.
   int receive(std::span<CanFrame> out) noexcept override;
   TransportStatus status() const noexcept override { return status_; }

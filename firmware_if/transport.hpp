@@ -28,7 +28,7 @@ class CanTransport {
   virtual ~CanTransport() = default;
   // Queues frames for transmission in order; returns how many were queued (the rest are counted
   // in tx_dropped and not retried).
-  virtual int send(std::span<const CanFrame> frames) noexcept = 0;
+  [[nodiscard]] virtual int send(std::span<const CanFrame> frames) noexcept = 0;
   // Moves up to out.size() received frames into out, oldest first; returns the count.
   virtual int receive(std::span<CanFrame> out) noexcept = 0;
   virtual TransportStatus status() const noexcept = 0;

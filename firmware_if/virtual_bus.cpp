@@ -92,7 +92,8 @@ void VirtualBus::start_next() noexcept {
     Node& n = nodes_[static_cast<std::size_t>(i)];
     if (i != winner && !n.tx.empty()) ++n.status.lost_arbitration;
   }
-  nodes_[static_cast<std::size_t>(winner)].tx.pop(flight_);
+  // The winner's queue is not empty: the pop succeeds.
+  (void)nodes_[static_cast<std::size_t>(winner)].tx.pop(flight_);
   flight_sender_ = winner;
   flight_start_ns_ = now_ns_;
   flight_end_ns_ = now_ns_ + wire_time_ns(flight_);

@@ -39,8 +39,8 @@ class BusObserver {
 class FrameRing {
  public:
   explicit FrameRing(int capacity = 0) : slots_(static_cast<std::size_t>(capacity)) {}
-  bool push(const CanFrame& f) noexcept;
-  bool pop(CanFrame& f) noexcept;
+  [[nodiscard]] bool push(const CanFrame& f) noexcept;
+  [[nodiscard]] bool pop(CanFrame& f) noexcept;
   const CanFrame& front() const noexcept { return slots_[head_]; }
   bool empty() const noexcept { return size_ == 0; }
   int size() const noexcept { return static_cast<int>(size_); }
@@ -76,7 +76,7 @@ class VirtualBus {
   // first); frames queued at one instant contend at the next advance_to. False when the node's
   // transmit queue is full or the node is off the bus (counted in tx_dropped). receive: up to
   // out.size() frames, oldest first.
-  bool enqueue(int node, const CanFrame& frame) noexcept;
+  [[nodiscard]] bool enqueue(int node, const CanFrame& frame) noexcept;
   int receive(int node, std::span<CanFrame> out) noexcept;
   TransportStatus node_status(int node) const noexcept;
   int pending_tx(int node) const noexcept;
@@ -122,7 +122,7 @@ class VirtualBus {
 class VirtualBusPort final : public CanTransport {
  public:
   VirtualBusPort(VirtualBus& bus, const std::string& name) : bus_(&bus), node_(bus.attach(name)) {}
-  int send(std::span<const CanFrame> frames) noexcept override;
+  [[nodiscard]] int send(std::span<const CanFrame> frames) noexcept override;
   int receive(std::span<CanFrame> out) noexcept override { return bus_->receive(node_, out); }
   TransportStatus status() const noexcept override { return bus_->node_status(node_); }
   int node() const noexcept { return node_; }

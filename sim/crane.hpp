@@ -32,7 +32,7 @@ class Crane {
 
   // Lowers the hook at speed_mps (> 0, finite; else ignored: false) until the rope is slack by
   // slack_margin_m; stop() halts it where it is.
-  bool lower(double speed_mps) noexcept;
+  [[nodiscard]] bool lower(double speed_mps) noexcept;
   void stop() noexcept { lowering_speed_mps_ = 0.0; }
 
   const CraneConfig& config() const noexcept { return config_; }

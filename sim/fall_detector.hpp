@@ -28,8 +28,8 @@ struct FallStatus {
 };
 
 // Checks the state whose placements data holds (model::forward_kinematics(model, data, q) done).
-FallStatus detect_fall(const model::Model& model, const model::Data& data,
-                       const FallThresholds& thresholds) noexcept;
+[[nodiscard]] FallStatus detect_fall(const model::Model& model, const model::Data& data,
+                                     const FallThresholds& thresholds) noexcept;
 
 // "none", "base low", "base tilted", "link touching".
 const char* to_string(FallReason reason) noexcept;

@@ -56,7 +56,7 @@ class Simulator {
   // Joint torque setpoints, N m, joint order; saturated at model.torque_limit_Nm.
   void set_torque_command(const model::JointVector& tau_Nm) noexcept;
   // Adds a push; returns false when kMaxPushes are already scheduled.
-  bool add_push(const Push& push) noexcept;
+  [[nodiscard]] bool add_push(const Push& push) noexcept;
   void clear_pushes() noexcept { num_pushes_ = 0; }
 
   // The crane (attached after reset_hanging; lower() it, read its tension).

@@ -19,6 +19,7 @@ struct BusLoadOptions {
   std::string json_path;  // empty: none
 };
 
-int bus_load_command(const BusLoadOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int bus_load_command(const BusLoadOptions& options, std::ostream& out,
+                                   std::ostream& err);
 
 }  // namespace icub::hil

@@ -6,6 +6,6 @@
 namespace icub::hil {
 
 // Prints the summary; returns 0.
-int print_model_summary(std::ostream& out);
+[[nodiscard]] int print_model_summary(std::ostream& out);
 
 }  // namespace icub::hil

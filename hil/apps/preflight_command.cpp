@@ -10,8 +10,8 @@
 namespace icub::hil {
 namespace {
 
-bool load(const std::string& path, const char* command, firmware_if::Topology& t,
-          std::ostream& err) {
+[[nodiscard]] bool load(const std::string& path, const char* command, firmware_if::Topology& t,
+                        std::ostream& err) {
   try {
     t = path.empty() ? firmware_if::default_topology() : firmware_if::load_topology(path);
     return true;

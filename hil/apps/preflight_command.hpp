@@ -27,13 +27,15 @@ struct PreflightCommandOptions {
   std::function<ProcessCredentials()> credentials = current_credentials;
 };
 
-int run_preflight(const PreflightCommandOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int run_preflight(const PreflightCommandOptions& options, std::ostream& out,
+                                std::ostream& err);
 
 struct InterfacesCommandOptions {
   std::string topology_path;  // empty: the built-in default topology
 };
 
-int run_interfaces(const InterfacesCommandOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int run_interfaces(const InterfacesCommandOptions& options, std::ostream& out,
+                                 std::ostream& err);
 
 // The table of run_preflight (also for `icub-controller run`'s start-up log).
 void print_findings(const PreflightReport& report, std::ostream& out);

@@ -14,6 +14,7 @@ struct PrintConfigOptions {
   std::string config_path;  // empty: the defaults (hil/runtime/robot.yaml's values)
 };
 
-int print_config_command(const PrintConfigOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int print_config_command(const PrintConfigOptions& options, std::ostream& out,
+                                       std::ostream& err);
 
 }  // namespace icub::hil

@@ -23,8 +23,8 @@ namespace {
 constexpr const char* kName = "icub-controller run";
 
 // A stretched wall clock only where no real board waits on the bus's timing.
-bool transports_allow_time_scale(const firmware_if::Topology& topology, double scale,
-                                 std::ostream& err) {
+[[nodiscard]] bool transports_allow_time_scale(const firmware_if::Topology& topology, double scale,
+                                               std::ostream& err) {
   if (!(scale >= 1.0 && scale <= 1000.0)) {
     err << kName << ": error: runner.time_scale (--time-scale): expected 1 to 1000, got " << scale << '\n';
     return false;

@@ -76,6 +76,6 @@ struct RobotOptions {
 // std::runtime_error naming the file, line and field, or the option.
 RobotConfig robot_config_of(const RobotOptions& options);
 
-int robot_command(const RobotOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int robot_command(const RobotOptions& options, std::ostream& out, std::ostream& err);
 
 }  // namespace icub::hil

@@ -131,11 +131,13 @@ std::string format_balance_summary(const BalanceSummary& summary);
 // The command: validates the options, checks the output files can be written, runs, writes the
 // CSV, plots, prints the summary on out. Returns 0, 1 (fall or safe stop), 2 (bad options or I/O
 // errors, message on err naming the option or file).
-int balance_command(const BalanceOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int balance_command(const BalanceOptions& options, std::ostream& out,
+                                  std::ostream& err);
 
 // Runs hil/plots/plot_balance.py on a CSV: true when the PNG was written; false with a warning on err
 // when python3 or matplotlib is not available; throws std::runtime_error when the script fails
 // otherwise.
-bool plot_balance(const std::string& csv_path, const std::string& png_path, std::ostream& err);
+[[nodiscard]] bool plot_balance(const std::string& csv_path, const std::string& png_path,
+                                std::ostream& err);
 
 }  // namespace icub::hil

@@ -109,7 +109,8 @@ FaultMatrixRow run_fault_scenario(const FaultScenario& s, const PushExperiment& 
       s.when.from == FaultClock::kPush ? push_start + s.when.start_s : s.when.start_s;
   FaultInjector injector(s, std::max(start, 0.0), period);
   injector.attach(runner->loop());
-  runner->run_setup(nullptr, nullptr);
+  // A failed set-up is run_push()'s to report (no push, the reason in the result).
+  (void)runner->run_setup(nullptr, nullptr);
   row.push = runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, nullptr, nullptr);
   runner->loop().set_period_hook(nullptr);
   row.observed = injector.observation();

@@ -49,7 +49,8 @@ struct FaultsOptions {
   bool progress = true;
   bool list = false;  // read the scenarios and print "<name> <fault> <file>" per line, run nothing
 };
-int faults_command(const FaultsOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int faults_command(const FaultsOptions& options, std::ostream& out,
+                                 std::ostream& err);
 
 // The shipped scenarios: hil/experiments/faults/*.yaml of the data directory (installed or the
 // source tree, hil/runtime/data_dir.hpp), sorted.

@@ -221,7 +221,8 @@ template <class Runner>
 PushResult run_with(Runner& runner, const PushExperiment& e, std::ostream* csv,
                     std::ostream* progress) {
   if (csv != nullptr) runner.write_csv_header(*csv);
-  runner.run_setup(csv, progress);
+  // A failed set-up is run_push()'s to report (no push, the reason in the result).
+  (void)runner.run_setup(csv, progress);
   return runner.run_push(runner.default_impulse_Ns(), e.push_direction_xy, csv, progress);
 }
 

@@ -50,6 +50,7 @@ struct PushRecoveryOptions {
   bool progress = true;
 };
 
-int push_recovery_command(const PushRecoveryOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int push_recovery_command(const PushRecoveryOptions& options, std::ostream& out,
+                                        std::ostream& err);
 
 }  // namespace icub::hil

@@ -170,7 +170,9 @@ void BasicPushRunner<Loop>::set_stepping(bool enabled, control::PlacementModel m
   s.enabled = enabled;
   s.model = model;
   s.swing.step_time_s = step_time_s;
-  loop_.controller().set_step_config(s);
+  if (!loop_.controller().set_step_config(s)) {
+    throw std::logic_error("set_stepping: refused while a step is under way (before run_push())");
+  }
   e_.stepping = enabled;
   e_.placement_model = model;
   e_.step_time_s = step_time_s;

@@ -112,9 +112,10 @@ class BasicPushRunner {
 
   // Runs until one-foot balance has lasted e.push_after_one_foot_s (true), or the set-up failed
   // (false: fall, safe stop or max_duration_s; run_push() then reports it without a push).
-  bool run_setup(std::ostream* csv, std::ostream* progress);
+  [[nodiscard]] bool run_setup(std::ostream* csv, std::ostream* progress);
 
   // Changes the stepping parameters before run_push() (sweeps): on/off, placement model, T.
+  // Throws std::logic_error during a step (the controller refuses the change).
   void set_stepping(bool enabled, control::PlacementModel model, double step_time_s);
 
   // Pushes now (impulse, N s, over e.push_duration_s, world xy direction, normalised here) and

@@ -29,6 +29,7 @@ struct PushSweepOptions {
 
 // Direction names: lateral (0, -1: toward the swing foot), forward (1, 0), backward (-1, 0),
 // diagonal (1, -1)/sqrt 2 (forward and toward the swing foot).
-int push_sweep_command(const PushSweepOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int push_sweep_command(const PushSweepOptions& options, std::ostream& out,
+                                     std::ostream& err);
 
 }  // namespace icub::hil

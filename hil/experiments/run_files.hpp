@@ -29,8 +29,9 @@ class TempCsv {
 // Runs `python3 <script> <args...>` (the interpreter CMake found). True when it exits 0; false
 // with a warning on err (prefixed by command) when there is no interpreter or the script exits 3
 // (its code for "matplotlib missing"); throws std::runtime_error when the script fails otherwise.
-bool run_plot_script(const std::string& script, const std::string& csv_path,
-                     const std::string& png_path, const char* command, std::ostream& err);
+[[nodiscard]] bool run_plot_script(const std::string& script, const std::string& csv_path,
+                                   const std::string& png_path, const char* command,
+                                   std::ostream& err);
 
 // "none" or the set bits of a control::FaultBit mask as "a|b".
 std::string fault_names(std::uint32_t faults);

@@ -62,6 +62,7 @@ std::string format_summary(const std::string& source, const SimRunSummary& summa
 // The command: validates the options, loads the scenario, runs it, writes the CSV file and
 // prints the summary on out. Errors (bad options, scenario errors, unwritable CSV) go to err
 // with a non-zero return.
-int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int sim_command(const SimCommandOptions& options, std::ostream& out,
+                              std::ostream& err);
 
 }  // namespace icub::hil

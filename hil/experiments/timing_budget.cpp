@@ -194,7 +194,8 @@ TimingRun run_timing(const PushExperiment& e, const TimingRunOptions& options) {
     const std::uint64_t cycles_before = loop.node().control_cycles();
     TimingRecorder recorder(loop, capacity,
                             options.clock ? &monotonic_now_ns : TimingRecorder::Clock{nullptr});
-    runner->run_setup(nullptr, options.progress);
+    // A failed set-up is run_push()'s to report (no push, the reason in the result).
+    (void)runner->run_setup(nullptr, options.progress);
     run.result = runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, nullptr,
                                   options.progress);
     recorder.finish();

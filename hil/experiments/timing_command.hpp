@@ -29,6 +29,7 @@ struct TimingOptions {
   bool quiet = false;
 };
 
-int timing_command(const TimingOptions& options, std::ostream& out, std::ostream& err);
+[[nodiscard]] int timing_command(const TimingOptions& options, std::ostream& out,
+                                 std::ostream& err);
 
 }  // namespace icub::hil

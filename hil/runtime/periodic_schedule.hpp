@@ -84,7 +84,7 @@ class ReleaseSchedule {
   ReleaseSchedule(std::int64_t start_ns, std::int64_t period_ns, const OverrunConfig& config);
 
   // The current tick ended at now_ns: the decision, and the next release becomes current.
-  ReleaseDecision on_tick_end(std::int64_t now_ns) noexcept;
+  [[nodiscard]] ReleaseDecision on_tick_end(std::int64_t now_ns) noexcept;
   // Back to a first release at start_ns; counters and fault cleared.
   void restart(std::int64_t start_ns) noexcept;
 
@@ -120,7 +120,7 @@ class PeriodicSchedule {
 
   // Ends the current tick now, sleeps until the next release (absolute, resumed after signals)
   // and returns what ReleaseSchedule decided. noexcept, no heap.
-  ReleaseDecision wait_next() noexcept;
+  [[nodiscard]] ReleaseDecision wait_next() noexcept;
 
   const ReleaseSchedule& releases() const noexcept { return schedule_; }
   const ScheduleCounters& counters() const noexcept { return schedule_.counters(); }

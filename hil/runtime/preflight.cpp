@@ -62,14 +62,14 @@ namespace {
 namespace fs = std::filesystem;
 
 // The first line of a sysfs/procfs file, or false when it cannot be read.
-bool read_line(const fs::path& path, std::string& line) {
+[[nodiscard]] bool read_line(const fs::path& path, std::string& line) {
   std::ifstream f(path);
   if (!f) return false;
   std::getline(f, line);
   return true;
 }
 
-bool read_long(const fs::path& path, long& value) {
+[[nodiscard]] bool read_long(const fs::path& path, long& value) {
   std::string line;
   if (!read_line(path, line)) return false;
   char* end = nullptr;
@@ -139,7 +139,7 @@ class BusChecks {
     long flags = 0;
     std::string operstate;
     const bool have_flags = read_long(dir_ / "flags", flags);
-    read_line(dir_ / "operstate", operstate);
+    (void)read_line(dir_ / "operstate", operstate);  // unreadable: empty, reported as "?"
     const bool admin_up = have_flags ? (flags & kIffUp) != 0 : operstate == "up";
     if (!admin_up) {
       add(Severity::kError, "up", who() + " is down: " + bring_up());

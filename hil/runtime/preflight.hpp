@@ -50,12 +50,12 @@ struct PreflightOptions {
 
 // Per bus of `topology`: exists, type, up, txqueuelen, bitrate (and the controller's CAN state and
 // listen-only mode when the kernel reports them).
-PreflightReport check_interfaces(const firmware_if::Topology& topology,
-                                 const PreflightOptions& options);
+[[nodiscard]] PreflightReport check_interfaces(const firmware_if::Topology& topology,
+                                               const PreflightOptions& options);
 
 // The host: PREEMPT_RT (<root>/sys/kernel/realtime), and for options.controller_cpu its isolation
 // (isolcpus / nohz_full), its cpufreq governor, and SMT. Warnings only.
-PreflightReport check_host(const PreflightOptions& options);
+[[nodiscard]] PreflightReport check_host(const PreflightOptions& options);
 
 // "0-2,5" -> {0, 1, 2, 5} (the kernel's CPU list format); malformed parts are skipped.
 std::vector<int> parse_cpu_list(const std::string& text);

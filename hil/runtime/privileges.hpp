@@ -36,8 +36,9 @@ using PrivilegeReport = PreflightReport;
 
 // Findings with check "user", "rt-priority", "memlock" (bus and interface empty): an error as
 // root without allow_root; warnings for what the runner will not get (SCHED_FIFO, mlockall).
-PrivilegeReport check_privileges(const PrivilegeOptions& options, const ProcessCredentials& who);
+[[nodiscard]] PrivilegeReport check_privileges(const PrivilegeOptions& options,
+                                               const ProcessCredentials& who);
 // The same for this process with the default options.
-PrivilegeReport check_privileges(bool allow_root);
+[[nodiscard]] PrivilegeReport check_privileges(bool allow_root);
 
 }  // namespace icub::hil

@@ -73,7 +73,7 @@ struct RealtimeReport {
   int warnings() const noexcept;  // steps that failed
 };
 
-RealtimeReport apply_realtime(const RealtimeConfig& config);
+[[nodiscard]] RealtimeReport apply_realtime(const RealtimeConfig& config);
 
 // One line per step: "realtime: <step>: ok (<detail>)" or "realtime: WARNING: <detail>".
 void print_realtime_report(std::ostream& out, const RealtimeReport& report);

@@ -18,16 +18,17 @@ class RealtimeRunner::LoggedTransport final : public firmware_if::CanTransport {
   LoggedTransport(firmware_if::CanTransport& inner, int interface,
                   TelemetryLogger<RunnerRecord>& logger)
       : inner_(&inner), interface_(interface), logger_(&logger) {}
-  int send(std::span<const firmware_if::CanFrame> frames) noexcept override {
+  [[nodiscard]] int send(std::span<const firmware_if::CanFrame> frames) noexcept override {
     const int n = inner_->send(frames);
     const std::int64_t t = monotonic_now_ns();
-    for (int k = 0; k < n; ++k) logger_->log_frame(t, interface_, frames[k]);
+    // False: no candump log, or the ring full (TelemetryStats counts it); the loop never waits.
+    for (int k = 0; k < n; ++k) (void)logger_->log_frame(t, interface_, frames[k]);
     return n;
   }
   int receive(std::span<firmware_if::CanFrame> out) noexcept override {
     const int n = inner_->receive(out);
     const std::int64_t t = monotonic_now_ns();
-    for (int k = 0; k < n; ++k) logger_->log_frame(t, interface_, out[k]);
+    for (int k = 0; k < n; ++k) (void)logger_->log_frame(t, interface_, out[k]);  // as in send()
     return n;
   }
   firmware_if::TransportStatus status() const noexcept override { return inner_->status(); }
@@ -119,7 +120,7 @@ void RealtimeRunner::log_period(const ControllerNode& node, double now_s, std::i
   for (int k = 0; k < 3; ++k) r.com_W[k] = node.controller().data().p_WCom[k];
   r.icp_W = {e.icp_W.x(), e.icp_W.y()};
   for (int j = 0; j < model::kNumJoints; ++j) r.tau_Nm[j] = c.tau_Nm[j];
-  logger_->log_state(r);
+  (void)logger_->log_state(r);  // false: no CSV, or the ring full (TelemetryStats counts it)
 }
 
 RunnerReport RealtimeRunner::run(ControllerNode& node) {

@@ -152,7 +152,7 @@ class RealtimeRunner {
   firmware_if::CanTransport* wrap(firmware_if::CanTransport& inner, int interface);
 
   // activate, the periods, deactivate (see above). Blocks until the node is done.
-  RunnerReport run(ControllerNode& node);
+  [[nodiscard]] RunnerReport run(ControllerNode& node);
 
   // Safe stop from another thread (tests; the signal handler's flag does the same).
   void request_stop() noexcept;

@@ -54,7 +54,7 @@ class SupervisorSegment {
   // The supervisor's grid: its first period's start (CLOCK_MONOTONIC), its clock then, its
   // period (wall time). The controller waits (up to wait_s) for it.
   void publish_grid(std::int64_t start_ns, double t0_s, std::int64_t period_ns) noexcept;
-  bool wait_grid(double wait_s, std::int64_t& start_ns, double& t0_s,
+  [[nodiscard]] bool wait_grid(double wait_s, std::int64_t& start_ns, double& t0_s,
                  std::int64_t& period_ns) const noexcept;
 
   // The supervisor's clock at the start of its current period.

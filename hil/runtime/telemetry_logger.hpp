@@ -74,7 +74,8 @@ class LoggerCore {
   LoggerCore(const LoggerCore&) = delete;
   LoggerCore& operator=(const LoggerCore&) = delete;
 
-  bool log_frame(std::int64_t time_ns, int interface, const firmware_if::CanFrame& frame) noexcept;
+  [[nodiscard]] bool log_frame(std::int64_t time_ns, int interface,
+                               const firmware_if::CanFrame& frame) noexcept;
   bool has_csv() const noexcept { return csv_.is_open(); }
   void start();
   // The frame counts and the error; the state counts are the caller's.
@@ -116,10 +117,11 @@ class TelemetryLogger {
 
   // The loop's side: noexcept, no heap, never blocks. False when the ring is full (counted) or
   // there is no such log.
-  bool log_state(const StateRecord& record) noexcept {
+  [[nodiscard]] bool log_state(const StateRecord& record) noexcept {
     return core_.has_csv() && states_.try_push(record);
   }
-  bool log_frame(std::int64_t time_ns, int interface, const firmware_if::CanFrame& frame) noexcept {
+  [[nodiscard]] bool log_frame(std::int64_t time_ns, int interface,
+                               const firmware_if::CanFrame& frame) noexcept {
     return core_.log_frame(time_ns, interface, frame);
   }
 

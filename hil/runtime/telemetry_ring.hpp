@@ -35,7 +35,7 @@ class SpscRing {
   SpscRing& operator=(const SpscRing&) = delete;
 
   // Producer side. False (and counted in dropped()) when full.
-  bool try_push(const T& record) noexcept {
+  [[nodiscard]] bool try_push(const T& record) noexcept {
     const std::uint64_t head = producer_.head.load(std::memory_order_relaxed);
     if (head - producer_.cached_tail > mask_) {
       producer_.cached_tail = consumer_.tail.load(std::memory_order_acquire);
@@ -51,7 +51,7 @@ class SpscRing {
   }
 
   // Consumer side. False when empty.
-  bool try_pop(T& out) noexcept {
+  [[nodiscard]] bool try_pop(T& out) noexcept {
     const std::uint64_t tail = consumer_.tail.load(std::memory_order_relaxed);
     if (tail == consumer_.cached_head) {
       consumer_.cached_head = producer_.head.load(std::memory_order_acquire);

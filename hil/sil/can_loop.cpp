@@ -91,8 +91,7 @@ void CanLoop::cycle() noexcept {
   if (hook_ != nullptr) hook_->before_period(*this, t);
   const NodeState before = node_->state();
   if (before == NodeState::kAwaitingGround && !lowering_) {
-    plant_->lower_crane(lowering_mps_);  // the operator
-    lowering_ = true;
+    lowering_ = plant_->lower_crane(lowering_mps_);  // the operator
   }
   plant_->begin_period(t);
   for (auto& b : buses_) b->advance_to(t_ns + read_at_ns_);

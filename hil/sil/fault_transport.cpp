@@ -54,7 +54,7 @@ int FaultInjectingTransport::send(std::span<const firmware_if::CanFrame> frames)
       continue;
     }
     accepted += inner_->send({&f, 1});
-    if (dup) inner_->send({&f, 1});
+    if (dup) (void)inner_->send({&f, 1});  // the sender counts the original only
   }
   return accepted;
 }

@@ -57,7 +57,7 @@ class FaultInjectingTransport final : public firmware_if::CanTransport {
   const FrameFaults& receive_faults() const noexcept { return rx_; }
   const FrameFaults& send_faults() const noexcept { return tx_; }
 
-  int send(std::span<const firmware_if::CanFrame> frames) noexcept override;
+  [[nodiscard]] int send(std::span<const firmware_if::CanFrame> frames) noexcept override;
   int receive(std::span<firmware_if::CanFrame> out) noexcept override;
   firmware_if::TransportStatus status() const noexcept override { return inner_->status(); }
 
@@ -67,7 +67,8 @@ class FaultInjectingTransport final : public firmware_if::CanTransport {
 
  private:
   // Applies f to frame: false when it is lost; may set *duplicate.
-  bool apply(const FrameFaults& f, FaultCounters& c, firmware_if::CanFrame& frame, bool& duplicate) noexcept;
+  [[nodiscard]] bool apply(const FrameFaults& f, FaultCounters& c, firmware_if::CanFrame& frame,
+                           bool& duplicate) noexcept;
   bool chance(double p) noexcept;
 
   firmware_if::CanTransport* inner_;
@@ -95,7 +96,8 @@ class BabblingNode {
     frame_.data.fill(0xA5);
   }
   void cycle() noexcept {
-    for (int k = 0; k < frames_per_cycle_; ++k) port_->send({&frame_, 1});
+    // A babbler does not care which of its frames go out.
+    for (int k = 0; k < frames_per_cycle_; ++k) (void)port_->send({&frame_, 1});
   }
 
  private:

@@ -81,7 +81,9 @@ class PlantNode {
   bool started_hanging() const noexcept { return hanging_; }
   // The crane (started hanging): the operator lowers the hook at speed_mps (> 0) until the rope is
   // slack by its margin (false: not hanging or a bad speed); the rope's state of the last sub-step.
-  bool lower_crane(double speed_mps) noexcept { return sim_.crane().lower(speed_mps); }
+  [[nodiscard]] bool lower_crane(double speed_mps) noexcept {
+    return sim_.crane().lower(speed_mps);
+  }
   bool crane_lowering() const noexcept { return sim_.crane().lowering(); }
   bool crane_slack() const noexcept { return sim_.crane().slack(); }
   double crane_tension_N() const noexcept { return sim_.crane().tension_N(); }

@@ -246,7 +246,7 @@ void log_record(TelemetryLogger<PlantRecord>& log, const PlantNode& plant, const
   r.push[0] = plant.sim().state().push_force_W.x();
   r.push[1] = plant.sim().state().push_force_W.y();
   r.lateness_ns = lateness_ns;
-  log.log_state(r);
+  (void)log.log_state(r);  // false: no CSV, or the ring full (TelemetryStats counts it)
 }
 
 }  // namespace

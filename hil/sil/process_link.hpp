@@ -52,8 +52,8 @@ class LockstepChannel {
  public:
   explicit LockstepChannel(int fd) : fd_(fd) {}
   // False on a closed peer, an error or the timeout (error() says which).
-  bool send(const void* message, std::size_t bytes) noexcept;
-  bool receive(void* message, std::size_t bytes, int timeout_ms) noexcept;
+  [[nodiscard]] bool send(const void* message, std::size_t bytes) noexcept;
+  [[nodiscard]] bool receive(void* message, std::size_t bytes, int timeout_ms) noexcept;
   const char* error() const noexcept { return error_; }
 
  private:
@@ -65,12 +65,12 @@ class CountingTransport final : public firmware_if::CanTransport {
  public:
   // fd: the descriptor to poll for wait_received (-1: none, wait_received only drains).
   CountingTransport(firmware_if::CanTransport& inner, int fd) : inner_(&inner), fd_(fd) {}
-  int send(std::span<const firmware_if::CanFrame> frames) noexcept override;
+  [[nodiscard]] int send(std::span<const firmware_if::CanFrame> frames) noexcept override;
   int receive(std::span<firmware_if::CanFrame> out) noexcept override;
   firmware_if::TransportStatus status() const noexcept override { return inner_->status(); }
 
   // Receives (keeping the frames) until received() >= total or timeout_ms; false on the timeout.
-  bool wait_received(std::uint64_t total, int timeout_ms) noexcept;
+  [[nodiscard]] bool wait_received(std::uint64_t total, int timeout_ms) noexcept;
   std::uint64_t sent() const noexcept { return sent_; }
   std::uint64_t received() const noexcept { return received_; }
 

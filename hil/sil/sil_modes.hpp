@@ -68,8 +68,8 @@ struct SilOptions {
 
 // Exit status: 0 recovered (plant) / stopped cleanly (controller); 1 not recovered or the
 // controller failed; 2 a configuration or start-up error (named on err).
-int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err);
-int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream& err);
-int sil_command(const SilOptions& o, std::ostream& out, std::ostream& err);
+[[nodiscard]] int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err);
+[[nodiscard]] int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream& err);
+[[nodiscard]] int sil_command(const SilOptions& o, std::ostream& out, std::ostream& err);
 
 }  // namespace icub::hil

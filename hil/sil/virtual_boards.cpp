@@ -113,7 +113,8 @@ void VirtualJointBoard::advance_reference(double now_s) noexcept {
 }
 
 void VirtualJointBoard::send_frame(const CanFrame& f) noexcept {
-  if (!silent_) port_->send({&f, 1});
+  // A refused frame is counted in the port's tx_dropped; a board does not retry.
+  if (!silent_) (void)port_->send({&f, 1});
 }
 
 void VirtualJointBoard::status_changed(double) noexcept { status_pending_ = true; }

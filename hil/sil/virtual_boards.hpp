@@ -157,7 +157,8 @@ class VirtualSensorBoard {
   const firmware_if::BoardConfig& config() const noexcept { return config_; }
 
  private:
-  void send_frame(const firmware_if::CanFrame& f) noexcept { port_->send({&f, 1}); }
+  // A refused frame is counted in the port's tx_dropped; a board does not retry.
+  void send_frame(const firmware_if::CanFrame& f) noexcept { (void)port_->send({&f, 1}); }
   bool due_now(double now_s, double stream_hz) const noexcept;
 
   firmware_if::BoardConfig config_;

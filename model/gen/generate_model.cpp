@@ -156,7 +156,7 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& path, const std::str
   return model;
 }
 
-int run(int argc, char** argv) {
+[[nodiscard]] int run(int argc, char** argv) {
   CLI::App app{
       "icub-model-gen: reduce a URDF to its controlled joints and write the constexpr model header "
       "(model/model_description.hpp types) and, optionally, the reduced URDF."};

@@ -323,7 +323,7 @@ Recording record() {
         push.duration_s = 0.1;
         push.force_N = kPushImpulse_Ns / push.duration_s;
         push.start_s = loop->sim().state().time_s;
-        loop->sim().add_push(push);
+        if (!loop->sim().add_push(push)) recording_failed("the push was refused", k);
         push_tick = k;
       }
       if (command.phase == Phase::kTouchdown) touched_down = true;

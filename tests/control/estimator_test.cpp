@@ -333,7 +333,7 @@ MotionResult run_motion(bool encoder_velocity) {
   push.force_N = 15.0;
   push.start_s = t0 + 0.5;
   push.duration_s = 0.1;
-  rig.sim->add_push(push);
+  EXPECT_TRUE(rig.sim->add_push(push));
   const int ankles[] = {model::joint_index("l_ankle_pitch"), model::joint_index("r_ankle_pitch")};
   const double tau = rig.est->joint_velocity_delay_s();
 

@@ -144,8 +144,11 @@ TEST(WholeBodyTorques, DoesNotAllocate) {
   WholeBodyTorques solver;
   model::JointVector tau;
   testing::AllocationGuard guard;
-  for (int n = 0; n < 1000; ++n) solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau);
+  int solved = 0;
+  for (int n = 0; n < 1000; ++n)
+    solved += solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau);
   EXPECT_EQ(guard.count(), 0u);
+  EXPECT_EQ(solved, 1000);
 }
 
 }  // namespace

@@ -44,8 +44,8 @@ TEST(CandumpLog, RecordedRunReadsBackWithLog2asc) {
     bus.advance_to(k * 1000000);
     const CanFrame sp = encode_torque_setpoints({0.002 * k, 0, 0, 0}, {37, 37, 37, 37});
     const CanFrame fb = encode_joint_feedback(1, 0.5, 0.0, 0.0);
-    host.send({&sp, 1});
-    board.send({&fb, 1});
+    EXPECT_EQ(host.send({&sp, 1}), 1);
+    EXPECT_EQ(board.send({&fb, 1}), 1);
   }
   bus.advance_to(10000000);
   ASSERT_EQ(rec.size(), 10u);

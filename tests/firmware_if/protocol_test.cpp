@@ -517,17 +517,18 @@ TEST(ProtocolRealTime, NoHeapInEncodeOrDecode) {
   frames.push_back(encode_imu_quaternion(14, {1, 0, 0, 0}));
   DecodeCounters c;
   Message m;
-  std::size_t n = 0;
+  std::size_t n = 0, ok = 0;
   {
     const testing::AllocationGuard guard;
     for (int k = 0; k < 1000; ++k) {
-      for (const CanFrame& f : frames) decode(f, m, c);
+      for (const CanFrame& f : frames) ok += decode(f, m, c) == DecodeStatus::kOk;
       const CanFrame s = encode_torque_setpoints({1.0 * k, 2.0, 3.0, 4.0}, {37, 37, 37, 37});
-      decode(s, m, c);
+      ok += decode(s, m, c) == DecodeStatus::kOk;
     }
     n = guard.count();
   }
   EXPECT_EQ(c.rejected(), 0u);
+  EXPECT_EQ(ok, 1000 * (frames.size() + 1));
   if (!testing::kAllocationCountingAvailable) {
     GTEST_SKIP() << "no malloc counting under ASan";
   }

@@ -232,8 +232,8 @@ TEST(RobotInterface, UnknownSourcesAndRejectedFramesAreCounted) {
   CanFrame bad = encode_joint_feedback(1, 0, 0, 0);
   bad.dlc = 5;
   for (int k = 0; k < 10; ++k) {
-    stranger.send({&from9, 1});
-    stranger.send({&bad, 1});
+    EXPECT_EQ(stranger.send({&from9, 1}), 1);
+    EXPECT_EQ(stranger.send({&bad, 1}), 1);
     rig.cycle();
   }
   EXPECT_EQ(rig.host->counters(0).unknown_source, 10u);

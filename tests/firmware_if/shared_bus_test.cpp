@@ -46,8 +46,8 @@ TEST(SharedBus, EchoAcrossProcesses) {
           if (decode(in[static_cast<std::size_t>(i)], m) != DecodeStatus::kOk) continue;
           const CanFrame reply =
               encode_torque_setpoints({0.002 * m.position_icubdeg, 0, 0, 0}, {60, 60, 60, 60});
-          port.send({&reply, 1});
-          ++answered;
+          // In the child: a refused reply shows as too few answers (exit code 2).
+          if (port.send({&reply, 1}) == 1) ++answered;
         }
         if (n == 0) std::this_thread::yield();
       }
@@ -66,7 +66,7 @@ TEST(SharedBus, EchoAcrossProcesses) {
   for (int k = 0; k < kFrames && std::chrono::steady_clock::now() < end; ++k) {
     const CanFrame f = encode_joint_feedback(1, 0, 0, k * kIcubDegRad);
     host.pump(t_ns);
-    board.send({&f, 1});
+    ASSERT_EQ(board.send({&f, 1}), 1);
     for (int spin = 0; spin < 1000000; ++spin) {
       t_ns += 100000;
       host.pump(t_ns);
@@ -126,7 +126,7 @@ TEST(SharedBus, FullRingsDropAndCount) {
   VirtualBusPort board(host.bus(), "board");
   const CanFrame f = encode_joint_feedback(1, 0, 0, 0);
   for (int k = 0; k < kSharedRingFrames + 5; ++k) {
-    board.send({&f, 1});
+    EXPECT_EQ(board.send({&f, 1}), 1);
     host.pump(static_cast<std::int64_t>(k + 1) * 1000000);
   }
   EXPECT_EQ(port.status().rx_dropped, 5u);

@@ -48,7 +48,7 @@ TEST(VirtualBus, WireTimeAtTheBitrate) {
   VirtualBus slow(VirtualBusConfig{500000.0, 8, 8});
   VirtualBusPort c(slow, "c"), d(slow, "d");
   const CanFrame empty = frame(0x005, 0);
-  c.send({&empty, 1});
+  EXPECT_EQ(c.send({&empty, 1}), 1);
   slow.advance_to(1000000);
   const std::vector<CanFrame> e = drain(d);
   ASSERT_EQ(e.size(), 1u);
@@ -60,9 +60,9 @@ TEST(VirtualBus, LowestIdentifierWinsArbitration) {
   VirtualBusPort host(bus, "host"), b1(bus, "board1"), b2(bus, "board2"), listener(bus, "listener");
   const CanFrame fb2 = frame(0x130, 8), fb1 = frame(0x120, 8), sp = frame(0x10F, 8);
   // Queued at the same instant in the reverse of their priority.
-  b2.send({&fb2, 1});
-  b1.send({&fb1, 1});
-  host.send({&sp, 1});
+  EXPECT_EQ(b2.send({&fb2, 1}), 1);
+  EXPECT_EQ(b1.send({&fb1, 1}), 1);
+  EXPECT_EQ(host.send({&sp, 1}), 1);
   bus.advance_to(1000000);
   const std::vector<CanFrame> got = drain(listener);
   ASSERT_EQ(got.size(), 3u);
@@ -82,12 +82,12 @@ TEST(VirtualBus, PerNodeFifoAndFramesQueuedWhileBusy) {
   VirtualBus bus;
   VirtualBusPort a(bus, "a"), b(bus, "b"), l(bus, "l");
   const CanFrame low = frame(0x200, 8), high = frame(0x100, 8), mid = frame(0x150, 8);
-  a.send({&low, 1});
-  a.send({&high, 1});  // behind 0x200 in a's queue: head-of-line
-  b.send({&mid, 1});
+  EXPECT_EQ(a.send({&low, 1}), 1);
+  EXPECT_EQ(a.send({&high, 1}), 1);  // behind 0x200 in a's queue: head-of-line
+  EXPECT_EQ(b.send({&mid, 1}), 1);
   bus.advance_to(200000);  // 0x150 done at 135 us, 0x200 on the wire
   const CanFrame late = frame(0x050, 1);
-  b.send({&late, 1});  // queued at 200 us, waits for the frame in flight
+  EXPECT_EQ(b.send({&late, 1}), 1);  // queued at 200 us, waits for the frame in flight
   bus.advance_to(10000000);
   const std::vector<CanFrame> got = drain(l);
   ASSERT_EQ(got.size(), 4u);
@@ -99,7 +99,7 @@ TEST(VirtualBus, PerNodeFifoAndFramesQueuedWhileBusy) {
   EXPECT_EQ(got[2].timestamp_ns, 270000 + bus.wire_time_ns(late));
   // An idle gap: the next frame starts when queued.
   bus.advance_to(20000000);
-  a.send({&low, 1});
+  EXPECT_EQ(a.send({&low, 1}), 1);
   bus.advance_to(30000000);
   EXPECT_EQ(drain(l).at(0).timestamp_ns, 20000000 + 135000);
 }
@@ -113,7 +113,7 @@ TEST(VirtualBus, QueueLimitsAndBusOff) {
   EXPECT_EQ(a.status().sent, 2u);
   bus.advance_to(1000000);
   for (int k = 0; k < 3; ++k) {
-    a.send({&burst[0], 1});
+    EXPECT_EQ(a.send({&burst[0], 1}), 1);
     bus.advance_to(bus.now_ns() + 1000000);
   }
   EXPECT_EQ(b.status().rx_dropped, 2u) << "5 frames into a 3-frame receive queue";
@@ -211,15 +211,17 @@ TEST(VirtualBus, NoHeapWhileRunning) {
   std::vector<CanFrame> out(16);
   const CanFrame f = frame(0x130, 8);
   std::size_t n = 0;
+  int sent = 0;
   {
     const testing::AllocationGuard guard;
     for (int k = 0; k < 10000; ++k) {
       bus.advance_to(static_cast<std::int64_t>(k) * 1000000);
-      a.send({&f, 1});
+      sent += a.send({&f, 1});
       b.receive(out);
     }
     n = guard.count();
   }
+  EXPECT_EQ(sent, 10000);
   EXPECT_EQ(bus.frames_on_wire(), 9999u);
   if (!testing::kAllocationCountingAvailable) {
     GTEST_SKIP() << "no malloc counting under ASan";

@@ -161,7 +161,7 @@ TEST(Crane, OffByDefaultChangesNoBits) {
   push.duration_s = 0.05;
   for (Simulator* s : {&a, &b}) {
     s->reset_standing(home);
-    s->add_push(push);
+    EXPECT_TRUE(s->add_push(push));
     EXPECT_FALSE(s->crane().attached());
   }
   for (int k = 0; k < 300; ++k) {

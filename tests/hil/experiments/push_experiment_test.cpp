@@ -186,12 +186,14 @@ TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
   const double impulse = runner->default_impulse_Ns();
   PushResult r;
   std::size_t allocations = 0;
+  bool set_up = false;
   {
     const testing::AllocationGuard guard;
-    runner->run_setup(nullptr, nullptr);
+    set_up = runner->run_setup(nullptr, nullptr);
     r = runner->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
     allocations = guard.count();
   }
+  EXPECT_TRUE(set_up);
   EXPECT_TRUE(r.recovered);
   EXPECT_GT(r.simulated_s, 7.0);
   EXPECT_EQ(allocations, 0u);

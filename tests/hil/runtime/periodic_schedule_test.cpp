@@ -143,7 +143,7 @@ TEST(ReleaseSchedule, HardDeadlineFaultsStrictAndIsCountedLenient) {
   EXPECT_TRUE(miss.fault);
   EXPECT_EQ(s.fault(), ScheduleFault::kHardDeadline);
   // A later consecutive-overrun fault does not replace the first reason.
-  for (int k = 0; k < 7; ++k) s.on_tick_end(s.release_ns() + 2 * kP);
+  for (int k = 0; k < 7; ++k) EXPECT_TRUE(s.on_tick_end(s.release_ns() + 2 * kP).overrun);
   EXPECT_EQ(s.fault(), ScheduleFault::kHardDeadline);
   EXPECT_EQ(s.counters().deadline_misses, 8);
 
@@ -159,7 +159,7 @@ TEST(ReleaseSchedule, HardDeadlineFaultsStrictAndIsCountedLenient) {
 
 TEST(ReleaseSchedule, RestartClearsCountersAndFault) {
   ReleaseSchedule s(0, kP, strict(0));
-  s.on_tick_end(5000);
+  EXPECT_TRUE(s.on_tick_end(5000).fault);
   ASSERT_TRUE(s.faulted());
   s.restart(100);
   EXPECT_FALSE(s.faulted());

@@ -228,7 +228,7 @@ TEST(Realtime, UnprivilegedRefusalsSayWhatToDo) {
     if (!kSanitized && !contains(r.memory_lock.detail, "CAP_IPC_LOCK")) ::_exit(16);
     c.required = true;
     try {
-      apply_realtime(c);
+      (void)apply_realtime(c);  // must throw: the report is never made
       ::_exit(17);
     } catch (const std::runtime_error&) {
     }
@@ -258,7 +258,7 @@ TEST(Realtime, RequiredThrowsTheWarningsText) {
   c.required = true;
   c.priority = 1000;
   try {
-    apply_realtime(c);
+    (void)apply_realtime(c);  // must throw: the report is never made
     ADD_FAILURE() << "an invalid priority was accepted in strict mode";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
@@ -269,9 +269,9 @@ TEST(Realtime, RequiredThrowsTheWarningsText) {
 
   c.priority = 0;
   c.cpu = 4096;
-  EXPECT_THROW(apply_realtime(c), std::runtime_error);
+  EXPECT_THROW((void)apply_realtime(c), std::runtime_error);
   c.cpu = -1;
-  EXPECT_NO_THROW(apply_realtime(c)) << "nothing requested: nothing to refuse";
+  EXPECT_NO_THROW((void)apply_realtime(c)) << "nothing requested: nothing to refuse";
 }
 
 TEST(Realtime, SanitizedBuildsDoNotLockMemory) {

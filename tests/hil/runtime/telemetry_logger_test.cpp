@@ -202,7 +202,9 @@ TEST(TelemetryLogger, OverflowsAndUnknownInterfacesAreReported) {
   EXPECT_EQ(logger.states_dropped(), 4u);
   EXPECT_TRUE(logger.log_frame(0, 2, frame_of(1)));  // no interface 2
   EXPECT_TRUE(logger.log_frame(0, -1, frame_of(2)));
-  for (int k = 0; k < 9; ++k) logger.log_frame(10, 1, frame_of(k));
+  int frames_accepted = 0;
+  for (int k = 0; k < 9; ++k) frames_accepted += logger.log_frame(10, 1, frame_of(k)) ? 1 : 0;
+  EXPECT_EQ(frames_accepted, 6);
   EXPECT_EQ(logger.frames_dropped(), 3u);
   const TelemetryStats stats = logger.stop();
   EXPECT_EQ(stats.states_written, 16u);
@@ -226,7 +228,7 @@ TEST(TelemetryLogger, AFormattersExceptionIsReportedNotFatal) {
     out << s.tick;
   });
   logger.start();
-  for (int k = 0; k < 5; ++k) logger.log_state({k, 0.0});
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(logger.log_state({k, 0.0}));
   const TelemetryStats stats = logger.stop();
   EXPECT_NE(stats.error.find("the logger thread stopped: boom at tick 3"), std::string::npos)
       << stats.error;
@@ -278,15 +280,17 @@ TEST(TelemetryLogger, LoggingDoesNotAllocate) {
   TelemetryLogger<State> logger(config, format_state);
   logger.start();  // the logger thread's allocations are its own (the guard counts this thread)
   std::size_t allocations = 0;
+  std::uint64_t frames_accepted = 0;
   {
     const testing::AllocationGuard guard;
     for (int k = 0; k < 2000; ++k) {
-      logger.log_state({k, 0.0});
-      logger.log_frame(k, 1, frame_of(k));
+      (void)logger.log_state({k, 0.0});  // refusals: states_dropped(), checked below
+      frames_accepted += logger.log_frame(k, 1, frame_of(k)) ? 1 : 0;
     }
     allocations = guard.count();
   }
   EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(frames_accepted + logger.frames_dropped(), 2000u);
   EXPECT_EQ(logger.stop().states_written + logger.states_dropped(), 2000u);
   std::remove(config.csv_path.c_str());
   std::remove(config.candump_path.c_str());

@@ -140,7 +140,7 @@ TEST(SpscRing, TwoThreadsDropsAreCountedWhenTheProducerDoesNotWait) {
   std::thread consumer([&] { consume(ring, done, consumed); });
   std::thread producer([&] {
     for (std::uint64_t k = 0; k < kRecords; ++k) {
-      ring.try_push({k, {static_cast<double>(k), 0.0, 0.0}});
+      (void)ring.try_push({k, {static_cast<double>(k), 0.0, 0.0}});  // refusals: dropped(), checked
     }
     done.store(true, std::memory_order_release);
   });

@@ -29,7 +29,7 @@ struct Rig {
   std::vector<CanFrame> step(std::uint16_t board_address = 1) {
     const CanFrame f = encode_joint_feedback(static_cast<std::uint8_t>(board_address), 0.0, 0.0,
                                              static_cast<double>(cycle) * kIcubDegRad);
-    board.send({&f, 1});
+    EXPECT_EQ(board.send({&f, 1}), 1);
     ++cycle;
     bus.advance_to(cycle * 1000000);
     std::vector<CanFrame> out(32);
@@ -121,7 +121,7 @@ TEST(FaultInjection, DuplicateCorruptAndWrongDlc) {
     ASSERT_EQ(got.size(), 1u);
     EXPECT_NE(got[0].dlc, 8);
     Message m;
-    decode(got[0], m, c);
+    EXPECT_EQ(decode(got[0], m, c), DecodeStatus::kWrongDlc);
   }
   EXPECT_EQ(c.by_status[static_cast<int>(DecodeStatus::kWrongDlc)], 100u)
       << "the decoder refuses each";
@@ -139,9 +139,9 @@ TEST(FaultInjection, SilenceOneBoardBySendFaultsAndFilter) {
   for (int k = 0; k < 10; ++k) {
     const CanFrame f1 = encode_joint_feedback(1, 0, 0, 0), f2 = encode_joint_feedback(2, 0, 0, 0),
                    poll = encode_control_mode_reply(2, ControlMode::kTorque);
-    b1.send({&f1, 1});
+    EXPECT_EQ(b1.send({&f1, 1}), 1);
     EXPECT_EQ(b2.send({&f2, 1}), 1) << "the silenced board believes it sent";
-    b2.send({&poll, 1});  // 0x020: not selected, still sent
+    EXPECT_EQ(b2.send({&poll, 1}), 1);  // 0x020: not selected, still sent
     bus.advance_to((k + 1) * 1000000);
   }
   std::vector<CanFrame> out(64);
@@ -166,7 +166,7 @@ TEST(FaultInjection, BabblingNodeStarvesTheBus) {
   std::vector<CanFrame> out(256);
   for (int k = 0; k < 100; ++k) {
     const CanFrame f = encode_joint_feedback(1, 0, 0, 0);
-    board.send({&f, 1});
+    (void)board.send({&f, 1});  // refused once its queue is full: tx_dropped, checked below
     babbler.cycle();
     bus.advance_to((k + 1) * 1000000);
     const int n = host.receive(out);
@@ -190,7 +190,7 @@ TEST(FaultInjection, SameSeedSameFaults) {
     std::vector<CanFrame> all, out(8);
     for (int k = 0; k < 500; ++k) {
       const CanFrame fr = encode_joint_feedback(1, 0, 0, k * kIcubDegRad);
-      a.send({&fr, 1});
+      EXPECT_EQ(a.send({&fr, 1}), 1);
       bus.advance_to((k + 1) * 1000000);
       const int n = b.receive(out);
       all.insert(all.end(), out.begin(), out.begin() + n);
@@ -212,16 +212,18 @@ TEST(FaultInjection, NoHeapWhileInjecting) {
   r.step();  // the vectors of step() are the test's own: count the transports only
   std::vector<CanFrame> out(32);
   std::size_t n = 0;
+  int sent = 0;
   {
     const testing::AllocationGuard guard;
     for (int k = 0; k < 5000; ++k) {
       const CanFrame fr = encode_joint_feedback(1, 0, 0, 0);
-      r.board.send({&fr, 1});
+      sent += r.board.send({&fr, 1});
       r.bus.advance_to((k + 10) * std::int64_t{1000000});
       r.host.receive(out);
     }
     n = guard.count();
   }
+  EXPECT_EQ(sent, 5000);
   if (!testing::kAllocationCountingAvailable) {
     GTEST_SKIP() << "no malloc counting under ASan";
   }

@@ -63,7 +63,7 @@ struct Rig {
                                  .boards[static_cast<std::size_t>(slot.board)]
                                  .address;
       const CanFrame f = make(j, a);
-      host_ports[static_cast<std::size_t>(slot.bus)]->send({&f, 1});
+      EXPECT_EQ(host_ports[static_cast<std::size_t>(slot.bus)]->send({&f, 1}), 1);
     }
   }
 

@@ -52,7 +52,7 @@ struct OneBoard {
       : board(config, port, kRateHz, kLimitNm, params) {}
 
   double now() const { return static_cast<double>(tick) * kPeriod; }
-  void send(const CanFrame& f) { host.send({&f, 1}); }
+  void send(const CanFrame& f) { EXPECT_EQ(host.send({&f, 1}), 1); }
   // One period: the board samples, the host's frames arrive, the joint moves under the board's
   // torque (semi-implicit Euler at 4 sub-steps), the board takes what arrived.
   void period() {
