@@ -276,10 +276,16 @@ void Controller::rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_fla
 
 // Phase transitions and the CoM reference of this tick.
 void Controller::update_references() noexcept {
+  advance_phase(static_cast<double>(tick_ - phase_start_tick_) * config_.period_s);
+  const double t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
+  diag_.phase_time_s = t;
+  update_com_reference(t);
+}
+
+// The transitions out of the current phase, t its time so far (s).
+void Controller::advance_phase(double t) noexcept {
   const EstimatedState& est = estimator_.state();
   const SequenceConfig& seq = config_.sequence;
-  double t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
-
   switch (command_.phase) {
     case Phase::kStartup:
       if (est.ready) enter(Phase::kTwoFeetBalance);
@@ -309,62 +315,11 @@ void Controller::update_references() noexcept {
       if (t >= seq.lift_duration_s) enter(Phase::kOneFootBalance);
       break;
     case Phase::kOneFootBalance:
-      if (config_.step.enabled) {
-        // The ICP with the centroidal angular momentum L as an equivalent CoM velocity,
-        // x_cp + k (L x e_z) / (m z0 w0): balancing turns part of a push into trunk rotation,
-        // which the ICP alone does not see (forward pushes pitched the pelvis past the fall limit
-        // with the ICP still inside the foot).
-        const model::Vec3 L = data_.h_G.tail<3>();
-        const double scale = config_.step.trigger_angular_momentum_gain /
-                             (data_.mass_kg * est.com_height_m * est.omega0);
-        diag_.trigger_icp_W = est.icp_W + scale * Eigen::Vector2d(L.y(), -L.x());
-        trigger_.update(config_.contact.cop_rectangle,
-                        planar_pose_of(model::frame_pose(data_, model::Frame::kLeftSole)),
-                        diag_.trigger_icp_W);
-        diag_.support = trigger_.geometry();
-        if (trigger_.fired()) start_step();
-      }
+      if (config_.step.enabled) watch_step_trigger();
       break;
-    case Phase::kStep: {
-      const StepConfig& sc = config_.step;
-      const double T = sc.swing.step_time_s;
-      // Contact from the estimator's F/T hysteresis; with the right F/T unusable (its contact
-      // state frozen at the last good reading) from kinematics: the swing sole's estimated
-      // height over the stance sole within kinematic_touchdown_height_m, from the planned step
-      // time on (flat ground).
-      const bool kinematic_contact =
-          (command_.degraded & kDegradedRightFt) != 0 && t >= T &&
-          model::frame_pose(data_, model::Frame::kRightSole).p.z() -
-                  model::frame_pose(data_, model::Frame::kLeftSole).p.z() <=
-              sc.kinematic_touchdown_height_m;
-      if ((est.feet[kRight].in_contact || kinematic_contact) && t >= sc.min_swing_fraction * T) {
-        // Touchdown: load the right foot, CoM to the middle of the feet's rectangle centres.
-        const model::FootRectangle& r = config_.contact.cop_rectangle;
-        const model::Vec3 centre(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max),
-                                 -model::kSoleAboveContactPlane_m);
-        const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
-        const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
-        contact_orientation_ref_[kRight] = flat(X_WR.R);
-        // The CoM reference starts from the CoM's own state (it still moves) and comes to rest
-        // at the middle of the feet (the min-jerk filter toward the resting posture's CoM, or a
-        // quintic), so the PD does not brake against the motion.
-        recentre_p0_ = est.p_WCom.head<2>();
-        recentre_v0_ = est.v_WCom.head<2>();
-        com_shift_.from = diag_.p_WCom_ref;
-        com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
-        com_shift_.to.z() = diag_.p_WCom_ref.z();
-        com_shift_.duration_s = sc.recentre_duration_s;
-        if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, {flat(X_WR.R), X_WR.p});
-        capture_W_ = est.icp_W;
-        recentre_started_ = false;
-        diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
-        enter(Phase::kTouchdown);
-      } else if (t > T + sc.max_late_s) {
-        command_.faults |= kFaultStepTimeout;
-        enter(Phase::kSafeStop);
-      }
+    case Phase::kStep:
+      watch_touchdown(t);
       break;
-    }
     case Phase::kTouchdown:
       if (t >= config_.step.recentre_duration_s) {
         com_initial_W_ = com_shift_.to;
@@ -379,9 +334,76 @@ void Controller::update_references() noexcept {
     case Phase::kSafeStop:
       break;
   }
-  t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
-  diag_.phase_time_s = t;
+}
 
+// One foot, stepping on: the trigger watches the ICP and starts the step when it fires.
+void Controller::watch_step_trigger() noexcept {
+  const EstimatedState& est = estimator_.state();
+  // The ICP with the centroidal angular momentum L as an equivalent CoM velocity,
+  // x_cp + k (L x e_z) / (m z0 w0): balancing turns part of a push into trunk rotation,
+  // which the ICP alone does not see (forward pushes pitched the pelvis past the fall limit
+  // with the ICP still inside the foot).
+  const model::Vec3 L = data_.h_G.tail<3>();
+  const double scale =
+      config_.step.trigger_angular_momentum_gain / (data_.mass_kg * est.com_height_m * est.omega0);
+  diag_.trigger_icp_W = est.icp_W + scale * Eigen::Vector2d(L.y(), -L.x());
+  trigger_.update(config_.contact.cop_rectangle,
+                  planar_pose_of(model::frame_pose(data_, model::Frame::kLeftSole)),
+                  diag_.trigger_icp_W);
+  diag_.support = trigger_.geometry();
+  if (trigger_.fired()) start_step();
+}
+
+// The swing, t its time so far (s): touchdown once the right foot is in contact, the safe stop
+// when it is later than max_late_s.
+void Controller::watch_touchdown(double t) noexcept {
+  const EstimatedState& est = estimator_.state();
+  const StepConfig& sc = config_.step;
+  const double T = sc.swing.step_time_s;
+  // Contact from the estimator's F/T hysteresis; with the right F/T unusable (its contact
+  // state frozen at the last good reading) from kinematics: the swing sole's estimated
+  // height over the stance sole within kinematic_touchdown_height_m, from the planned step
+  // time on (flat ground).
+  const bool kinematic_contact = (command_.degraded & kDegradedRightFt) != 0 && t >= T &&
+                                 model::frame_pose(data_, model::Frame::kRightSole).p.z() -
+                                         model::frame_pose(data_, model::Frame::kLeftSole).p.z() <=
+                                     sc.kinematic_touchdown_height_m;
+  if ((est.feet[kRight].in_contact || kinematic_contact) && t >= sc.min_swing_fraction * T) {
+    touch_down();
+  } else if (t > T + sc.max_late_s) {
+    command_.faults |= kFaultStepTimeout;
+    enter(Phase::kSafeStop);
+  }
+}
+
+// Touchdown: load the right foot, CoM to the middle of the feet's rectangle centres.
+void Controller::touch_down() noexcept {
+  const EstimatedState& est = estimator_.state();
+  const StepConfig& sc = config_.step;
+  const model::FootRectangle& r = config_.contact.cop_rectangle;
+  const model::Vec3 centre(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max),
+                           -model::kSoleAboveContactPlane_m);
+  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
+  contact_orientation_ref_[kRight] = flat(X_WR.R);
+  // The CoM reference starts from the CoM's own state (it still moves) and comes to rest
+  // at the middle of the feet (the min-jerk filter toward the resting posture's CoM, or a
+  // quintic), so the PD does not brake against the motion.
+  recentre_p0_ = est.p_WCom.head<2>();
+  recentre_v0_ = est.v_WCom.head<2>();
+  com_shift_.from = diag_.p_WCom_ref;
+  com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
+  com_shift_.to.z() = diag_.p_WCom_ref.z();
+  com_shift_.duration_s = sc.recentre_duration_s;
+  if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, {flat(X_WR.R), X_WR.p});
+  capture_W_ = est.icp_W;
+  recentre_started_ = false;
+  diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
+  enter(Phase::kTouchdown);
+}
+
+// The CoM reference (position, velocity, acceleration) of the phase, t its time so far (s).
+void Controller::update_com_reference(double t) noexcept {
   switch (command_.phase) {
     case Phase::kStartup:
     case Phase::kTwoFeetBalance:
@@ -394,70 +416,12 @@ void Controller::update_references() noexcept {
       com_shift_.to = com_over_left_foot();
       com_shift_.sample(t, diag_.p_WCom_ref, diag_.v_WCom_ref, diag_.a_WCom_ref);
       break;
-    case Phase::kStep: {
-      // The CoM falls toward the step as a LIP about the stance CoP nearest the ICP: the
-      // horizontal force then points from that CoP through the CoM, the wrench the foot can
-      // give without a moment about the CoM. A zero horizontal force (the CoM as its own
-      // reference) would need a CoP outside the foot; the QP's compromise rolls the robot.
-      update_step_target(t);
-      const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
-      if (config_.step.posture_from_ik) {
-        // The legs' posture for the stance sole and the swing reference with the pelvis upright.
-        const model::Se3 X_WRoot{base_orientation_ref_, est.q.head<3>()};
-        const model::Se3 X_WR{flat(X_WL.R), step_swing_.sample().p};
-        diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WL, X_WR, q_posture_ref_, q_posture_ref_);
-      }
-      const model::FootRectangle& r = wrench_problem_.parameters().cop_rectangle;
-      const double m = config_.step.cop_margin_m;
-      const PlanarPose stance = planar_pose_of(X_WL);
-      const Eigen::Vector2d icp_L = stance.to_sole(est.icp_W);
-      // The left sole's outer edge is +y: the swing foot is on its -y side.
-      const bool steer = config_.step.steer_icp_to_swing_side && placement_.target.crossing_active;
-      const Eigen::Vector2d cop =
-          stance.to_world({std::clamp(icp_L.x(), r.x_min + m, r.x_max - m),
-                           steer ? r.y_max - m : std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
-      diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
-      diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
-      diag_.v_WCom_ref.z() = 0.0;
-      diag_.a_WCom_ref.setZero();
-      diag_.a_WCom_ref.head<2>() = est.omega0 * est.omega0 * (est.p_WCom.head<2>() - cop);
+    case Phase::kStep:
+      step_com_reference(t);
       break;
-    }
-    case Phase::kTouchdown: {
-      Eigen::Vector2d p, v, a;
-      const double t_capture = config_.step.touchdown_capture_s;
-      if (t < t_capture) {
-        // The LIP with its CoP at the touchdown's ICP, from the CoM's state at touchdown.
-        const double w = est.omega0;
-        const Eigen::Vector2d d = (recentre_p0_ - capture_W_) * std::exp(-w * t);
-        diag_.p_WCom_ref << capture_W_ + d, com_shift_.to.z();
-        diag_.v_WCom_ref << -w * d, 0.0;
-        diag_.a_WCom_ref << w * w * d, 0.0;
-        break;
-      }
-      if (t_capture > 0.0 && !recentre_started_) {
-        // The recentring from the reference's state.
-        recentre_started_ = true;
-        recentre_p0_ = diag_.p_WCom_ref.head<2>();
-        recentre_v0_ = diag_.v_WCom_ref.head<2>();
-        com_shift_.duration_s = config_.step.recentre_duration_s - t_capture;
-        com_filter_.reset(recentre_p0_, recentre_v0_, diag_.a_WCom_ref.head<2>());
-      }
-      t -= t_capture;
-      if (config_.step.com_from_ik_filter) {
-        const MinJerkFilterOutput<Eigen::Vector2d>& f = com_filter_.step(com_filter_target_);
-        p = f.p;
-        v = f.v;
-        a = f.a;
-      } else {
-        quintic_to_rest(recentre_p0_, recentre_v0_, Eigen::Vector2d::Zero(),
-                        com_shift_.to.head<2>(), com_shift_.duration_s, t, p, v, a);
-      }
-      diag_.p_WCom_ref << p, com_shift_.to.z();
-      diag_.v_WCom_ref << v, 0.0;
-      diag_.a_WCom_ref << a, 0.0;
+    case Phase::kTouchdown:
+      touchdown_com_reference(t);
       break;
-    }
     default:
       diag_.p_WCom_ref = com_over_left_foot();
       diag_.v_WCom_ref.setZero();
@@ -466,34 +430,99 @@ void Controller::update_references() noexcept {
   }
 }
 
-bool Controller::balance() noexcept {
+// The swing's CoM reference, and its target, swing sample and leg posture.
+void Controller::step_com_reference(double t) noexcept {
   const EstimatedState& est = estimator_.state();
-  const double dt = config_.period_s;
-  const double h_sole = model::kSoleAboveContactPlane_m;
-  const double t = diag_.phase_time_s;
+  // The CoM falls toward the step as a LIP about the stance CoP nearest the ICP: the
+  // horizontal force then points from that CoP through the CoM, the wrench the foot can
+  // give without a moment about the CoM. A zero horizontal force (the CoM as its own
+  // reference) would need a CoP outside the foot; the QP's compromise rolls the robot.
+  update_step_target(t);
+  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  if (config_.step.posture_from_ik) {
+    // The legs' posture for the stance sole and the swing reference with the pelvis upright.
+    const model::Se3 X_WRoot{base_orientation_ref_, est.q.head<3>()};
+    const model::Se3 X_WR{flat(X_WL.R), step_swing_.sample().p};
+    diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WL, X_WR, q_posture_ref_, q_posture_ref_);
+  }
+  const model::FootRectangle& r = wrench_problem_.parameters().cop_rectangle;
+  const double m = config_.step.cop_margin_m;
+  const PlanarPose stance = planar_pose_of(X_WL);
+  const Eigen::Vector2d icp_L = stance.to_sole(est.icp_W);
+  // The left sole's outer edge is +y: the swing foot is on its -y side.
+  const bool steer = config_.step.steer_icp_to_swing_side && placement_.target.crossing_active;
+  const Eigen::Vector2d cop =
+      stance.to_world({std::clamp(icp_L.x(), r.x_min + m, r.x_max - m),
+                       steer ? r.y_max - m : std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
+  diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
+  diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
+  diag_.v_WCom_ref.z() = 0.0;
+  diag_.a_WCom_ref.setZero();
+  diag_.a_WCom_ref.head<2>() = est.omega0 * est.omega0 * (est.p_WCom.head<2>() - cop);
+}
 
-  // Kinematics at the estimate (the estimator ran forward_kinematics(q, v) and the centroidal
-  // quantities on data_); Jacobians and Jdot v before crba/rnea reuse the workspace.
-  SoleJacobians J;
-  SoleVector Jdot_v;
+// After touchdown: the LIP about the touchdown's ICP for touchdown_capture_s, then the
+// recentring (the min-jerk filter or the quintic to rest).
+void Controller::touchdown_com_reference(double t) noexcept {
+  const EstimatedState& est = estimator_.state();
+  Eigen::Vector2d p, v, a;
+  const double t_capture = config_.step.touchdown_capture_s;
+  if (t < t_capture) {
+    // The LIP with its CoP at the touchdown's ICP, from the CoM's state at touchdown.
+    const double w = est.omega0;
+    const Eigen::Vector2d d = (recentre_p0_ - capture_W_) * std::exp(-w * t);
+    diag_.p_WCom_ref << capture_W_ + d, com_shift_.to.z();
+    diag_.v_WCom_ref << -w * d, 0.0;
+    diag_.a_WCom_ref << w * w * d, 0.0;
+    return;
+  }
+  if (t_capture > 0.0 && !recentre_started_) {
+    // The recentring from the reference's state.
+    recentre_started_ = true;
+    recentre_p0_ = diag_.p_WCom_ref.head<2>();
+    recentre_v0_ = diag_.v_WCom_ref.head<2>();
+    com_shift_.duration_s = config_.step.recentre_duration_s - t_capture;
+    com_filter_.reset(recentre_p0_, recentre_v0_, diag_.a_WCom_ref.head<2>());
+  }
+  t -= t_capture;
+  if (config_.step.com_from_ik_filter) {
+    const MinJerkFilterOutput<Eigen::Vector2d>& f = com_filter_.step(com_filter_target_);
+    p = f.p;
+    v = f.v;
+    a = f.a;
+  } else {
+    quintic_to_rest(recentre_p0_, recentre_v0_, Eigen::Vector2d::Zero(), com_shift_.to.head<2>(),
+                    com_shift_.duration_s, t, p, v, a);
+  }
+  diag_.p_WCom_ref << p, com_shift_.to.z();
+  diag_.v_WCom_ref << v, 0.0;
+  diag_.a_WCom_ref << a, 0.0;
+}
+
+namespace {
+
+// The soles' Jacobians, Jdot v, poses and velocities at the state data holds (world).
+void sole_kinematics(const model::Model& model, const model::Data& data, SoleJacobians& J,
+                     SoleVector& Jdot_v, std::array<model::Se3, 2>& X_WSole,
+                     std::array<model::Vec6, 2>& v_Sole) noexcept {
   model::FrameJacobian J_sole;
-  std::array<model::Se3, 2> X_WSole;
-  std::array<model::Vec6, 2> v_Sole;
   for (int i = 0; i < 2; ++i) {
     const model::Frame frame = model::sole_frame(static_cast<model::Foot>(i));
-    model::frame_jacobian(model_, data_, frame, J_sole);
+    model::frame_jacobian(model, data, frame, J_sole);
     J.middleRows<6>(6 * i) = J_sole;
-    Jdot_v.segment<6>(6 * i) = model::frame_jdot_v(model_, data_, frame);
-    X_WSole[i] = model::frame_pose(data_, frame);
-    v_Sole[i] = model::frame_velocity(model_, data_, frame);
+    Jdot_v.segment<6>(6 * i) = model::frame_jdot_v(model, data, frame);
+    X_WSole[i] = model::frame_pose(data, frame);
+    v_Sole[i] = model::frame_velocity(model, data, frame);
   }
-  const double mass = data_.mass_kg;
-  diag_.h_W = data_.h_G;
-  const model::MassMatrix& M = model::crba(model_, data_, est.q);
-  const model::VelocityVector& h = model::nonlinear_effects(model_, data_, est.q, est.v);
+}
 
-  // Desired momentum rate (gravity included: it is the total rate the wrenches must produce).
-  // The integrals take the scaled errors: no wind-up while the gains ramp up.
+}  // namespace
+
+// Desired momentum rate (gravity included: it is the total rate the wrenches must produce), into
+// diag_.hdot_desired_W. The integrals take the scaled errors: no wind-up while the gains ramp up.
+void Controller::desired_momentum_rate(double mass, double t) noexcept {
+  const EstimatedState& est = estimator_.state();
+  const double dt = config_.period_s;
   const double gs = gain_scale_;
   const MomentumGains mg = scaled(config_.momentum, gs);
   const model::Vec3 com_error = diag_.p_WCom_ref - est.p_WCom;
@@ -515,8 +544,11 @@ bool Controller::balance() noexcept {
   diag_.hdot_desired_W.tail<3>() = -mg.angular_kd_1ps * h_ang -
                                    mg.angular_ki_1ps2 * h_ang_integral_ +
                                    k_orientation * rotation_error(base_orientation_ref_, R_WB);
+}
 
-  // Contacts of this phase.
+// The contacts of this phase (diag_.contacts); true while the right foot is off the ground.
+bool Controller::phase_contacts(double mass, double t,
+                                const std::array<model::Se3, 2>& X_WSole) noexcept {
   std::array<FootContact, 2>& feet = diag_.contacts;
   for (int i = 0; i < 2; ++i) {
     feet[i].active = true;
@@ -541,17 +573,14 @@ bool Controller::balance() noexcept {
     }
   }
   if (swinging) feet[kRight].active = false;
+  return swinging;
+}
 
-  mark(TickPhase::kDynamics);
-  const ContactWrenchSolution& sol =
-      wrench_problem_.solve(feet, diag_.hdot_desired_W, mass, model_.gravity_W, est.p_WCom);
-  mark(TickPhase::kQp);
-  diag_.wrenches = sol;
-  diag_.hdot_qp_W = sol.hdot_W;
-  if (sol.status != QpStatus::kOptimal) return false;
-
-  // Sole wrenches (world axes, about the sole origins) and the QP's CoPs.
-  SoleVector f_W = SoleVector::Zero();
+// Sole wrenches (world axes, about the sole origins) from the QP's, into f_W (zero for a foot
+// off the ground), and the QP's CoPs.
+void Controller::sole_wrenches(const ContactWrenchSolution& sol, SoleVector& f_W) noexcept {
+  const std::array<FootContact, 2>& feet = diag_.contacts;
+  const double h_sole = model::kSoleAboveContactPlane_m;
   double fz_sum = 0.0;
   diag_.cop_qp_global_W.setZero();
   for (int i = 0; i < 2; ++i) {
@@ -566,11 +595,16 @@ bool Controller::balance() noexcept {
     fz_sum += sol.w_C[i](2);
   }
   if (fz_sum > 0.0) diag_.cop_qp_global_W /= fz_sum;
+}
 
-  // Sole accelerations: in contact, zero plus a damping of the sole's estimated motion (the
-  // constraint alone has no feedback, and a lightly loaded foot rolls on an edge when the
-  // torques miss); the swing task for a lifted right sole.
-  SoleVector a_des = SoleVector::Zero();
+// Sole accelerations into a_des (zero on entry): in contact, zero plus a damping of the sole's
+// estimated motion (the constraint alone has no feedback, and a lightly loaded foot rolls on an
+// edge when the torques miss); the swing task for a lifted right sole.
+void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
+                                    const std::array<model::Vec6, 2>& v_Sole, bool swinging,
+                                    SoleVector& a_des) noexcept {
+  const std::array<FootContact, 2>& feet = diag_.contacts;
+  const double gs = gain_scale_;
   for (int i = 0; i < 2; ++i) {
     if (!feet[i].active) continue;
     const ContactFeedbackGains& cg = config_.contact_feedback;
@@ -578,35 +612,68 @@ bool Controller::balance() noexcept {
     a_des.segment<3>(6 * i + 3) +=
         (gs * cg.kp_1ps2) * rotation_error(contact_orientation_ref_[i], X_WSole[i].R);
   }
-  if (swinging) {
-    model::Vec3 p_ref, v_ref, a_ref;
-    model::Mat3 R_ref;
-    if (command_.phase == Phase::kStep) {
-      // The step: the swing reference, the sole flat and parallel to the stance foot.
-      const SwingSample& sw = step_swing_.sample();
-      p_ref = sw.p;
-      v_ref = sw.v;
-      a_ref = sw.a;
-      R_ref = flat(X_WSole[kLeft].R);
-    } else {
-      const MinJerkProfile s = command_.phase == Phase::kLiftRight
-                                   ? min_jerk(t, config_.sequence.lift_duration_s)
-                                   : MinJerkProfile{1.0, 0.0, 0.0};
-      const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
-      p_ref = swing_start_W_.p + s.s * lift;
-      v_ref = s.ds * lift;
-      a_ref = s.dds * lift;
-      R_ref = swing_start_W_.R;
-    }
-    diag_.p_WSwing_ref = p_ref;
-    const SwingGains& sg = config_.swing;
-    a_des.segment<3>(6) = a_ref + sg.kd_1ps * (v_ref - v_Sole[kRight].head<3>()) +
-                          sg.kp_1ps2 * (p_ref - X_WSole[kRight].p);
-    a_des.segment<3>(9) = sg.kp_1ps2 * rotation_error(R_ref, X_WSole[kRight].R) -
-                          sg.kd_1ps * v_Sole[kRight].tail<3>();
+  if (!swinging) return;
+  model::Vec3 p_ref, v_ref, a_ref;
+  model::Mat3 R_ref;
+  if (command_.phase == Phase::kStep) {
+    // The step: the swing reference, the sole flat and parallel to the stance foot.
+    const SwingSample& sw = step_swing_.sample();
+    p_ref = sw.p;
+    v_ref = sw.v;
+    a_ref = sw.a;
+    R_ref = flat(X_WSole[kLeft].R);
+  } else {
+    const MinJerkProfile s = command_.phase == Phase::kLiftRight
+                                 ? min_jerk(t, config_.sequence.lift_duration_s)
+                                 : MinJerkProfile{1.0, 0.0, 0.0};
+    const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
+    p_ref = swing_start_W_.p + s.s * lift;
+    v_ref = s.ds * lift;
+    a_ref = s.dds * lift;
+    R_ref = swing_start_W_.R;
   }
+  diag_.p_WSwing_ref = p_ref;
+  const SwingGains& sg = config_.swing;
+  a_des.segment<3>(6) = a_ref + sg.kd_1ps * (v_ref - v_Sole[kRight].head<3>()) +
+                        sg.kp_1ps2 * (p_ref - X_WSole[kRight].p);
+  a_des.segment<3>(9) =
+      sg.kp_1ps2 * rotation_error(R_ref, X_WSole[kRight].R) - sg.kd_1ps * v_Sole[kRight].tail<3>();
+}
+
+bool Controller::balance() noexcept {
+  const EstimatedState& est = estimator_.state();
+  const double t = diag_.phase_time_s;
+
+  // Kinematics at the estimate (the estimator ran forward_kinematics(q, v) and the centroidal
+  // quantities on data_); Jacobians and Jdot v before crba/rnea reuse the workspace.
+  SoleJacobians J;
+  SoleVector Jdot_v;
+  std::array<model::Se3, 2> X_WSole;
+  std::array<model::Vec6, 2> v_Sole;
+  sole_kinematics(model_, data_, J, Jdot_v, X_WSole, v_Sole);
+  const double mass = data_.mass_kg;
+  diag_.h_W = data_.h_G;
+  const model::MassMatrix& M = model::crba(model_, data_, est.q);
+  const model::VelocityVector& h = model::nonlinear_effects(model_, data_, est.q, est.v);
+
+  desired_momentum_rate(mass, t);
+  const bool swinging = phase_contacts(mass, t, X_WSole);
+
+  mark(TickPhase::kDynamics);
+  const ContactWrenchSolution& sol = wrench_problem_.solve(diag_.contacts, diag_.hdot_desired_W,
+                                                           mass, model_.gravity_W, est.p_WCom);
+  mark(TickPhase::kQp);
+  diag_.wrenches = sol;
+  diag_.hdot_qp_W = sol.hdot_W;
+  if (sol.status != QpStatus::kOptimal) return false;
+
+  SoleVector f_W = SoleVector::Zero();
+  sole_wrenches(sol, f_W);
+  SoleVector a_des = SoleVector::Zero();
+  sole_accelerations(t, X_WSole, v_Sole, swinging, a_des);
 
   // Postural torques: gravity and contact compensation plus an inertia-scaled joint PD.
+  const double gs = gain_scale_;
   const auto qj = est.q.tail<model::kNumJoints>();
   const auto vj = est.v.tail<model::kNumJoints>();
   const PosturalGains& pg = config_.postural;

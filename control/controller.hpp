@@ -108,12 +108,25 @@ class Controller {
  private:
   void enter(Phase phase) noexcept;
   void update_references() noexcept;
+  void advance_phase(double t) noexcept;
+  void watch_step_trigger() noexcept;
+  void watch_touchdown(double t) noexcept;
+  void touch_down() noexcept;
+  void update_com_reference(double t) noexcept;
+  void step_com_reference(double t) noexcept;
+  void touchdown_com_reference(double t) noexcept;
   void start_step() noexcept;
   void update_step_target(double t) noexcept;
   // X_WR_flat: the landed right sole, lying flat where it is.
   void rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept;
   model::Vec3 com_over_left_foot() const noexcept;
   [[nodiscard]] bool balance() noexcept;
+  void desired_momentum_rate(double mass, double t) noexcept;
+  bool phase_contacts(double mass, double t, const std::array<model::Se3, 2>& X_WSole) noexcept;
+  void sole_wrenches(const ContactWrenchSolution& sol, SoleVector& f_W) noexcept;
+  void sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
+                          const std::array<model::Vec6, 2>& v_Sole, bool swinging,
+                          SoleVector& a_des) noexcept;
   void safe_stop_torques() noexcept;
   void saturate(model::JointVector& tau) const noexcept;
   void mark(TickPhase phase) noexcept {
