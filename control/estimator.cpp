@@ -247,9 +247,127 @@ void Estimator::initialise_pose(const Mat3& R_WB,
   for (int f = 0; f < 2; ++f) anchor_W_[f] = p_WB_ + r_W[f];
 }
 
+// The feet's wrenches and contact states from the F/T readings: p_BContact, the contact point
+// below each sole origin (base frame); was, is: in contact before and after this tick.
+void Estimator::foot_wrenches(const Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole,
+                              std::array<Vec3, 2>& p_BContact, std::array<bool, 2>& was,
+                              std::array<bool, 2>& is) noexcept {
+  const Vec3 g_B = R_WB.transpose() * model_.gravity_W;
+  for (int f = 0; f < 2; ++f) {
+    FootEstimate& foot = state_.feet[f];
+    const model::Se3& X_BS = model::frame_pose(data_B_, kFtFrames[f]);
+    // The load's weight, base axes, about S (what the F/T of a free foot reads).
+    const FtWrench load_B = load_weight_wrench(load_[f].mass_kg, X_BS.R * load_[f].p_SCom, g_B);
+    const Vec3 force_B = X_BS.R * ft_force_S_[f] - load_B.force_N;
+    const Vec3 torque_S_B = X_BS.R * ft_torque_S_[f] - load_B.torque_Nm;  // about S
+    p_BContact[f] = X_BSole[f].act(Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m));
+    const Vec3 torque_B = torque_S_B + (X_BS.p - p_BContact[f]).cross(force_B);
+    const Vec3 force_sole = X_BSole[f].R.transpose() * force_B;
+    const Vec3 torque_sole = X_BSole[f].R.transpose() * torque_B;
+    foot.force_W = R_WB * force_B;
+    foot.torque_W = R_WB * torque_B;
+    foot.normal_force_N = force_sole.z();
+    was[f] = foot.in_contact;
+    is[f] = was[f] ? foot.normal_force_N > config_.contact_off_N
+                   : foot.normal_force_N > config_.contact_on_N;
+    foot.in_contact = is[f];
+    if (is[f]) {
+      foot.cop_sole = Eigen::Vector2d(-torque_sole.y(), torque_sole.x()) / foot.normal_force_N;
+    } else {
+      foot.cop_sole.setZero();
+    }
+  }
+}
+
+void Estimator::angular_velocity_from_contacts(const Mat3& R_WB,
+                                               const std::array<Vec3, 2>& omega_BSole_B,
+                                               const std::array<bool, 2>& is,
+                                               Vec3& omega_WB) const noexcept {
+  Vec3 sum = Vec3::Zero();
+  double weight = 0.0;
+  for (int f = 0; f < 2; ++f) {
+    if (!is[f]) continue;
+    const double w = std::max(state_.feet[f].normal_force_N, 1.0);
+    sum += w * (-(R_WB * omega_BSole_B[f]));
+    weight += w;
+  }
+  if (weight > 0.0 && config_.angular_velocity_from_contacts) omega_WB = sum / weight;
+}
+
+// Legged odometry: the base position from the feet in contact, their anchors.
+void Estimator::odometry(const Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole,
+                         const std::array<bool, 2>& was, const std::array<bool, 2>& is) noexcept {
+  const double dt = config_.period_s;
+  // The primary foot of the previous tick gives this tick's estimate: its anchor seen through
+  // this tick's kinematics. With no foot in contact the base coasts.
+  int from = primary_;
+  if (from < 0 || !was[from]) from = was[0] ? 0 : (was[1] ? 1 : -1);
+  const Vec3 p_now =
+      from >= 0 ? Vec3(anchor_W_[from] - R_WB * X_BSole[from].p) : Vec3(p_WB_ + v_WB_ * dt);
+  // This tick's primary: the foot in contact that carries more, switching only when the other
+  // carries 20% more. Every other foot in contact is re-anchored where p_now puts it, every
+  // tick: a lightly loaded foot that rolls on an edge never pulls the base along, and becoming
+  // primary later costs no jump.
+  int next = primary_;
+  if (next < 0 || !is[next]) next = is[0] ? 0 : (is[1] ? 1 : -1);
+  if (next >= 0 && is[1 - next] &&
+      state_.feet[1 - next].normal_force_N > 1.2 * state_.feet[next].normal_force_N) {
+    next = 1 - next;
+  }
+  for (int f = 0; f < 2; ++f) {
+    const bool keep = f == next && f == from;  // the primary stays: its anchor holds
+    if (is[f] && !keep) anchor_W_[f] = p_now + R_WB * X_BSole[f].p;
+  }
+  primary_ = next;
+  p_WB_ = p_now;
+}
+
+void Estimator::linear_velocity_from_contacts(const Mat3& R_WB,
+                                              const std::array<model::Se3, 2>& X_BSole,
+                                              const std::array<Vec3, 2>& pdot_BSole,
+                                              const std::array<bool, 2>& is,
+                                              const Vec3& omega_WB) noexcept {
+  Vec3 sum = Vec3::Zero();
+  double weight = 0.0;
+  for (int f = 0; f < 2; ++f) {
+    if (!is[f]) continue;
+    const double w = std::max(state_.feet[f].normal_force_N, 1.0);
+    sum += w * (-omega_WB.cross(R_WB * X_BSole[f].p) - R_WB * pdot_BSole[f]);
+    weight += w;
+  }
+  if (weight > 0.0) v_WB_ = sum / weight;
+}
+
+// The contact plane's height, the feet's CoPs and anchors (those in the air: where they are).
+void Estimator::contact_plane(const model::Data& data, const Mat3& R_WB,
+                              const std::array<Vec3, 2>& p_BContact,
+                              const std::array<bool, 2>& is) noexcept {
+  double plane_sum = 0.0, force_sum = 0.0;
+  int n_contact = 0;
+  Vec3 cop_sum = Vec3::Zero();
+  for (int f = 0; f < 2; ++f) {
+    FootEstimate& foot = state_.feet[f];
+    const model::Se3& X_WSole =
+        model::frame_pose(data, model::sole_frame(static_cast<model::Foot>(f)));
+    const Vec3 p_WContact = p_WB_ + R_WB * p_BContact[f];
+    foot.cop_W = p_WContact + X_WSole.R * Vec3(foot.cop_sole.x(), foot.cop_sole.y(), 0.0);
+    if (is[f]) {
+      foot.anchor_W = anchor_W_[f];
+      plane_sum += p_WContact.z();
+      force_sum += foot.normal_force_N;
+      cop_sum += foot.normal_force_N * foot.cop_W;
+      ++n_contact;
+    } else {
+      foot.anchor_W = X_WSole.p;
+    }
+  }
+  if (n_contact > 0) plane_z_ = plane_sum / static_cast<double>(n_contact);
+  state_.cop_W = n_contact > 0 ? Vec3(cop_sum / force_sum)
+                               : Vec3(state_.p_WCom.x(), state_.p_WCom.y(), plane_z_);
+}
+
 void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   accept_inputs(sensors);
-  const double dt = config_.period_s;
   constexpr int kNj = model::kNumJoints;
 
   // Kinematics relative to the base: base at the identity, joints moving.
@@ -284,91 +402,26 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   Vec3 omega_WB = R_WI * gyro_filtered_ - R_WB * omega_BI_B;
 
   // Foot wrenches about the contact point below each sole origin, and contact hysteresis.
-  const Vec3 g_B = R_WB.transpose() * model_.gravity_W;
   std::array<bool, 2> was{}, is{};
   std::array<Vec3, 2> p_BContact{};
-  for (int f = 0; f < 2; ++f) {
-    FootEstimate& foot = state_.feet[f];
-    const model::Se3& X_BS = model::frame_pose(data_B_, kFtFrames[f]);
-    // The load's weight, base axes, about S (what the F/T of a free foot reads).
-    const FtWrench load_B = load_weight_wrench(load_[f].mass_kg, X_BS.R * load_[f].p_SCom, g_B);
-    const Vec3 force_B = X_BS.R * ft_force_S_[f] - load_B.force_N;
-    const Vec3 torque_S_B = X_BS.R * ft_torque_S_[f] - load_B.torque_Nm;  // about S
-    p_BContact[f] = X_BSole[f].act(Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m));
-    const Vec3 torque_B = torque_S_B + (X_BS.p - p_BContact[f]).cross(force_B);
-    const Vec3 force_sole = X_BSole[f].R.transpose() * force_B;
-    const Vec3 torque_sole = X_BSole[f].R.transpose() * torque_B;
-    foot.force_W = R_WB * force_B;
-    foot.torque_W = R_WB * torque_B;
-    foot.normal_force_N = force_sole.z();
-    was[f] = foot.in_contact;
-    is[f] = was[f] ? foot.normal_force_N > config_.contact_off_N
-                   : foot.normal_force_N > config_.contact_on_N;
-    foot.in_contact = is[f];
-    if (is[f]) {
-      foot.cop_sole = Eigen::Vector2d(-torque_sole.y(), torque_sole.x()) / foot.normal_force_N;
-    } else {
-      foot.cop_sole.setZero();
-    }
-  }
+  foot_wrenches(R_WB, X_BSole, p_BContact, was, is);
 
   // Base angular velocity: with a foot in contact, from the contact constraint (the sole does not
   // turn: omega_WB = -R_WB omega_BSole), weighted by the feet's normal forces so that a lightly
   // loaded foot that starts to roll counts little. The gyro (bias from the start-up window) only
   // in flight: a bias estimated while the robot still moves would otherwise turn into a steady
   // drift of the posture.
-  {
-    Vec3 sum = Vec3::Zero();
-    double weight = 0.0;
-    for (int f = 0; f < 2; ++f) {
-      if (!is[f]) continue;
-      const double w = std::max(state_.feet[f].normal_force_N, 1.0);
-      sum += w * (-(R_WB * omega_BSole_B[f]));
-      weight += w;
-    }
-    if (weight > 0.0 && config_.angular_velocity_from_contacts) omega_WB = sum / weight;
-  }
+  angular_velocity_from_contacts(R_WB, omega_BSole_B, is, omega_WB);
 
   // Base position: initial pose until ready, then legged odometry.
   if (!state_.ready || !was_ready) {
     initialise_pose(R_WB, X_BSole);
   } else {
-    // The primary foot of the previous tick gives this tick's estimate: its anchor seen through
-    // this tick's kinematics. With no foot in contact the base coasts.
-    int from = primary_;
-    if (from < 0 || !was[from]) from = was[0] ? 0 : (was[1] ? 1 : -1);
-    const Vec3 p_now =
-        from >= 0 ? Vec3(anchor_W_[from] - R_WB * X_BSole[from].p) : Vec3(p_WB_ + v_WB_ * dt);
-    // This tick's primary: the foot in contact that carries more, switching only when the other
-    // carries 20% more. Every other foot in contact is re-anchored where p_now puts it, every
-    // tick: a lightly loaded foot that rolls on an edge never pulls the base along, and becoming
-    // primary later costs no jump.
-    int next = primary_;
-    if (next < 0 || !is[next]) next = is[0] ? 0 : (is[1] ? 1 : -1);
-    if (next >= 0 && is[1 - next] &&
-        state_.feet[1 - next].normal_force_N > 1.2 * state_.feet[next].normal_force_N) {
-      next = 1 - next;
-    }
-    for (int f = 0; f < 2; ++f) {
-      const bool keep = f == next && f == from;  // the primary stays: its anchor holds
-      if (is[f] && !keep) anchor_W_[f] = p_now + R_WB * X_BSole[f].p;
-    }
-    primary_ = next;
-    p_WB_ = p_now;
+    odometry(R_WB, X_BSole, was, is);
   }
 
   // Base linear velocity: contact constraint of the feet in contact, else the last one.
-  {
-    Vec3 sum = Vec3::Zero();
-    double weight = 0.0;
-    for (int f = 0; f < 2; ++f) {
-      if (!is[f]) continue;
-      const double w = std::max(state_.feet[f].normal_force_N, 1.0);
-      sum += w * (-omega_WB.cross(R_WB * X_BSole[f].p) - R_WB * pdot_BSole[f]);
-      weight += w;
-    }
-    if (weight > 0.0) v_WB_ = sum / weight;
-  }
+  linear_velocity_from_contacts(R_WB, X_BSole, pdot_BSole, is, omega_WB);
 
   // Full state, and the kinematics and centroidal quantities the controller reuses.
   q.head<3>() = p_WB_;
@@ -384,28 +437,7 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   state_.v_WCom = data.v_WCom;
 
   // Contact plane, CoPs, anchors of the feet in the air.
-  double plane_sum = 0.0, force_sum = 0.0;
-  int n_contact = 0;
-  Vec3 cop_sum = Vec3::Zero();
-  for (int f = 0; f < 2; ++f) {
-    FootEstimate& foot = state_.feet[f];
-    const model::Se3& X_WSole =
-        model::frame_pose(data, model::sole_frame(static_cast<model::Foot>(f)));
-    const Vec3 p_WContact = p_WB_ + R_WB * p_BContact[f];
-    foot.cop_W = p_WContact + X_WSole.R * Vec3(foot.cop_sole.x(), foot.cop_sole.y(), 0.0);
-    if (is[f]) {
-      foot.anchor_W = anchor_W_[f];
-      plane_sum += p_WContact.z();
-      force_sum += foot.normal_force_N;
-      cop_sum += foot.normal_force_N * foot.cop_W;
-      ++n_contact;
-    } else {
-      foot.anchor_W = X_WSole.p;
-    }
-  }
-  if (n_contact > 0) plane_z_ = plane_sum / static_cast<double>(n_contact);
-  state_.cop_W = n_contact > 0 ? Vec3(cop_sum / force_sum)
-                               : Vec3(state_.p_WCom.x(), state_.p_WCom.y(), plane_z_);
+  contact_plane(data, R_WB, p_BContact, is);
 
   // LIP quantities.
   state_.com_height_m = std::max(state_.p_WCom.z() - plane_z_, config_.min_com_height_m);

@@ -110,8 +110,7 @@ void visit(V& v, EstimatorConfig& c) {
   using namespace config;
   v.number("period_s", c.period_s, "s, the tick period (the controller's period_s)", positive());
   v.number("joint_velocity_cutoff_hz", c.joint_velocity_cutoff_hz,
-           "Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s)",
-           positive());
+           "Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s)", positive());
   v.number("gyro_bias_window_s", c.gyro_bias_window_s,
            "s, standing-still averaging of the gyro bias and heading at start (>= period_s)",
            positive());
@@ -201,6 +200,23 @@ class Estimator {
   void update_orientation(const Eigen::Quaterniond& q_BI,
                           const Eigen::Quaterniond& q_BHeadingSole) noexcept;
   void initialise_pose(const model::Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole) noexcept;
+  void foot_wrenches(const model::Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole,
+                     std::array<model::Vec3, 2>& p_BContact, std::array<bool, 2>& was,
+                     std::array<bool, 2>& is) noexcept;
+  void angular_velocity_from_contacts(const model::Mat3& R_WB,
+                                      const std::array<model::Vec3, 2>& omega_BSole_B,
+                                      const std::array<bool, 2>& is,
+                                      model::Vec3& omega_WB) const noexcept;
+  void odometry(const model::Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole,
+                const std::array<bool, 2>& was, const std::array<bool, 2>& is) noexcept;
+  void linear_velocity_from_contacts(const model::Mat3& R_WB,
+                                     const std::array<model::Se3, 2>& X_BSole,
+                                     const std::array<model::Vec3, 2>& pdot_BSole,
+                                     const std::array<bool, 2>& is,
+                                     const model::Vec3& omega_WB) noexcept;
+  void contact_plane(const model::Data& data, const model::Mat3& R_WB,
+                     const std::array<model::Vec3, 2>& p_BContact,
+                     const std::array<bool, 2>& is) noexcept;
 
   const model::Model& model_;
   EstimatorConfig config_;
