@@ -134,51 +134,14 @@ class QpSolver {
     iterations_ = 0;
     q_ = 0;
     if (!valid_input(H, g, C, b)) return finish_invalid();
-
-    // Cholesky H = L L^T; J = L^-T. Reject indefinite and numerically singular H.
-    llt_.compute(H);
-    if (llt_.info() != Eigen::Success) return finish_invalid();
-    const double max_diag_H = H.diagonal().maxCoeff();
-    const double min_pivot = llt_.matrixLLT().diagonal().minCoeff();
-    if (!(min_pivot > 0.0) || min_pivot * min_pivot <= 16.0 * kEps * max_diag_H) {
-      return finish_invalid();
-    }
-    J_.setIdentity();
-    llt_.matrixU().solveInPlace(J_);  // L^T J = I
-    const double dep_tol = kDependenceTol * J_.norm();
-
-    // Unit rows: n_i = -C_i^T / |C_i| in the >= form n_i^T x >= -b_i / |C_i|.
-    for (int i = 0; i < M; ++i) {
-      const double norm = C.row(i).norm();
-      usable_[static_cast<std::size_t>(i)] = false;
-      inv_norm_(i) = 0.0;
-      bn_(i) = 0.0;
-      if (b(i) == kInf) continue;
-      if (!(norm > kTinyNorm)) {
-        if (b(i) < 0.0) {  // 0 <= b(i) < 0: no x satisfies the row
-          x_ = -llt_.solve(g);
-          return finish(QpStatus::kInfeasible, H, g, -1, 0.0);
-        }
-        continue;
-      }
-      usable_[static_cast<std::size_t>(i)] = true;
-      inv_norm_(i) = 1.0 / norm;
-      bn_(i) = b(i) * inv_norm_(i);
+    double dep_tol = 0.0;
+    if (!factorise(H, dep_tol)) return finish_invalid();
+    if (!normalise_rows(C, b)) {
+      x_ = -llt_.solve(g);
+      return finish(QpStatus::kInfeasible, H, g, -1, 0.0);
     }
     for (int i = 0; i < M; ++i) in_active_[static_cast<std::size_t>(i)] = false;
-
-    // Warm-start candidates: the remembered active set.
-    bool warm_phase = false;
-    for (int i = 0; i < M; ++i) in_warm_[static_cast<std::size_t>(i)] = false;
-    if (settings_.warm_start) {
-      for (int k = 0; k < warm_count_; ++k) {
-        const int i = warm_[static_cast<std::size_t>(k)];
-        if (usable_[static_cast<std::size_t>(i)]) {
-          in_warm_[static_cast<std::size_t>(i)] = true;
-          warm_phase = true;
-        }
-      }
-    }
+    bool warm_phase = mark_warm_rows();
 
     x_ = -llt_.solve(g);  // the unconstrained minimum: dual feasible with A empty
     for (;;) {
@@ -196,38 +159,13 @@ class QpSolver {
         if (iterations_ >= settings_.max_iterations) {
           return finish(QpStatus::kIterationLimit, H, g, p, u_p);
         }
-        n_ = -C.row(p).transpose() * inv_norm_(p);
-        d_.noalias() = J_.transpose() * n_;
-
-        // Primal direction z = J2 d2 and dual direction r = R^-1 d1.
-        double d2_norm2 = 0.0;
-        for (int j = q_; j < N; ++j) d2_norm2 += d_(j) * d_(j);
-        const bool dependent = d2_norm2 <= dep_tol * dep_tol;
-        if (!dependent) {
-          z_.setZero();
-          for (int j = q_; j < N; ++j) z_ += d_(j) * J_.col(j);
-        }
+        bool dependent = false;
         double r_max = 0.0;
-        for (int i = q_ - 1; i >= 0; --i) {
-          double s = d_(i);
-          for (int k = i + 1; k < q_; ++k) s -= R_(i, k) * r_(k);
-          r_(i) = s / R_(i, i);
-          r_max = std::max(r_max, std::abs(r_(i)));
-        }
+        const double d2_norm2 = step_directions(C, p, dep_tol, dependent, r_max);
 
         // Partial step length t1: the first active multiplier that reaches zero.
-        const double r_tol = kDualRateTol * std::max(1.0, r_max);
         double t1 = kInf;
-        int drop = -1;
-        for (int j = 0; j < q_; ++j) {
-          if (r_(j) > r_tol) {
-            const double t = u_[static_cast<std::size_t>(j)] / r_(j);
-            if (t < t1) {
-              t1 = t;
-              drop = j;
-            }
-          }
-        }
+        const int drop = first_blocking(r_max, t1);
 
         if (dependent) {
           // No primal step: the dual step is unbounded unless an active multiplier limits it.
@@ -287,6 +225,96 @@ class QpSolver {
     }
     const double scale = H.cwiseAbs().maxCoeff();
     return (H - H.transpose()).cwiseAbs().maxCoeff() <= kSymmetryTol * scale;
+  }
+
+  // Cholesky H = L L^T and J = L^-T; false for an indefinite or numerically singular H.
+  // dep_tol: below it a direction counts as dependent on the active rows.
+  bool factorise(const MatN& H, double& dep_tol) noexcept {
+    llt_.compute(H);
+    if (llt_.info() != Eigen::Success) return false;
+    const double max_diag_H = H.diagonal().maxCoeff();
+    const double min_pivot = llt_.matrixLLT().diagonal().minCoeff();
+    if (!(min_pivot > 0.0) || min_pivot * min_pivot <= 16.0 * kEps * max_diag_H) return false;
+    J_.setIdentity();
+    llt_.matrixU().solveInPlace(J_);  // L^T J = I
+    dep_tol = kDependenceTol * J_.norm();
+    return true;
+  }
+
+  // Unit rows: n_i = -C_i^T / |C_i| in the >= form n_i^T x >= -b_i / |C_i|. False at the first
+  // row that no x satisfies (a zero row with b_i < 0).
+  bool normalise_rows(const MatMN& C, const VecM& b) noexcept {
+    for (int i = 0; i < M; ++i) {
+      const double norm = C.row(i).norm();
+      usable_[static_cast<std::size_t>(i)] = false;
+      inv_norm_(i) = 0.0;
+      bn_(i) = 0.0;
+      if (b(i) == kInf) continue;
+      if (!(norm > kTinyNorm)) {
+        if (b(i) < 0.0) return false;  // 0 <= b(i) < 0: no x satisfies the row
+        continue;
+      }
+      usable_[static_cast<std::size_t>(i)] = true;
+      inv_norm_(i) = 1.0 / norm;
+      bn_(i) = b(i) * inv_norm_(i);
+    }
+    return true;
+  }
+
+  // Warm-start candidates: the remembered active set's usable rows; true when there is one.
+  bool mark_warm_rows() noexcept {
+    bool any = false;
+    for (int i = 0; i < M; ++i) in_warm_[static_cast<std::size_t>(i)] = false;
+    if (settings_.warm_start) {
+      for (int k = 0; k < warm_count_; ++k) {
+        const int i = warm_[static_cast<std::size_t>(k)];
+        if (usable_[static_cast<std::size_t>(i)]) {
+          in_warm_[static_cast<std::size_t>(i)] = true;
+          any = true;
+        }
+      }
+    }
+    return any;
+  }
+
+  // For row p: n_, d_ = J^T n, the primal direction z_ = J2 d2 (unless dependent) and the dual
+  // direction r_ = R^-1 d1 (r_max its largest magnitude). Returns |d2|^2.
+  double step_directions(const MatMN& C, int p, double dep_tol, bool& dependent,
+                         double& r_max) noexcept {
+    n_ = -C.row(p).transpose() * inv_norm_(p);
+    d_.noalias() = J_.transpose() * n_;
+    double d2_norm2 = 0.0;
+    for (int j = q_; j < N; ++j) d2_norm2 += d_(j) * d_(j);
+    dependent = d2_norm2 <= dep_tol * dep_tol;
+    if (!dependent) {
+      z_.setZero();
+      for (int j = q_; j < N; ++j) z_ += d_(j) * J_.col(j);
+    }
+    r_max = 0.0;
+    for (int i = q_ - 1; i >= 0; --i) {
+      double s = d_(i);
+      for (int k = i + 1; k < q_; ++k) s -= R_(i, k) * r_(k);
+      r_(i) = s / R_(i, i);
+      r_max = std::max(r_max, std::abs(r_(i)));
+    }
+    return d2_norm2;
+  }
+
+  // The active row whose multiplier reaches zero first along r_ (t1: the step length), or -1
+  // (t1 unchanged).
+  int first_blocking(double r_max, double& t1) const noexcept {
+    const double r_tol = kDualRateTol * std::max(1.0, r_max);
+    int drop = -1;
+    for (int j = 0; j < q_; ++j) {
+      if (r_(j) > r_tol) {
+        const double t = u_[static_cast<std::size_t>(j)] / r_(j);
+        if (t < t1) {
+          t1 = t;
+          drop = j;
+        }
+      }
+    }
+    return drop;
   }
 
   // The most violated usable row not in the active set, or -1 when all are satisfied.
