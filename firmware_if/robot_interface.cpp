@@ -153,6 +153,72 @@ void RobotInterface::send(int bus, const CanFrame& frame) noexcept {
   }
 }
 
+// A joint board's feedback, kept when plausible: within the joint's limits, no faster than any
+// joint moves, its speed consistent with its position change.
+void RobotInterface::take_joint_feedback(Board& b, BusCounters& c, const Message& m,
+                                         double now_s) noexcept {
+  b.feedback_s = now_s;  // the board talks: not silent, whatever it says
+  const int j = b.config->joint.joint;
+  const double v_max = plausibility_.max_joint_speed_radps;
+  bool ok = true;
+  if (!(m.position_rad >= q_min_rad_[j] && m.position_rad <= q_max_rad_[j])) {
+    ++c.encoder_out_of_range;
+    ok = false;
+  } else if (!(std::abs(m.velocity_radps) <= v_max) ||
+             (b.good_feedback_s >= 0.0 &&
+              !(std::abs(m.position_rad - b.position_rad) <=
+                v_max * std::max(now_s - b.good_feedback_s, 1.0 / b.config->joint.feedback_hz)))) {
+    // Faster than any joint moves: the change since the last good frame over the time
+    // since it (at least one feedback interval: frames read in one period count as one).
+    ++c.encoder_jump;
+    ok = false;
+  } else if (b.good_feedback_s >= 0.0 && now_s > b.good_feedback_s) {
+    // The reported speed against the position change since the last good frame.
+    const double fd = (m.position_rad - b.position_rad) / (now_s - b.good_feedback_s);
+    if (!(std::abs(m.velocity_radps - fd) <= plausibility_.max_velocity_mismatch_radps)) {
+      ++c.encoder_jump;
+      ok = false;
+    }
+  }
+  b.feedback_implausible = !ok;
+  b.health.implausible = !ok;
+  if (!ok) return;
+  b.position_rad = m.position_rad;
+  b.velocity_radps = m.velocity_radps;
+  b.torque_Nm = m.torque_Nm;
+  b.good_feedback_s = now_s;
+}
+
+// A strain board's force or torque triplet, kept unless it spikes.
+void RobotInterface::take_ft(Board& b, BusCounters& c, const Message& m, double now_s) noexcept {
+  const bool force = m.kind == MessageKind::kFtForce;
+  const double fs =
+      force ? b.config->strain.force_full_scale_N : b.config->strain.torque_full_scale_Nm;
+  std::array<double, 3>& v = force ? b.force_N : b.torque_ft_Nm;
+  double& last_s = force ? b.force_s : b.torque_ft_s;
+  // A spike: a channel at full scale, or changed since the last good frame by more than the
+  // step per frame interval times the intervals since that frame.
+  const double step =
+      force ? plausibility_.ft_max_force_step_N : plausibility_.ft_max_torque_step_Nm;
+  const double intervals =
+      last_s >= 0.0 ? std::max(1.0, (now_s - last_s) * b.config->strain.rate_hz) : 0.0;
+  bool ok = true;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double x = m.ft_fraction[k] * fs;
+    ok = ok && std::abs(m.ft_fraction[k]) < plausibility_.ft_full_scale_fraction &&
+         (last_s < 0.0 || std::abs(x - v[k]) <= step * intervals);
+  }
+  (force ? b.force_implausible : b.torque_implausible) = !ok;
+  b.health.implausible = b.force_implausible || b.torque_implausible;
+  if (!ok) {
+    ++c.ft_spike;
+    return;
+  }
+  for (std::size_t k = 0; k < 3; ++k) v[k] = m.ft_fraction[k] * fs;
+  last_s = now_s;
+  (force ? b.force_saturated : b.torque_saturated) = m.ft_saturation != 0;
+}
+
 void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
   BusCounters& c = counters_[static_cast<std::size_t>(bus)];
   Board* b = board_at(bus, m.source);
@@ -180,77 +246,20 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
         b->replied = true;
       }
       return;
-    case MessageKind::kJointFeedback: {
+    case MessageKind::kJointFeedback:
       if (kind != BoardKind::kJoint) break;
-      b->feedback_s = now_s;  // the board talks: not silent, whatever it says
-      const int j = b->config->joint.joint;
-      const double v_max = plausibility_.max_joint_speed_radps;
-      bool ok = true;
-      if (!(m.position_rad >= q_min_rad_[j] && m.position_rad <= q_max_rad_[j])) {
-        ++c.encoder_out_of_range;
-        ok = false;
-      } else if (!(std::abs(m.velocity_radps) <= v_max) ||
-                 (b->good_feedback_s >= 0.0 &&
-                  !(std::abs(m.position_rad - b->position_rad) <=
-                    v_max * std::max(now_s - b->good_feedback_s,
-                                     1.0 / b->config->joint.feedback_hz)))) {
-        // Faster than any joint moves: the change since the last good frame over the time
-        // since it (at least one feedback interval: frames read in one period count as one).
-        ++c.encoder_jump;
-        ok = false;
-      } else if (b->good_feedback_s >= 0.0 && now_s > b->good_feedback_s) {
-        // The reported speed against the position change since the last good frame.
-        const double fd = (m.position_rad - b->position_rad) / (now_s - b->good_feedback_s);
-        if (!(std::abs(m.velocity_radps - fd) <= plausibility_.max_velocity_mismatch_radps)) {
-          ++c.encoder_jump;
-          ok = false;
-        }
-      }
-      b->feedback_implausible = !ok;
-      b->health.implausible = !ok;
-      if (!ok) return;
-      b->position_rad = m.position_rad;
-      b->velocity_radps = m.velocity_radps;
-      b->torque_Nm = m.torque_Nm;
-      b->good_feedback_s = now_s;
+      take_joint_feedback(*b, c, m, now_s);
       return;
-    }
     case MessageKind::kJointStatus:
       if (kind != BoardKind::kJoint) break;
       b->health.mode = m.control_mode;
       b->health.fault_word = m.fault_word;
       return;
     case MessageKind::kFtForce:
-    case MessageKind::kFtTorque: {
+    case MessageKind::kFtTorque:
       if (kind != BoardKind::kStrain) break;
-      const bool force = m.kind == MessageKind::kFtForce;
-      const double fs =
-          force ? b->config->strain.force_full_scale_N : b->config->strain.torque_full_scale_Nm;
-      std::array<double, 3>& v = force ? b->force_N : b->torque_ft_Nm;
-      double& last_s = force ? b->force_s : b->torque_ft_s;
-      // A spike: a channel at full scale, or changed since the last good frame by more than the
-      // step per frame interval times the intervals since that frame.
-      const double step =
-          force ? plausibility_.ft_max_force_step_N : plausibility_.ft_max_torque_step_Nm;
-      const double intervals =
-          last_s >= 0.0 ? std::max(1.0, (now_s - last_s) * b->config->strain.rate_hz) : 0.0;
-      bool ok = true;
-      for (std::size_t k = 0; k < 3; ++k) {
-        const double x = m.ft_fraction[k] * fs;
-        ok = ok && std::abs(m.ft_fraction[k]) < plausibility_.ft_full_scale_fraction &&
-             (last_s < 0.0 || std::abs(x - v[k]) <= step * intervals);
-      }
-      (force ? b->force_implausible : b->torque_implausible) = !ok;
-      b->health.implausible = b->force_implausible || b->torque_implausible;
-      if (!ok) {
-        ++c.ft_spike;
-        return;
-      }
-      for (std::size_t k = 0; k < 3; ++k) v[k] = m.ft_fraction[k] * fs;
-      last_s = now_s;
-      (force ? b->force_saturated : b->torque_saturated) = m.ft_saturation != 0;
+      take_ft(*b, c, m, now_s);
       return;
-    }
     case MessageKind::kImuQuaternion:
       if (kind != BoardKind::kInertial) break;
       b->quaternion_wxyz = m.imu;

@@ -198,6 +198,8 @@ class RobotInterface {
 
   void drain(double now_s) noexcept;
   void take(int bus, const Message& m, double now_s) noexcept;
+  void take_joint_feedback(Board& b, BusCounters& c, const Message& m, double now_s) noexcept;
+  void take_ft(Board& b, BusCounters& c, const Message& m, double now_s) noexcept;
   Board* board_at(int bus, std::uint8_t address) noexcept;
   void send(int bus, const CanFrame& frame) noexcept;
   // Sends the stage's request to every board it concerns that has not replied; true when all
