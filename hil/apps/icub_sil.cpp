@@ -123,6 +123,110 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
+// The push-sweep options on app.
+void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool& quiet) {
+  app.add_option("experiment", o.experiment_path,
+                 "Experiment file for the set-up (default: the built-in paper experiment)");
+  app.add_option("--directions", o.directions,
+                 "Push directions: lateral forward backward diagonal (default: all)")
+      ->check(CLI::IsMember({"lateral", "forward", "backward", "diagonal"}));
+  app.add_option("--step-times", o.step_times_s, "Step times, s (default 0.3 0.4 0.5 0.6)")
+      ->check(CLI::Range(0.2, 2.0));
+  app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--csv", o.csv_path, "Write the table to this CSV file");
+  app.add_option("--plot", o.plot_path, "Plot the table to this PNG (matplotlib)");
+  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+}
+
+// The sim options on app.
+void add_sim_options(CLI::App& app, icub::hil::SimCommandOptions& o, bool& quiet) {
+  app.add_option("scenario", o.scenario_path, "Scenario file (YAML)")->required();
+  app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
+  app.add_option("--duration", o.duration_s,
+                 "Simulated seconds (default: the scenario's duration_s)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--every", o.every, "Log every N controller periods (default 1)")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--precision", o.precision,
+                 "Significant digits in the CSV (default 10; 17 is bit-exact)")
+      ->check(CLI::Range(1, 17));
+  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+}
+
+// The faults options on app.
+void add_faults_options(CLI::App& app, icub::hil::FaultsOptions& o, bool& quiet) {
+  app.add_option("scenarios", o.scenario_paths,
+                 "Fault scenario files (YAML, hil/sil/fault_scenario.hpp; default: every file of "
+                 "hil/experiments/faults/)");
+  app.add_option("--experiment", o.experiment_path,
+                 "Experiment file (default: the built-in paper experiment)");
+  app.add_option("--json", o.json_path, "Write the matrix as JSON to this file");
+  app.add_flag("--quiet", quiet, "No progress lines on stderr");
+  app.add_flag("--list", o.list,
+               "Read the scenarios and print `<name> <fault> <file>` per line; run nothing");
+}
+
+// The options of sil (orchestrator), sil-plant and sil-controller on app: one SilOptions, whichever
+// subcommand is given.
+void add_sil_options(CLI::App& a, icub::hil::SilOptions& o, std::string& mode, bool& quiet,
+                     bool orchestrator) {
+  a.add_option("experiment", o.experiment_path,
+               "Experiment file (YAML; default: the built-in paper experiment)");
+  a.add_option("--mode", mode,
+               "paced: cross-process virtual buses in real time (mode 2); vcan: SocketCAN "
+               "vcan, paced (3); lockstep: SocketCAN vcan in lockstep (4)")
+      ->check(CLI::IsMember({"paced", "vcan", "lockstep"}));
+  a.add_option("--session", o.session,
+               "Names the shared memory segments (/<session>-status, /<session>-<bus>)");
+  a.add_option("--topology", o.topology_path, "Topology file (default: built-in)");
+  a.add_flag("--keep-interfaces", o.keep_interfaces,
+             "vcan modes: the topology's interface names instead of vcan0..vcan8");
+  a.add_option("--read-at", o.read_at_ms,
+               "The host's read, ms into the plant's period (default 0.7)");
+  a.add_option("--time-scale", o.time_scale,
+               "Paced modes: wall-clock time per simulated time, >= 1 (a host slower than "
+               "real time); the controller's period and logical latencies are unchanged")
+      ->check(CLI::Range(1.0, 1000.0));
+  a.add_flag("--strict-latency", o.strict_latency,
+             "Paced: fail if a controller cycle ended after its period (its setpoints a period "
+             "late); deadline misses are reported");
+  a.add_option("--start-delay", o.start_delay_s,
+               "The first period this long after the plant is configured, s (default 1)")
+      ->check(CLI::PositiveNumber);
+  a.add_option("--max-duration", o.max_duration_s,
+               "Simulated seconds at most (default: the experiment's max_duration_s)")
+      ->check(CLI::PositiveNumber);
+  a.add_option("--csv", o.csv_path,
+               orchestrator ? "The controller's state CSV"
+                            : "The state CSV (controller: the "
+                              "runner's; plant: the truth)");
+  a.add_option("--candump", o.candump_path, "The host's frames as a candump -l log (controller)");
+  if (orchestrator) {
+    a.add_option("--plant-csv", o.plant_csv_path, "The plant's truth CSV");
+    a.add_option("--timeout", o.timeout_s, "Kill both after this long, s (600)");
+  } else {
+    a.add_option("--lockstep-fd", o.lockstep_fd,
+                 "lockstep: the socketpair end (passed by `icub-sil sil`)");
+  }
+  a.add_flag("--quiet", quiet, "No progress lines on stderr");
+}
+
+// sil, sil-plant or sil-controller, as parsed.
+int run_sil(icub::hil::SilOptions& o, const std::string& mode, bool quiet, bool plant,
+            bool controller) {
+  o.mode = mode == "vcan"       ? icub::hil::SilMode::kVcan
+           : mode == "lockstep" ? icub::hil::SilMode::kLockstep
+                                : icub::hil::SilMode::kPaced;
+  o.progress = !quiet;
+  if (plant) {
+    o.plant_csv_path = o.csv_path;  // the plant's --csv is its truth
+    return icub::hil::sil_plant_command(o, std::cout, std::cerr);
+  }
+  if (controller) return icub::hil::sil_controller_command(o, std::cout, std::cerr);
+  return icub::hil::sil_command(o, std::cout, std::cerr);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -146,23 +250,7 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand(
       "push-sweep",
       "The largest push recovered per direction and step time, stepping on and off (bisection)");
-  sweep->add_option("experiment", sweep_options.experiment_path,
-                    "Experiment file for the set-up (default: the built-in paper experiment)");
-  sweep
-      ->add_option("--directions", sweep_options.directions,
-                   "Push directions: lateral forward backward diagonal (default: all)")
-      ->check(CLI::IsMember({"lateral", "forward", "backward", "diagonal"}));
-  sweep
-      ->add_option("--step-times", sweep_options.step_times_s,
-                   "Step times, s (default 0.3 0.4 0.5 0.6)")
-      ->check(CLI::Range(0.2, 2.0));
-  sweep
-      ->add_option("--resolution", sweep_options.resolution_Ns,
-                   "Bisection resolution, N s (default 0.1)")
-      ->check(CLI::PositiveNumber);
-  sweep->add_option("--csv", sweep_options.csv_path, "Write the table to this CSV file");
-  sweep->add_option("--plot", sweep_options.plot_path, "Plot the table to this PNG (matplotlib)");
-  sweep->add_flag("--quiet", sweep_quiet, "No progress lines on stderr");
+  add_push_sweep_options(*sweep, sweep_options, sweep_quiet);
 
   icub::hil::BalanceOptions balance_options;
   bool balance_quiet = false;
@@ -173,18 +261,8 @@ int main(int argc, char** argv) {
   icub::hil::SimCommandOptions sim_options;
   auto* sim = app.add_subcommand(
       "sim", "Run a simulator scenario (sim/scenarios/*.yaml) with the PD posture hold");
-  sim->add_option("scenario", sim_options.scenario_path, "Scenario file (YAML)")->required();
-  sim->add_option("--csv", sim_options.csv_path, "Write the log to this CSV file");
-  sim->add_option("--duration", sim_options.duration_s,
-                  "Simulated seconds (default: the scenario's duration_s)")
-      ->check(CLI::PositiveNumber);
-  sim->add_option("--every", sim_options.every, "Log every N controller periods (default 1)")
-      ->check(CLI::Range(1, 1000000));
-  sim->add_option("--precision", sim_options.precision,
-                  "Significant digits in the CSV (default 10; 17 is bit-exact)")
-      ->check(CLI::Range(1, 17));
   bool sim_quiet = false;
-  sim->add_flag("--quiet", sim_quiet, "No progress lines on stderr");
+  add_sim_options(*sim, sim_options, sim_quiet);
 
   auto* summary = app.add_subcommand("model-summary", "Print the compiled-in model");
 
@@ -194,15 +272,7 @@ int main(int argc, char** argv) {
       "faults",
       "The fault matrix: each fault scenario injected into the paper's push over CAN "
       "(lockstep); detection latency, reaction, torques, recovery; exit 1 if a row fails");
-  faults->add_option("scenarios", faults_options.scenario_paths,
-                     "Fault scenario files (YAML, hil/sil/fault_scenario.hpp; default: every file of "
-                     "hil/experiments/faults/)");
-  faults->add_option("--experiment", faults_options.experiment_path,
-                     "Experiment file (default: the built-in paper experiment)");
-  faults->add_option("--json", faults_options.json_path, "Write the matrix as JSON to this file");
-  faults->add_flag("--quiet", faults_quiet, "No progress lines on stderr");
-  faults->add_flag("--list", faults_options.list,
-                   "Read the scenarios and print `<name> <fault> <file>` per line; run nothing");
+  add_faults_options(*faults, faults_options, faults_quiet);
 
   icub::hil::TimingOptions timing_options;
   auto* timing = app.add_subcommand(
@@ -215,74 +285,21 @@ int main(int argc, char** argv) {
   icub::hil::SilOptions sil_options;
   std::string sil_mode = "paced";
   bool sil_quiet = false;
-  auto add_sil_options = [&](CLI::App& a, bool orchestrator) {
-    a.add_option("experiment", sil_options.experiment_path,
-                 "Experiment file (YAML; default: the built-in paper experiment)");
-    a.add_option("--mode", sil_mode,
-                 "paced: cross-process virtual buses in real time (mode 2); vcan: SocketCAN "
-                 "vcan, paced (3); lockstep: SocketCAN vcan in lockstep (4)")
-        ->check(CLI::IsMember({"paced", "vcan", "lockstep"}));
-    a.add_option("--session", sil_options.session,
-                 "Names the shared memory segments (/<session>-status, /<session>-<bus>)");
-    a.add_option("--topology", sil_options.topology_path, "Topology file (default: built-in)");
-    a.add_flag("--keep-interfaces", sil_options.keep_interfaces,
-               "vcan modes: the topology's interface names instead of vcan0..vcan8");
-    a.add_option("--read-at", sil_options.read_at_ms,
-                 "The host's read, ms into the plant's period (default 0.7)");
-    a.add_option("--time-scale", sil_options.time_scale,
-                 "Paced modes: wall-clock time per simulated time, >= 1 (a host slower than "
-                 "real time); the controller's period and logical latencies are unchanged")
-        ->check(CLI::Range(1.0, 1000.0));
-    a.add_flag("--strict-latency", sil_options.strict_latency,
-               "Paced: fail if a controller cycle ended after its period (its setpoints a period "
-               "late); deadline misses are reported");
-    a.add_option("--start-delay", sil_options.start_delay_s,
-                 "The first period this long after the plant is configured, s (default 1)")
-        ->check(CLI::PositiveNumber);
-    a.add_option("--max-duration", sil_options.max_duration_s,
-                 "Simulated seconds at most (default: the experiment's max_duration_s)")
-        ->check(CLI::PositiveNumber);
-    a.add_option("--csv", sil_options.csv_path,
-                 orchestrator ? "The controller's state CSV"
-                              : "The state CSV (controller: the "
-                                "runner's; plant: the truth)");
-    a.add_option("--candump", sil_options.candump_path,
-                 "The host's frames as a candump -l log (controller)");
-    if (orchestrator) {
-      a.add_option("--plant-csv", sil_options.plant_csv_path, "The plant's truth CSV");
-      a.add_option("--timeout", sil_options.timeout_s, "Kill both after this long, s (600)");
-    } else {
-      a.add_option("--lockstep-fd", sil_options.lockstep_fd,
-                   "lockstep: the socketpair end (passed by `icub-sil sil`)");
-    }
-    a.add_flag("--quiet", sil_quiet, "No progress lines on stderr");
-  };
   auto* sil_cmd = app.add_subcommand(
       "sil", "SIL modes 2-4: the plant and the controller in two processes; exit 0 if recovered");
-  add_sil_options(*sil_cmd, true);
+  add_sil_options(*sil_cmd, sil_options, sil_mode, sil_quiet, true);
   auto* sil_plant = app.add_subcommand("sil-plant", "SIL modes 2-4: the plant process alone");
-  add_sil_options(*sil_plant, false);
+  add_sil_options(*sil_plant, sil_options, sil_mode, sil_quiet, false);
   auto* sil_controller =
       app.add_subcommand("sil-controller",
                          "SIL mode 4: the lockstep controller process (modes 2 and 3 run "
                          "icub-controller)");
-  add_sil_options(*sil_controller, false);
+  add_sil_options(*sil_controller, sil_options, sil_mode, sil_quiet, false);
 
   CLI11_PARSE(app, argc, argv);
 
   if (sil_cmd->parsed() || sil_plant->parsed() || sil_controller->parsed()) {
-    sil_options.mode = sil_mode == "vcan"       ? icub::hil::SilMode::kVcan
-                       : sil_mode == "lockstep" ? icub::hil::SilMode::kLockstep
-                                                : icub::hil::SilMode::kPaced;
-    sil_options.progress = !sil_quiet;
-    if (sil_plant->parsed()) {
-      sil_options.plant_csv_path = sil_options.csv_path;  // the plant's --csv is its truth
-      return icub::hil::sil_plant_command(sil_options, std::cout, std::cerr);
-    }
-    if (sil_controller->parsed()) {
-      return icub::hil::sil_controller_command(sil_options, std::cout, std::cerr);
-    }
-    return icub::hil::sil_command(sil_options, std::cout, std::cerr);
+    return run_sil(sil_options, sil_mode, sil_quiet, sil_plant->parsed(), sil_controller->parsed());
   }
 
   if (summary->parsed()) return icub::hil::print_model_summary(std::cout);
