@@ -109,34 +109,47 @@ RobotConfig robot_config_of(const RobotOptions& o) {
   return c;
 }
 
-int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
-  RobotConfig config;
+namespace {
+
+// The robot configuration (the file and the options) and the topology, checked against each
+// other; false, with the error on err, when a file is bad or they disagree.
+[[nodiscard]] bool load_configuration(const RobotOptions& o, RobotConfig& config,
+                                      firmware_if::Topology& topology, std::ostream& out,
+                                      std::ostream& err) {
   try {
     config = robot_config_of(o);
   } catch (const std::exception& e) {
     err << kName << ": error: " << e.what() << '\n';
-    return 2;
+    return false;
   }
-  firmware_if::Topology topology;
   try {
     topology = o.topology_path.empty() ? firmware_if::default_topology()
                                        : firmware_if::load_topology(o.topology_path);
   } catch (const std::exception& e) {
     err << kName << ": error: " << e.what() << '\n';
-    return 2;
+    return false;
   }
   out << kName << ": topology " << topology.source << " (" << topology.buses.size() << " buses)\n";
-  control::ControllerConfig& cc = config.controller;
+  const control::ControllerConfig& cc = config.controller;
   const double topology_hz = topology.control_rate_hz;
   if (std::abs(cc.period_s * topology_hz - 1.0) > 1e-9) {
     err << kName << ": error: "
         << (o.config_path.empty() ? std::string("the default configuration") : o.config_path)
         << ": controller.period_s: " << cc.period_s << " s (" << 1.0 / cc.period_s
         << " Hz), but the topology " << topology.source << " runs at " << topology_hz << " Hz\n";
-    return 2;
+    return false;
   }
   if (!o.config_path.empty()) out << kName << ": configuration from " << o.config_path << '\n';
-  if (!transports_allow_time_scale(topology, config.runner.time_scale, err)) return 2;
+  return transports_allow_time_scale(topology, config.runner.time_scale, err);
+}
+
+}  // namespace
+
+int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
+  RobotConfig config;
+  firmware_if::Topology topology;
+  if (!load_configuration(o, config, topology, out, err)) return 2;
+  const control::ControllerConfig& cc = config.controller;
 
   // Least privilege first: nothing is opened as root unless asked for.
   PrivilegeOptions po;
