@@ -101,223 +101,302 @@ void validate(const BalanceOptions& o) {
   require(o.precision >= 1 && o.precision <= 17, "--precision: expected an integer in 1..17");
 }
 
-}  // namespace
-
-BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostream* progress) {
-  validate(o);
+// The loop's configuration: the 1000 Hz profile, or the paper's 100 Hz one with the plant on the
+// same 0.25 ms physics step.
+InProcessLoopConfig balance_loop_config(const BalanceOptions& o) {
   InProcessLoopConfig config;
   config.sensors.seed = o.seed;
   if (o.rate_hz == 100) {
-    // The paper's rate: the 100 Hz profile, the plant on the same 0.25 ms physics step.
     config.controller = control::controller_config_100hz();
     config.sim.period_s = 0.01;
     config.sim.substeps = 40;
   }
-  const auto loop = std::make_unique<InProcessLoop>(config);
-  sim::Simulator& sim = loop->sim();
-  control::Controller& controller = loop->controller();
-  const model::Model& plant = sim.model();
-  const double period = config.sim.period_s;
-  const auto truth = std::make_unique<Truth>();
-  update_truth(sim, *truth);
+  return config;
+}
 
-  BalanceSummary s;
+// One balance run: the loop, the truth, and what the summary gathers tick by tick.
+class BalanceRun {
+ public:
+  BalanceRun(const BalanceOptions& o, std::ostream* csv, std::ostream* progress)
+      : o_(o),
+        csv_(csv),
+        progress_(progress),
+        config_(balance_loop_config(o)),
+        loop_(std::make_unique<InProcessLoop>(config_)),
+        sim_(loop_->sim()),
+        controller_(loop_->controller()),
+        plant_(sim_.model()),
+        period_(config_.sim.period_s),
+        truth_(std::make_unique<Truth>()),
+        one_foot_(o.one_foot_at_s >= 0.0),
+        end_s_(o.duration_s > 0.0 ? o.duration_s : kDefaultDuration_s),
+        row_(o.precision) {
+    update_truth(sim_, *truth_);
+    plan_push();
+    com_before_push_ = truth_->data.p_WCom;
+  }
+
+  BalanceSummary run();
+
+ private:
+  void plan_push() noexcept;
+  void schedule_push(double start_s) noexcept;
+  void tick(std::int64_t n);
+  // The ICP's margin inside the support the phase stands on; false in a phase without one.
+  bool support_margin(Phase phase, double& margin) noexcept;
+  void track_torque_step(std::int64_t n, const control::Command& cmd, double t) noexcept;
+  void track_push(const model::Vec3& com, double t, bool have_margin, double margin) noexcept;
+  void write_row(const control::Command& cmd, double t, int phase_index);
+  void report_progress(const control::Command& cmd, const model::Vec3& com, double t);
+  void finish(double wall_s) noexcept;
+
+  const BalanceOptions& o_;
+  std::ostream* csv_;
+  std::ostream* progress_;
+  InProcessLoopConfig config_;
+  std::unique_ptr<InProcessLoop> loop_;
+  sim::Simulator& sim_;
+  control::Controller& controller_;
+  const model::Model& plant_;
+  double period_;
+  std::unique_ptr<Truth> truth_;
+
+  BalanceSummary s_;
+  sim::Push push_;
+  bool push_scheduled_ = false;
+  bool one_foot_;
+  double end_s_;
+
+  CsvRow row_;
+  BalanceCsvRecord rec_;
+  model::JointVector tau_prev_ = model::JointVector::Zero();
+  model::Vec3 com_before_push_ = model::Vec3::Zero();
+  double min_clear_ = 1e9, min_single_ = 1e9, min_double_ = 1e9, min_push_margin_ = 1e9;
+  double max_excursion_ = 0.0;
+  std::int64_t one_foot_ticks_ = 0;
+  std::int64_t next_progress_s_ = 1;
+};
+
+// The push's impulse (given, or a fraction of J0), direction and start.
+void BalanceRun::plan_push() noexcept {
   // J0 = m w0 r_max (docs/design.md, targets), r_max the CoP's reach toward -y.
-  const double z0 = truth->data.p_WCom.z();
-  s.j0_Ns = plant.total_mass_kg * std::sqrt(plant.gravity_W.norm() / z0) *
-            -controller.config().contact.cop_rectangle.y_min;
-  s.push_impulse_Ns = o.push_j0_fraction > 0.0 ? o.push_j0_fraction * s.j0_Ns : o.push_impulse_Ns;
-  const double dn = std::hypot(o.push_direction_xy[0], o.push_direction_xy[1]);
-  s.push_direction_xy = {o.push_direction_xy[0] / dn, o.push_direction_xy[1] / dn};
-  s.push_duration_s = kPushDuration_s;
+  const double z0 = truth_->data.p_WCom.z();
+  s_.j0_Ns = plant_.total_mass_kg * std::sqrt(plant_.gravity_W.norm() / z0) *
+             -controller_.config().contact.cop_rectangle.y_min;
+  s_.push_impulse_Ns =
+      o_.push_j0_fraction > 0.0 ? o_.push_j0_fraction * s_.j0_Ns : o_.push_impulse_Ns;
+  const double dn = std::hypot(o_.push_direction_xy[0], o_.push_direction_xy[1]);
+  s_.push_direction_xy = {o_.push_direction_xy[0] / dn, o_.push_direction_xy[1] / dn};
+  s_.push_duration_s = kPushDuration_s;
 
-  sim::Push push;
-  push.direction_W = model::Vec3(s.push_direction_xy[0], s.push_direction_xy[1], 0.0);
-  push.duration_s = kPushDuration_s;
-  push.force_N = s.push_impulse_Ns / kPushDuration_s;
-  bool push_scheduled = false;
-  const bool one_foot = o.one_foot_at_s >= 0.0;
-  double end_s = o.duration_s > 0.0 ? o.duration_s : kDefaultDuration_s;
-  // Schedules the push and, with the default duration, makes room to judge it.
-  auto schedule_push = [&](double start_s) noexcept {
-    push.start_s = start_s;
-    push_scheduled = sim.add_push(push);
-    s.push_start_s = start_s;
-    const double judge_s = start_s + kPushDuration_s + kSettleDelay_s;
-    if (o.duration_s <= 0.0 && judge_s + period > end_s) {
-      end_s = judge_s + period;
-      s.duration_extended = true;
-    }
-  };
-  if (s.push_impulse_Ns > 0.0) {
-    if (o.push_at_s >= 0.0) {
-      schedule_push(o.push_at_s);
-    } else if (!one_foot) {
+  push_.direction_W = model::Vec3(s_.push_direction_xy[0], s_.push_direction_xy[1], 0.0);
+  push_.duration_s = kPushDuration_s;
+  push_.force_N = s_.push_impulse_Ns / kPushDuration_s;
+  if (s_.push_impulse_Ns > 0.0) {
+    if (o_.push_at_s >= 0.0) {
+      schedule_push(o_.push_at_s);
+    } else if (!one_foot_) {
       schedule_push(kPushDelay_s);
     }  // else: when one-foot balance is reached
   }
+}
 
-  if (csv != nullptr) *csv << csv_header<BalanceCsvRecord>() << '\n';
+// Schedules the push and, with the default duration, makes room to judge it.
+void BalanceRun::schedule_push(double start_s) noexcept {
+  push_.start_s = start_s;
+  push_scheduled_ = sim_.add_push(push_);
+  s_.push_start_s = start_s;
+  const double judge_s = start_s + kPushDuration_s + kSettleDelay_s;
+  if (o_.duration_s <= 0.0 && judge_s + period_ > end_s_) {
+    end_s_ = judge_s + period_;
+    s_.duration_extended = true;
+  }
+}
 
-  CsvRow row(o.precision);
-  BalanceCsvRecord rec;
-  model::JointVector tau_prev = model::JointVector::Zero();
-  model::Vec3 com_before_push = truth->data.p_WCom;
-  double min_clear = 1e9, min_single = 1e9, min_double = 1e9, min_push_margin = 1e9;
-  double max_excursion = 0.0;
-  std::int64_t one_foot_ticks = 0;
-  std::int64_t next_progress_s = 1;
+BalanceSummary BalanceRun::run() {
+  if (csv_ != nullptr) *csv_ << csv_header<BalanceCsvRecord>() << '\n';
   const auto wall_start = std::chrono::steady_clock::now();
-
   for (std::int64_t n = 1;; ++n) {
-    if (sim.state().time_s + 0.5 * period >= end_s) break;
-    if (s.fall.fallen && sim.state().time_s >= s.fall_time_s + kAfterFall_s) break;
-    if (one_foot && s.one_foot_requested_s < 0.0 &&
-        sim.state().time_s + 0.5 * period >= o.one_foot_at_s) {
-      controller.request_one_foot_balance();
-      s.one_foot_requested_s = sim.state().time_s;
+    if (sim_.state().time_s + 0.5 * period_ >= end_s_) break;
+    if (s_.fall.fallen && sim_.state().time_s >= s_.fall_time_s + kAfterFall_s) break;
+    if (one_foot_ && s_.one_foot_requested_s < 0.0 &&
+        sim_.state().time_s + 0.5 * period_ >= o_.one_foot_at_s) {
+      controller_.request_one_foot_balance();
+      s_.one_foot_requested_s = sim_.state().time_s;
     }
+    tick(n);
+  }
+  if (csv_ != nullptr) csv_->flush();
+  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
+  finish(wall.count());
+  return s_;
+}
 
-    const control::Command& cmd = loop->step();
-    const double t = sim.state().time_s;
-    update_truth(sim, *truth);
-    const model::Vec3& com = truth->data.p_WCom;
-    const auto phase_index = static_cast<int>(cmd.phase);
-    if (s.phase_entered_s[phase_index] < 0.0) s.phase_entered_s[phase_index] = t;
-    s.final_phase = cmd.phase;
-    s.faults = cmd.faults;
-    if (cmd.phase == Phase::kSafeStop && s.safe_stop_s < 0.0) s.safe_stop_s = t;
+// One controller period: the phase, the support, the torques, the push, the fall, the log.
+void BalanceRun::tick(std::int64_t n) {
+  const control::Command& cmd = loop_->step();
+  const double t = sim_.state().time_s;
+  update_truth(sim_, *truth_);
+  const model::Vec3& com = truth_->data.p_WCom;
+  const auto phase_index = static_cast<int>(cmd.phase);
+  if (s_.phase_entered_s[phase_index] < 0.0) s_.phase_entered_s[phase_index] = t;
+  s_.final_phase = cmd.phase;
+  s_.faults = cmd.faults;
+  if (cmd.phase == Phase::kSafeStop && s_.safe_stop_s < 0.0) s_.safe_stop_s = t;
 
-    if (cmd.phase == Phase::kOneFootBalance) {
-      if (s.push_impulse_Ns > 0.0 && !push_scheduled && o.push_at_s < 0.0) {
-        schedule_push(t + kPushDelay_s);
-      }
-      ++one_foot_ticks;
-      min_clear = std::min(min_clear, lowest_corner_z(*truth, model::Foot::kRight));
+  if (cmd.phase == Phase::kOneFootBalance) {
+    if (s_.push_impulse_Ns > 0.0 && !push_scheduled_ && o_.push_at_s < 0.0) {
+      schedule_push(t + kPushDelay_s);
     }
+    ++one_foot_ticks_;
+    min_clear_ = std::min(min_clear_, lowest_corner_z(*truth_, model::Foot::kRight));
+  }
 
-    // ICP margin inside the support the phase stands on.
-    double margin = 0.0;
-    bool have_margin = true;
-    if (cmd.phase == Phase::kLiftRight || cmd.phase == Phase::kOneFootBalance) {
-      std::array<Eigen::Vector2d, 4> pts;
-      foot_corners_xy(*truth, model::Foot::kLeft, pts.data());
-      margin = hull_margin(pts, truth->icp);
-      min_single = std::min(min_single, margin);
-      ++s.single_support_ticks;
-    } else if (cmd.phase == Phase::kTwoFeetBalance || cmd.phase == Phase::kShiftComToLeft ||
-               cmd.phase == Phase::kUnloadRight) {
-      std::array<Eigen::Vector2d, 8> pts;
-      foot_corners_xy(*truth, model::Foot::kLeft, pts.data());
-      foot_corners_xy(*truth, model::Foot::kRight, pts.data() + 4);
-      margin = hull_margin(pts, truth->icp);
-      min_double = std::min(min_double, margin);
-      ++s.double_support_ticks;
-    } else {
-      have_margin = false;
-    }
+  double margin = 0.0;
+  const bool have_margin = support_margin(cmd.phase, margin);
+  track_torque_step(n, cmd, t);
+  track_push(com, t, have_margin, margin);
 
-    // From the controller's second tick on: the first one follows the start-up posture hold.
-    if (n >= 2) {
-      Eigen::Index j = 0;
-      const double step = (cmd.tau_Nm - tau_prev).cwiseAbs().maxCoeff(&j);
-      if (step > s.max_torque_step_Nm) {
-        s.max_torque_step_Nm = step;
-        s.max_torque_step_joint = static_cast<int>(j);
-        s.max_torque_step_time_s = t;
-      }
-    }
-    tau_prev = cmd.tau_Nm;
-
-    // The push: where the CoM was before, how far it went, whether it settled.
-    if (push_scheduled) {
-      if (t < push.start_s) {
-        com_before_push = com;
-      } else {
-        s.push_applied = true;
-        max_excursion = std::max(max_excursion, (com - com_before_push).head<2>().norm());
-        if (have_margin) min_push_margin = std::min(min_push_margin, margin);
-        if (!s.push_judged && t + 0.5 * period >= push.start_s + kPushDuration_s + kSettleDelay_s) {
-          s.push_judged = true;
-          s.push_settle_speed_mps = truth->data.v_WCom.head<2>().norm();
-          s.push_rejected =
-              s.push_settle_speed_mps < kSettleSpeed_mps && !s.fall.fallen && s.safe_stop_s < 0.0;
-        }
-      }
-    }
-
-    if (!s.fall.fallen) {
-      const sim::FallStatus f = sim::detect_fall(plant, truth->data, sim::FallThresholds{});
-      if (f.fallen) {
-        s.fall = f;
-        s.fall_time_s = t;
-      }
-    }
-
-    const control::EstimatedState& est = controller.estimate();
-    const control::ControllerDiagnostics& diag = controller.diagnostics();
-    if (csv != nullptr && n % o.every == 0) {
-      rec.time_s = t;
-      rec.phase = phase_index;
-      rec.faults = static_cast<double>(cmd.faults);
-      rec.com = com;
-      rec.com_est = est.p_WCom;
-      rec.com_ref = diag.p_WCom_ref;
-      rec.icp = truth->icp;
-      rec.icp_est = est.icp_W;
-      rec.cop_est = est.cop_W.head<2>();
-      rec.cop_qp = diag.cop_qp_global_W.head<2>();
-      rec.l_fn_est_N = est.feet[0].normal_force_N;
-      rec.r_fn_est_N = est.feet[1].normal_force_N;
-      double fz[2] = {0.0, 0.0};
-      for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
-      rec.l_fz_N = fz[0];
-      rec.r_fz_N = fz[1];
-      rec.r_clearance_m = lowest_corner_z(*truth, model::Foot::kRight);
-      std::array<Eigen::Vector2d, 4> left;
-      foot_corners_xy(*truth, model::Foot::kLeft, left.data());
-      double y_min = left[0].y(), y_max = left[0].y();
-      for (const Eigen::Vector2d& p : left) {
-        y_min = std::min(y_min, p.y());
-        y_max = std::max(y_max, p.y());
-      }
-      rec.l_foot_y_min_m = y_min;
-      rec.l_foot_y_max_m = y_max;
-      rec.push_N = sim.state().push_force_W;
-      rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
-      rec.tau_cmd_Nm = cmd.tau_Nm;
-      row.clear();
-      visit_columns(row, rec);
-      *csv << row.text() << '\n';
-      ++s.rows;
-    }
-
-    if (progress != nullptr && t + 0.5 * period >= static_cast<double>(next_progress_s)) {
-      char line[320];
-      std::snprintf(line, sizeof line,
-                    "[balance] t %6.3f s  %-17s  CoM (%+.4f, %+.4f, %.4f) m  ICP (%+.4f, %+.4f) m"
-                    "  faults %s%s\n",
-                    t, control::phase_name(cmd.phase), com.x(), com.y(), com.z(), truth->icp.x(),
-                    truth->icp.y(), fault_names(cmd.faults).c_str(),
-                    s.fall.fallen ? "  FALLEN" : "");
-      *progress << line << std::flush;
-      ++next_progress_s;
+  if (!s_.fall.fallen) {
+    const sim::FallStatus f = sim::detect_fall(plant_, truth_->data, sim::FallThresholds{});
+    if (f.fallen) {
+      s_.fall = f;
+      s_.fall_time_s = t;
     }
   }
-  if (csv != nullptr) csv->flush();
 
-  const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
-  s.simulated_s = sim.state().time_s;
-  s.wall_s = wall.count();
-  s.real_time_factor = s.wall_s > 0.0 ? s.simulated_s / s.wall_s : 0.0;
-  s.one_foot_hold_s = static_cast<double>(one_foot_ticks) * period;
-  s.one_foot_held = s.final_phase == Phase::kOneFootBalance && !s.fall.fallen && one_foot_ticks > 0;
-  s.min_right_clearance_m = one_foot_ticks > 0 ? min_clear : 0.0;
-  s.min_icp_margin_single_m = s.single_support_ticks > 0 ? min_single : 0.0;
-  s.min_icp_margin_double_m = s.double_support_ticks > 0 ? min_double : 0.0;
-  s.push_com_excursion_m = max_excursion;
-  s.push_min_icp_margin_m = s.push_applied && min_push_margin < 1e8 ? min_push_margin : 0.0;
-  return s;
+  if (csv_ != nullptr && n % o_.every == 0) write_row(cmd, t, phase_index);
+  if (progress_ != nullptr && t + 0.5 * period_ >= static_cast<double>(next_progress_s_)) {
+    report_progress(cmd, com, t);
+  }
+}
+
+bool BalanceRun::support_margin(Phase phase, double& margin) noexcept {
+  if (phase == Phase::kLiftRight || phase == Phase::kOneFootBalance) {
+    std::array<Eigen::Vector2d, 4> pts;
+    foot_corners_xy(*truth_, model::Foot::kLeft, pts.data());
+    margin = hull_margin(pts, truth_->icp);
+    min_single_ = std::min(min_single_, margin);
+    ++s_.single_support_ticks;
+    return true;
+  }
+  if (phase == Phase::kTwoFeetBalance || phase == Phase::kShiftComToLeft ||
+      phase == Phase::kUnloadRight) {
+    std::array<Eigen::Vector2d, 8> pts;
+    foot_corners_xy(*truth_, model::Foot::kLeft, pts.data());
+    foot_corners_xy(*truth_, model::Foot::kRight, pts.data() + 4);
+    margin = hull_margin(pts, truth_->icp);
+    min_double_ = std::min(min_double_, margin);
+    ++s_.double_support_ticks;
+    return true;
+  }
+  return false;
+}
+
+// The largest torque step, from the controller's second tick on: the first one follows the
+// start-up posture hold.
+void BalanceRun::track_torque_step(std::int64_t n, const control::Command& cmd, double t) noexcept {
+  if (n >= 2) {
+    Eigen::Index j = 0;
+    const double step = (cmd.tau_Nm - tau_prev_).cwiseAbs().maxCoeff(&j);
+    if (step > s_.max_torque_step_Nm) {
+      s_.max_torque_step_Nm = step;
+      s_.max_torque_step_joint = static_cast<int>(j);
+      s_.max_torque_step_time_s = t;
+    }
+  }
+  tau_prev_ = cmd.tau_Nm;
+}
+
+// The push: where the CoM was before, how far it went, whether it settled.
+void BalanceRun::track_push(const model::Vec3& com, double t, bool have_margin,
+                            double margin) noexcept {
+  if (!push_scheduled_) return;
+  if (t < push_.start_s) {
+    com_before_push_ = com;
+    return;
+  }
+  s_.push_applied = true;
+  max_excursion_ = std::max(max_excursion_, (com - com_before_push_).head<2>().norm());
+  if (have_margin) min_push_margin_ = std::min(min_push_margin_, margin);
+  if (!s_.push_judged && t + 0.5 * period_ >= push_.start_s + kPushDuration_s + kSettleDelay_s) {
+    s_.push_judged = true;
+    s_.push_settle_speed_mps = truth_->data.v_WCom.head<2>().norm();
+    s_.push_rejected =
+        s_.push_settle_speed_mps < kSettleSpeed_mps && !s_.fall.fallen && s_.safe_stop_s < 0.0;
+  }
+}
+
+void BalanceRun::write_row(const control::Command& cmd, double t, int phase_index) {
+  const control::EstimatedState& est = controller_.estimate();
+  const control::ControllerDiagnostics& diag = controller_.diagnostics();
+  BalanceCsvRecord& rec = rec_;
+  rec.time_s = t;
+  rec.phase = phase_index;
+  rec.faults = static_cast<double>(cmd.faults);
+  rec.com = truth_->data.p_WCom;
+  rec.com_est = est.p_WCom;
+  rec.com_ref = diag.p_WCom_ref;
+  rec.icp = truth_->icp;
+  rec.icp_est = est.icp_W;
+  rec.cop_est = est.cop_W.head<2>();
+  rec.cop_qp = diag.cop_qp_global_W.head<2>();
+  rec.l_fn_est_N = est.feet[0].normal_force_N;
+  rec.r_fn_est_N = est.feet[1].normal_force_N;
+  double fz[2] = {0.0, 0.0};
+  for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim_.state().contacts[k].force_W.z();
+  rec.l_fz_N = fz[0];
+  rec.r_fz_N = fz[1];
+  rec.r_clearance_m = lowest_corner_z(*truth_, model::Foot::kRight);
+  std::array<Eigen::Vector2d, 4> left;
+  foot_corners_xy(*truth_, model::Foot::kLeft, left.data());
+  double y_min = left[0].y(), y_max = left[0].y();
+  for (const Eigen::Vector2d& p : left) {
+    y_min = std::min(y_min, p.y());
+    y_max = std::max(y_max, p.y());
+  }
+  rec.l_foot_y_min_m = y_min;
+  rec.l_foot_y_max_m = y_max;
+  rec.push_N = sim_.state().push_force_W;
+  rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
+  rec.tau_cmd_Nm = cmd.tau_Nm;
+  row_.clear();
+  visit_columns(row_, rec);
+  *csv_ << row_.text() << '\n';
+  ++s_.rows;
+}
+
+void BalanceRun::report_progress(const control::Command& cmd, const model::Vec3& com, double t) {
+  char line[320];
+  std::snprintf(line, sizeof line,
+                "[balance] t %6.3f s  %-17s  CoM (%+.4f, %+.4f, %.4f) m  ICP (%+.4f, %+.4f) m"
+                "  faults %s%s\n",
+                t, control::phase_name(cmd.phase), com.x(), com.y(), com.z(), truth_->icp.x(),
+                truth_->icp.y(), fault_names(cmd.faults).c_str(), s_.fall.fallen ? "  FALLEN" : "");
+  *progress_ << line << std::flush;
+  ++next_progress_s_;
+}
+
+// The run's totals and minima.
+void BalanceRun::finish(double wall_s) noexcept {
+  s_.simulated_s = sim_.state().time_s;
+  s_.wall_s = wall_s;
+  s_.real_time_factor = s_.wall_s > 0.0 ? s_.simulated_s / s_.wall_s : 0.0;
+  s_.one_foot_hold_s = static_cast<double>(one_foot_ticks_) * period_;
+  s_.one_foot_held =
+      s_.final_phase == Phase::kOneFootBalance && !s_.fall.fallen && one_foot_ticks_ > 0;
+  s_.min_right_clearance_m = one_foot_ticks_ > 0 ? min_clear_ : 0.0;
+  s_.min_icp_margin_single_m = s_.single_support_ticks > 0 ? min_single_ : 0.0;
+  s_.min_icp_margin_double_m = s_.double_support_ticks > 0 ? min_double_ : 0.0;
+  s_.push_com_excursion_m = max_excursion_;
+  s_.push_min_icp_margin_m = s_.push_applied && min_push_margin_ < 1e8 ? min_push_margin_ : 0.0;
+}
+
+}  // namespace
+
+BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostream* progress) {
+  validate(o);
+  return BalanceRun(o, csv, progress).run();
 }
 
 std::string format_balance_summary(const BalanceSummary& s) {
