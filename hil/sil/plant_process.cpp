@@ -249,6 +249,299 @@ void log_record(TelemetryLogger<PlantRecord>& log, const PlantNode& plant, const
   (void)log.log_state(r);  // false: no CSV, or the ring full (TelemetryStats counts it)
 }
 
+// Wall time of a bus time offset in the period (the clock stretched by the time scale).
+std::int64_t wall_ns(const SilOptions& o, std::int64_t bus_ns) {
+  return static_cast<std::int64_t>(std::llround(static_cast<double>(bus_ns) * o.time_scale));
+}
+
+// The time scale and the host's read within the period; throws std::runtime_error naming the
+// option.
+void check_timing(const SilOptions& o, std::int64_t T, std::int64_t read_at) {
+  if (!(o.time_scale >= 1.0 && o.time_scale <= 1000.0)) {
+    throw std::runtime_error("--time-scale " + std::to_string(o.time_scale) +
+                             ": expected 1 to 1000");
+  }
+  if (o.time_scale != 1.0 && o.mode == SilMode::kLockstep) {
+    throw std::runtime_error("--time-scale: lockstep has no wall clock to stretch");
+  }
+  if (read_at <= 200'000 || read_at >= T - 200'000) {
+    throw std::runtime_error("--read-at " + std::to_string(o.read_at_ms) + ": expected 0.2 to " +
+                             std::to_string(1e-6 * static_cast<double>(T - 200000)) +
+                             " ms into the period");
+  }
+}
+
+// The period loop of sil_plant_command: what it set up, and the counts the report gives.
+struct PlantRun {
+  const SilOptions& o;
+  const PushExperiment& e;
+  const firmware_if::Topology& topology;
+  std::int64_t T;
+  std::int64_t read_at;
+  SupervisorSegment& status;
+  PlantBuses& buses;
+  const std::unique_ptr<PlantNode>& plant;
+  const std::unique_ptr<PlantJudge>& judge;
+  TelemetryLogger<PlantRecord>& log;
+  LockstepChannel& channel;
+  PeriodicSchedule& schedule;
+  bool lockstep;
+  double t0;
+  std::int64_t start_ns;
+
+  std::int64_t k = 0, release = 0, lateness = 0, worst_read_pump_late = 0;
+  std::int64_t late_read_pumps = 0, late_setpoint_periods = 0, caught_up = 0;
+  // Paced: each controller cycle of the running node should end inside its own period (its
+  // setpoints reach the boards in the period of the feedback they used). Counted at each
+  // period's setpoint pump from the controller's status: cycles that ended in a later period
+  // (late), and periods whose cycle had not ended (deadline misses).
+  std::int64_t late_cycles = 0, missed_cycles = 0, cycles_seen = 0;
+  double verdict_at_s = -1.0;
+  PlantVerdict verdict = PlantVerdict::kRunning;
+  bool one_foot_requested = false;
+  ControllerStatus cs{};
+  bool controller_done = false;
+  std::string failure{};
+
+  std::int64_t wall(std::int64_t bus_ns) const { return wall_ns(o, bus_ns); }
+  void run();
+  // One-foot balance at the experiment's time (in lockstep the controller asks itself).
+  void request_one_foot(double t_s);
+  // Lockstep: the period's exchange with the controller process; false (failure says why) when
+  // it broke off.
+  bool lockstep_period(double t);
+  // Paced: the buses pumped through the period, the controller's cycle checked.
+  void paced_period(double t, std::int64_t bus0);
+  // The period's end: the log, the verdict; false when the run is over.
+  bool end_period(double t);
+  // After an overrun: the periods it skipped, simulated at once.
+  void catch_up(const ReleaseDecision& d);
+  // The result and the counts on out; the exit status.
+  int report(const char* mode, const RealtimeReport& rt, std::ostream& out, std::ostream& err);
+};
+
+void PlantRun::run() {
+  release = start_ns;
+  for (;;) {
+    const double t = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
+    const std::int64_t bus0 = k * T;
+    status.publish_time(t);
+    if (!lockstep) {
+      cs = status.status();
+      request_one_foot(t);
+    }
+    judge->before_period(cs);
+    plant->begin_period(t);
+    if (lockstep) {
+      if (!lockstep_period(t)) break;
+    } else {
+      paced_period(t, bus0);
+    }
+    if (!end_period(t)) break;
+    ++k;
+    if (!lockstep) {
+      const ReleaseDecision d = schedule.wait_next();
+      release = d.release_ns;
+      lateness = monotonic_now_ns() - release;
+      catch_up(d);
+    }
+  }
+}
+
+void PlantRun::request_one_foot(double t_s) {
+  if (!one_foot_requested && t_s + 0.5 * e.scenario.sim.period_s >= e.one_foot_at_s) {
+    status.request(kRequestOneFoot);
+    one_foot_requested = true;
+  }
+}
+
+bool PlantRun::lockstep_period(double t) {
+  PlantToHost m;
+  m.cycle = static_cast<std::uint64_t>(k);
+  m.t_s = t;
+  m.verdict = static_cast<std::uint32_t>(verdict);
+  m.buses = static_cast<std::uint32_t>(topology.buses.size());
+  buses.sent_per_bus(m.frames);
+  HostToPlant h;
+  if (!channel.send(&m, sizeof m) || !channel.receive(&h, sizeof h, kLockstepTimeoutMs)) {
+    failure = std::string("lockstep cycle ") + std::to_string(k) + ": " + channel.error();
+    return false;
+  }
+  cs = h.status;
+  for (std::size_t b = 0; b < buses.counted.size(); ++b) {
+    const auto bus = static_cast<std::size_t>(buses.board_bus[b]);
+    if (!buses.counted[b]->wait_received(h.frames[bus], kLockstepTimeoutMs)) {
+      failure = "lockstep cycle " + std::to_string(k) + ": board " + std::to_string(b) + " on " +
+                topology.buses[bus].interface + " received " +
+                std::to_string(buses.counted[b]->received()) + " of the host's " +
+                std::to_string(h.frames[bus]) + " frames";
+      return false;
+    }
+  }
+  controller_done = h.done != 0;
+  return true;
+}
+
+void PlantRun::paced_period(double t, std::int64_t bus0) {
+  // Wall offsets of the pumps in the period (paced, virtual buses): bus time = wall offset,
+  // except ahead of the host's read (bus read_at at wall read_at - lead) and the end (bus T).
+  const std::int64_t lead = 300'000, setpoint_pump = T - 140'000;
+  const std::int64_t mid_pumps[1] = {200'000};
+  buses.pump(bus0);
+  // The virtual buses run their wire time through the period; vcan has none (frames are
+  // delivered as they are sent), so there the boards only take the host's frames at the
+  // setpoint pump: one wake-up per period fewer exposed to the host's timer jitter.
+  if (o.mode == SilMode::kPaced) {
+    for (const std::int64_t off : mid_pumps) {
+      sleep_until_ns(release + wall(off));
+      buses.pump(bus0 + off);
+    }
+    sleep_until_ns(release + wall(read_at - lead));
+    const std::int64_t late = monotonic_now_ns() - (release + wall(read_at));
+    if (late > 0) ++late_read_pumps;
+    worst_read_pump_late = std::max(worst_read_pump_late, late);
+    buses.pump(bus0 + read_at);
+  }
+  sleep_until_ns(release + wall(setpoint_pump));
+  const ControllerStatus now = status.status();  // before the pump: its frames are sent
+  if (static_cast<NodeState>(now.node_state) == NodeState::kRunning && !plant->on_crane()) {
+    const bool done = now.controller_time_s >= t - t0 - 0.25 * e.scenario.sim.period_s;
+    const std::int64_t ended = now.cycles - cycles_seen;
+    late_cycles += done ? ended - 1 : ended;
+    missed_cycles += done ? 0 : 1;
+  }
+  cycles_seen = now.cycles;
+  buses.pump(bus0 + setpoint_pump);
+  buses.pump(bus0 + T);
+}
+
+bool PlantRun::end_period(double t) {
+  plant->end_period(t + static_cast<double>(T) * 1e-9);
+  judge->after_period();
+  log_record(log, *plant, *judge, lateness);
+  const auto node_state = static_cast<NodeState>(cs.node_state);
+  if (!plant->on_crane() && node_state == NodeState::kRunning &&
+      plant->boards_with_new_setpoint() < model::kNumJoints) {
+    ++late_setpoint_periods;
+  }
+  if (judge->over() && verdict == PlantVerdict::kRunning) {
+    // Judged: the robot is at rest on its feet (or on the floor), held by the ground, so
+    // the controller's shut-down may idle the boards.
+    verdict = judge->result().recovered ? PlantVerdict::kRecovered : PlantVerdict::kNotRecovered;
+    status.request(kRequestStop | kRequestSupported);
+    verdict_at_s = plant->time_s();
+  }
+  if (!lockstep) controller_done = status.controller_done();
+  if (controller_done) return false;
+  // The controller stops within a second of the verdict (safe stop, hold, idle).
+  if (verdict_at_s >= 0.0 && plant->time_s() > verdict_at_s + 5.0) {
+    failure = "the controller did not stop within 5 s of the verdict";
+    return false;
+  }
+  if (stop_requested()) {
+    failure = "stopped by a signal";
+    return false;
+  }
+  return true;
+}
+
+void PlantRun::catch_up(const ReleaseDecision& d) {
+  // Physics does not pause: the periods an overrun skipped are simulated at once (the
+  // boards' frames sent and the buses run through each, the host's reads missed), so the
+  // simulated time stays on the controller's wall-clock grid.
+  for (std::int64_t m = 0; m < d.missed_periods && !judge->over(); ++m, ++k, ++caught_up) {
+    const double tm = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
+    status.publish_time(tm);
+    request_one_foot(tm);
+    judge->before_period(status.status());
+    plant->begin_period(tm);
+    buses.pump(k * T);
+    buses.pump(k * T + T);
+    plant->end_period(tm + static_cast<double>(T) * 1e-9);
+    judge->after_period();
+    log_record(log, *plant, *judge, lateness);
+  }
+}
+
+int PlantRun::report(const char* mode, const RealtimeReport& rt, std::ostream& out,
+                     std::ostream& err) {
+  const TelemetryStats ts = log.stop();
+
+  PushResult r = judge->result();
+  r.wall_s = 1e-9 * static_cast<double>(monotonic_now_ns() - start_ns);
+  r.can.used = true;
+  r.can.host_counters = false;  // the controller's report has them
+  const std::string how =
+      o.mode == SilMode::kPaced
+          ? std::string("SIL mode 2: paced, cross-process virtual buses")
+          : std::string(o.mode == SilMode::kVcan ? "SIL mode 3: paced" : "SIL mode 4: lockstep") +
+                ", SocketCAN " + topology.buses.front().interface + "..";
+  r.can.how = how.c_str();
+  r.can.buses = static_cast<int>(topology.buses.size());
+  r.can.crane_cycles = plant->crane_cycles();
+  const double simulated = static_cast<double>(k + 1) * static_cast<double>(T) * 1e-9;
+  for (std::size_t b = 0; b < buses.shared.size(); ++b) {
+    const firmware_if::VirtualBus& bus = buses.shared[b]->bus();
+    r.can.frames += bus.frames_on_wire();
+    const double load = static_cast<double>(bus.busy_ns()) * 1e-9 / simulated;
+    if (load > r.can.busiest_load) {
+      r.can.busiest_load = load;
+      r.can.busiest_bus = topology.buses[b].name;
+    }
+  }
+  for (const auto& c : buses.counted) r.can.frames += c->sent() + c->received();
+  if (r.can.busiest_bus.empty()) r.can.busiest_bus = "(no wire time on vcan)";
+  out << "[sil-plant] " << format_push_result(e, r);
+  char buf[768];
+  std::snprintf(buf, sizeof buf,
+                "[sil-plant] %s: %lld periods (%.3f s simulated) in %.2f s wall; on the crane "
+                "%lld periods\n",
+                mode, static_cast<long long>(k + 1), simulated, r.wall_s,
+                static_cast<long long>(plant->crane_cycles()));
+  out << buf;
+  if (!lockstep) {
+    const ScheduleCounters& sc = schedule.counters();
+    std::snprintf(
+        buf, sizeof buf,
+        "[sil-plant] schedule (lenient): %lld overruns, %lld missed periods, worst lateness "
+        "%.1f us, worst wake-up %.1f us; %lld periods simulated at once to catch up; read pump "
+        "late %lld times (worst %.1f us); periods running without every board's new "
+        "setpoint: %lld\n"
+        "[sil-plant] controller cycles: %lld ended after their period (late), %lld periods "
+        "whose cycle had not ended (deadline misses)\n",
+        static_cast<long long>(sc.overruns), static_cast<long long>(sc.missed_periods),
+        1e-3 * static_cast<double>(sc.worst_lateness_ns),
+        1e-3 * static_cast<double>(schedule.worst_wakeup_latency_ns()),
+        static_cast<long long>(caught_up), static_cast<long long>(late_read_pumps),
+        1e-3 * static_cast<double>(std::max<std::int64_t>(worst_read_pump_late, 0)),
+        static_cast<long long>(late_setpoint_periods), static_cast<long long>(late_cycles),
+        static_cast<long long>(missed_cycles));
+    out << buf;
+    if (rt.warnings() > 0) {
+      out << "[sil-plant] real-time set-up: " << rt.warnings()
+          << " step(s) refused (SCHED_FIFO, mlockall: see `icub-controller preflight`)\n";
+    }
+  } else {
+    out << "[sil-plant] periods running without every board's new setpoint: "
+        << late_setpoint_periods << "\n";
+  }
+  if (!o.plant_csv_path.empty()) {
+    out << "[sil-plant] truth CSV: " << o.plant_csv_path << " (" << ts.states_written << " rows, "
+        << ts.states_dropped << " dropped)\n";
+  }
+  out << std::flush;
+  if (failure.empty() && o.strict_latency && !lockstep && late_cycles > 0) {
+    failure = std::to_string(late_cycles) +
+              " controller cycle(s) ended after their period: setpoints applied a period "
+              "after the feedback they used (--strict-latency)";
+  }
+  if (!failure.empty()) {
+    err << "[sil-plant] error: " << failure << '\n';
+    return 2;
+  }
+  return r.recovered ? 0 : 1;
+}
+
 }  // namespace
 
 int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err) {
@@ -258,22 +551,9 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     const firmware_if::Topology topology = sil_detail::topology(o);
     const std::int64_t T = std::llround(e.scenario.sim.period_s * 1e9);
     const auto read_at = static_cast<std::int64_t>(std::llround(o.read_at_ms * 1e6));
-    if (!(o.time_scale >= 1.0 && o.time_scale <= 1000.0)) {
-      throw std::runtime_error("--time-scale " + std::to_string(o.time_scale) +
-                               ": expected 1 to 1000");
-    }
-    if (o.time_scale != 1.0 && o.mode == SilMode::kLockstep) {
-      throw std::runtime_error("--time-scale: lockstep has no wall clock to stretch");
-    }
+    check_timing(o, T, read_at);
     // Wall time of a bus time offset in the period (the clock stretched by the time scale).
-    const auto wall = [&o](std::int64_t bus_ns) {
-      return static_cast<std::int64_t>(std::llround(static_cast<double>(bus_ns) * o.time_scale));
-    };
-    if (read_at <= 200'000 || read_at >= T - 200'000) {
-      throw std::runtime_error("--read-at " + std::to_string(o.read_at_ms) + ": expected 0.2 to " +
-                               std::to_string(1e-6 * static_cast<double>(T - 200000)) +
-                               " ms into the period");
-    }
+    const auto wall = [&o](std::int64_t bus_ns) { return wall_ns(o, bus_ns); };
     // The controller's supervisor (paced): the time grid, the experiment's requests, its status.
     SupervisorSegment status(sil_detail::supervisor_segment(o), true);
     PlantBuses buses(o, topology);
@@ -310,219 +590,23 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     OverrunConfig oc;  // lenient: the host's other load must not end the run
     PeriodicSchedule schedule(wall(T), oc);
     schedule.start(start_ns);
-    // Wall offsets of the pumps in the period (paced, virtual buses): bus time = wall offset,
-    // except ahead of the host's read (bus read_at at wall read_at - lead) and the end (bus T).
-    const std::int64_t lead = 300'000, setpoint_pump = T - 140'000;
-    const std::int64_t mid_pumps[1] = {200'000};
-
-    std::int64_t k = 0, release = start_ns, lateness = 0, worst_read_pump_late = 0;
-    std::int64_t late_read_pumps = 0, late_setpoint_periods = 0, caught_up = 0;
-    // Paced: each controller cycle of the running node should end inside its own period (its
-    // setpoints reach the boards in the period of the feedback they used). Counted at each
-    // period's setpoint pump from the controller's status: cycles that ended in a later period
-    // (late), and periods whose cycle had not ended (deadline misses).
-    std::int64_t late_cycles = 0, missed_cycles = 0, cycles_seen = 0;
-    double verdict_at_s = -1.0;
-    PlantVerdict verdict = PlantVerdict::kRunning;
-    bool one_foot_requested = false;
-    // One-foot balance at the experiment's time (in lockstep the controller asks itself).
-    auto request_one_foot = [&](double t_s) {
-      if (!one_foot_requested && t_s + 0.5 * e.scenario.sim.period_s >= e.one_foot_at_s) {
-        status.request(kRequestOneFoot);
-        one_foot_requested = true;
-      }
-    };
-    ControllerStatus cs;
-    bool controller_done = false, lockstep_failed = false;
-    std::string failure;
-    for (;;) {
-      const double t = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
-      const std::int64_t bus0 = k * T;
-      status.publish_time(t);
-      if (!lockstep) {
-        cs = status.status();
-        request_one_foot(t);
-      }
-      judge->before_period(cs);
-      plant->begin_period(t);
-      if (lockstep) {
-        PlantToHost m;
-        m.cycle = static_cast<std::uint64_t>(k);
-        m.t_s = t;
-        m.verdict = static_cast<std::uint32_t>(verdict);
-        m.buses = static_cast<std::uint32_t>(topology.buses.size());
-        buses.sent_per_bus(m.frames);
-        HostToPlant h;
-        if (!channel.send(&m, sizeof m) || !channel.receive(&h, sizeof h, kLockstepTimeoutMs)) {
-          failure = std::string("lockstep cycle ") + std::to_string(k) + ": " + channel.error();
-          lockstep_failed = true;
-          break;
-        }
-        cs = h.status;
-        for (std::size_t b = 0; b < buses.counted.size(); ++b) {
-          const auto bus = static_cast<std::size_t>(buses.board_bus[b]);
-          if (!buses.counted[b]->wait_received(h.frames[bus], kLockstepTimeoutMs)) {
-            failure = "lockstep cycle " + std::to_string(k) + ": board " + std::to_string(b) +
-                      " on " + topology.buses[bus].interface + " received " +
-                      std::to_string(buses.counted[b]->received()) + " of the host's " +
-                      std::to_string(h.frames[bus]) + " frames";
-            lockstep_failed = true;
-            break;
-          }
-        }
-        if (lockstep_failed) break;
-        controller_done = h.done != 0;
-      } else {
-        buses.pump(bus0);
-        // The virtual buses run their wire time through the period; vcan has none (frames are
-        // delivered as they are sent), so there the boards only take the host's frames at the
-        // setpoint pump: one wake-up per period fewer exposed to the host's timer jitter.
-        if (o.mode == SilMode::kPaced) {
-          for (const std::int64_t off : mid_pumps) {
-            sleep_until_ns(release + wall(off));
-            buses.pump(bus0 + off);
-          }
-          sleep_until_ns(release + wall(read_at - lead));
-          const std::int64_t late = monotonic_now_ns() - (release + wall(read_at));
-          if (late > 0) ++late_read_pumps;
-          worst_read_pump_late = std::max(worst_read_pump_late, late);
-          buses.pump(bus0 + read_at);
-        }
-        sleep_until_ns(release + wall(setpoint_pump));
-        const ControllerStatus now = status.status();  // before the pump: its frames are sent
-        if (static_cast<NodeState>(now.node_state) == NodeState::kRunning && !plant->on_crane()) {
-          const bool done = now.controller_time_s >= t - t0 - 0.25 * e.scenario.sim.period_s;
-          const std::int64_t ended = now.cycles - cycles_seen;
-          late_cycles += done ? ended - 1 : ended;
-          missed_cycles += done ? 0 : 1;
-        }
-        cycles_seen = now.cycles;
-        buses.pump(bus0 + setpoint_pump);
-        buses.pump(bus0 + T);
-      }
-      plant->end_period(t + static_cast<double>(T) * 1e-9);
-      judge->after_period();
-      log_record(log, *plant, *judge, lateness);
-      const auto node_state = static_cast<NodeState>(cs.node_state);
-      if (!plant->on_crane() && node_state == NodeState::kRunning &&
-          plant->boards_with_new_setpoint() < model::kNumJoints) {
-        ++late_setpoint_periods;
-      }
-      if (judge->over() && verdict == PlantVerdict::kRunning) {
-        // Judged: the robot is at rest on its feet (or on the floor), held by the ground, so
-        // the controller's shut-down may idle the boards.
-        verdict = judge->result().recovered ? PlantVerdict::kRecovered : PlantVerdict::kNotRecovered;
-        status.request(kRequestStop | kRequestSupported);
-        verdict_at_s = plant->time_s();
-      }
-      if (!lockstep) controller_done = status.controller_done();
-      if (controller_done) break;
-      // The controller stops within a second of the verdict (safe stop, hold, idle).
-      if (verdict_at_s >= 0.0 && plant->time_s() > verdict_at_s + 5.0) {
-        failure = "the controller did not stop within 5 s of the verdict";
-        break;
-      }
-      if (stop_requested()) {
-        failure = "stopped by a signal";
-        break;
-      }
-      ++k;
-      if (!lockstep) {
-        const ReleaseDecision d = schedule.wait_next();
-        release = d.release_ns;
-        lateness = monotonic_now_ns() - release;
-        // Physics does not pause: the periods an overrun skipped are simulated at once (the
-        // boards' frames sent and the buses run through each, the host's reads missed), so the
-        // simulated time stays on the controller's wall-clock grid.
-        for (std::int64_t m = 0; m < d.missed_periods && !judge->over(); ++m, ++k, ++caught_up) {
-          const double tm = t0 + static_cast<double>(k) * static_cast<double>(T) * 1e-9;
-          status.publish_time(tm);
-          request_one_foot(tm);
-          judge->before_period(status.status());
-          plant->begin_period(tm);
-          buses.pump(k * T);
-          buses.pump(k * T + T);
-          plant->end_period(tm + static_cast<double>(T) * 1e-9);
-          judge->after_period();
-          log_record(log, *plant, *judge, lateness);
-        }
-      }
-    }
-    const TelemetryStats ts = log.stop();
-
-    PushResult r = judge->result();
-    r.wall_s = 1e-9 * static_cast<double>(monotonic_now_ns() - start_ns);
-    r.can.used = true;
-    r.can.host_counters = false;  // the controller's report has them
-    const std::string how =
-        o.mode == SilMode::kPaced
-            ? std::string("SIL mode 2: paced, cross-process virtual buses")
-            : std::string(o.mode == SilMode::kVcan ? "SIL mode 3: paced" : "SIL mode 4: lockstep") +
-                  ", SocketCAN " + topology.buses.front().interface + "..";
-    r.can.how = how.c_str();
-    r.can.buses = static_cast<int>(topology.buses.size());
-    r.can.crane_cycles = plant->crane_cycles();
-    const double simulated = static_cast<double>(k + 1) * static_cast<double>(T) * 1e-9;
-    for (std::size_t b = 0; b < buses.shared.size(); ++b) {
-      const firmware_if::VirtualBus& bus = buses.shared[b]->bus();
-      r.can.frames += bus.frames_on_wire();
-      const double load = static_cast<double>(bus.busy_ns()) * 1e-9 / simulated;
-      if (load > r.can.busiest_load) {
-        r.can.busiest_load = load;
-        r.can.busiest_bus = topology.buses[b].name;
-      }
-    }
-    for (const auto& c : buses.counted) r.can.frames += c->sent() + c->received();
-    if (r.can.busiest_bus.empty()) r.can.busiest_bus = "(no wire time on vcan)";
-    out << "[sil-plant] " << format_push_result(e, r);
-    char buf[768];
-    std::snprintf(buf, sizeof buf,
-                  "[sil-plant] %s: %lld periods (%.3f s simulated) in %.2f s wall; on the crane "
-                  "%lld periods\n",
-                  mode, static_cast<long long>(k + 1), simulated, r.wall_s,
-                  static_cast<long long>(plant->crane_cycles()));
-    out << buf;
-    if (!lockstep) {
-      const ScheduleCounters& sc = schedule.counters();
-      std::snprintf(
-          buf, sizeof buf,
-          "[sil-plant] schedule (lenient): %lld overruns, %lld missed periods, worst lateness "
-          "%.1f us, worst wake-up %.1f us; %lld periods simulated at once to catch up; read pump "
-          "late %lld times (worst %.1f us); periods running without every board's new "
-          "setpoint: %lld\n"
-          "[sil-plant] controller cycles: %lld ended after their period (late), %lld periods "
-          "whose cycle had not ended (deadline misses)\n",
-          static_cast<long long>(sc.overruns), static_cast<long long>(sc.missed_periods),
-          1e-3 * static_cast<double>(sc.worst_lateness_ns),
-          1e-3 * static_cast<double>(schedule.worst_wakeup_latency_ns()),
-          static_cast<long long>(caught_up), static_cast<long long>(late_read_pumps),
-          1e-3 * static_cast<double>(std::max<std::int64_t>(worst_read_pump_late, 0)),
-          static_cast<long long>(late_setpoint_periods), static_cast<long long>(late_cycles),
-          static_cast<long long>(missed_cycles));
-      out << buf;
-      if (rt.warnings() > 0) {
-        out << "[sil-plant] real-time set-up: " << rt.warnings()
-            << " step(s) refused (SCHED_FIFO, mlockall: see `icub-controller preflight`)\n";
-      }
-    } else {
-      out << "[sil-plant] periods running without every board's new setpoint: "
-          << late_setpoint_periods << "\n";
-    }
-    if (!o.plant_csv_path.empty()) {
-      out << "[sil-plant] truth CSV: " << o.plant_csv_path << " (" << ts.states_written << " rows, "
-          << ts.states_dropped << " dropped)\n";
-    }
-    out << std::flush;
-    if (failure.empty() && o.strict_latency && !lockstep && late_cycles > 0) {
-      failure = std::to_string(late_cycles) +
-                " controller cycle(s) ended after their period: setpoints applied a period "
-                "after the feedback they used (--strict-latency)";
-    }
-    if (!failure.empty()) {
-      err << "[sil-plant] error: " << failure << '\n';
-      return 2;
-    }
-    return r.recovered ? 0 : 1;
+    PlantRun run{.o = o,
+                 .e = e,
+                 .topology = topology,
+                 .T = T,
+                 .read_at = read_at,
+                 .status = status,
+                 .buses = buses,
+                 .plant = plant,
+                 .judge = judge,
+                 .log = log,
+                 .channel = channel,
+                 .schedule = schedule,
+                 .lockstep = lockstep,
+                 .t0 = t0,
+                 .start_ns = start_ns};
+    run.run();
+    return run.report(mode, rt, out, err);
   } catch (const std::exception& ex) {
     err << "icub-sil sil-plant: error: " << ex.what() << '\n';
     return 2;
