@@ -1,6 +1,6 @@
 // icub-controller: the controller on the robot's control PC. It links no simulator and no fault
-// injection (tests/hil/apps/controller_program_test checks its symbols); the software-in-the-loop
-// modes run this same program against a simulated plant.
+// injection (the test apps.controller_program_has_no_simulation checks its symbols); the
+// software-in-the-loop modes run this same program against a simulated plant.
 //   icub-controller run [--config FILE] [--topology FILE] [options]
 //                                         the controller on the topology's buses
 //   icub-controller print-config [--config FILE]   the effective robot configuration as YAML
@@ -48,20 +48,23 @@ void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
                  "Strict policy: consecutive overruns tolerated (default 2)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--deadline-ms", o.hard_deadline_ms,
-                 "Strict policy: a period's work past this is a fault (0: none; default 0.9)")
-      ->check(CLI::Range(0.0, 1.0));
+                 "Strict policy: a period's work past this is a fault (0: none; default 0.9; "
+                 "below the period)")
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--duration", o.duration_s, "Safe stop after this long, s")
       ->check(CLI::PositiveNumber);
   app.add_flag("--supported", o.supported,
                "The robot is on the crane: the shut-down idles the boards (otherwise they "
                "are left holding position)");
-  app.add_option("--supervisor", o.supervisor,
-                 "Follow a supervisor on this host: the name of its shared-memory segment "
-                 "(its time grid, requests and the controller's status; "
-                 "hil/runtime/supervisor_link.hpp)");
+  CLI::Option* supervisor =
+      app.add_option("--supervisor", o.supervisor,
+                     "Follow a supervisor on this host: the name of its shared-memory segment "
+                     "(its time grid, requests and the controller's status; "
+                     "hil/runtime/supervisor_link.hpp)");
   app.add_option("--sync-offset-ms", o.sync_offset_ms,
                  "With --supervisor: the controller's period starts this long into the "
                  "supervisor's")
+      ->needs(supervisor)
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--time-scale", o.time_scale,

@@ -46,7 +46,7 @@
 
 namespace {
 
-// The balance options on app (the subcommand, or the main app for the default run).
+// The balance subcommand's options.
 void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quiet) {
   app.add_option("--duration", o.duration_s,
                  "Simulated seconds (default 8, extended to judge a push that ends later)")
@@ -81,7 +81,7 @@ void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quie
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
-// The push-recovery options on app (the subcommand, or the main app for the default run).
+// The push-recovery subcommand's options.
 void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o, bool& quiet) {
   app.add_option("experiment", o.experiment_path,
                  "Experiment file (YAML, hil/experiments/push_experiment.hpp; default: the built-in paper "
@@ -178,7 +178,7 @@ void add_sil_options(CLI::App& a, icub::hil::SilOptions& o, std::string& mode, b
                "vcan, paced (3); lockstep: SocketCAN vcan in lockstep (4)")
       ->check(CLI::IsMember({"paced", "vcan", "lockstep"}));
   a.add_option("--session", o.session,
-               "Names the shared memory segments (/<session>-status, /<session>-<bus>)");
+               "Names the shared memory segments (/<session>-supervisor, /<session>-<bus>)");
   a.add_option("--topology", o.topology_path, "Topology file (default: built-in)");
   a.add_flag("--keep-interfaces", o.keep_interfaces,
              "vcan modes: the topology's interface names instead of vcan0..vcan8");

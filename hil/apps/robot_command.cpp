@@ -26,7 +26,8 @@ constexpr const char* kName = "icub-controller run";
 [[nodiscard]] bool transports_allow_time_scale(const firmware_if::Topology& topology, double scale,
                                                std::ostream& err) {
   if (!(scale >= 1.0 && scale <= 1000.0)) {
-    err << kName << ": error: runner.time_scale (--time-scale): expected 1 to 1000, got " << scale << '\n';
+    err << kName << ": error: runner.time_scale (--time-scale): expected 1 to 1000, got " << scale
+        << '\n';
     return false;
   }
   if (scale == 1.0) return true;
@@ -83,15 +84,16 @@ void print_bus_counters(const firmware_if::RobotInterface& host, std::ostream& o
 }  // namespace
 
 RobotConfig robot_config_of(const RobotOptions& o) {
-  RobotConfig c =
-      o.config_path.empty() ? default_robot_config() : load_robot_config(o.config_path);
+  RobotConfig c = o.config_path.empty() ? default_robot_config() : load_robot_config(o.config_path);
   if (o.priority) c.runner.realtime.priority = *o.priority;
   if (o.cpu) c.runner.realtime.cpu = *o.cpu;
   if (o.require_realtime) c.runner.realtime.required = true;
   if (o.lenient) c.runner.overrun.policy = OverrunPolicy::kLenient;
-  if (o.max_consecutive_overruns) c.runner.overrun.max_consecutive_overruns = *o.max_consecutive_overruns;
+  if (o.max_consecutive_overruns)
+    c.runner.overrun.max_consecutive_overruns = *o.max_consecutive_overruns;
   if (o.hard_deadline_ms) {
-    c.runner.overrun.hard_deadline_ns = static_cast<std::int64_t>(std::llround(*o.hard_deadline_ms * 1e6));
+    c.runner.overrun.hard_deadline_ns =
+        static_cast<std::int64_t>(std::llround(*o.hard_deadline_ms * 1e6));
   }
   if (o.duration_s) c.runner.duration_s = *o.duration_s;
   if (o.supported) c.runner.supported = true;
@@ -167,6 +169,13 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
 
   try {
     std::unique_ptr<SupervisorSegment> supervisor;
+    // Done, however the run ends (an error too): the supervisor stops waiting for the controller.
+    struct DoneOnExit {
+      const std::unique_ptr<SupervisorSegment>& segment;
+      ~DoneOnExit() {
+        if (segment != nullptr) segment->set_controller_done();
+      }
+    } done_on_exit{supervisor};
     std::unique_ptr<SupervisorHook> hook;
     RunnerConfig rc = config.runner;
     rc.period_ns = static_cast<std::int64_t>(std::llround(cc.period_s * 1e9));
@@ -202,11 +211,11 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     }
     ControllerNode node(topology, buses, model::icub_model(), cc, config.startup);
     if (supervisor != nullptr && monotonic_now_ns() > rc.start_ns) {
-      err << kName << ": warning: configured after the supervisor's start; the first periods are "
-                      "late\n";
+      err << kName
+          << ": warning: configured after the supervisor's start; the first periods are "
+             "late\n";
     }
     const RunnerReport r = runner.run(node);
-    if (supervisor != nullptr) supervisor->set_controller_done();
     print_realtime_report(out, r.realtime);
     print_runner_report(out, r);
     print_bus_counters(node.interface(), out);

@@ -181,6 +181,49 @@ int exit_code(int status) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
+// The two processes' exit codes, once both have ended: SIGINT/SIGTERM to this process passed on
+// to them; past the timeout (wall time) both killed; one gone, the other asked to stop after 2 s.
+struct Exits {
+  int plant = -1, controller = -1;
+};
+Exits wait_for_both(pid_t plant, pid_t controller_pid, std::int64_t t_start, double timeout_s,
+                    std::ostream& err) {
+  int plant_status = -1, controller_status = -1;
+  const std::int64_t deadline = t_start + static_cast<std::int64_t>(timeout_s * 1e9);
+  bool killed = false, forwarded = false;
+  std::int64_t first_gone_ns = 0;
+  while (plant_status < 0 || controller_status < 0) {
+    int st = 0;
+    const pid_t p = ::waitpid(-1, &st, WNOHANG);
+    if (p > 0 && p == plant) plant_status = exit_code(st);
+    if (p > 0 && p == controller_pid) controller_status = exit_code(st);
+    if (p > 0) continue;
+    if (p < 0 && errno == ECHILD) break;
+    if (g_signal != 0 && !forwarded) {
+      if (plant_status < 0) ::kill(plant, SIGTERM);
+      if (controller_status < 0) ::kill(controller_pid, SIGTERM);
+      forwarded = true;
+    }
+    if (!killed && monotonic_now_ns() > deadline) {
+      err << "icub-sil sil: timeout after " << timeout_s << " s: stopping both processes\n";
+      if (plant_status < 0) ::kill(plant, SIGKILL);
+      if (controller_status < 0) ::kill(controller_pid, SIGKILL);
+      killed = true;
+    }
+    // One process gone, the other keeps running (the controller holding, the plant simulating
+    // a robot nobody controls): ask it to stop, once.
+    if ((plant_status >= 0) != (controller_status >= 0) && !killed) {
+      if (first_gone_ns == 0) first_gone_ns = monotonic_now_ns();
+      if (first_gone_ns > 0 && monotonic_now_ns() - first_gone_ns > 2'000'000'000) {
+        ::kill(plant_status < 0 ? plant : controller_pid, SIGTERM);
+        first_gone_ns = -1;
+      }
+    }
+    sleep_until_ns(monotonic_now_ns() + 20'000'000);
+  }
+  return {plant_status, controller_status};
+}
+
 }  // namespace
 
 int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
@@ -226,6 +269,7 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
   sa.sa_handler = on_signal;
   ::sigaction(SIGINT, &sa, nullptr);
   ::sigaction(SIGTERM, &sa, nullptr);
+  // The timeout is wall time: it stretches with the clock.
   const std::int64_t t_start = monotonic_now_ns();
   const pid_t plant =
       spawn("/proc/self/exe", child_args(o, "sil-plant", fds[0], o.plant_csv_path, ""), fds[1]);
@@ -243,42 +287,9 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
     remove_segments(o);
     return 2;
   }
-  int plant_status = -1, controller_status = -1;
-  // The timeout is wall time: it stretches with the clock.
-  const std::int64_t deadline =
-      t_start + static_cast<std::int64_t>(o.timeout_s * o.time_scale * 1e9);
-  bool killed = false, forwarded = false;
-  std::int64_t first_gone_ns = 0;
-  while (plant_status < 0 || controller_status < 0) {
-    int st = 0;
-    const pid_t p = ::waitpid(-1, &st, WNOHANG);
-    if (p > 0 && p == plant) plant_status = exit_code(st);
-    if (p > 0 && p == controller_pid) controller_status = exit_code(st);
-    if (p > 0) continue;
-    if (p < 0 && errno == ECHILD) break;
-    if (g_signal != 0 && !forwarded) {
-      if (plant_status < 0) ::kill(plant, SIGTERM);
-      if (controller_status < 0) ::kill(controller_pid, SIGTERM);
-      forwarded = true;
-    }
-    if (!killed && monotonic_now_ns() > deadline) {
-      err << "icub-sil sil: timeout after " << o.timeout_s * o.time_scale
-          << " s: stopping both processes\n";
-      if (plant_status < 0) ::kill(plant, SIGKILL);
-      if (controller_status < 0) ::kill(controller_pid, SIGKILL);
-      killed = true;
-    }
-    // One process gone, the other keeps running (the controller holding, the plant simulating
-    // a robot nobody controls): ask it to stop, once.
-    if ((plant_status >= 0) != (controller_status >= 0) && !killed) {
-      if (first_gone_ns == 0) first_gone_ns = monotonic_now_ns();
-      if (first_gone_ns > 0 && monotonic_now_ns() - first_gone_ns > 2'000'000'000) {
-        ::kill(plant_status < 0 ? plant : controller_pid, SIGTERM);
-        first_gone_ns = -1;
-      }
-    }
-    sleep_until_ns(monotonic_now_ns() + 20'000'000);
-  }
+  const Exits exits =
+      wait_for_both(plant, controller_pid, t_start, o.timeout_s * o.time_scale, err);
+  const int plant_status = exits.plant, controller_status = exits.controller;
   remove_segments(o);
   const double wall = 1e-9 * static_cast<double>(monotonic_now_ns() - t_start);
   const bool recovered = plant_status == 0;
