@@ -14,8 +14,8 @@
 #include <array>
 #include <limits>
 
-#include "control/qp_solver.hpp"
 #include "control/config_fields.hpp"
+#include "control/qp_solver.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/spatial.hpp"
 

@@ -216,8 +216,7 @@ void visit(V& v, PosturalGains& c) {
   v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
   v.number("weight_legs", c.weight_legs, "the torque problem's weight of the leg joints",
            positive());
-  v.number("weight_upper_body", c.weight_upper_body, "the same for the torso and arms",
-           positive());
+  v.number("weight_upper_body", c.weight_upper_body, "the same for the torso and arms", positive());
 }
 
 template <class V>
@@ -312,8 +311,7 @@ void visit(V& v, SafetyConfig& c) {
   v.integer("max_failed_ticks", c.max_failed_ticks,
             "ticks, consecutive QP or torque failures before the safe stop", at_least(0));
   v.integer("max_invalid_input_ticks", c.max_invalid_input_ticks,
-            "ticks, a joint or the IMU invalid or stale this long is ridden through",
-            at_least(0));
+            "ticks, a joint or the IMU invalid or stale this long is ridden through", at_least(0));
   v.number("min_com_height_m", c.min_com_height_m, "m, the CoM below this: fall", positive());
   v.number("max_tilt_rad", c.max_tilt_rad, "rad, base tilt beyond this: fall", positive());
 }

@@ -29,8 +29,8 @@
 
 #include <array>
 
-#include "control/sensor_state.hpp"
 #include "control/config_fields.hpp"
+#include "control/sensor_state.hpp"
 #include "model/data.hpp"
 #include "model/foot_geometry.hpp"
 

@@ -1,7 +1,8 @@
 // The phase boundaries of one Controller::update(), for the timing budget without a clock in
 // control/ (control/ is pure computation): an observer set with Controller::set_tick_observer()
-// is told when each phase ends, in this order, and reads its own clock (hil/experiments/timing_budget.hpp);
-// without one (nullptr, the default) a boundary costs one test of a pointer.
+// is told when each phase ends, in this order, and reads its own clock
+// (hil/experiments/timing_budget.hpp); without one (nullptr, the default) a boundary costs one test
+// of a pointer.
 //
 //   kBegin       update() entered
 //   kEstimation  the estimator (and the first tick's references) done

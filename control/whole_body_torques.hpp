@@ -40,9 +40,11 @@ class WholeBodyTorques {
   // the robot; a_des: desired sole accelerations (12; linear m/s^2, angular rad/s^2, world);
   // tau_posture: postural torques tau_0 (23, N m). Writes tau (23, N m), unsaturated. Returns
   // false (and tau unchanged) when a factorisation fails or the result is not finite.
-  [[nodiscard]] bool compute(const model::MassMatrix& M, const model::VelocityVector& h, const SoleJacobians& J,
-               const SoleVector& Jdot_v, const SoleVector& f_W, const SoleVector& a_des,
-               const model::JointVector& tau_posture, model::JointVector& tau) noexcept;
+  [[nodiscard]] bool compute(const model::MassMatrix& M, const model::VelocityVector& h,
+                             const SoleJacobians& J, const SoleVector& Jdot_v,
+                             const SoleVector& f_W, const SoleVector& a_des,
+                             const model::JointVector& tau_posture,
+                             model::JointVector& tau) noexcept;
 
   // Lambda (12 x 23) of the last compute().
   const SoleJointMap& lambda() const noexcept { return Lambda_; }

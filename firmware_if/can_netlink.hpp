@@ -1,9 +1,9 @@
 // A CAN interface's link settings as the kernel reports them over rtnetlink (RTM_GETLINK:
 // IFLA_LINKINFO -> IFLA_INFO_KIND, IFLA_INFO_DATA -> IFLA_CAN_BITTIMING, IFLA_CAN_STATE,
 // IFLA_CAN_CTRLMODE): what `ip -details link show can0` prints. sysfs has no bit timing, so the
-// pre-flight checks (hil/runtime/preflight.hpp) read the bitrate here. Configure time only (allocates);
-// never throws: a failed query says why in `error`. With <linux/can/netlink.h> this is the second
-// file allowed a CAN kernel header (tests/architecture/check_layering.cmake).
+// pre-flight checks (hil/runtime/preflight.hpp) read the bitrate here. Configure time only
+// (allocates); never throws: a failed query says why in `error`. With <linux/can/netlink.h> this is
+// the second file allowed a CAN kernel header (tests/architecture/check_layering.cmake).
 #pragma once
 
 #include <cstdint>

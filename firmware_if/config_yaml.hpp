@@ -42,21 +42,33 @@ class KeyCollector {
  public:
   std::vector<std::string> keys;
   template <class... A>
-  void number(const char* key, A&&...) { keys.emplace_back(key); }
+  void number(const char* key, A&&...) {
+    keys.emplace_back(key);
+  }
   template <class... A>
-  void integer(const char* key, A&&...) { keys.emplace_back(key); }
+  void integer(const char* key, A&&...) {
+    keys.emplace_back(key);
+  }
   template <class... A>
-  void flag(const char* key, A&&...) { keys.emplace_back(key); }
+  void flag(const char* key, A&&...) {
+    keys.emplace_back(key);
+  }
   template <class E, class... A>
   void choice(const char* key, E&, std::initializer_list<config::Option<E>>, A&&...) {
     keys.emplace_back(key);
   }
   template <class... A>
-  void numbers(const char* key, A&&...) { keys.emplace_back(key); }
+  void numbers(const char* key, A&&...) {
+    keys.emplace_back(key);
+  }
   template <class... A>
-  void text(const char* key, A&&...) { keys.emplace_back(key); }
+  void text(const char* key, A&&...) {
+    keys.emplace_back(key);
+  }
   template <class S>
-  void section(const char* key, S&) { keys.emplace_back(key); }
+  void section(const char* key, S&) {
+    keys.emplace_back(key);
+  }
 };
 
 template <class S>
@@ -70,7 +82,8 @@ std::vector<std::string> field_keys(const S& s) {
 // Reads the fields of one struct from a map node (see the file comment).
 class FieldReader {
  public:
-  FieldReader(std::string file, std::string path) : file_(std::move(file)), path_(std::move(path)) {}
+  FieldReader(std::string file, std::string path)
+      : file_(std::move(file)), path_(std::move(path)) {}
 
   // node: the struct's map (a null node, `section:` with nothing under it, sets nothing).
   template <class S>
@@ -173,8 +186,7 @@ class FieldReader {
   }
   // Through a const node: the non-const operator[] would add the key.
   YAML::Node get(const char* key) const { return static_cast<const YAML::Node&>(node_)[key]; }
-  double parse_number(const YAML::Node& n, const std::string& path,
-                      const config::Range& r) const {
+  double parse_number(const YAML::Node& n, const std::string& path, const config::Range& r) const {
     double v = 0.0;
     if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !r.contains(v)) {
       fail_field(file_, n, path, r.describe(), Reader::describe(n));

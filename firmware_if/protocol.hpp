@@ -166,7 +166,8 @@ struct DecodeCounters {
   std::uint64_t rejected() const noexcept;
   std::uint64_t total() const noexcept;
 };
-[[nodiscard]] DecodeStatus decode(const CanFrame& frame, Message& out, DecodeCounters& counters) noexcept;
+[[nodiscard]] DecodeStatus decode(const CanFrame& frame, Message& out,
+                                  DecodeCounters& counters) noexcept;
 
 // --- Encoding. Addresses are masked to 4 bits; axis to 1 bit. -----------------------------------
 

@@ -204,8 +204,8 @@ class RobotInterface {
   void send(int bus, const CanFrame& frame) noexcept;
   // Sends the stage's request to every board it concerns that has not replied; true when all
   // replied; fails the sequence after the last attempt.
-  [[nodiscard]] bool request_stage(Sequence& seq, double now_s, const char* what, bool joint_boards_only,
-                     CanFrame (*make)(const Board&)) noexcept;
+  [[nodiscard]] bool request_stage(Sequence& seq, double now_s, const char* what,
+                                   bool joint_boards_only, CanFrame (*make)(const Board&)) noexcept;
   static CanFrame set_torque_mode(const Board& b) noexcept;
   static CanFrame set_position_mode(const Board& b) noexcept;
   void fail(Sequence& seq, const Board& b, const char* what) noexcept;

@@ -141,8 +141,9 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
 
 BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz,
                    const JointBoardConfig& joint_defaults) {
-  r.check_map(n, path,
-              {"name", "interface", "transport", "bitrate_bps", "load_limit", "polling_hz", "boards"});
+  r.check_map(
+      n, path,
+      {"name", "interface", "transport", "bitrate_bps", "load_limit", "polling_hz", "boards"});
   BusConfig bus;
   if (!n["name"].IsDefined()) r.fail(n, path + ".name", "nothing", "the bus's name");
   bus.name = r.text(n["name"], path + ".name");

@@ -1,7 +1,8 @@
 // The CAN topology: buses, the boards on each (address, what they own), their rates, and the
-// host's detection thresholds (firmware_if/topologies/*.yaml; docs/results.md, CAN buses). Configure-time:
-// parsing and validation allocate and throw std::runtime_error with "<file>:<line>:<col>: <field>:
-// found <what>, expected <what>"; what the tick uses is the flat, validated result.
+// host's detection thresholds (firmware_if/topologies/*.yaml; docs/results.md, CAN buses).
+// Configure-time: parsing and validation allocate and throw std::runtime_error with
+// "<file>:<line>:<col>: <field>: found <what>, expected <what>"; what the tick uses is the flat,
+// validated result.
 #pragma once
 
 #include <array>

@@ -18,12 +18,13 @@ Mat6 inertia_to_parent(const Se3& X, const Mat6& I) noexcept {
   // Shift: Yp = [I, -S(p); 0, I]; Yp^T [A B; B^T C] Yp.
   const Mat3 Sp = skew(X.p);
   const Mat3 ASp = A * Sp;
-  const Mat3 B2 = B - ASp;                 // top-right: -A S(p) + B
+  const Mat3 B2 = B - ASp;  // top-right: -A S(p) + B
   Mat6 out;
   out.topLeftCorner<3, 3>() = A;
   out.topRightCorner<3, 3>() = B2;
   out.bottomLeftCorner<3, 3>() = B2.transpose();
-  // bottom-right: S(p) A S(p) ... = C - S(p)^T... expand: (-S(p))^T A (-S(p)) + (-S(p))^T B + B^T (-S(p)) + C
+  // bottom-right: S(p) A S(p) ... = C - S(p)^T... expand: (-S(p))^T A (-S(p)) + (-S(p))^T B + B^T
+  // (-S(p)) + C
   out.bottomRightCorner<3, 3>() = C + Sp * B - B.transpose() * Sp - Sp * ASp;
   return out;
 }

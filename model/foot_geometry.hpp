@@ -22,8 +22,8 @@ struct FootRectangle {
 
 // The physical box outline (the simulator's contact corners).
 inline constexpr std::array<FootRectangle, 2> kFootBox = {{
-    {-0.0535, 0.1065, -0.031, 0.041},   // left
-    {-0.0535, 0.1065, -0.041, 0.031},   // right
+    {-0.0535, 0.1065, -0.031, 0.041},  // left
+    {-0.0535, 0.1065, -0.041, 0.031},  // right
 }};
 
 // Contact corner c (0..3) of a foot in its sole frame, on the contact plane.

@@ -1,9 +1,9 @@
 // The immutable iCub model: sizes, joint order, frames of interest and the rigid-body tree in the
 // form the algorithms use. Built once at configure time from the generated constexpr data.
 //
-// Configuration q (kNq = 30): [p_WB (3, m), quaternion of R_WB as x, y, z, w (4, unit), joints (23, rad)]
-// Velocity v (kNv = 29), "mixed": [pdot_WB (3, world, m/s), omega_WB (3, world, rad/s), qdot (23)]
-// Joint order is model::kJointNames (the iCub balancing controllers' order).
+// Configuration q (kNq = 30): [p_WB (3, m), quaternion of R_WB as x, y, z, w (4, unit), joints (23,
+// rad)] Velocity v (kNv = 29), "mixed": [pdot_WB (3, world, m/s), omega_WB (3, world, rad/s), qdot
+// (23)] Joint order is model::kJointNames (the iCub balancing controllers' order).
 #pragma once
 
 #include <array>
@@ -27,9 +27,10 @@ using ConfigVector = Eigen::Matrix<double, kNq, 1>;
 using VelocityVector = Eigen::Matrix<double, kNv, 1>;
 using JointVector = Eigen::Matrix<double, kNumJoints, 1>;
 using MassMatrix = Eigen::Matrix<double, kNv, kNv>;
-using FrameJacobian = Eigen::Matrix<double, 6, kNv>;      // rows: linear (world), angular (world)
-using ComJacobian = Eigen::Matrix<double, 3, kNv>;        // world
-using CentroidalMatrix = Eigen::Matrix<double, 6, kNv>;   // rows: linear, angular about the CoM (world)
+using FrameJacobian = Eigen::Matrix<double, 6, kNv>;  // rows: linear (world), angular (world)
+using ComJacobian = Eigen::Matrix<double, 3, kNv>;    // world
+using CentroidalMatrix =
+    Eigen::Matrix<double, 6, kNv>;  // rows: linear, angular about the CoM (world)
 
 inline constexpr auto& kJointNames = generated::kJointNames;
 
@@ -46,8 +47,8 @@ enum class Frame : int {
   kChest,
 };
 inline constexpr std::array<std::string_view, 9> kFrameNames = {
-    "l_sole", "r_sole", "l_foot_ft", "r_foot_ft", "l_leg_ft", "r_leg_ft", "imu_frame",
-    "root_link", "chest"};
+    "l_sole",   "r_sole",    "l_foot_ft", "r_foot_ft", "l_leg_ft",
+    "r_leg_ft", "imu_frame", "root_link", "chest"};
 
 namespace detail {
 constexpr bool frames_match() {
@@ -71,15 +72,15 @@ constexpr int body_of_joint(int joint) { return joint + 1; }
 struct Model {
   // Tree. Body frames are the URDF body frames rotated so that each joint axis is +z (frame
   // "A" for algorithm); X_BA below maps back to the URDF body frame where needed.
-  std::array<int, kNumBodies> parent{};            // -1 for the root
-  std::array<Se3, kNumBodies> X_PJ{};              // joint frame at q = 0 in the parent's A frame
-  std::array<Inertia, kNumBodies> inertia{};       // about the A-frame origin, A coordinates
-  std::array<Mat3, kNumBodies> R_BA{};             // URDF body axes <- A axes
-  std::array<std::uint32_t, kNumBodies> support{}; // bit j set when body j is b or an ancestor
+  std::array<int, kNumBodies> parent{};             // -1 for the root
+  std::array<Se3, kNumBodies> X_PJ{};               // joint frame at q = 0 in the parent's A frame
+  std::array<Inertia, kNumBodies> inertia{};        // about the A-frame origin, A coordinates
+  std::array<Mat3, kNumBodies> R_BA{};              // URDF body axes <- A axes
+  std::array<std::uint32_t, kNumBodies> support{};  // bit j set when body j is b or an ancestor
 
   // Frames of interest, attached to bodies.
   std::array<int, kNumFrames> frame_body{};
-  std::array<Se3, kNumFrames> X_AF{};              // frame pose in its body's A frame
+  std::array<Se3, kNumFrames> X_AF{};  // frame pose in its body's A frame
 
   // Joint limits and dynamics, in joint order (URDF values).
   JointVector q_lower_rad = JointVector::Zero();
@@ -88,7 +89,8 @@ struct Model {
   JointVector velocity_limit_radps = JointVector::Zero();
   JointVector damping_Nmsprad = JointVector::Zero();
   JointVector friction_Nm = JointVector::Zero();
-  JointVector torque_limit_Nm = JointVector::Zero();  // min(effort, configured): model/torque_limits.hpp
+  JointVector torque_limit_Nm =
+      JointVector::Zero();  // min(effort, configured): model/torque_limits.hpp
 
   Vec3 gravity_W{0.0, 0.0, -9.81};  // m/s^2, world
   double total_mass_kg = 0.0;

@@ -39,9 +39,9 @@ struct RawJointLimits {
 
 // A frame of interest rigidly attached to a body.
 struct RawFrame {
-  const char* name;  // URDF link name
-  int body;          // index of the body it is attached to
-  RawTransform X_BF; // pose in the body frame
+  const char* name;   // URDF link name
+  int body;           // index of the body it is attached to
+  RawTransform X_BF;  // pose in the body frame
 };
 
 // A URDF movable joint that the reduction locked, with the value it is locked at.

@@ -101,9 +101,9 @@ struct Se3 {
 // Spatial inertia about the frame origin, kept as (mass, first moment h = m c, rotational
 // inertia about the origin) so that sums and changes of frame stay linear.
 struct Inertia {
-  double m = 0.0;           // kg
-  Vec3 h = Vec3::Zero();    // kg m, first moment m * c, frame coordinates
-  Mat3 I = Mat3::Zero();    // kg m^2, about the frame origin
+  double m = 0.0;         // kg
+  Vec3 h = Vec3::Zero();  // kg m, first moment m * c, frame coordinates
+  Mat3 I = Mat3::Zero();  // kg m^2, about the frame origin
 
   static Inertia from_com(double mass, const Vec3& c, const Mat3& I_com) noexcept {
     return {mass, mass * c, I_com - mass * skew(c) * skew(c)};

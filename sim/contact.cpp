@@ -23,8 +23,8 @@ void update_contact(const ContactParams& params, const Vec3& p_W, const Vec3& pd
   c.penetration_m = depth;
 
   // Normal: spring-damper while compressed, clamped so the ground never pulls.
-  const double f_n = std::max(
-      0.0, params.normal_stiffness_Npm * depth - params.normal_damping_Nspm * pdot_W.z());
+  const double f_n =
+      std::max(0.0, params.normal_stiffness_Npm * depth - params.normal_damping_Nspm * pdot_W.z());
 
   // Tangential: spring-damper to the anchor, within the friction cone.
   const Vec3 offset(p_W.x() - c.anchor_W.x(), p_W.y() - c.anchor_W.y(), 0.0);

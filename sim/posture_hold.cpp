@@ -14,7 +14,8 @@ PostureHold::PostureHold(const model::Model& model, const model::JointVector& q_
 
 const model::JointVector& PostureHold::update(const model::ConfigVector& q,
                                               const model::VelocityVector& v) noexcept {
-  const model::VelocityVector& g = model::nonlinear_effects(model_, data_, q, model::VelocityVector::Zero());
+  const model::VelocityVector& g =
+      model::nonlinear_effects(model_, data_, q, model::VelocityVector::Zero());
   model::forward_kinematics(model_, data_, q);
   Eigen::Matrix<double, 12, model::kNv> J_c;
   model::FrameJacobian J;

@@ -17,10 +17,12 @@ struct PostureHoldGains {
 
 class PostureHold {
  public:
-  PostureHold(const model::Model& model, const model::JointVector& q_ref, PostureHoldGains gains = {});
+  PostureHold(const model::Model& model, const model::JointVector& q_ref,
+              PostureHoldGains gains = {});
 
   // Joint torques for the measured (q, v), N m.
-  const model::JointVector& update(const model::ConfigVector& q, const model::VelocityVector& v) noexcept;
+  const model::JointVector& update(const model::ConfigVector& q,
+                                   const model::VelocityVector& v) noexcept;
 
   // The two sole wrenches (left, right; world axes, at the sole origins) of the last update.
   const Eigen::Matrix<double, 12, 1>& sole_wrenches() const noexcept { return f_; }

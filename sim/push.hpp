@@ -7,9 +7,9 @@
 namespace icub::sim {
 
 struct Push {
-  int body = -1;                                  // body index; -1: the chest frame's body
-  model::Vec3 p_BPoint = model::Vec3::Zero();     // application point, URDF body frame, m
-  model::Vec3 direction_W = model::Vec3::UnitY(); // unit, world
+  int body = -1;                                   // body index; -1: the chest frame's body
+  model::Vec3 p_BPoint = model::Vec3::Zero();      // application point, URDF body frame, m
+  model::Vec3 direction_W = model::Vec3::UnitY();  // unit, world
   double force_N = 0.0;
   double start_s = 0.0;
   double duration_s = 0.1;

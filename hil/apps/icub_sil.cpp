@@ -34,15 +34,15 @@
 
 #include <CLI/CLI.hpp>
 
-#include "hil/experiments/balance_command.hpp"
-#include "hil/experiments/fault_matrix.hpp"
 #include "hil/apps/model_summary.hpp"
 #include "hil/apps/program_version.hpp"
+#include "hil/experiments/balance_command.hpp"
+#include "hil/experiments/fault_matrix.hpp"
 #include "hil/experiments/push_recovery_command.hpp"
 #include "hil/experiments/push_sweep_command.hpp"
-#include "hil/sil/sil_modes.hpp"
 #include "hil/experiments/sim_command.hpp"
 #include "hil/experiments/timing_options.hpp"
+#include "hil/sil/sil_modes.hpp"
 
 namespace {
 
@@ -83,9 +83,10 @@ void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quie
 
 // The push-recovery subcommand's options.
 void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o, bool& quiet) {
-  app.add_option("experiment", o.experiment_path,
-                 "Experiment file (YAML, hil/experiments/push_experiment.hpp; default: the built-in paper "
-                 "experiment, as hil/experiments/scenarios/paper_push_recovery.yaml)");
+  app.add_option(
+      "experiment", o.experiment_path,
+      "Experiment file (YAML, hil/experiments/push_experiment.hpp; default: the built-in paper "
+      "experiment, as hil/experiments/scenarios/paper_push_recovery.yaml)");
   app.add_option("--model", o.placement_model,
                  "Foot placement model: flip (eq. 8, refined every tick) or lip (eq. 7)")
       ->check(CLI::IsMember({"flip", "lip"}));

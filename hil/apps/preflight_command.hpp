@@ -1,11 +1,12 @@
-// `icub-controller preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N] [--allow-root]
+// `icub-controller preflight [TOPOLOGY.yaml] [--root DIR] [--min-txqueuelen N] [--cpu N]
+// [--allow-root]
 // [--no-privileges] [--no-host]`: the control PC's pre-flight checks before `icub-controller run`
-// (hil/runtime/preflight.hpp, hil/runtime/privileges.hpp), printed as a table (bus, interface, check, result).
-// Exit status: 0 no error (warnings allowed), 1 an error, 2 a bad topology file (the message
-// names the file, line and field).
+// (hil/runtime/preflight.hpp, hil/runtime/privileges.hpp), printed as a table (bus, interface,
+// check, result). Exit status: 0 no error (warnings allowed), 1 an error, 2 a bad topology file
+// (the message names the file, line and field).
 //
-// `icub-controller interfaces [TOPOLOGY.yaml]`: one `<interface> <bitrate>` line per bus, for the root
-// bring-up script toolchain/can-up.sh. Exit status 0, or 2 for a bad topology file.
+// `icub-controller interfaces [TOPOLOGY.yaml]`: one `<interface> <bitrate>` line per bus, for the
+// root bring-up script toolchain/can-up.sh. Exit status 0, or 2 for a bad topology file.
 #pragma once
 
 #include <functional>

@@ -17,8 +17,7 @@ int print_config_command(const PrintConfigOptions& options, std::ostream& out, s
     return 2;
   }
   out << "# The robot configuration (hil/runtime/robot_config.hpp, docs/DEPLOYMENT.md)"
-      << (options.config_path.empty() ? ": the defaults" : " from " + options.config_path)
-      << ".\n"
+      << (options.config_path.empty() ? ": the defaults" : " from " + options.config_path) << ".\n"
       << write_robot_config(config);
   return 0;
 }

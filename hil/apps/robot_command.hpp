@@ -47,18 +47,18 @@ struct RobotOptions {
   bool allow_root = false;
   bool skip_preflight = false;  // the interface checks (privileges are always checked)
   PreflightOptions preflight;
-  std::optional<int> priority;             // runner.realtime.priority (SCHED_FIFO)
-  std::optional<int> cpu;                  // runner.realtime.cpu (affinity)
-  bool require_realtime = false;           // true: runner.realtime.required
-  bool lenient = false;                    // true: runner.overrun.policy lenient (never on the robot)
+  std::optional<int> priority;    // runner.realtime.priority (SCHED_FIFO)
+  std::optional<int> cpu;         // runner.realtime.cpu (affinity)
+  bool require_realtime = false;  // true: runner.realtime.required
+  bool lenient = false;           // true: runner.overrun.policy lenient (never on the robot)
   std::optional<int> max_consecutive_overruns;  // runner.overrun.max_consecutive_overruns
-  std::optional<double> hard_deadline_ms;  // runner.overrun.hard_deadline_ns / 1e6
-  std::optional<double> duration_s;        // runner.duration_s
-  bool supported = false;                  // true: runner.supported (the robot is on the crane)
+  std::optional<double> hard_deadline_ms;       // runner.overrun.hard_deadline_ns / 1e6
+  std::optional<double> duration_s;             // runner.duration_s
+  bool supported = false;  // true: runner.supported (the robot is on the crane)
   // "crane": startup.crane.enabled true; "standing": false (the boards straight to torque mode,
   // a robot already standing and supported, e.g. for bench tests of the buses).
   std::optional<std::string> startup;
-  std::optional<double> gain_ramp_s;  // controller.gain_ramp_s
+  std::optional<double> gain_ramp_s;                  // controller.gain_ramp_s
   std::optional<std::string> csv_path, candump_path;  // runner.csv_path, runner.candump_path
   std::optional<int> csv_every;                       // runner.csv_every
   std::optional<double> time_scale;  // runner.time_scale (wall time per controller time)

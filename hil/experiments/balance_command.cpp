@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "hil/experiments/csv_row.hpp"
-#include "hil/sil/inprocess_loop.hpp"
 #include "hil/experiments/run_files.hpp"
+#include "hil/sil/inprocess_loop.hpp"
 #include "hil/sil/sim_truth.hpp"
 #include "model/centroidal.hpp"
 #include "model/foot_geometry.hpp"
@@ -36,15 +36,15 @@ constexpr double kAfterFall_s = 0.5;  // the run goes on this long after a fall,
 // One row of the balance run's CSV.
 struct BalanceCsvRecord {
   double time_s = 0.0;
-  double phase = 0.0;   // control::Phase's value
-  double faults = 0.0;  // the command's FaultBit mask
-  model::Vec3 com = model::Vec3::Zero();      // true, world, m
-  model::Vec3 com_est = model::Vec3::Zero();  // the estimator's
-  model::Vec3 com_ref = model::Vec3::Zero();  // the controller's reference
+  double phase = 0.0;                             // control::Phase's value
+  double faults = 0.0;                            // the command's FaultBit mask
+  model::Vec3 com = model::Vec3::Zero();          // true, world, m
+  model::Vec3 com_est = model::Vec3::Zero();      // the estimator's
+  model::Vec3 com_ref = model::Vec3::Zero();      // the controller's reference
   Eigen::Vector2d icp = Eigen::Vector2d::Zero();  // true
   Eigen::Vector2d icp_est = Eigen::Vector2d::Zero();
   Eigen::Vector2d cop_est = Eigen::Vector2d::Zero();
-  Eigen::Vector2d cop_qp = Eigen::Vector2d::Zero();  // the QP's global CoP
+  Eigen::Vector2d cop_qp = Eigen::Vector2d::Zero();   // the QP's global CoP
   double l_fn_est_N = 0.0, r_fn_est_N = 0.0;          // estimated normal forces
   double l_fz_N = 0.0, r_fz_N = 0.0;                  // true contact forces
   double r_clearance_m = 0.0;                         // the right foot's lowest corner

@@ -134,8 +134,8 @@ std::string format_balance_summary(const BalanceSummary& summary);
 [[nodiscard]] int balance_command(const BalanceOptions& options, std::ostream& out,
                                   std::ostream& err);
 
-// Runs hil/plots/plot_balance.py on a CSV: true when the PNG was written; false with a warning on err
-// when python3 or matplotlib is not available; throws std::runtime_error when the script fails
+// Runs hil/plots/plot_balance.py on a CSV: true when the PNG was written; false with a warning on
+// err when python3 or matplotlib is not available; throws std::runtime_error when the script fails
 // otherwise.
 [[nodiscard]] bool plot_balance(const std::string& csv_path, const std::string& png_path,
                                 std::ostream& err);

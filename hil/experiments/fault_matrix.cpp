@@ -11,9 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "hil/runtime/json_report.hpp"
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
+#include "hil/runtime/json_report.hpp"
 
 namespace icub::hil {
 namespace {

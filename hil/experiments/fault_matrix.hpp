@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "hil/experiments/push_experiment.hpp"
 #include "hil/sil/fault_injector.hpp"
 #include "hil/sil/fault_scenario.hpp"
-#include "hil/experiments/push_experiment.hpp"
 
 namespace icub::hil {
 
@@ -43,8 +43,9 @@ std::string format_fault_matrix(const std::vector<FaultMatrixRow>& rows);
 std::string fault_matrix_json(const std::vector<FaultMatrixRow>& rows);
 
 struct FaultsOptions {
-  std::vector<std::string> scenario_paths;  // empty: every file of the shipped hil/experiments/faults/
-  std::string experiment_path;              // empty: the built-in paper experiment
+  std::vector<std::string>
+      scenario_paths;           // empty: every file of the shipped hil/experiments/faults/
+  std::string experiment_path;  // empty: the built-in paper experiment
   std::string json_path;
   bool progress = true;
   bool list = false;  // read the scenarios and print "<name> <fault> <file>" per line, run nothing

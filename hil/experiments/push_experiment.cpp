@@ -198,7 +198,8 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
 
 PushExperiment load_push_experiment(const std::string& path) {
   return parse_push_experiment(
-      yaml::read_text_file(path, "experiment file (YAML, hil/experiments/push_experiment.hpp)"), path);
+      yaml::read_text_file(path, "experiment file (YAML, hil/experiments/push_experiment.hpp)"),
+      path);
 }
 
 control::ControllerConfig experiment_controller_config(const PushExperiment& e) {

@@ -1,11 +1,12 @@
-// `icub-sil push-recovery [EXPERIMENT.yaml]`: the paper's push experiment (hil/experiments/push_experiment.hpp)
-// in lockstep over CAN (SIL mode 1) or directly around the simulator; the README's main job. Prints
-// one progress line per simulated second on stderr and a summary on stdout (trigger time, step
-// length, touchdown time, recovered yes/no), writes the log (CSV) and the paper's figures (PNG,
-// hil/plots/plot_push_recovery.py): the ICP's y with the support hull and the push, trigger and
-// touchdown instants; the capture point at touchdown predicted tick by tick against the actual;
-// the CoM and the swing foot. Exit status 0 when the robot recovered, 1 when not, 2 on bad
-// options, bad files or I/O errors (the message names the option or file and field).
+// `icub-sil push-recovery [EXPERIMENT.yaml]`: the paper's push experiment
+// (hil/experiments/push_experiment.hpp) in lockstep over CAN (SIL mode 1) or directly around the
+// simulator; the README's main job. Prints one progress line per simulated second on stderr and a
+// summary on stdout (trigger time, step length, touchdown time, recovered yes/no), writes the log
+// (CSV) and the paper's figures (PNG, hil/plots/plot_push_recovery.py): the ICP's y with the
+// support hull and the push, trigger and touchdown instants; the capture point at touchdown
+// predicted tick by tick against the actual; the CoM and the swing foot. Exit status 0 when the
+// robot recovered, 1 when not, 2 on bad options, bad files or I/O errors (the message names the
+// option or file and field).
 //
 // CSV columns (world frame, SI; "est" from the controller, the rest from the simulator's truth):
 //   time_s, phase (control::Phase: 0 startup, 1 two_feet_balance, 2 shift_com_to_left,

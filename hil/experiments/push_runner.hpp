@@ -1,4 +1,5 @@
-// The engine of the push experiments (hil/experiments/push_experiment.hpp): the set-up (two feet -> one foot
+// The engine of the push experiments (hil/experiments/push_experiment.hpp): the set-up (two feet ->
+// one foot
 // -> the wait before the push) and the push with its judgement, split so that a sweep runs the
 // set-up once and copies the runner (a snapshot of the simulator, the sensors' noise state and
 // the controller) for every trial. Configure time allocates; the ticks do not.
@@ -13,19 +14,19 @@
 #include <iosfwd>
 #include <memory>
 
-#include "hil/sil/can_loop.hpp"
 #include "hil/experiments/csv_row.hpp"
-#include "hil/sil/inprocess_loop.hpp"
 #include "hil/experiments/push_experiment.hpp"
+#include "hil/sil/can_loop.hpp"
+#include "hil/sil/inprocess_loop.hpp"
 #include "hil/sil/sim_truth.hpp"
 
 namespace icub::hil {
 
 // The judgement from the simulator's truth, shared by the runners here and the two-process plant
-// (hil/sil/plant_process.cpp); noexcept, no heap. At the touchdown's tick: where the foot landed, the
-// ICP's margin, the step; every tick: the first fall; after the touchdown (a step) or the push's
-// end (none), e.settle_s later: at rest (CoM under 1 cm/s), CoM inside the support, no fall, no
-// safe stop.
+// (hil/sil/plant_process.cpp); noexcept, no heap. At the touchdown's tick: where the foot landed,
+// the ICP's margin, the step; every tick: the first fall; after the touchdown (a step) or the
+// push's end (none), e.settle_s later: at rest (CoM under 1 cm/s), CoM inside the support, no fall,
+// no safe stop.
 void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept;
 void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
                  PushResult& r) noexcept;
@@ -37,8 +38,8 @@ struct PushLoopOptions {
   std::size_t candump_capacity = 0;
   bool fault_ports = false;
   std::uint64_t fault_seed = 1;
-  // The crane start-up (hil/runtime/controller_node.hpp) instead of starting on the ground, with the
-  // experiment's gain ramp, or this one when the experiment has none; the experiment's times
+  // The crane start-up (hil/runtime/controller_node.hpp) instead of starting on the ground, with
+  // the experiment's gain ramp, or this one when the experiment has none; the experiment's times
   // (one_foot_at_s, max_duration_s) then count from the ramp's end.
   bool crane_startup = false;
   double crane_gain_ramp_s = 2.0;
@@ -54,10 +55,10 @@ void push_bounds(const control::ControllerConfig& config, const Truth& truth, do
 // One row of the push experiment's CSV (NaN where a value does not apply in the phase).
 struct PushCsvRecord {
   double time_s = 0.0;
-  double phase = 0.0;   // control::Phase's value
-  double faults = 0.0;  // the command's FaultBit mask
-  model::Vec3 com = model::Vec3::Zero();      // true CoM, world, m
-  model::Vec3 com_ref = model::Vec3::Zero();  // the controller's CoM reference
+  double phase = 0.0;                                 // control::Phase's value
+  double faults = 0.0;                                // the command's FaultBit mask
+  model::Vec3 com = model::Vec3::Zero();              // true CoM, world, m
+  model::Vec3 com_ref = model::Vec3::Zero();          // the controller's CoM reference
   Eigen::Vector2d icp = Eigen::Vector2d::Zero();      // true ICP, world xy
   Eigen::Vector2d icp_est = Eigen::Vector2d::Zero();  // the estimator's
   Eigen::Vector2d cop_est = Eigen::Vector2d::Zero();

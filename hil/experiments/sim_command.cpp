@@ -28,15 +28,15 @@ static_assert(sim::kNumContacts == 8);
 // One row of the simulator's CSV: the truth, the energies and the sensor readings.
 struct SimCsvRecord {
   double time_s = 0.0;
-  model::Vec3 base_p = model::Vec3::Zero();                // world, m
-  Eigen::Vector4d base_q = Eigen::Vector4d(0, 0, 0, 1);    // x, y, z, w
+  model::Vec3 base_p = model::Vec3::Zero();              // world, m
+  Eigen::Vector4d base_q = Eigen::Vector4d(0, 0, 0, 1);  // x, y, z, w
   double base_tilt_deg = 0.0;
   model::Vec3 com = model::Vec3::Zero();
   model::JointVector q = model::JointVector::Zero();
   model::JointVector tau_cmd = model::JointVector::Zero();
   model::JointVector tau_act = model::JointVector::Zero();
-  std::array<model::Vec3, 2> contact_f{};                  // per foot, world, N
-  std::array<double, sim::kNumContacts> fn{}, slip{};      // per corner: normal force, slipping
+  std::array<model::Vec3, 2> contact_f{};              // per foot, world, N
+  std::array<double, sim::kNumContacts> fn{}, slip{};  // per corner: normal force, slipping
   double max_penetration_m = 0.0;
   model::Vec3 push_f = model::Vec3::Zero();
   double kinetic_J = 0.0, gravity_J = 0.0, pd_spring_J = 0.0, contact_spring_J = 0.0,
@@ -44,7 +44,7 @@ struct SimCsvRecord {
   double fallen = 0.0;
   model::JointVector enc = model::JointVector::Zero(), vel = model::JointVector::Zero(),
                      trq = model::JointVector::Zero();
-  std::array<model::Vec3, 2> ft_f{}, ft_t{};               // per foot, sensor frame
+  std::array<model::Vec3, 2> ft_f{}, ft_t{};  // per foot, sensor frame
   Eigen::Vector4d imu_q = Eigen::Vector4d(0, 0, 0, 1);
   model::Vec3 imu_w = model::Vec3::Zero(), imu_a = model::Vec3::Zero();
 };

@@ -8,9 +8,9 @@
 #include <ostream>
 
 #include "firmware_if/protocol.hpp"
+#include "hil/experiments/push_runner.hpp"
 #include "hil/runtime/json_report.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
-#include "hil/experiments/push_runner.hpp"
 
 namespace icub::hil {
 namespace {

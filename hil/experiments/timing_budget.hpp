@@ -1,7 +1,7 @@
 // The timing budget of one host period in SIL mode 1 (hil/sil/can_loop.hpp): the paper's push
-// experiment (or any experiment file, hil/experiments/push_experiment.hpp) runs over the virtual CAN buses
-// with a CLOCK_MONOTONIC phase clock on the ControllerNode (read, update, write) and a tick
-// observer on the Controller (control/tick_phases.hpp: estimation, stepping, dynamics, QP,
+// experiment (or any experiment file, hil/experiments/push_experiment.hpp) runs over the virtual
+// CAN buses with a CLOCK_MONOTONIC phase clock on the ControllerNode (read, update, write) and a
+// tick observer on the Controller (control/tick_phases.hpp: estimation, stepping, dynamics, QP,
 // torques, safety), and every control tick is recorded into arrays allocated before the run.
 //
 // The sensor-to-setpoint latency of a tick combines the modelled wire and the measured compute:
@@ -33,8 +33,8 @@
 
 #include "control/command.hpp"
 #include "control/tick_phases.hpp"
-#include "hil/sil/can_loop.hpp"
 #include "hil/experiments/push_experiment.hpp"
+#include "hil/sil/can_loop.hpp"
 
 namespace icub::hil {
 

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "hil/experiments/push_experiment.hpp"
-#include "hil/runtime/realtime.hpp"
 #include "hil/experiments/timing_budget.hpp"
+#include "hil/runtime/realtime.hpp"
 
 namespace icub::hil {
 namespace {

@@ -9,9 +9,10 @@
 namespace icub::hil {
 
 inline void add_timing_options(CLI::App& app, TimingOptions& o) {
-  app.add_option("experiment", o.experiment_path,
-                 "Experiment file (hil/experiments/push_experiment.hpp; default: the built-in paper "
-                 "experiment); its rate must be 1000 Hz (over CAN)");
+  app.add_option(
+      "experiment", o.experiment_path,
+      "Experiment file (hil/experiments/push_experiment.hpp; default: the built-in paper "
+      "experiment); its rate must be 1000 Hz (over CAN)");
   // Not checked here: timing_command refuses N < 1 with exit status 2.
   app.add_option("--repeat", o.repeat, "Runs of the experiment (default 1)");
   app.add_option("--json", o.json_path, "Write the report as JSON to this file");

@@ -1,6 +1,6 @@
-// Pre-flight checks of the control PC before `icub-controller run` (docs/DEPLOYMENT.md): per bus of a
-// topology, its SocketCAN interface exists, is CAN, is up with a carrier, has a transmit queue long
-// enough for a 1 kHz cycle and runs at the topology's bitrate; and, for the host, a PREEMPT_RT
+// Pre-flight checks of the control PC before `icub-controller run` (docs/DEPLOYMENT.md): per bus of
+// a topology, its SocketCAN interface exists, is CAN, is up with a carrier, has a transmit queue
+// long enough for a 1 kHz cycle and runs at the topology's bitrate; and, for the host, a PREEMPT_RT
 // kernel, the controller core isolated, its frequency governor and SMT. Every read of the system
 // goes below PreflightOptions::root ("/" on the robot; a fake sysfs tree in tests); the bitrate
 // comes from rtnetlink (firmware_if/can_netlink.hpp) through an injectable query. Board presence

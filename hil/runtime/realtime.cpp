@@ -203,8 +203,8 @@ void set_affinity(const RealtimeConfig& config, RealtimeStep& step) {
   CPU_ZERO(&allowed);
   ::sched_getaffinity(0, sizeof allowed, &allowed);
   const long online = ::sysconf(_SC_NPROCESSORS_ONLN);
-  const std::string todo = std::to_string(online) +
-                           " CPUs online and the thread may now run on " + cpu_list(allowed) +
+  const std::string todo = std::to_string(online) + " CPUs online and the thread may now run on " +
+                           cpu_list(allowed) +
                            "; choose one of those, ideally isolated from other work (isolcpus=, "
                            "a cpuset)";
   constexpr int kMaxCpu = 1 << 16;

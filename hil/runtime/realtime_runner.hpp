@@ -1,10 +1,12 @@
-// The real-time runner: a ControllerNode (hil/runtime/controller_node.hpp) on real transports (SocketCAN
-// on the robot or vcan, the cross-process virtual bus in paced SIL), in ros2_control's lifecycle:
+// The real-time runner: a ControllerNode (hil/runtime/controller_node.hpp) on real transports
+// (SocketCAN on the robot or vcan, the cross-process virtual bus in paced SIL), in ros2_control's
+// lifecycle:
 //
 //   configure  RealtimeRunner(config, interface names); wrap(transport) for each bus; build the
 //              node on the wrapped transports                            (allocates, may throw)
 //   activate   run(): the logger thread starts, then mlockall, stack prefault, SCHED_FIFO and
-//              affinity for this thread (hil/runtime/realtime.hpp; warnings, or an error when required)
+//              affinity for this thread (hil/runtime/realtime.hpp; warnings, or an error when
+//              required)
 //   each period, on an absolute CLOCK_MONOTONIC grid (hil/runtime/periodic_schedule.hpp):
 //              node.cycle(now): start-up step, or read -> update -> write, or a stop step; a
 //              state record and every frame sent or received into the telemetry rings
@@ -48,7 +50,7 @@ class RunnerHook {
 
 struct RunnerConfig {
   std::int64_t period_ns = 1'000'000;  // the controller's period (its logical time step)
-  std::int64_t start_ns = 0;  // the first release, CLOCK_MONOTONIC (0: 10 ms after run())
+  std::int64_t start_ns = 0;           // the first release, CLOCK_MONOTONIC (0: 10 ms after run())
   // Wall-clock time per controller time, >= 1: the schedule's period is period_ns * time_scale
   // while the controller's clock still advances by period_ns per cycle (an emulated host slower
   // than real time). Only over buses without real boards (vcan, shared memory): the run command

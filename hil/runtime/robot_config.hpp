@@ -10,10 +10,10 @@
 //   runner:       RunnerConfig (hil/runtime/realtime_runner.hpp): realtime (priority, cpu,
 //                 memory), overrun (policy, limits), duration, support, the log files
 //
-// hil/runtime/robot.yaml holds the defaults (default_robot_config()); `icub-controller print-config`
-// writes the effective configuration. docs/DEPLOYMENT.md describes every section. Keys a file
-// leaves out keep the defaults. Configure time only: allocates, throws std::runtime_error naming
-// the file, the line and the field.
+// hil/runtime/robot.yaml holds the defaults (default_robot_config()); `icub-controller
+// print-config` writes the effective configuration. docs/DEPLOYMENT.md describes every section.
+// Keys a file leaves out keep the defaults. Configure time only: allocates, throws
+// std::runtime_error naming the file, the line and the field.
 #pragma once
 
 #include <string>

@@ -55,7 +55,7 @@ class SupervisorSegment {
   // period (wall time). The controller waits (up to wait_s) for it.
   void publish_grid(std::int64_t start_ns, double t0_s, std::int64_t period_ns) noexcept;
   [[nodiscard]] bool wait_grid(double wait_s, std::int64_t& start_ns, double& t0_s,
-                 std::int64_t& period_ns) const noexcept;
+                               std::int64_t& period_ns) const noexcept;
 
   // The supervisor's clock at the start of its current period.
   void publish_time(double t_s) noexcept;

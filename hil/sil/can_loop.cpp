@@ -35,8 +35,8 @@ CanLoop::CanLoop(const CanLoopConfig& config, const model::Model& plant)
     ports_.push_back(std::make_unique<firmware_if::VirtualBusPort>(*buses_.back(), "host"));
     firmware_if::CanTransport* host = ports_.back().get();
     if (config.fault_ports) {
-      faults_.push_back(std::make_unique<hil::FaultInjectingTransport>(
-          *host, config.fault_seed + buses_.size()));
+      faults_.push_back(
+          std::make_unique<hil::FaultInjectingTransport>(*host, config.fault_seed + buses_.size()));
       host = faults_.back().get();
     }
     host_ports.push_back(host);

@@ -32,10 +32,10 @@
 #include <vector>
 
 #include "firmware_if/candump_log.hpp"
-#include "hil/sil/fault_transport.hpp"
 #include "firmware_if/topology.hpp"
 #include "firmware_if/virtual_bus.hpp"
 #include "hil/runtime/controller_node.hpp"
+#include "hil/sil/fault_transport.hpp"
 #include "hil/sil/inprocess_loop.hpp"
 #include "hil/sil/plant_node.hpp"
 #include "hil/sil/virtual_boards.hpp"

@@ -26,7 +26,9 @@ constexpr int kLockstepTimeoutMs = 30000;
 class ControllerLink {
  public:
   ControllerLink(const PushExperiment& e, double t0_s)
-      : one_foot_at_s_(e.one_foot_at_s), t0_s_(t0_s), half_period_s_(0.5 * e.scenario.sim.period_s) {}
+      : one_foot_at_s_(e.one_foot_at_s),
+        t0_s_(t0_s),
+        half_period_s_(0.5 * e.scenario.sim.period_s) {}
 
   void before_cycle(ControllerNode& node, double now_s, PlantVerdict verdict) noexcept {
     if (!one_foot_requested_ && now_s + t0_s_ + half_period_s_ >= one_foot_at_s_) {

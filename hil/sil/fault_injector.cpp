@@ -49,7 +49,7 @@ void FaultInjector::attach(CanLoop& loop) {
   }
   if (s_.kind == FaultKind::kBabblingNode) {
     babbler_ = std::make_unique<hil::BabblingNode>(loop.spare_port(bus_), s_.parameters.id,
-                                                           s_.parameters.frames_per_cycle);
+                                                   s_.parameters.frames_per_cycle);
   }
   loop.set_period_hook(this);
 }
@@ -250,8 +250,7 @@ std::uint64_t FaultInjector::frames_hit(CanLoop& loop) const noexcept {
   std::uint64_t n = 0;
   for (int b = 0; b < loop.num_buses(); ++b) {
     if (const hil::FaultInjectingTransport* port = loop.faults(b)) {
-      for (const hil::FaultCounters* c :
-           {&port->receive_counters(), &port->send_counters()}) {
+      for (const hil::FaultCounters* c : {&port->receive_counters(), &port->send_counters()}) {
         n += c->dropped + c->delayed + c->duplicated + c->corrupted + c->wrong_dlc;
       }
     }

@@ -20,9 +20,9 @@
 #include <cstdint>
 #include <memory>
 
-#include "hil/sil/fault_transport.hpp"
 #include "hil/sil/can_loop.hpp"
 #include "hil/sil/fault_scenario.hpp"
+#include "hil/sil/fault_transport.hpp"
 
 namespace icub::hil {
 

@@ -1,7 +1,7 @@
 // Fault scenarios (docs/FAULTS.md): one YAML file per fault of the fault matrix
-// (hil/experiments/faults/*.yaml): what goes wrong, where, when, with which parameters, and what the
-// controller is expected to do. The fault-matrix test and command apply them to the lockstep SIL
-// (the simulator's virtual boards, the fault-injecting transports, the robot interface, the
+// (hil/experiments/faults/*.yaml): what goes wrong, where, when, with which parameters, and what
+// the controller is expected to do. The fault-matrix test and command apply them to the lockstep
+// SIL (the simulator's virtual boards, the fault-injecting transports, the robot interface, the
 // controller). Configure time: parsing and validation allocate and throw std::runtime_error with
 // "<file>:<line>:<col>: <field>: found <what>, expected <what>" (firmware_if/yaml_reader.hpp).
 //

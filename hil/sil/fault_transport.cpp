@@ -2,8 +2,8 @@
 
 namespace icub::hil {
 
-FaultInjectingTransport::FaultInjectingTransport(firmware_if::CanTransport& inner, std::uint64_t seed,
-                                                 int delay_capacity)
+FaultInjectingTransport::FaultInjectingTransport(firmware_if::CanTransport& inner,
+                                                 std::uint64_t seed, int delay_capacity)
     : inner_(&inner),
       rng_(seed),
       held_(static_cast<std::size_t>(delay_capacity < 1 ? 1 : delay_capacity)) {}
@@ -13,8 +13,8 @@ bool FaultInjectingTransport::chance(double p) noexcept {
   return std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < p;
 }
 
-bool FaultInjectingTransport::apply(const FrameFaults& f, FaultCounters& c, firmware_if::CanFrame& frame,
-                                    bool& duplicate) noexcept {
+bool FaultInjectingTransport::apply(const FrameFaults& f, FaultCounters& c,
+                                    firmware_if::CanFrame& frame, bool& duplicate) noexcept {
   duplicate = false;
   if ((frame.id & f.id_mask) != f.id_match) return true;
   // Cycle c of every period: c = the number of receive() calls before this one.

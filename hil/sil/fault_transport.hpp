@@ -49,7 +49,8 @@ struct FaultCounters {
 class FaultInjectingTransport final : public firmware_if::CanTransport {
  public:
   // inner must outlive this. delay_capacity: frames held for delay_cycles (allocated here).
-  FaultInjectingTransport(firmware_if::CanTransport& inner, std::uint64_t seed = 1, int delay_capacity = 4096);
+  FaultInjectingTransport(firmware_if::CanTransport& inner, std::uint64_t seed = 1,
+                          int delay_capacity = 4096);
 
   // Runtime changes (a scenario switching a fault on at t): noexcept, no heap.
   void set_receive_faults(const FrameFaults& f) noexcept { rx_ = f; }
@@ -89,7 +90,8 @@ class FaultInjectingTransport final : public firmware_if::CanTransport {
 // (0x000 wins every arbitration), as a babbling, broken board would.
 class BabblingNode {
  public:
-  BabblingNode(firmware_if::CanTransport& port, std::uint16_t id = 0x000, int frames_per_cycle = 16) noexcept
+  BabblingNode(firmware_if::CanTransport& port, std::uint16_t id = 0x000,
+               int frames_per_cycle = 16) noexcept
       : port_(&port), frames_per_cycle_(frames_per_cycle) {
     frame_.id = id;
     frame_.dlc = 8;

@@ -32,11 +32,11 @@
 
 #include "firmware_if/topology.hpp"
 #include "firmware_if/transport.hpp"
+#include "hil/sil/virtual_boards.hpp"
 #include "sim/posture_hold.hpp"
 #include "sim/sensors.hpp"
 #include "sim/sim_config.hpp"
 #include "sim/simulator.hpp"
-#include "hil/sil/virtual_boards.hpp"
 
 namespace icub::hil {
 

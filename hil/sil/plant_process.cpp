@@ -11,17 +11,17 @@
 #include "firmware_if/shared_bus.hpp"
 #include "firmware_if/socketcan.hpp"
 #include "firmware_if/virtual_bus.hpp"
+#include "hil/experiments/push_runner.hpp"
 #include "hil/runtime/csv_columns.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
-#include "hil/sil/plant_node.hpp"
-#include "hil/experiments/push_runner.hpp"
 #include "hil/runtime/realtime.hpp"
-#include "hil/sil/sil_modes.hpp"
-#include "hil/sil/sil_setup.hpp"
-#include "hil/sil/process_link.hpp"
-#include "hil/sil/sim_truth.hpp"
 #include "hil/runtime/stop_signal.hpp"
 #include "hil/runtime/telemetry_logger.hpp"
+#include "hil/sil/plant_node.hpp"
+#include "hil/sil/process_link.hpp"
+#include "hil/sil/sil_modes.hpp"
+#include "hil/sil/sil_setup.hpp"
+#include "hil/sil/sim_truth.hpp"
 #include "sim/fall_detector.hpp"
 #include "sim/model_mismatch.hpp"
 
@@ -35,7 +35,8 @@ constexpr double kTouchdownWeightFraction = 0.1;
 constexpr int kLockstepTimeoutMs = 30000;
 
 // The experiment on the plant's side: the push, and the judgement from the simulator's truth
-// and the controller's published status (hil/sil/sil_modes.hpp). noexcept, no heap after construction.
+// and the controller's published status (hil/sil/sil_modes.hpp). noexcept, no heap after
+// construction.
 class PlantJudge {
  public:
   PlantJudge(const PushExperiment& e, PlantNode& plant)

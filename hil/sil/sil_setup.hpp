@@ -1,5 +1,5 @@
-// What the SIL processes (hil/sil/sil_modes.hpp) share: the experiment and topology they run, the names
-// of the shared segments, the host's identifiers. Configure time only.
+// What the SIL processes (hil/sil/sil_modes.hpp) share: the experiment and topology they run, the
+// names of the shared segments, the host's identifiers. Configure time only.
 #pragma once
 
 #include <cstdint>

@@ -1,5 +1,6 @@
-// firmware_if/bus_load.hpp against hand arithmetic on the default topology (firmware_if/PROTOCOL.md:
-// 135 bits for 8 data bytes, 125 for 7, 115 for 6), the limit, and the detection bounds.
+// firmware_if/bus_load.hpp against hand arithmetic on the default topology
+// (firmware_if/PROTOCOL.md: 135 bits for 8 data bytes, 125 for 7, 115 for 6), the limit, and the
+// detection bounds.
 #include "firmware_if/bus_load.hpp"
 
 #include <string>

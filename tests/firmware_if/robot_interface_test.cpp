@@ -603,8 +603,9 @@ TEST(RobotInterface, APositionStartUpNeedsProtocol11AndAValidMode) {
     CanRig bad({}, velocity);
     FAIL() << "a velocity-mode start-up was accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("startup.interface.joint_mode: expected torque or position"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("startup.interface.joint_mode: expected torque or position"),
+        std::string::npos)
         << e.what();
   }
 }

@@ -1,9 +1,9 @@
 // Identities the rigid-body algorithms must satisfy among themselves and against finite
 // differences of forward kinematics (which share no code with the dynamics).
-#include <gtest/gtest.h>
+#include <functional>
 
 #include <Eigen/Eigenvalues>
-#include <functional>
+#include <gtest/gtest.h>
 
 #include "model/aba.hpp"
 #include "model/centroidal.hpp"
@@ -166,7 +166,8 @@ TEST(DynamicsConsistency, JdotVMatchesFiniteDifferencesOfTheJacobian) {
         frame_jacobian(m, dd, frame, J);
         return (J * v).eval();
       });
-      EXPECT_LT((jdot_v - fd).norm(), 1e-6 * (1.0 + fd.norm())) << kFrameNames[k] << " sample " << i;
+      EXPECT_LT((jdot_v - fd).norm(), 1e-6 * (1.0 + fd.norm()))
+          << kFrameNames[k] << " sample " << i;
     }
   }
 }

@@ -1,6 +1,4 @@
 // Facts of the full reference URDF that the reduced model must keep (ICUB_REFERENCE_DIR).
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "model/centroidal.hpp"
 #include "model/generated/icub_model_data.hpp"
 #include "model/kinematics.hpp"
@@ -18,12 +18,12 @@ namespace icub::model {
 namespace {
 
 TEST(ModelFacts, JointOrderIsTheBalancingControllersOrder) {
-  const char* expected[] = {"torso_pitch", "torso_roll", "torso_yaw", "l_shoulder_pitch",
-                            "l_shoulder_roll", "l_shoulder_yaw", "l_elbow", "r_shoulder_pitch",
-                            "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "l_hip_pitch",
-                            "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll",
-                            "r_hip_pitch", "r_hip_roll", "r_hip_yaw", "r_knee", "r_ankle_pitch",
-                            "r_ankle_roll"};
+  const char* expected[] = {"torso_pitch",     "torso_roll",     "torso_yaw",   "l_shoulder_pitch",
+                            "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",     "r_shoulder_pitch",
+                            "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",     "l_hip_pitch",
+                            "l_hip_roll",      "l_hip_yaw",      "l_knee",      "l_ankle_pitch",
+                            "l_ankle_roll",    "r_hip_pitch",    "r_hip_roll",  "r_hip_yaw",
+                            "r_knee",          "r_ankle_pitch",  "r_ankle_roll"};
   ASSERT_EQ(kNumJoints, 23);
   ASSERT_EQ(kNq, 30);
   ASSERT_EQ(kNv, 29);

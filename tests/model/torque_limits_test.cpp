@@ -1,10 +1,11 @@
 // The shared torque-limit table: min(URDF effort, configured), one value per joint.
-#include <gtest/gtest.h>
+#include "model/torque_limits.hpp"
 
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "model/model.hpp"
-#include "model/torque_limits.hpp"
 
 namespace icub::model {
 namespace {
@@ -24,7 +25,8 @@ TEST(TorqueLimits, LegsKeepTheUrdfLimitsAndTheUpperBodyIsConfigured) {
   }
   for (int j = 0; j < kNumJoints; ++j) {
     EXPECT_GT(m.torque_limit_Nm[j], 0.0) << kJointNames[j];
-    EXPECT_LE(m.torque_limit_Nm[j], 55.5) << kJointNames[j] << ": a placeholder limit leaked through";
+    EXPECT_LE(m.torque_limit_Nm[j], 55.5)
+        << kJointNames[j] << ": a placeholder limit leaked through";
   }
 }
 

@@ -45,7 +45,6 @@ constexpr double kV0 = 1.0;            // m/s
 constexpr double kL0 = 1.0;            // m
 constexpr double kIdentityTol = 1e-9;  // normalised units
 
-
 // Home posture floating at 1 m, turned by a fixed rotation, with a seeded random velocity
 // (components uniform in [-scale, scale]).
 void floating_start(ConfigVector& q, VelocityVector& v, std::uint64_t seed, double scale) {

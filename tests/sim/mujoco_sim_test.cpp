@@ -83,7 +83,6 @@ ConfigVector from_mujoco(const testing::MujocoLayout& layout, const mjData* d) {
   return q;
 }
 
-
 // Per state: the simulator's vdot (one physics step from reset(q, v) with the torque command)
 // against MuJoCo's qacc from mj_forward, on random states within the joint limits (so stops would
 // be inactive even if they were on) and random torques within the torque limits. Errors are

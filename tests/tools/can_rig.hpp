@@ -16,9 +16,9 @@
 #include "firmware_if/robot_interface.hpp"
 #include "firmware_if/topology.hpp"
 #include "firmware_if/virtual_bus.hpp"
+#include "hil/sil/virtual_boards.hpp"
 #include "model/model.hpp"
 #include "sim/sensors.hpp"
-#include "hil/sil/virtual_boards.hpp"
 
 namespace icub::testing {
 

@@ -36,9 +36,9 @@ model::ConfigVector integrate(const model::ConfigVector& q, const model::Velocit
   const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
   const Eigen::Vector3d w = v.segment<3>(3) * dt;  // world angular velocity: left multiply
   const double angle = w.norm();
-  const Eigen::Quaterniond dq =
-      angle > 0.0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle))
-                  : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond dq = angle > 0.0
+                                    ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle))
+                                    : Eigen::Quaterniond::Identity();
   const Eigen::Quaterniond next = (dq * quat).normalized();
   out[3] = next.x();
   out[4] = next.y();

@@ -17,7 +17,9 @@ class RandomState {
   model::ConfigVector configuration();
   // Components uniform in [-scale, scale].
   model::VelocityVector velocity(double scale = 1.0);
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng_);
+  }
   std::mt19937_64& engine() { return rng_; }
 
  private:
@@ -26,6 +28,7 @@ class RandomState {
 
 // q + dt * v on the configuration manifold (mixed v: world linear velocity of the root
 // origin, world angular velocity), exact for constant v over dt.
-model::ConfigVector integrate(const model::ConfigVector& q, const model::VelocityVector& v, double dt);
+model::ConfigVector integrate(const model::ConfigVector& q, const model::VelocityVector& v,
+                              double dt);
 
 }  // namespace icub::testing

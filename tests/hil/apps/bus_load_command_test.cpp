@@ -1,4 +1,5 @@
-// `icub-controller bus-load` (hil/apps/bus_load_command.hpp): exit codes, the table, the JSON report.
+// `icub-controller bus-load` (hil/apps/bus_load_command.hpp): exit codes, the table, the JSON
+// report.
 #include "hil/apps/bus_load_command.hpp"
 
 #include <fstream>

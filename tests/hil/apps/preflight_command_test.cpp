@@ -1,5 +1,6 @@
-// `icub-controller preflight` and `icub-controller interfaces` (hil/apps/preflight_command.hpp) on a fake sysfs tree:
-// the table, the exit codes (0 ready, 1 an error, 2 a bad topology file), the interface lines.
+// `icub-controller preflight` and `icub-controller interfaces` (hil/apps/preflight_command.hpp) on
+// a fake sysfs tree: the table, the exit codes (0 ready, 1 an error, 2 a bad topology file), the
+// interface lines.
 #include "hil/apps/preflight_command.hpp"
 
 #include <fstream>
@@ -105,7 +106,8 @@ TEST(PreflightCommand, ABadTopologyExitsTwoNamingTheFile) {
   o.topology_path = path;
   const CommandRun r = preflight(o);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("icub-controller preflight: error: " + path + ":5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("icub-controller preflight: error: " + path + ":5"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("bitrate_bps"), std::string::npos) << r.err;
 
   std::ostringstream out, err;

@@ -77,7 +77,8 @@ TEST(RobotCommand, AConfigurationFileIsValidatedBeforeAnythingIsOpened) {
   o.config_path = bad_field;
   EXPECT_EQ(run(o, out, err), 2);
   EXPECT_NE(err.find(bad_field), std::string::npos) << err;
-  EXPECT_NE(err.find(bad_field + ":2: controller.gain_ramp_s: expected a finite number in [0, 600], got '-1'"),
+  EXPECT_NE(err.find(bad_field +
+                     ":2: controller.gain_ramp_s: expected a finite number in [0, 600], got '-1'"),
             std::string::npos)
       << err;
   o.config_path = bad_rate;
@@ -99,7 +100,8 @@ TEST(RobotCommand, AConfigurationFileIsValidatedBeforeAnythingIsOpened) {
   EXPECT_NE(err.find("bus torso is on can0"), std::string::npos) << err;
   o.time_scale = 0.5;
   EXPECT_EQ(run(o, out, err), 2);
-  EXPECT_NE(err.find("runner.time_scale (--time-scale): expected 1 to 1000, got 0.5"), std::string::npos)
+  EXPECT_NE(err.find("runner.time_scale (--time-scale): expected 1 to 1000, got 0.5"),
+            std::string::npos)
       << err;
 }
 

@@ -165,8 +165,8 @@ class CanUpDryRun : public ::testing::Test {
     fs::permissions(sil_, fs::perms::owner_all);
   }
   Shell run(const std::string& args) {
-    return sh("ICUB_CONTROLLER='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() + "/sys' bash '" +
-              (kToolchain / "can-up.sh").string() + "' --dry-run " + args);
+    return sh("ICUB_CONTROLLER='" + sil_.string() + "' ICUB_SYSFS='" + sysfs_.root() +
+              "/sys' bash '" + (kToolchain / "can-up.sh").string() + "' --dry-run " + args);
   }
   icub::hil::testing::FakeSysfs sysfs_;
   fs::path sil_;

@@ -1,6 +1,6 @@
-// `icub-sil balance` through its library functions (hil/experiments/balance_command.hpp): a one-foot hold
-// with a push of half the balancing bound, the CSV's columns and rows, determinism, the exit
-// status of a fall, option and file errors naming the culprit, and the plot.
+// `icub-sil balance` through its library functions (hil/experiments/balance_command.hpp): a
+// one-foot hold with a push of half the balancing bound, the CSV's columns and rows, determinism,
+// the exit status of a fall, option and file errors naming the culprit, and the plot.
 #include "hil/experiments/balance_command.hpp"
 
 #include <algorithm>

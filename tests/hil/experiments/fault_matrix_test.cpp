@@ -1,9 +1,9 @@
-// The fault matrix (hil/experiments/fault_matrix.hpp, docs/FAULTS.md): every shipped scenario of hil/experiments/faults/
-// injected into the paper's push experiment over CAN in lockstep. Per fault: detected within its
-// documented bound (where it has one), the documented reaction (ride through, degrade, or a safe
-// stop within the ride-through allowance of the detection), no non-finite or over-limit torque
-// ever commanded, and the push recovered where the scenario requires it (1% random loss among
-// them). The table and the JSON have a row per scenario.
+// The fault matrix (hil/experiments/fault_matrix.hpp, docs/FAULTS.md): every shipped scenario of
+// hil/experiments/faults/ injected into the paper's push experiment over CAN in lockstep. Per
+// fault: detected within its documented bound (where it has one), the documented reaction (ride
+// through, degrade, or a safe stop within the ride-through allowance of the detection), no
+// non-finite or over-limit torque ever commanded, and the push recovered where the scenario
+// requires it (1% random loss among them). The table and the JSON have a row per scenario.
 #include "hil/experiments/fault_matrix.hpp"
 
 #include <cstdio>

@@ -1,10 +1,11 @@
-// The timing budget (hil/experiments/timing_budget.hpp, hil/experiments/timing_command.hpp): what is stable about it.
-// Wall-clock figures are never asserted. (a) The logical latency of the lockstep: with the
-// compute taken as zero, every tick's setpoints end on the wire at read_at + the setpoint frame's
-// wire time (the buses idle at the read), exactly what the bus model gives, inside the period;
-// with the clock, each tick's latency is that plus its host cycle. (b) The command's table and
-// JSON: every series present, the counts equal the ticks run, options and files that are wrong
-// exit 2 naming themselves. The instruction count of a tick is tests/hil/experiments/tick_instructions.cpp.
+// The timing budget (hil/experiments/timing_budget.hpp, hil/experiments/timing_command.hpp): what
+// is stable about it. Wall-clock figures are never asserted. (a) The logical latency of the
+// lockstep: with the compute taken as zero, every tick's setpoints end on the wire at read_at + the
+// setpoint frame's wire time (the buses idle at the read), exactly what the bus model gives, inside
+// the period; with the clock, each tick's latency is that plus its host cycle. (b) The command's
+// table and JSON: every series present, the counts equal the ticks run, options and files that are
+// wrong exit 2 naming themselves. The instruction count of a tick is
+// tests/hil/experiments/tick_instructions.cpp.
 #include "hil/experiments/timing_budget.hpp"
 
 #include <cstdint>
@@ -162,8 +163,8 @@ TEST(TimingCommand, TheTableAndTheJsonCountEveryTickRun) {
   EXPECT_EQ(json.at("read_at_ns"), 700000);
   EXPECT_EQ(json.at("setpoint_buses"), 7);
   EXPECT_EQ(json.at("ticks"), 2 * ticks_per_run);
-  for (const char* key : {"dropped_ticks", "deadline_misses", "missing_setpoints",
-                          "feedback_end_max_ns"}) {
+  for (const char* key :
+       {"dropped_ticks", "deadline_misses", "missing_setpoints", "feedback_end_max_ns"}) {
     EXPECT_TRUE(json.at(key).is_number_integer()) << key;
   }
   const nlohmann::json& series = json.at("series");

@@ -1,5 +1,5 @@
-// The host half's lifecycle (hil/runtime/controller_node.hpp) in SIL mode 1: start-up on the crane into
-// torque mode, the first setpoints in the period start-up ends, and the ways out: a requested
+// The host half's lifecycle (hil/runtime/controller_node.hpp) in SIL mode 1: start-up on the crane
+// into torque mode, the first setpoints in the period start-up ends, and the ways out: a requested
 // stop (SIGTERM's path) and the controller's own safe stop (a stale IMU) both go through the
 // damping, then position hold on every joint board, then idle once the robot is supported. A
 // short SIL run, so it is a unit test (it runs under ASan/UBSan too).

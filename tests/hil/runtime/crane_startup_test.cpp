@@ -15,8 +15,8 @@
 
 #include <gtest/gtest.h>
 
-#include "hil/sil/can_loop.hpp"
 #include "hil/experiments/push_experiment.hpp"
+#include "hil/sil/can_loop.hpp"
 #include "hil/sil/sim_truth.hpp"
 #include "tests/tools/alloc_counter.hpp"
 

@@ -1,12 +1,11 @@
-// A fake sysfs tree in a temporary directory for the pre-flight tests (hil/runtime/preflight.hpp reads
-// <root>/sys/...).
+// A fake sysfs tree in a temporary directory for the pre-flight tests (hil/runtime/preflight.hpp
+// reads <root>/sys/...).
 #pragma once
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
 #include <unistd.h>
 
 #include <gtest/gtest.h>

@@ -26,7 +26,8 @@ TEST(JsonReport, ControlCharactersAndNonFiniteNumbersParseBack) {
   report["nan"] = std::numeric_limits<double>::quiet_NaN();
   report["inf"] = std::numeric_limits<double>::infinity();
   report["minus_inf"] = -std::numeric_limits<double>::infinity();
-  report["rows"] = JsonReport::array({{{"x", 0.1}, {"y", std::numeric_limits<double>::quiet_NaN()}}});
+  report["rows"] =
+      JsonReport::array({{{"x", 0.1}, {"y", std::numeric_limits<double>::quiet_NaN()}}});
   const std::string text = written(report);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');

@@ -1,5 +1,5 @@
-// hil/runtime/periodic_schedule.hpp: the overrun policies on made-up tick end times (exact: the grid,
-// the skipped releases, the counters, the strict faults and their latching), and the real
+// hil/runtime/periodic_schedule.hpp: the overrun policies on made-up tick end times (exact: the
+// grid, the skipped releases, the counters, the strict faults and their latching), and the real
 // schedule loosely (releases on the grid, strictly increasing, never woken early; no wall-clock
 // thresholds).
 #include "hil/runtime/periodic_schedule.hpp"

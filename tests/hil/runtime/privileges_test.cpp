@@ -1,5 +1,5 @@
-// Least privilege (hil/runtime/privileges.hpp) with injected credentials: root refused unless allowed,
-// capabilities or limits for SCHED_FIFO and mlockall, warnings that say how to grant them.
+// Least privilege (hil/runtime/privileges.hpp) with injected credentials: root refused unless
+// allowed, capabilities or limits for SCHED_FIFO and mlockall, warnings that say how to grant them.
 #include "hil/runtime/privileges.hpp"
 
 #include <string>

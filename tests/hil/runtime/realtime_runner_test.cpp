@@ -1,17 +1,17 @@
-// The real-time runner (hil/runtime/realtime_runner.hpp) on buses where no board answers: the start-up
-// fails after its attempts and run() returns with the error naming the board; the telemetry has
-// one state row per period and every frame the host sent (26 boards x 3 firmware requests); a
-// stop requested before the start sends no torque setpoint. The paced SIL runs (the boards in
-// another process) exercise the running path.
+// The real-time runner (hil/runtime/realtime_runner.hpp) on buses where no board answers: the
+// start-up fails after its attempts and run() returns with the error naming the board; the
+// telemetry has one state row per period and every frame the host sent (26 boards x 3 firmware
+// requests); a stop requested before the start sends no torque setpoint. The paced SIL runs (the
+// boards in another process) exercise the running path.
 #include "hil/runtime/realtime_runner.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
-#include <stdexcept>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <unistd.h>
 #include <vector>

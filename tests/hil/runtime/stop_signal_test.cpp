@@ -1,5 +1,5 @@
-// hil/runtime/stop_signal.hpp: a SIGTERM sets the flag and names itself; the first signal is the one
-// kept; in forked children (so that this process survives): a second signal of the same kind
+// hil/runtime/stop_signal.hpp: a SIGTERM sets the flag and names itself; the first signal is the
+// one kept; in forked children (so that this process survives): a second signal of the same kind
 // kills with that signal, one of the other kind does not, installing again re-arms, and a
 // signal sent by another process is seen by a polling loop.
 #include "hil/runtime/stop_signal.hpp"

@@ -6,10 +6,10 @@
 
 #include <stdexcept>
 #include <string>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 namespace icub::hil {
 namespace {

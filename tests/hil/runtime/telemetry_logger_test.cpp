@@ -1,7 +1,7 @@
-// hil/runtime/telemetry_logger.hpp: the CSV and candump files byte for byte; every candump line parses
-// back to the frame, interface and time pushed; 1e5 records through small rings with the logger
-// thread draining concurrently arrive complete and in order; overflows, unknown interfaces and a
-// formatter's exception are reported; open errors name the file; logging does not allocate.
+// hil/runtime/telemetry_logger.hpp: the CSV and candump files byte for byte; every candump line
+// parses back to the frame, interface and time pushed; 1e5 records through small rings with the
+// logger thread draining concurrently arrive complete and in order; overflows, unknown interfaces
+// and a formatter's exception are reported; open errors name the file; logging does not allocate.
 #include "hil/runtime/telemetry_logger.hpp"
 
 #include <cstdint>

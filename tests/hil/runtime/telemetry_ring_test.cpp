@@ -1,6 +1,6 @@
-// hil/runtime/telemetry_ring.hpp: FIFO order and wrap-around; a full ring refuses and counts; a producer
-// and a consumer thread pass 1e6 records in order with none lost when the producer retries, and
-// with every refusal counted when it does not; push and pop never touch the heap.
+// hil/runtime/telemetry_ring.hpp: FIFO order and wrap-around; a full ring refuses and counts; a
+// producer and a consumer thread pass 1e6 records in order with none lost when the producer
+// retries, and with every refusal counted when it does not; push and pop never touch the heap.
 #include "hil/runtime/telemetry_ring.hpp"
 
 #include <atomic>

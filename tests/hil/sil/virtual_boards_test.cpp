@@ -18,9 +18,9 @@
 namespace icub::hil {
 namespace {
 
+using firmware_if::BoardConfig;
 using firmware_if::CanFrame;
 using firmware_if::ControlMode;
-using firmware_if::BoardConfig;
 using firmware_if::MotorCommand;
 using firmware_if::VirtualBus;
 using firmware_if::VirtualBusPort;
