@@ -220,7 +220,7 @@ TEST(RobotConfig, ANonDefaultConfigurationRoundTripsFieldByField) {
   c.runner.realtime.prefault_heap_bytes = 64u << 20;
   c.runner.overrun.policy = OverrunPolicy::kLenient;
   c.runner.overrun.hard_deadline_ns = 750'000;
-  c.runner.csv_path = "/var/log/icub/a \"quoted\" state.csv";
+  c.runner.csv_path = "/var/log/icub/a \"quoted\" state\twith\x01" "controls\n.csv";
   c.runner.candump_path = "";
   const RobotConfig back = parse_robot_config(write_robot_config(c), "custom.yaml");
   expect_equal_field_by_field(back, c);
