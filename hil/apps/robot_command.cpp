@@ -183,6 +183,13 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     if (!o.supervisor.empty()) {
       // Follow the supervisor's grid, offset by the sync offset (stretched with the clock).
       supervisor = std::make_unique<SupervisorSegment>(o.supervisor, false, o.supervisor_wait_s);
+      if (supervisor->controller_done()) {  // a crashed supervisor's segment, its run over
+        err << kName << ": error: " << supervisor->name()
+            << ": the segment belongs to a run that has ended (a supervisor left it behind); "
+               "start the supervisor again\n";
+        supervisor.reset();  // not this run's to mark done
+        return 1;
+      }
       std::int64_t start_ns = 0, period_ns = 0;
       double t0_s = 0.0;
       if (!supervisor->wait_grid(o.supervisor_wait_s, start_ns, t0_s, period_ns)) {

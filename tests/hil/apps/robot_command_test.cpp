@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "firmware_if/socketcan.hpp"
+#include "hil/runtime/supervisor_link.hpp"
 
 namespace icub::hil {
 namespace {
@@ -114,6 +115,23 @@ TEST(RobotCommand, AMissingSupervisorIsNamed) {
   std::string out, err;
   EXPECT_EQ(run(o, out, err), 1);
   EXPECT_NE(err.find("/" + o.supervisor), std::string::npos) << err;
+}
+
+TEST(RobotCommand, AFinishedRunsSupervisorSegmentIsRefused) {
+  const std::string name = "icub-test-finished-supervisor-" + std::to_string(::getpid());
+  SupervisorSegment left_behind(name, true);
+  left_behind.publish_grid(1, 0.0, 1'000'000);
+  left_behind.set_controller_done();
+  RobotOptions o;
+  o.credentials = icub_user;
+  o.skip_preflight = true;
+  o.supervisor = name;
+  o.supervisor_wait_s = 0.05;
+  std::string out, err;
+  EXPECT_EQ(run(o, out, err), 1);
+  EXPECT_NE(err.find("/" + name + ": the segment belongs to a run that has ended"),
+            std::string::npos)
+      << err;
 }
 
 TEST(RobotCommand, WithoutKernelCanTheSocketSaysSo) {
