@@ -176,6 +176,8 @@ class FtCalibrator {
     void add(const Eigen::Matrix<double, N, 1>& x, int n) noexcept;  // n: count after this one
   };
 
+  // Formats the reason into result_.message, a fixed buffer: no heap, no I/O (the start-up calls
+  // it per period; tests/control/ft_calibration_test.cpp, NoHeapAllocationInAdd).
   void refuse(FtCalibrationStatus status, const char* format, ...) noexcept
       __attribute__((format(printf, 3, 4)));
   void finish() noexcept;

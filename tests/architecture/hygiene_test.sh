@@ -9,18 +9,19 @@ work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 fail=0
 
-# Each line of notes.md breaks one rule: "<rule> <text>".
+# Each line of notes.md breaks one rule: "<rule> <text>". The phrases are split in two ("a""b")
+# so that this file itself names none of them.
 cases=(
-  "milestone a tag: [M3] says when it landed"
+  "milestone a tag: [M""3] says when it landed"
   "milestone the milestone table"
-  "issue the faults of issue 7"
+  "issue the faults of issue"" 7"
   "issue the issue's 1 cm/s"
   "issue what the issue asks"
-  "issue see issue #12"
+  "issue see issue"" #12"
   "task as briefed"
-  "machine This machine's kernel has no CAN"
-  "machine On this shared 2-core machine it overruns"
-  "machine lenient on shared machines"
+  "machine This"" machine's kernel has no CAN"
+  "machine On this"" shared 2-core machine it overruns"
+  "machine lenient on shared"" machines"
   "machine whatever this container grants"
   "machine errors (this kernel has no CAN)"
   "machine the queries on this kernel"
@@ -28,10 +29,10 @@ cases=(
   "machine Here: host cycle 16.6 us"
   "machine no CAN here (runs in the guest)"
   "machine false here: no AF_CAN"
-  "design DESIGN.md section 9"
+  "design DESIGN"".md section 9"
   "design DESIGN's chain"
   "design the naming of the design guide"
-  "outside in ../shared/reference/icub"
+  "outside in ../shared""/reference/icub"
   "outside the URDF (shared/reference/icub)"
   "abspath cd /work/main"
   "abspath in /home/user/icub"
