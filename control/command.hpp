@@ -17,7 +17,7 @@ enum class Phase : std::uint8_t {
   kOneFootBalance,  // on the left foot
   kStep,            // the right foot swings to the capture-point target
   kTouchdown,       // the right foot loads, the CoM goes to the middle of the feet
-  kSafeStop,        // joint damping and position hold; never zero torque
+  kSafeStop,        // position hold with the hold posture's static torques; never zero torque
 };
 inline constexpr int kNumPhases = 9;
 
@@ -48,6 +48,16 @@ enum DegradedBit : std::uint32_t {
   // CoPs hold their last good values, and with the right F/T unusable the touchdown is taken from
   // kinematics (StepConfig::kinematic_touchdown_height_m).
   kDegradedPlacementLip = 1u << 2,
+  // The IMU unusable: the base orientation and angular velocity from the feet in contact (the
+  // fixed-foot assumption, EstimatedState::base_from_feet).
+  kDegradedImu = 1u << 3,
+  // An arm joint lost (bad past SafetyConfig::max_invalid_input_ticks): the estimate holds it at
+  // its last good value, its torque holds it there, and the robot keeps balancing.
+  kDegradedArmHeld = 1u << 4,
+  // A source was lost since activate() (an arm joint or the IMU): no new step and no one-foot
+  // request; a step under way finishes, a lifted foot is put down (a step to the capture point's
+  // placement), and the robot stands on two feet.
+  kDegradedTwoFeetOnly = 1u << 5,
 };
 
 struct Command {

@@ -42,6 +42,12 @@ namespace {
 
 constexpr int kLeft = 0;
 constexpr int kRight = 1;
+// model::kJointNames: torso 3, the arms 4 + 4, the legs 6 + 6.
+constexpr int kFirstArmJoint = 3;
+constexpr int kArmJoints = 8;
+constexpr bool is_arm_joint(int j) noexcept {
+  return j >= kFirstArmJoint && j < kFirstArmJoint + kArmJoints;
+}
 
 // The contact frame of a sole: its axes, origin on the contact plane below the sole origin.
 model::Vec3 contact_origin(const model::Se3& X_WSole) noexcept {
@@ -134,6 +140,11 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
   if (config.gain_ramp_s > 0.0) {
     gain_ramp_ticks_ = std::max(1L, std::lround(config.gain_ramp_s / config.period_s));
   }
+  const SafetyConfig& sc = config.safety;
+  hold_kp_.setConstant(sc.hold_kp_legs_torso_Nmprad);
+  hold_kd_.setConstant(sc.hold_kd_legs_torso_Nmsprad);
+  hold_kp_.segment<kArmJoints>(kFirstArmJoint).setConstant(sc.hold_kp_arms_Nmprad);
+  hold_kd_.segment<kArmJoints>(kFirstArmJoint).setConstant(sc.hold_kd_arms_Nmsprad);
   activate();
 }
 
@@ -167,7 +178,10 @@ void Controller::activate() noexcept {
   com_error_integral_.setZero();
   h_ang_integral_.setZero();
   tau_last_good_.setZero();
+  tau_hold_ff_.setZero();
   invalid_input_ticks_ = 0;
+  arm_lost_ = imu_lost_ = two_feet_only_ = false;
+  load_from_ = 0.0;
   trigger_.reset();
 }
 
@@ -179,7 +193,6 @@ void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
 }
 
 void Controller::enter(Phase phase) noexcept {
-  if (phase == Phase::kSafeStop) q_hold_ = estimator_.state().q.tail<model::kNumJoints>();
   // The stance sole's CoP bounds of the swing (StepConfig::stance_toe_inset_m, _outer_widen_m).
   if (phase == Phase::kStep && command_.phase != Phase::kStep) {
     contact_before_step_ = wrench_problem_.parameters();
@@ -192,6 +205,7 @@ void Controller::enter(Phase phase) noexcept {
   }
   command_.phase = phase;
   phase_start_tick_ = tick_;
+  if (phase == Phase::kSafeStop) hold_feedforward_at_entry();
 }
 
 void Controller::saturate(model::JointVector& tau) const noexcept {
@@ -274,6 +288,37 @@ void Controller::rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_fla
   com_filter_.reset(est.p_WCom.head<2>(), est.v_WCom.head<2>());
 }
 
+// Which sources are lost (bad past max_invalid_input_ticks) and what the controller does
+// without them (docs/FAULTS.md): the leg and torso joints' count is the safe stop's; an arm
+// joint or the IMU lost ends stepping; an F/T degrades the placement and the touchdown.
+void Controller::watch_lost_sources() noexcept {
+  const EstimatedState& est = estimator_.state();
+  const int n_max = config_.safety.max_invalid_input_ticks;
+  invalid_input_ticks_ = 0;
+  arm_lost_ = false;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const int n = est.joint_bad_ticks[static_cast<std::size_t>(j)];
+    if (is_arm_joint(j)) {
+      arm_lost_ = arm_lost_ || n > n_max;
+    } else {
+      invalid_input_ticks_ = std::max(invalid_input_ticks_, n);
+    }
+  }
+  imu_lost_ = est.imu_bad_ticks > n_max;
+  two_feet_only_ = two_feet_only_ || arm_lost_ || imu_lost_;
+  diag_.invalid_input_ticks = invalid_input_ticks_;
+  std::uint32_t d = kDegradedNone;
+  if (est.ft_bad_ticks[kLeft] > 0) d |= kDegradedLeftFt;
+  if (est.ft_bad_ticks[kRight] > 0) d |= kDegradedRightFt;
+  if (d != kDegradedNone && config_.step.model == PlacementModel::kFlip) {
+    d |= kDegradedPlacementLip;
+  }
+  if (est.base_from_feet) d |= kDegradedImu;
+  if (arm_lost_) d |= kDegradedArmHeld;
+  if (two_feet_only_) d |= kDegradedTwoFeetOnly;
+  command_.degraded = d;
+}
+
 // Phase transitions and the CoM reference of this tick.
 void Controller::update_references() noexcept {
   advance_phase(static_cast<double>(tick_ - phase_start_tick_) * config_.period_s);
@@ -291,6 +336,7 @@ void Controller::advance_phase(double t) noexcept {
       if (est.ready) enter(Phase::kTwoFeetBalance);
       break;
     case Phase::kTwoFeetBalance:
+      if (two_feet_only_) one_foot_requested_ = false;
       if (one_foot_requested_ && !ramping()) {
         one_foot_requested_ = false;
         com_shift_.from = diag_.p_WCom_ref;
@@ -300,22 +346,34 @@ void Controller::advance_phase(double t) noexcept {
       }
       break;
     case Phase::kShiftComToLeft:
-      if (t >= seq.shift_duration_s) {
+      if (two_feet_only_) {
+        return_to_two_feet();
+      } else if (t >= seq.shift_duration_s) {
         unload_start_force_N_ = std::max(diag_.wrenches.w_C[kRight](2), 0.0);
         enter(Phase::kUnloadRight);
       }
       break;
     case Phase::kUnloadRight:
-      if (t >= seq.unload_duration_s) {
+      if (two_feet_only_) {
+        return_to_two_feet();
+      } else if (t >= seq.unload_duration_s) {
         swing_start_W_ = model::frame_pose(data_, model::Frame::kRightSole);
         enter(Phase::kLiftRight);
       }
       break;
     case Phase::kLiftRight:
-      if (t >= seq.lift_duration_s) enter(Phase::kOneFootBalance);
+      if (two_feet_only_) {
+        start_step();  // put the foot down
+      } else if (t >= seq.lift_duration_s) {
+        enter(Phase::kOneFootBalance);
+      }
       break;
     case Phase::kOneFootBalance:
-      if (config_.step.enabled) watch_step_trigger();
+      if (two_feet_only_) {
+        start_step();  // put the foot down where the capture point says
+      } else if (config_.step.enabled) {
+        watch_step_trigger();
+      }
       break;
     case Phase::kStep:
       watch_touchdown(t);
@@ -399,7 +457,17 @@ void Controller::touch_down() noexcept {
   capture_W_ = est.icp_W;
   recentre_started_ = false;
   diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
+  load_from_ = 0.0;
   enter(Phase::kTouchdown);
+}
+
+// A source lost while the CoM shifts or the right foot unloads (both feet still on the ground):
+// the touchdown's recentring, the right foot's load ramping back from what it carries now.
+void Controller::return_to_two_feet() noexcept {
+  const double weight_N = data_.mass_kg * -model_.gravity_W.z();
+  const double fz = std::clamp(diag_.wrenches.w_C[kRight](2), 0.0, weight_N);
+  touch_down();
+  load_from_ = fz / weight_N;
 }
 
 // The CoM reference (position, velocity, acceleration) of the phase, t its time so far (s).
@@ -566,7 +634,7 @@ bool Controller::phase_contacts(double mass, double t,
   }
   if (command_.phase == Phase::kTouchdown) {
     // The landed foot takes load progressively: its normal-force bound ramps from zero.
-    const double s = min_jerk(t, config_.step.load_duration_s).s;
+    const double s = load_from_ + (1.0 - load_from_) * min_jerk(t, config_.step.load_duration_s).s;
     if (s < 1.0) {
       feet[kRight].f_max_N = s * mass * -model_.gravity_W.z();
       feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
@@ -695,12 +763,60 @@ bool Controller::balance() noexcept {
   return true;
 }
 
-void Controller::safe_stop_torques() noexcept {
+// The hold's damping takes the boards' own joint velocities where they are good: the
+// estimator's filtered ones lag by joint_velocity_delay_s (9 ms), and a stiff hold on that lag
+// oscillates on the light joints (hip yaw, torso) within 0.2 s in simulation.
+void Controller::safe_stop_torques(const SensorState& sensors) noexcept {
   const EstimatedState& est = estimator_.state();
-  const SafetyConfig& s = config_.safety;
-  command_.tau_Nm = tau_last_good_ +
-                    s.hold_kp_Nmprad * (q_hold_ - est.q.tail<model::kNumJoints>()) -
-                    s.hold_kd_Nmsprad * est.v.tail<model::kNumJoints>();
+  model::JointVector v = est.v.tail<model::kNumJoints>();
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double vj = sensors.joint_velocity_radps[j];
+    if (est.joint_bad_ticks[static_cast<std::size_t>(j)] == 0 && std::isfinite(vj)) v[j] = vj;
+  }
+  command_.tau_Nm = tau_hold_ff_ +
+                    hold_kp_.cwiseProduct(q_hold_ - est.q.tail<model::kNumJoints>()) -
+                    hold_kd_.cwiseProduct(v);
+}
+
+// The hold's feed-forward: the static torques of the posture at entry, at rest, with the
+// contact wrenches the QP distributes over the feet the estimator has in contact (no momentum
+// rate). The last torques would carry the swing's or the push's dynamics into the hold. Where
+// the QP cannot balance the posture (the CoM beyond the support) the last good torques stay.
+void Controller::hold_feedforward_at_entry() noexcept {
+  const EstimatedState& est = estimator_.state();
+  q_hold_ = est.q.tail<model::kNumJoints>();
+  const model::VelocityVector v0 = model::VelocityVector::Zero();
+  model::forward_kinematics(model_, data_, est.q, v0);
+  model::center_of_mass(model_, data_);
+  SoleJacobians J;
+  SoleVector Jdot_v;
+  std::array<model::Se3, 2> X_WSole;
+  std::array<model::Vec6, 2> v_Sole;
+  sole_kinematics(model_, data_, J, Jdot_v, X_WSole, v_Sole);
+  const double mass = data_.mass_kg;
+  const model::Vec3 p_WCom = data_.p_WCom;
+  std::array<FootContact, 2>& feet = diag_.contacts;
+  bool any = false;
+  for (int i = 0; i < 2; ++i) {
+    feet[i].active = est.feet[i].in_contact;
+    feet[i].R_WC = X_WSole[i].R;
+    feet[i].p_WC = contact_origin(X_WSole[i]);
+    feet[i].f_min_N = config_.contact.min_normal_force_N;
+    feet[i].f_max_N = std::numeric_limits<double>::infinity();
+    any = any || feet[i].active;
+  }
+  const model::VelocityVector& g = model::nonlinear_effects(model_, data_, est.q, v0);
+  tau_hold_ff_ = tau_last_good_;
+  if (!any) return;
+  const ContactWrenchSolution& sol =
+      wrench_problem_.solve(feet, model::Vec6::Zero(), mass, model_.gravity_W, p_WCom);
+  if (sol.status != QpStatus::kOptimal) return;
+  SoleVector f_W = SoleVector::Zero();
+  sole_wrenches(sol, f_W);
+  constexpr int nj = model::kNumJoints;
+  tau_hold_ff_ = g.tail<nj>();
+  tau_hold_ff_.noalias() -= J.rightCols<nj>().transpose() * f_W;
+  saturate(tau_hold_ff_);
 }
 
 const Command& Controller::update(const SensorState& sensors) noexcept {
@@ -733,15 +849,7 @@ const Command& Controller::update(const SensorState& sensors) noexcept {
   // max_invalid_input_ticks consecutive ticks is ridden through on its last good value, one more
   // tick is the safe stop; an F/T bad degrades (the LIP placement, the kinematic touchdown) and
   // never stops.
-  invalid_input_ticks_ = est.imu_bad_ticks;
-  for (const int n : est.joint_bad_ticks) invalid_input_ticks_ = std::max(invalid_input_ticks_, n);
-  diag_.invalid_input_ticks = invalid_input_ticks_;
-  command_.degraded = kDegradedNone;
-  if (est.ft_bad_ticks[kLeft] > 0) command_.degraded |= kDegradedLeftFt;
-  if (est.ft_bad_ticks[kRight] > 0) command_.degraded |= kDegradedRightFt;
-  if (command_.degraded != kDegradedNone && config_.step.model == PlacementModel::kFlip) {
-    command_.degraded |= kDegradedPlacementLip;
-  }
+  watch_lost_sources();
   // Safety checks that end in the safe stop.
   const Eigen::Quaterniond quat(est.q[6], est.q[3], est.q[4], est.q[5]);
   const double up = quat.toRotationMatrix()(2, 2);
@@ -757,7 +865,7 @@ const Command& Controller::update(const SensorState& sensors) noexcept {
   mark(TickPhase::kStepping);
 
   if (command_.phase == Phase::kSafeStop) {
-    safe_stop_torques();
+    safe_stop_torques(sensors);
   } else if (balance()) {
     diag_.consecutive_failures = 0;
     saturate(command_.tau_Nm);

@@ -54,8 +54,8 @@ struct ControllerDiagnostics {
   model::JointVector tau_unsaturated_Nm = model::JointVector::Zero();
   model::JointVector tau_posture_Nm = model::JointVector::Zero();  // tau_0 of the torque problem
   int consecutive_failures = 0;
-  // The worst joint's or the IMU's consecutive bad (invalid or stale) ticks: the safe stop once
-  // above SafetyConfig::max_invalid_input_ticks.
+  // The worst leg or torso joint's consecutive bad (invalid or stale) ticks: the safe stop once
+  // above SafetyConfig::max_invalid_input_ticks (an arm joint or the IMU lost is not a stop).
   int invalid_input_ticks = 0;
 };
 
@@ -104,6 +104,14 @@ class Controller {
   const ControllerDiagnostics& diagnostics() const noexcept { return diag_; }
   const ControllerConfig& config() const noexcept { return config_; }
   const model::Data& data() const noexcept { return data_; }
+  // The safe stop's hold posture (rad, model::kJointNames order): the joints at its entry. The
+  // host puts the boards in position mode there.
+  const model::JointVector& hold_posture() const noexcept { return q_hold_; }
+  // Its feed-forward (N m): the hold posture's static torques (gravity and the contact wrenches
+  // distributed over the feet then in contact).
+  const model::JointVector& hold_feedforward() const noexcept { return tau_hold_ff_; }
+  // The hold's stiffness and damping per joint (SafetyConfig), N m/rad, N m s/rad.
+  const model::JointVector& hold_stiffness() const noexcept { return hold_kp_; }
 
  private:
   void enter(Phase phase) noexcept;
@@ -127,7 +135,10 @@ class Controller {
   void sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
                           const std::array<model::Vec6, 2>& v_Sole, bool swinging,
                           SoleVector& a_des) noexcept;
-  void safe_stop_torques() noexcept;
+  void safe_stop_torques(const SensorState& sensors) noexcept;
+  void hold_feedforward_at_entry() noexcept;
+  void return_to_two_feet() noexcept;
+  void watch_lost_sources() noexcept;
   void saturate(model::JointVector& tau) const noexcept;
   void mark(TickPhase phase) noexcept {
     if (tick_observer_ != nullptr) tick_observer_->mark(phase);
@@ -177,7 +188,12 @@ class Controller {
   // Safety.
   model::JointVector tau_last_good_ = model::JointVector::Zero();
   model::JointVector q_hold_ = model::JointVector::Zero();
+  model::JointVector tau_hold_ff_ = model::JointVector::Zero();
+  model::JointVector hold_kp_ = model::JointVector::Zero(), hold_kd_ = model::JointVector::Zero();
   int invalid_input_ticks_ = 0;
+  bool arm_lost_ = false, imu_lost_ = false;
+  bool two_feet_only_ = false;  // kDegradedTwoFeetOnly: sticky until activate()
+  double load_from_ = 0.0;      // kTouchdown: the landed foot's load ramp starts at this fraction
 
   TickObserver* tick_observer_ = nullptr;
 };

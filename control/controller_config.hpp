@@ -147,15 +147,24 @@ struct StepConfig {
   double com_filter_duration_s = 1.0;
 };
 
-// Safe stop: joint position hold around the posture at entry, with the last good torques as
-// feed-forward, and damping. Never zero torque: boards in idle drop the robot.
+// Safe stop: a joint position hold around the posture at entry, its feed-forward the static
+// torques of that posture (gravity and the contact wrenches distributed over the feet in
+// contact), with stiffness K and damping per joint group. Never zero torque: boards in idle drop
+// the robot. K must exceed the posture's gravity stiffness (model/gravity_stiffness.hpp: about
+// 250 N m/rad at the home posture with one foot fixed, docs/FAULTS.md); the arms, light and
+// loaded little by gravity, take a softer gain that the estimator's velocity delay keeps stable.
 struct SafetyConfig {
-  double hold_kp_Nmprad = 60.0;
-  double hold_kd_Nmsprad = 3.0;
+  double hold_kp_legs_torso_Nmprad = 400.0;
+  double hold_kd_legs_torso_Nmsprad = 10.0;
+  double hold_kp_arms_Nmprad = 100.0;
+  double hold_kd_arms_Nmsprad = 3.0;
   int max_failed_ticks = 20;  // consecutive QP or torque failures before the safe stop
   // Ride-through: a joint or the IMU invalid or stale for this many consecutive ticks is ridden
-  // through on its last good value; one more is the safe stop (an F/T degrades instead, never
-  // stops; docs/FAULTS.md). 20 ticks = 20 ms at 1 kHz.
+  // through on its last good value; one more and the source is lost (docs/FAULTS.md): a leg or
+  // torso joint is the safe stop; an arm joint or the IMU is not (the arm holds, the base comes
+  // from the feet's kinematics) but ends stepping: a lifted foot is put down, a step under way
+  // finishes, and the robot stands on two feet. An F/T degrades and never stops. 20 ticks =
+  // 20 ms at 1 kHz.
   int max_invalid_input_ticks = 20;
   double min_com_height_m = 0.35;  // below: fall
   double max_tilt_rad = 0.6;       // base tilt beyond: fall
@@ -305,13 +314,19 @@ void visit(V& v, StepConfig& c) {
 template <class V>
 void visit(V& v, SafetyConfig& c) {
   using namespace config;
-  v.number("hold_kp_Nmprad", c.hold_kp_Nmprad, "N m/rad, the safe stop's position hold",
+  v.number("hold_kp_legs_torso_Nmprad", c.hold_kp_legs_torso_Nmprad,
+           "N m/rad, the safe stop's position hold of the legs and the torso", non_negative());
+  v.number("hold_kd_legs_torso_Nmsprad", c.hold_kd_legs_torso_Nmsprad, "N m s/rad, its damping",
            non_negative());
-  v.number("hold_kd_Nmsprad", c.hold_kd_Nmsprad, "N m s/rad, its damping", non_negative());
+  v.number("hold_kp_arms_Nmprad", c.hold_kp_arms_Nmprad, "N m/rad, the hold of the arms",
+           non_negative());
+  v.number("hold_kd_arms_Nmsprad", c.hold_kd_arms_Nmsprad, "N m s/rad, its damping",
+           non_negative());
   v.integer("max_failed_ticks", c.max_failed_ticks,
             "ticks, consecutive QP or torque failures before the safe stop", at_least(0));
   v.integer("max_invalid_input_ticks", c.max_invalid_input_ticks,
-            "ticks, a joint or the IMU invalid or stale this long is ridden through", at_least(0));
+            "ticks, a joint or the IMU invalid or stale this long is ridden through, then lost",
+            at_least(0));
   v.number("min_com_height_m", c.min_com_height_m, "m, the CoM below this: fall", positive());
   v.number("max_tilt_rad", c.max_tilt_rad, "rad, base tilt beyond this: fall", positive());
 }

@@ -100,6 +100,9 @@ void Estimator::reset() noexcept {
     anchor_W_[f].setZero();
   }
   primary_ = -1;
+  for (Mat3& R : anchor_R_W_) R.setIdentity();
+  R_WB_last_.setIdentity();
+  held_by_ = -1;
   q_EI_.setIdentity();
   gyro_I_.setZero();
   imu_samples_ = 0;
@@ -211,6 +214,9 @@ void Estimator::update_orientation(const Eigen::Quaterniond& q_BI,
     q_WI_ = rot_z(-heading_offset_rad_) * q_EI_;  // no good sample yet
     return;
   }
+  // Without a good sample the filter holds its state (the base comes from the feet meanwhile):
+  // propagating a stale gyro would only drift it.
+  if (!imu_sample_good_ && filter_ticks_ > 0) return;
   const Vec3 omega_I = gyro_I_ - state_.gyro_bias_radps;
   if (filter_ticks_ == 0) {
     q_EI_filtered_ = q_EI_;
@@ -291,7 +297,9 @@ void Estimator::angular_velocity_from_contacts(const Mat3& R_WB,
     sum += w * (-(R_WB * omega_BSole_B[f]));
     weight += w;
   }
-  if (weight > 0.0 && config_.angular_velocity_from_contacts) omega_WB = sum / weight;
+  if (weight > 0.0 && (config_.angular_velocity_from_contacts || state_.base_from_feet)) {
+    omega_WB = sum / weight;
+  }
 }
 
 // Legged odometry: the base position from the feet in contact, their anchors.
@@ -395,9 +403,30 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   update_orientation(q_BI,
                      Eigen::Quaterniond(X_BSole[static_cast<int>(config_.initial_heading_foot)].R));
   Eigen::Quaterniond q_WB = q_WI_ * q_BI.conjugate();
+  // Without the IMU (once ready): the fixed-foot assumption, the base orientation from the
+  // orientation anchor of the foot that was primary (or the other one in contact); with no foot
+  // in contact, the last orientation.
+  state_.base_from_feet = state_.ready && !imu_sample_good_;
+  // The foot whose orientation anchor gives the base's: the primary foot when the IMU went, for
+  // as long as it stays in contact. Switching with the primary's load hysteresis would hand the
+  // anchor to a lightly loaded foot as it rocks, a ratchet (15 mrad in 2 s of swaying in
+  // simulation).
+  if (!state_.ready || imu_sample_good_) {
+    held_by_ = -1;
+  } else if (held_by_ < 0 || !state_.feet[held_by_].in_contact) {
+    held_by_ = primary_ >= 0 && state_.feet[primary_].in_contact
+                   ? primary_
+                   : (state_.feet[0].in_contact ? 0 : (state_.feet[1].in_contact ? 1 : -1));
+  }
+  const int held_by = held_by_;
+  if (state_.base_from_feet) {
+    q_WB = Eigen::Quaterniond(
+        held_by >= 0 ? Mat3(anchor_R_W_[held_by] * X_BSole[held_by].R.transpose()) : R_WB_last_);
+  }
   q_WB.normalize();
   if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
   const Mat3 R_WB = q_WB.toRotationMatrix();
+  R_WB_last_ = R_WB;
   const Mat3 R_WI = q_WI_.toRotationMatrix();
   Vec3 omega_WB = R_WI * gyro_filtered_ - R_WB * omega_BI_B;
 
@@ -418,6 +447,14 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
     initialise_pose(R_WB, X_BSole);
   } else {
     odometry(R_WB, X_BSole, was, is);
+  }
+
+  // Orientation anchors: each foot in contact where the estimate puts it, except the foot that
+  // holds the base while the IMU is out.
+  for (int f = 0; f < 2; ++f) {
+    if (is[f] && f != held_by) {
+      anchor_R_W_[f] = R_WB * X_BSole[f].R;
+    }
   }
 
   // Base linear velocity: contact constraint of the feet in contact, else the last one.

@@ -27,6 +27,11 @@
 //   of the offsets that put the initial_heading_foot's sole yaw at initial_yaw_rad (yaw = twist
 //   angle about z, defined for any tilt short of upside down), and the anchors are re-initialised
 //   every tick from the initial pose; then ready = true and odometry runs.
+// - Without the IMU (a sample flagged invalid or rejected, once ready): the fixed-foot
+//   assumption. The base orientation is the orientation anchor (its sole's world orientation) of
+//   the foot that was primary when the IMU went, held while that foot stays in contact, through
+//   the kinematics; the angular velocity from the contact constraint; the complementary filter
+//   holds its state. EstimatedState::base_from_feet says so.
 // - Base angular velocity: always from the gyro (bias removed), low-passed like the joint
 //   velocities, minus the torso joints' contribution from the filtered joint velocities. The gyro
 //   measures the chest directly with 2 mrad/s noise and stays right when a foot rocks on an edge;
@@ -175,6 +180,9 @@ struct EstimatedState {
   std::array<int, model::kNumJoints> joint_bad_ticks{};
   std::array<int, 2> ft_bad_ticks{};  // per foot
   int imu_bad_ticks = 0;
+  // This tick's base orientation and angular velocity came from the feet in contact (the IMU
+  // sample unusable): the fixed-foot assumption.
+  bool base_from_feet = false;
 };
 
 class Estimator {
@@ -252,6 +260,10 @@ class Estimator {
   // Odometry: anchors of the sole origins (world), base position and linear velocity (world),
   // height of the contact plane under the feet last in contact.
   std::array<model::Vec3, 2> anchor_W_{};
+  // Orientation anchors of the soles (world), for the base orientation without the IMU.
+  std::array<model::Mat3, 2> anchor_R_W_{model::Mat3::Identity(), model::Mat3::Identity()};
+  model::Mat3 R_WB_last_ = model::Mat3::Identity();
+  int held_by_ = -1;  // the foot whose orientation anchor holds the base without the IMU
   int primary_ = -1;  // the foot whose anchor gives the base position (-1: none yet)
   model::Vec3 p_WB_ = model::Vec3::Zero(), v_WB_ = model::Vec3::Zero();
   double plane_z_ = 0.0;

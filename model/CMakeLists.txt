@@ -5,6 +5,7 @@ endif()
 
 icub_add_library(icub_model
   SOURCES model.cpp kinematics.cpp jacobian.cpp centroidal.cpp crba.cpp rnea.cpp aba.cpp
+          gravity_stiffness.cpp
   DEPS Eigen3::Eigen)
 
 # A user URDF replaces the committed model: generate at build time into the build tree, whose

@@ -97,10 +97,12 @@ controller:
     com_from_ik_filter: true  # at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM
     com_filter_duration_s: 1  # s, that filter's 90% time; a finite number > 0
   safety:
-    hold_kp_Nmprad: 60  # N m/rad, the safe stop's position hold; a finite number >= 0
-    hold_kd_Nmsprad: 3  # N m s/rad, its damping; a finite number >= 0
+    hold_kp_legs_torso_Nmprad: 400  # N m/rad, the safe stop's position hold of the legs and the torso; a finite number >= 0
+    hold_kd_legs_torso_Nmsprad: 10  # N m s/rad, its damping; a finite number >= 0
+    hold_kp_arms_Nmprad: 100  # N m/rad, the hold of the arms; a finite number >= 0
+    hold_kd_arms_Nmsprad: 3  # N m s/rad, its damping; a finite number >= 0
     max_failed_ticks: 20  # ticks, consecutive QP or torque failures before the safe stop; an integer in [0, 1000000000]
-    max_invalid_input_ticks: 20  # ticks, a joint or the IMU invalid or stale this long is ridden through; an integer in [0, 1000000000]
+    max_invalid_input_ticks: 20  # ticks, a joint or the IMU invalid or stale this long is ridden through, then lost; an integer in [0, 1000000000]
     min_com_height_m: 0.35  # m, the CoM below this: fall; a finite number > 0
     max_tilt_rad: 0.6  # rad, base tilt beyond this: fall; a finite number > 0
 startup:

@@ -70,4 +70,11 @@ if(TARGET icub_hil_push_experiment)
     target_compile_definitions(ft_degradation_test PRIVATE
       ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
   endif()
+  # Lost sources: an arm joint, the IMU (balancing on), a leg joint (the safe stop's hold).
+  icub_add_test(lost_sources_test SOURCES lost_sources_test.cpp
+                DEPS icub_hil_push_experiment LABELS sim)
+  if(TARGET lost_sources_test)
+    target_compile_definitions(lost_sources_test PRIVATE
+      ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+  endif()
 endif()

@@ -62,7 +62,8 @@ TEST(Controller, NanJointRidesThroughWithAFaultFlag) {
 }
 
 TEST(Controller, PersistentBadInputsEndInTheSafeStop) {
-  // Cycle-exact: max_invalid_input_ticks bad ticks are ridden through, the next one stops.
+  // Cycle-exact: max_invalid_input_ticks bad ticks of a leg or torso joint are ridden through,
+  // the next one stops.
   const int allowance = ControllerConfig{}.safety.max_invalid_input_ticks;
   struct Case {
     const char* name;
@@ -71,16 +72,12 @@ TEST(Controller, PersistentBadInputsEndInTheSafeStop) {
   };
   const Case cases[] = {
       {"NaN joint velocity", kFaultInvalidJoint,
-       [](SensorState& s) { s.joint_velocity_radps[3] = kNaN; }},
+       [](SensorState& s) { s.joint_velocity_radps[0] = kNaN; }},
       {"joint beyond its range", kFaultInvalidJoint,
        [](SensorState& s) { s.joint_position_rad[15] += 2.0; }},
       {"joint flagged invalid (an implausible frame, a silent board)", kFaultInvalidJoint,
        [](SensorState& s) { s.joint_status[20].valid = false; }},
       {"stale joint", kFaultStaleSensor, [](SensorState& s) { s.joint_status[11].age_s = 0.05; }},
-      {"non-unit IMU quaternion", kFaultInvalidImu,
-       [](SensorState& s) { s.imu.orientation_xyzw *= 2.0; }},
-      {"IMU flagged invalid", kFaultInvalidImu, [](SensorState& s) { s.imu.status.valid = false; }},
-      {"stale IMU", kFaultStaleSensor, [](SensorState& s) { s.imu.status.age_s = 1.0; }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -100,6 +97,45 @@ TEST(Controller, PersistentBadInputsEndInTheSafeStop) {
       const Command& cmd = loop.step(c.tamper);
       ASSERT_TRUE(torques_valid(cmd));
       EXPECT_GT(cmd.tau_Nm.norm(), 1.0);
+    }
+  }
+}
+
+TEST(Controller, AnArmJointOrTheImuLostDegradesAndNeverStops) {
+  // Cycle-exact: the same allowance, then the source is lost: the arm held or the base from the
+  // feet, stepping ended, balancing on two feet.
+  const int allowance = ControllerConfig{}.safety.max_invalid_input_ticks;
+  struct Case {
+    const char* name;
+    std::uint32_t lost;
+    void (*tamper)(SensorState&);
+  };
+  const Case cases[] = {
+      {"NaN arm joint velocity", kDegradedArmHeld,
+       [](SensorState& s) { s.joint_velocity_radps[3] = kNaN; }},
+      {"arm joint flagged invalid", kDegradedArmHeld,
+       [](SensorState& s) { s.joint_status[10].valid = false; }},
+      {"non-unit IMU quaternion", kDegradedImu,
+       [](SensorState& s) { s.imu.orientation_xyzw *= 2.0; }},
+      {"IMU flagged invalid", kDegradedImu, [](SensorState& s) { s.imu.status.valid = false; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    BalanceLoop loop;
+    settle(loop);
+    for (int k = 1; k <= allowance; ++k) {
+      const Command& cmd = loop.step(c.tamper);
+      ASSERT_EQ(cmd.phase, Phase::kTwoFeetBalance);
+      EXPECT_EQ(cmd.degraded & kDegradedTwoFeetOnly, 0u)
+          << "bad tick " << k << " is ridden through";
+    }
+    const Command& lost = loop.step(c.tamper);
+    EXPECT_EQ(lost.degraded & (c.lost | kDegradedTwoFeetOnly), c.lost | kDegradedTwoFeetOnly);
+    loop.controller().request_one_foot_balance();
+    for (int k = 0; k < 2000; ++k) {
+      const Command& cmd = loop.step(c.tamper);
+      ASSERT_TRUE(torques_valid(cmd));
+      ASSERT_EQ(cmd.phase, Phase::kTwoFeetBalance) << "no one-foot balance once a source is lost";
     }
   }
 }

@@ -82,12 +82,13 @@ TEST(ControllerNode, ARequestedStopDampsThenHoldsThenIdlesOnceSupported) {
 TEST(ControllerNode, TheControllersOwnSafeStopTakesTheSamePath) {
   auto loop = std::make_unique<CanLoop>();
   for (int k = 0; k < 300; ++k) loop->step();
-  loop->boards().imu_board().set_silent(true);  // a dead inertial board: its streams go stale
+  // A leg encoder (l_ankle_roll's) reading out of range: the controller's own stop.
+  loop->boards().joint_board(16).inject_position_value(10.0);
   const int periods = run_until(*loop, NodeState::kSafeStop, 200);
   ASSERT_GE(periods, 0) << "the controller never stopped";
   EXPECT_EQ(loop->node().stop_cause(), StopCause::kControllerFault);
-  EXPECT_NE(loop->controller().command().faults & control::kFaultStaleSensor, 0u);
-  std::printf("silent IMU board: safe stop after %d periods\n", periods);
+  EXPECT_NE(loop->controller().command().faults & control::kFaultInvalidJoint, 0u);
+  std::printf("leg encoder out of range: safe stop after %d periods\n", periods);
   ASSERT_GE(run_until(*loop, NodeState::kStopping, 600), 0);
   for (int k = 0; k < 20; ++k) loop->step();
   EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));

@@ -1,0 +1,255 @@
+// What the controller does when a source is lost for good (docs/FAULTS.md), in closed loop with
+// the simulator, from snapshots of the paper experiment's set-up (two feet, one foot): an arm
+// joint lost holds that arm and keeps balancing; the IMU lost gives the base from the feet's
+// kinematics; either ends stepping (a lifted foot is put down, a step under way finishes) and the
+// robot stands on two feet. A leg joint lost is the safe stop, whose hold keeps the robot up.
+// Each run ends with the robot judged standing: no fall, CoM slower than 5 mm/s over the last
+// second. Label sim.
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include "hil/experiments/push_experiment.hpp"
+#include "hil/experiments/push_runner.hpp"
+#include "hil/sil/sim_truth.hpp"
+#include "model/gravity_stiffness.hpp"
+#include "sim/fall_detector.hpp"
+
+namespace icub::control {
+namespace {
+
+int joint(std::string_view name) {
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (model::kJointNames[j] == name) return j;
+  }
+  ADD_FAILURE() << "no joint " << name;
+  return 0;
+}
+
+struct Outcome {
+  double step_s = -1.0, touchdown_s = -1.0, fall_s = -1.0, safe_stop_s = -1.0;
+  double still_since_s = 0.0;  // the CoM slower than 5 mm/s since
+  double end_s = 0.0;
+  double worst_base_error_rad = 0.0;  // the estimate's base orientation against the truth
+  std::uint32_t degraded_seen = 0, faults = 0;
+  Phase final_phase = Phase::kStartup;
+  int bad_torque_ticks = 0;
+  bool standing() const { return fall_s < 0.0 && end_s - still_since_s >= 1.0; }
+};
+
+using Tamper = std::function<void(double t, SensorState&)>;
+
+class LostSources : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    experiment_ = std::make_unique<hil::PushExperiment>(hil::load_push_experiment(
+        std::string(ICUB_HIL_SCENARIO_DIR) + "/paper_push_recovery.yaml"));
+    // Two feet: the run's first second (the estimator ready, no one-foot request); one foot: the
+    // set-up up to the push.
+    two_feet_ = std::make_unique<hil::PushRunner>(*experiment_);
+    while (two_feet_->loop().sim().state().time_s < 1.0) two_feet_->loop().step();
+    one_foot_ = std::make_unique<hil::PushRunner>(*experiment_);
+    one_foot_ok_ = one_foot_->run_setup(nullptr, nullptr);
+  }
+  void SetUp() override { ASSERT_TRUE(one_foot_ok_) << "the set-up to one-foot balance failed"; }
+
+  // From `from`'s snapshot: the experiment's push when `push`, the tamper every tick, for
+  // duration_s.
+  static Outcome run(const hil::PushRunner& from, bool push, double duration_s,
+                     const Tamper& tamper, const char* what) {
+    const hil::PushExperiment& e = *experiment_;
+    auto loop = std::make_unique<hil::InProcessLoop>(from.loop());
+    if (!tamper) loop->controller().request_safe_stop();
+    auto truth = std::make_unique<hil::Truth>();
+    const model::Model& model = model::icub_model();
+    const double t0 = loop->sim().state().time_s;
+    if (push) {
+      const model::Vec3 d(e.push_direction_xy[0], e.push_direction_xy[1], 0.0);
+      const sim::Push p{.body = e.push_body,
+                        .p_BPoint = e.push_point_m,
+                        .direction_W = d.normalized(),
+                        .force_N = from.default_impulse_Ns() / e.push_duration_s,
+                        .start_s = t0,
+                        .duration_s = e.push_duration_s};
+      EXPECT_TRUE(loop->sim().add_push(p));
+    }
+    Outcome o;
+    o.still_since_s = t0;
+    for (;;) {
+      const double t = loop->sim().state().time_s;
+      o.end_s = t;
+      if (t >= t0 + duration_s || o.fall_s >= 0.0) break;
+      hil::update_truth(loop->sim(), *truth);
+      if (sim::detect_fall(loop->sim().model(), truth->data, e.scenario.fall).fallen) o.fall_s = t;
+      if (truth->data.v_WCom.head<2>().norm() >= 0.005) o.still_since_s = t;
+      const Command& cmd = loop->step([&](SensorState& s) {
+        if (tamper) tamper(t - t0, s);
+      });
+      for (int j = 0; j < model::kNumJoints; ++j) {
+        if (!std::isfinite(cmd.tau_Nm[j]) ||
+            std::abs(cmd.tau_Nm[j]) > model.torque_limit_Nm[j] * (1.0 + 1e-12)) {
+          ++o.bad_torque_ticks;
+          break;
+        }
+      }
+      const EstimatedState& est = loop->controller().estimate();
+      const Eigen::Quaterniond q_est(est.q[6], est.q[3], est.q[4], est.q[5]);
+      const model::ConfigVector& q_true = loop->sim().state().q;
+      const Eigen::Quaterniond q_sim(q_true[6], q_true[3], q_true[4], q_true[5]);
+      if (est.ready) {
+        o.worst_base_error_rad = std::max(o.worst_base_error_rad, q_est.angularDistance(q_sim));
+      }
+      if (cmd.phase == Phase::kStep && o.step_s < 0.0) o.step_s = t - t0;
+      if (cmd.phase == Phase::kTouchdown && o.touchdown_s < 0.0) o.touchdown_s = t - t0;
+      if (cmd.phase == Phase::kSafeStop && o.safe_stop_s < 0.0) o.safe_stop_s = t - t0;
+      o.degraded_seen |= cmd.degraded;
+      o.faults = cmd.faults;
+      o.final_phase = cmd.phase;
+    }
+    std::printf(
+        "[lost-sources] %s: step %.3f s, touchdown %.3f s, safe stop %.3f s, fall %.3f s, still "
+        "for %.2f s at the end, degraded 0x%x, faults 0x%x, final %s, worst base error %.2f "
+        "mrad\n",
+        what, o.step_s, o.touchdown_s, o.safe_stop_s, o.fall_s, o.end_s - o.still_since_s,
+        o.degraded_seen, o.faults, phase_name(o.final_phase), 1e3 * o.worst_base_error_rad);
+    return o;
+  }
+
+  static Tamper joint_lost(int j, double from_s) {
+    return [j, from_s](double t, SensorState& s) {
+      if (t < from_s) return;
+      s.joint_status[static_cast<std::size_t>(j)].valid = false;
+      s.joint_status[static_cast<std::size_t>(j)].age_s = t - from_s;
+    };
+  }
+  static Tamper imu_lost(double from_s) {
+    return [from_s](double t, SensorState& s) {
+      if (t < from_s) return;
+      s.imu.status.valid = false;
+      s.imu.status.age_s = t - from_s;
+    };
+  }
+
+  static std::unique_ptr<hil::PushExperiment> experiment_;
+  static std::unique_ptr<hil::PushRunner> two_feet_, one_foot_;
+  static bool one_foot_ok_;
+};
+std::unique_ptr<hil::PushExperiment> LostSources::experiment_;
+std::unique_ptr<hil::PushRunner> LostSources::two_feet_, LostSources::one_foot_;
+bool LostSources::one_foot_ok_ = false;
+
+constexpr std::uint32_t kArm = kDegradedArmHeld | kDegradedTwoFeetOnly;
+constexpr std::uint32_t kImu = kDegradedImu | kDegradedTwoFeetOnly;
+
+TEST_F(LostSources, AnArmJointLostOnTwoFeetHoldsTheArmAndTheRobotStands) {
+  const Outcome o =
+      run(*two_feet_, false, 30.0, joint_lost(joint("r_elbow"), 0.0), "r_elbow, two feet");
+  EXPECT_TRUE(o.standing());
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_EQ(o.degraded_seen, kArm);
+  EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+  EXPECT_EQ(o.bad_torque_ticks, 0);
+}
+
+TEST_F(LostSources, AnArmJointLostOnOneFootPutsTheFootDownAndTheRobotStands) {
+  const Outcome o =
+      run(*one_foot_, false, 30.0, joint_lost(joint("r_elbow"), 0.0), "r_elbow, one foot");
+  EXPECT_TRUE(o.standing());
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_GE(o.step_s, 0.0) << "the lifted foot is put down";
+  EXPECT_GT(o.touchdown_s, o.step_s);
+  EXPECT_EQ(o.degraded_seen, kArm);
+  EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+}
+
+// Without the IMU the feet's rocking on the compliant ground is unobservable: on two feet the
+// robot keeps a lateral sway of a few mm/s at about 4 Hz (docs/FAULTS.md, not covered), so these
+// runs are judged up and balancing, not at rest.
+TEST_F(LostSources, TheImuLostOnTwoFeetGivesTheBaseFromTheFeet) {
+  const Outcome o = run(*two_feet_, false, 10.0, imu_lost(0.0), "IMU, two feet");
+  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_EQ(o.degraded_seen, kImu);
+  EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+  EXPECT_LT(o.worst_base_error_rad, 0.05);
+}
+
+TEST_F(LostSources, TheImuLostOnOneFootPutsTheFootDown) {
+  const Outcome o = run(*one_foot_, false, 10.0, imu_lost(0.0), "IMU, one foot");
+  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_GE(o.touchdown_s, 0.0);
+  EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+  EXPECT_LT(o.worst_base_error_rad, 0.05);
+}
+
+TEST_F(LostSources, TheImuLostInTheSwingFinishesTheStep) {
+  const Outcome o = run(*one_foot_, true, 8.0, imu_lost(0.25), "IMU, the push's swing");
+  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_GE(o.step_s, 0.0);
+  EXPECT_LT(o.step_s, 0.25) << "the step started before the IMU went";
+  EXPECT_GT(o.touchdown_s, 0.25);
+  EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+  EXPECT_EQ(o.bad_torque_ticks, 0);
+}
+
+TEST_F(LostSources, ARequestedSafeStopHoldsTheRobotUp) {
+  for (const hil::PushRunner* from : {two_feet_.get(), one_foot_.get()}) {
+    const Outcome o = run(*from, false, 10.0, nullptr,
+                          from == two_feet_.get() ? "requested, two feet" : "requested, one foot");
+    EXPECT_TRUE(o.standing());
+    EXPECT_EQ(o.final_phase, Phase::kSafeStop);
+  }
+}
+
+TEST_F(LostSources, ALegJointLostIsTheSafeStopAndItsHoldStands) {
+  // The lost encoder's joint gets the hold's feed-forward alone; the closed chain of the two legs
+  // holds a leg joint. A torso joint without its encoder is the upper body on a constant torque:
+  // it tips (not holdable, as an unpowered torso).
+  for (const char* name : {"l_knee", "r_hip_pitch", "l_ankle_roll"}) {
+    const Outcome o = run(*two_feet_, false, 10.0, joint_lost(joint(name), 0.0),
+                          (std::string(name) + ", two feet").c_str());
+    SCOPED_TRACE(name);
+    EXPECT_NEAR(o.safe_stop_s, 0.021, 1.5e-3);
+    EXPECT_TRUE(o.standing());
+    EXPECT_EQ(o.final_phase, Phase::kSafeStop);
+    EXPECT_EQ(o.bad_torque_ticks, 0);
+  }
+}
+
+// The hold's stiffness against the gravity stiffness of the postures it may hold: the home
+// posture on either foot and the one-foot posture of the set-up (each foot fixed in turn: the
+// whole weight above it). K - G positive definite with its smallest eigenvalue at least 0.3 of
+// G's largest.
+TEST_F(LostSources, TheHoldsStiffnessExceedsGravitysWithMargin) {
+  const Controller& c = one_foot_->loop().controller();
+  const model::JointVector& kp = c.hold_stiffness();
+  model::Data data;
+  model::JointMatrix G;
+  const model::ConfigVector postures[] = {two_feet_->loop().controller().estimate().q,
+                                          c.estimate().q};
+  for (const model::ConfigVector& q : postures) {
+    for (const model::Frame fixed : {model::Frame::kLeftSole, model::Frame::kRightSole}) {
+      model::gravity_stiffness(model::icub_model(), data, q, fixed, G);
+      const double g_max =
+          Eigen::SelfAdjointEigenSolver<model::JointMatrix>(G).eigenvalues().maxCoeff();
+      const model::JointMatrix K_minus_G = model::JointMatrix(kp.asDiagonal()) - G;
+      const double margin =
+          Eigen::SelfAdjointEigenSolver<model::JointMatrix>(K_minus_G).eigenvalues().minCoeff();
+      std::printf("[hold] fixed %s: gravity stiffness max %.1f N m/rad, K - G min %.1f (%.2f)\n",
+                  fixed == model::Frame::kLeftSole ? "left" : "right", g_max, margin,
+                  margin / g_max);
+      EXPECT_GT(g_max, 100.0) << "an upright robot tips about its stance ankle";
+      EXPECT_GE(margin, 0.3 * g_max);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace icub::control
