@@ -93,7 +93,9 @@ TEST(PushExperiment, TheSamePushWithSteppingDisabledFalls) {
   std::printf("%s", format_push_result(e, r).c_str());
   EXPECT_TRUE(r.push_applied);
   EXPECT_FALSE(r.triggered);
-  EXPECT_TRUE(r.fall.fallen);
+  // Down: the simulator's fall detector, or the controller's own (its safe stop then holds the
+  // tipped robot, which the run follows for a while only).
+  EXPECT_TRUE(r.fall.fallen || (r.faults & control::kFaultFall) != 0);
   EXPECT_FALSE(r.recovered);
 }
 
@@ -121,7 +123,7 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   for (double f : {1.1, 2.2}) {
     const PushResult off = trial(f, false, e.step_time_s);
     EXPECT_FALSE(off.recovered) << f;
-    EXPECT_TRUE(off.fall.fallen) << f;
+    EXPECT_TRUE(off.fall.fallen || (off.faults & control::kFaultFall) != 0) << f;
   }
   for (double f : {1.1, 1.6, 2.0}) {
     const PushResult on = trial(f, true, e.step_time_s);
