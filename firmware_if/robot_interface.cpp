@@ -41,6 +41,26 @@ bool fresh(double t, double now, double allowance) noexcept {
   return t >= 0.0 && now - t <= allowance;
 }
 
+// The longest gap in a board's streams that is not silence: the topology's periods, one frame
+// interval (the slowest stream's) and half a period of jitter (frames keep their place in the
+// period within a few frames' wire time, so that S lost frames in a row ride through and S + 1
+// do not).
+double silence_allowance_s(const Topology& t, const BoardConfig& c, double period_s) noexcept {
+  const double jitter = 0.5 * period_s;
+  switch (c.kind) {
+    case BoardKind::kJoint:
+      return t.silent_after_periods * period_s + 1.0 / c.joint.feedback_hz + jitter;
+    case BoardKind::kStrain:
+      return t.stale_after_periods * period_s + 1.0 / c.strain.rate_hz + jitter;
+    case BoardKind::kInertial: {
+      const InertialBoardConfig& ic = c.inertial;
+      return t.stale_after_periods * period_s +
+             1.0 / std::min({ic.quaternion_hz, ic.gyro_hz, ic.accelerometer_hz}) + jitter;
+    }
+  }
+  return 0.0;
+}
+
 }  // namespace
 
 CanFrame RobotInterface::set_torque_mode(const Board& b) noexcept {
@@ -89,6 +109,8 @@ RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport*
   require(std::isfinite(p.ft_full_scale_fraction) && p.ft_full_scale_fraction > 0.0 &&
               p.ft_full_scale_fraction <= 1.0,
           "ft_full_scale_fraction", "in (0, 1]");
+  require(std::isfinite(p.backlog_after_periods) && p.backlog_after_periods >= 1.0,
+          "backlog_after_periods", ">= 1 (periods)");
   period_s_ = 1.0 / topology_.control_rate_hz;
   joint_board_.fill(-1);
   sensor_board_.fill(-1);
@@ -101,6 +123,7 @@ RobotInterface::RobotInterface(const Topology& topology, std::span<CanTransport*
       x.index = static_cast<int>(k);
       x.config = &bus.boards[k];
       const int i = static_cast<int>(boards_.size());
+      x.silence_allowance_s = silence_allowance_s(topology_, *x.config, period_s_);
       if (x.config->kind == BoardKind::kJoint) {
         joint_board_[static_cast<std::size_t>(x.config->joint.joint)] = i;
       } else {
@@ -156,8 +179,10 @@ void RobotInterface::send(int bus, const CanFrame& frame) noexcept {
 // A joint board's feedback, kept when plausible: within the joint's limits, no faster than any
 // joint moves, its speed consistent with its position change.
 void RobotInterface::take_joint_feedback(Board& b, BusCounters& c, const Message& m,
-                                         double now_s) noexcept {
-  b.feedback_s = now_s;  // the board talks: not silent, whatever it says
+                                         double t_s) noexcept {
+  check_gap(b, b.feedback_s, t_s);
+  b.feedback_s = t_s;  // the board talks, whatever it says
+  b.stream_read_s[0] = read_s_;
   const int j = b.config->joint.joint;
   const double v_max = plausibility_.max_joint_speed_radps;
   bool ok = true;
@@ -167,14 +192,14 @@ void RobotInterface::take_joint_feedback(Board& b, BusCounters& c, const Message
   } else if (!(std::abs(m.velocity_radps) <= v_max) ||
              (b.good_feedback_s >= 0.0 &&
               !(std::abs(m.position_rad - b.position_rad) <=
-                v_max * std::max(now_s - b.good_feedback_s, 1.0 / b.config->joint.feedback_hz)))) {
+                v_max * std::max(t_s - b.good_feedback_s, 1.0 / b.config->joint.feedback_hz)))) {
     // Faster than any joint moves: the change since the last good frame over the time
     // since it (at least one feedback interval: frames read in one period count as one).
     ++c.encoder_jump;
     ok = false;
-  } else if (b.good_feedback_s >= 0.0 && now_s > b.good_feedback_s) {
+  } else if (b.good_feedback_s >= 0.0 && t_s > b.good_feedback_s) {
     // The reported speed against the position change since the last good frame.
-    const double fd = (m.position_rad - b.position_rad) / (now_s - b.good_feedback_s);
+    const double fd = (m.position_rad - b.position_rad) / (t_s - b.good_feedback_s);
     if (!(std::abs(m.velocity_radps - fd) <= plausibility_.max_velocity_mismatch_radps)) {
       ++c.encoder_jump;
       ok = false;
@@ -186,12 +211,15 @@ void RobotInterface::take_joint_feedback(Board& b, BusCounters& c, const Message
   b.position_rad = m.position_rad;
   b.velocity_radps = m.velocity_radps;
   b.torque_Nm = m.torque_Nm;
-  b.good_feedback_s = now_s;
+  b.good_feedback_s = t_s;
 }
 
 // A strain board's force or torque triplet, kept unless it spikes.
-void RobotInterface::take_ft(Board& b, BusCounters& c, const Message& m, double now_s) noexcept {
+void RobotInterface::take_ft(Board& b, BusCounters& c, const Message& m, double t_s) noexcept {
   const bool force = m.kind == MessageKind::kFtForce;
+  double& rx_s = force ? b.force_rx_s : b.torque_ft_rx_s;
+  check_gap(b, rx_s, t_s);
+  rx_s = t_s;
   const double fs =
       force ? b.config->strain.force_full_scale_N : b.config->strain.torque_full_scale_Nm;
   std::array<double, 3>& v = force ? b.force_N : b.torque_ft_Nm;
@@ -201,7 +229,7 @@ void RobotInterface::take_ft(Board& b, BusCounters& c, const Message& m, double 
   const double step =
       force ? plausibility_.ft_max_force_step_N : plausibility_.ft_max_torque_step_Nm;
   const double intervals =
-      last_s >= 0.0 ? std::max(1.0, (now_s - last_s) * b.config->strain.rate_hz) : 0.0;
+      last_s >= 0.0 ? std::max(1.0, (t_s - last_s) * b.config->strain.rate_hz) : 0.0;
   bool ok = true;
   for (std::size_t k = 0; k < 3; ++k) {
     const double x = m.ft_fraction[k] * fs;
@@ -215,11 +243,36 @@ void RobotInterface::take_ft(Board& b, BusCounters& c, const Message& m, double 
     return;
   }
   for (std::size_t k = 0; k < 3; ++k) v[k] = m.ft_fraction[k] * fs;
-  last_s = now_s;
+  last_s = t_s;
+  b.stream_read_s[force ? 0 : 1] = read_s_;
   (force ? b.force_saturated : b.torque_saturated) = m.ft_saturation != 0;
 }
 
-void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
+void RobotInterface::check_gap(Board& b, double last_s, double t_s) noexcept {
+  if (last_s < 0.0 || b.health.silent || !(t_s - last_s > b.silence_allowance_s)) return;
+  b.health.silent = true;
+  b.health.silent_gap_s = t_s - last_s;
+  ++counters_[static_cast<std::size_t>(b.bus)].silences;
+}
+
+void RobotInterface::check_silence(Board& b, double now_s) noexcept {
+  switch (b.config->kind) {
+    case BoardKind::kJoint:
+      check_gap(b, b.feedback_s, now_s);
+      break;
+    case BoardKind::kStrain:
+      check_gap(b, b.force_rx_s, now_s);
+      check_gap(b, b.torque_ft_rx_s, now_s);
+      break;
+    case BoardKind::kInertial:
+      check_gap(b, b.quaternion_s, now_s);
+      check_gap(b, b.gyro_s, now_s);
+      check_gap(b, b.accel_s, now_s);
+      break;
+  }
+}
+
+void RobotInterface::take(int bus, const Message& m, double t_s) noexcept {
   BusCounters& c = counters_[static_cast<std::size_t>(bus)];
   Board* b = board_at(bus, m.source);
   if (b == nullptr) {
@@ -227,7 +280,7 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
     return;
   }
   b->health.seen = true;
-  b->health.last_frame_s = now_s;
+  b->health.last_frame_s = t_s;
   const BoardKind kind = b->config->kind;
   switch (m.kind) {
     case MessageKind::kFirmwareVersionReply:
@@ -248,7 +301,7 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
       return;
     case MessageKind::kJointFeedback:
       if (kind != BoardKind::kJoint) break;
-      take_joint_feedback(*b, c, m, now_s);
+      take_joint_feedback(*b, c, m, t_s);
       return;
     case MessageKind::kJointStatus:
       if (kind != BoardKind::kJoint) break;
@@ -258,21 +311,26 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
     case MessageKind::kFtForce:
     case MessageKind::kFtTorque:
       if (kind != BoardKind::kStrain) break;
-      take_ft(*b, c, m, now_s);
+      take_ft(*b, c, m, t_s);
       return;
     case MessageKind::kImuQuaternion:
       if (kind != BoardKind::kInertial) break;
+      check_gap(*b, b->quaternion_s, t_s);
       b->quaternion_wxyz = m.imu;
-      b->quaternion_s = now_s;
+      b->quaternion_s = t_s;
+      b->stream_read_s[0] = read_s_;
       return;
     case MessageKind::kImuGyro:
     case MessageKind::kImuAccelerometer: {
       if (kind != BoardKind::kInertial) break;
       const bool gyro = m.kind == MessageKind::kImuGyro;
       std::array<double, 3>& v = gyro ? b->gyro_radps : b->accel_mps2;
+      double& last_s = gyro ? b->gyro_s : b->accel_s;
+      check_gap(*b, last_s, t_s);
       for (int k = 0; k < 3; ++k)
         v[static_cast<std::size_t>(k)] = m.imu[static_cast<std::size_t>(k)];
-      (gyro ? b->gyro_s : b->accel_s) = now_s;
+      last_s = t_s;
+      b->stream_read_s[gyro ? 1 : 2] = read_s_;
       return;
     }
     default:
@@ -281,16 +339,27 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
   ++c.unexpected;  // host-to-board commands echoed by another host, or a board's wrong kind
 }
 
+// Each frame at its receive time on read()'s clock: now_s less how long it waited (the
+// transport's clock after the receive less its stamp).
 void RobotInterface::drain(double now_s) noexcept {
+  const double backlog_s = plausibility_.backlog_after_periods * period_s_;
+  read_s_ = now_s;
   for (std::size_t bus = 0; bus < buses_.size(); ++bus) {
+    BusCounters& c = counters_[bus];
     for (;;) {
       const int n = buses_[bus]->receive(rx_);
+      const std::int64_t clock_ns = n > 0 ? buses_[bus]->receive_clock_ns() : kNoReceiveClock;
       for (int i = 0; i < n; ++i) {
-        Message m;
-        if (decode(rx_[static_cast<std::size_t>(i)], m, counters_[bus].decode) ==
-            DecodeStatus::kOk) {
-          take(static_cast<int>(bus), m, now_s);
+        const CanFrame& f = rx_[static_cast<std::size_t>(i)];
+        double t_s = now_s;
+        if (clock_ns != kNoReceiveClock && f.timestamp_ns != 0) {
+          const double waited_s =
+              1e-9 * static_cast<double>(std::max<std::int64_t>(0, clock_ns - f.timestamp_ns));
+          t_s = now_s - waited_s;
+          if (waited_s > backlog_s) ++c.backlog_frames;
         }
+        Message m;
+        if (decode(f, m, c.decode) == DecodeStatus::kOk) take(static_cast<int>(bus), m, t_s);
       }
       if (n < static_cast<int>(rx_.size())) break;
     }
@@ -305,15 +374,13 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
     if (c.bus_off) ++c.bus_off_reads;
   }
   s.time_s = now_s;
+  for (Board& b : boards_) check_silence(b, now_s);
   const double stale = topology_.stale_after_periods * period_s_;
   for (int j = 0; j < model::kNumJoints; ++j) {
-    Board& b = boards_[static_cast<std::size_t>(joint_board_[static_cast<std::size_t>(j)])];
-    const double silent_after =
-        topology_.silent_after_periods * period_s_ + 1.0 / b.config->joint.feedback_hz;
-    b.health.silent = !fresh(b.feedback_s, now_s, silent_after + 1e-9);
+    const Board& b = boards_[static_cast<std::size_t>(joint_board_[static_cast<std::size_t>(j)])];
     control::SourceStatus& st = s.joint_status[static_cast<std::size_t>(j)];
-    st.valid = !b.health.silent && b.health.fault_word == 0 && !b.feedback_implausible &&
-               !counters_[static_cast<std::size_t>(b.bus)].bus_off;
+    st.valid = b.feedback_s >= 0.0 && !b.health.silent && b.health.fault_word == 0 &&
+               !b.feedback_implausible && !counters_[static_cast<std::size_t>(b.bus)].bus_off;
     st.age_s = b.good_feedback_s >= 0.0 ? now_s - b.good_feedback_s : 1e9;
     if (b.good_feedback_s >= 0.0) {
       s.joint_position_rad[j] = b.position_rad;
@@ -332,16 +399,13 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
       ft.torque_Nm[k] = b.torque_ft_Nm[i] - offset.torque_Nm[i];
     }
     const double last = std::min(b.force_s, b.torque_ft_s);
-    ft.status.valid = fresh(b.force_s, now_s, allowance) &&
+    ft.status.valid = !b.health.silent && fresh(b.force_s, now_s, allowance) &&
                       fresh(b.torque_ft_s, now_s, allowance) && !b.force_saturated &&
                       !b.torque_saturated && !b.force_implausible && !b.torque_implausible;
     ft.status.age_s = last >= 0.0 ? now_s - last : 1e9;
   }
   const Board& imu =
       boards_[static_cast<std::size_t>(sensor_board_[static_cast<std::size_t>(Sensor::kImu)])];
-  const InertialBoardConfig& ic = imu.config->inertial;
-  const double slowest = 1.0 / std::min({ic.quaternion_hz, ic.gyro_hz, ic.accelerometer_hz});
-  const double allowance = stale + slowest + 1e-9;
   s.imu.orientation_xyzw << imu.quaternion_wxyz[1], imu.quaternion_wxyz[2], imu.quaternion_wxyz[3],
       imu.quaternion_wxyz[0];
   for (int k = 0; k < 3; ++k) {
@@ -349,8 +413,7 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
     s.imu.linear_acceleration_mps2[k] = imu.accel_mps2[static_cast<std::size_t>(k)];
   }
   const double last = std::min({imu.quaternion_s, imu.gyro_s, imu.accel_s});
-  s.imu.status.valid = fresh(imu.quaternion_s, now_s, allowance) &&
-                       fresh(imu.gyro_s, now_s, allowance) && fresh(imu.accel_s, now_s, allowance);
+  s.imu.status.valid = last >= 0.0 && !imu.health.silent;
   s.imu.status.age_s = last >= 0.0 ? now_s - last : 1e9;
 }
 
@@ -497,13 +560,14 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
         bool ok = false;
         switch (b.config->kind) {
           case BoardKind::kJoint:
-            ok = b.feedback_s >= since;
+            ok = b.stream_read_s[0] >= since;
             break;
           case BoardKind::kStrain:
-            ok = b.force_s >= since && b.torque_ft_s >= since;
+            ok = b.stream_read_s[0] >= since && b.stream_read_s[1] >= since;
             break;
           case BoardKind::kInertial:
-            ok = b.quaternion_s >= since && b.gyro_s >= since && b.accel_s >= since;
+            ok = b.stream_read_s[0] >= since && b.stream_read_s[1] >= since &&
+                 b.stream_read_s[2] >= since;
             break;
         }
         if (!ok) {

@@ -10,16 +10,27 @@
 // (StartupConfig::joint_mode); the host then moves them (move_to), calibrates the F/T offsets
 // (set_ft_offsets) and switches them to torque (torque_switch_step) after its first setpoints.
 //
-// read() marks a joint invalid when its board is silent (no feedback for silent_after_periods
-// plus one feedback interval), reports a fault word, its bus is off (the host cannot send its
-// setpoints) or its last feedback frame was implausible (PlausibilityConfig: a position outside
-// the joint's limits plus a margin, a speed or a position change since the last good frame beyond
-// the maximum joint speed); its mode is reported in health(), not folded in (during start-up and
-// shut-down the boards are rightly not in torque mode). An F/T is invalid when either frame is
-// stale (stale_after_periods), saturated, at full scale or implausible (a change since the last
-// good frame beyond PlausibilityConfig's step), the IMU when any of its streams is stale. An
-// implausible frame is counted and dropped: the value is the last good one, and its age (the
-// SourceStatus's) grows from the last good frame. docs/FAULTS.md has the whole table. Frames from
+// Every frame is taken at its receive time (the transport's stamp, CanTransport::
+// receive_clock_ns(); the read's time when the transport has none): ages and gaps run from when
+// frames arrived, not from when they were read, and a frame that waited longer than
+// PlausibilityConfig::backlog_after_periods (the host did not read) is counted.
+//
+// A board is silent once a gap in one of its streams (joint feedback, either F/T frame, any IMU
+// stream) exceeds its allowance: silent_after_periods (joints) or stale_after_periods (F/T, IMU)
+// plus one frame interval plus half a period of arrival jitter, between two frames or from the
+// last frame to a read. Silence is latched (BoardHealth::silent, BusCounters::silences): frames
+// that come later, late ones included, do not make the board valid again until a new interface
+// is configured. read() marks a joint invalid when its board is silent (or has sent no feedback
+// yet), reports a fault word, its bus is off (the host cannot send its setpoints) or its last
+// feedback frame was implausible (PlausibilityConfig: a position outside the joint's limits plus
+// a margin, a speed or a position change since the last good frame beyond the maximum joint
+// speed); its mode is reported in health(), not folded in (during start-up and shut-down the
+// boards are rightly not in torque mode). An F/T is invalid when its board is silent, either
+// frame's last good value is stale (stale_after_periods plus one interval), saturated, at full
+// scale or implausible (a change since the last good frame beyond PlausibilityConfig's step), the
+// IMU when its board is silent. An implausible frame is counted and dropped: the value is the
+// last good one, and its age (the SourceStatus's) grows from the last good frame's receive time.
+// docs/FAULTS.md has the whole table. Frames from
 // addresses the topology does not have on a bus are counted, as are frames the decoder rejects. The
 // controller's I/O types (control/sensor_state.hpp, control/command.hpp) are plain data;
 // firmware_if includes them and nothing else of control/ (docs/decisions.md).
@@ -95,17 +106,24 @@ struct PlausibilityConfig {
   double ft_max_torque_step_Nm = 60.0;
   // A channel at this fraction of the board's full scale or beyond reads as saturated.
   double ft_full_scale_fraction = 0.999;
+  // A frame received more than this many control periods before the read that takes it is a
+  // backlog (the host did not read for that long: the process stalled), counted in
+  // BusCounters::backlog_frames. Frames wait at most one period between two reads.
+  double backlog_after_periods = 2.0;
 };
 
 // What the host knows of one board (diagnostics; the tick reads it, never allocates).
 struct BoardHealth {
   bool seen = false;           // any frame from it since configure
-  double last_frame_s = -1.0;  // time of the last frame (read()'s now), s
+  double last_frame_s = -1.0;  // receive time of the last frame, s (read()'s clock)
   bool firmware_ok = false;    // answered GET_FIRMWARE_VERSION with a compatible protocol
   FirmwareVersion firmware;
   ControlMode mode = ControlMode::kIdle;  // from STATUS or GET_CONTROL_MODE
   std::uint32_t fault_word = 0;           // the last STATUS's
-  bool silent = false;                    // a joint board past silent_after_periods
+  // A gap in one of its streams beyond the allowance was seen (latched: see RobotInterface);
+  // silent_gap_s is that gap (between two frames' receive times, or the last one and a read).
+  bool silent = false;
+  double silent_gap_s = 0.0;
   bool implausible = false;  // its last feedback (a joint) or F/T frame failed the checks
 };
 
@@ -121,6 +139,9 @@ struct BusCounters {
   std::uint64_t ft_spike = 0;              // F/T change beyond the step, or at full scale
   bool bus_off = false;                    // the transport reported bus-off at the last read()
   std::uint64_t bus_off_reads = 0;         // read() calls that found it off
+  std::uint64_t silences = 0;              // boards latched silent (BoardHealth::silent)
+  // Frames received more than PlausibilityConfig::backlog_after_periods before their read.
+  std::uint64_t backlog_frames = 0;
 };
 
 class RobotInterface {
@@ -154,6 +175,7 @@ class RobotInterface {
   const std::array<FtOffset, 2>& ft_offsets() const noexcept { return ft_offsets_; }
 
   // Drains every bus and fills sensors (time_s = now_s). Values keep their last good reading.
+  // now_s must not decrease from one call to the next.
   void read(double now_s, control::SensorState& sensors) noexcept;
   // One setpoint frame per bus with joint boards, each torque clamped to its joint's limit.
   void write(const control::Command& command) noexcept;
@@ -171,18 +193,23 @@ class RobotInterface {
     int index = 0;  // in the bus's boards
     const BoardConfig* config = nullptr;
     BoardHealth health;
-    // Latest values (SI) and when they arrived.
+    double silence_allowance_s = 0.0;  // the longest gap in a stream that is not silence
+    // Latest values (SI) and when they arrived (receive times, read()'s clock).
     double position_rad = 0.0, velocity_radps = 0.0, torque_Nm = 0.0;
     double feedback_s = -1.0;       // the last feedback frame (silence)
     double good_feedback_s = -1.0;  // the last one that passed the checks (the values' age)
     bool feedback_implausible = false;
     std::array<double, 3> force_N{}, torque_ft_Nm{};
-    double force_s = -1.0, torque_ft_s = -1.0;  // the last good frames
+    double force_s = -1.0, torque_ft_s = -1.0;        // the last good frames (staleness, age)
+    double force_rx_s = -1.0, torque_ft_rx_s = -1.0;  // the last frames (silence)
     bool force_saturated = false, torque_saturated = false;
     bool force_implausible = false, torque_implausible = false;
     std::array<double, 4> quaternion_wxyz{1.0, 0.0, 0.0, 0.0};
     std::array<double, 3> gyro_radps{}, accel_mps2{};
     double quaternion_s = -1.0, gyro_s = -1.0, accel_s = -1.0;
+    // The read that took each stream's last frame (good ones for the F/T): feedback; force,
+    // torque; quaternion, gyro, accelerometer. The start-up waits for frames read after a stage.
+    std::array<double, 3> stream_read_s{-1.0, -1.0, -1.0};
     bool replied = false;  // to the current sequence stage's request
   };
   struct Sequence {
@@ -197,9 +224,14 @@ class RobotInterface {
   }
 
   void drain(double now_s) noexcept;
-  void take(int bus, const Message& m, double now_s) noexcept;
-  void take_joint_feedback(Board& b, BusCounters& c, const Message& m, double now_s) noexcept;
-  void take_ft(Board& b, BusCounters& c, const Message& m, double now_s) noexcept;
+  // t_s: the frame's receive time.
+  void take(int bus, const Message& m, double t_s) noexcept;
+  void take_joint_feedback(Board& b, BusCounters& c, const Message& m, double t_s) noexcept;
+  void take_ft(Board& b, BusCounters& c, const Message& m, double t_s) noexcept;
+  // A stream's gap from its last frame at last_s (< 0: none yet) to t_s (a frame or a read):
+  // latches the board silent beyond its allowance.
+  void check_gap(Board& b, double last_s, double t_s) noexcept;
+  void check_silence(Board& b, double now_s) noexcept;
   Board* board_at(int bus, std::uint8_t address) noexcept;
   void send(int bus, const CanFrame& frame) noexcept;
   // Sends the stage's request to every board it concerns that has not replied; true when all
@@ -236,6 +268,7 @@ class RobotInterface {
   std::array<char, 256> error_{};
   std::uint32_t saturated_ = 0;
   double period_s_ = 0.001;
+  double read_s_ = -1.0;  // the time of the drain in progress
 };
 
 }  // namespace icub::firmware_if

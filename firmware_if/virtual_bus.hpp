@@ -125,6 +125,8 @@ class VirtualBusPort final : public CanTransport {
   [[nodiscard]] int send(std::span<const CanFrame> frames) noexcept override;
   int receive(std::span<CanFrame> out) noexcept override { return bus_->receive(node_, out); }
   TransportStatus status() const noexcept override { return bus_->node_status(node_); }
+  // The bus's time: frames are stamped with the end of their transmission on it.
+  std::int64_t receive_clock_ns() const noexcept override { return bus_->now_ns(); }
   int node() const noexcept { return node_; }
 
  private:

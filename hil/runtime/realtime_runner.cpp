@@ -32,6 +32,7 @@ class RealtimeRunner::LoggedTransport final : public firmware_if::CanTransport {
     return n;
   }
   firmware_if::TransportStatus status() const noexcept override { return inner_->status(); }
+  std::int64_t receive_clock_ns() const noexcept override { return inner_->receive_clock_ns(); }
 
  private:
   firmware_if::CanTransport* inner_;

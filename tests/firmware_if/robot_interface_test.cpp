@@ -4,7 +4,9 @@
 // silent board and a fault word at run time, unknown sources, shut-down, and no heap per cycle;
 // the plausibility checks (an encoder jump, an out-of-range encoder, a speed beyond any joint's,
 // an F/T spike and an F/T at full scale) and bus-off, each detected in the cycle of the frame
-// (docs/FAULTS.md), counted, the source invalid with its last good value.
+// (docs/FAULTS.md), counted, the source invalid with its last good value; receive times: gaps
+// beyond the silence allowance latched (loss, late frames, a gap inside a host's backlog), a
+// backlog counted, ages from the frames' receive times.
 #include "firmware_if/robot_interface.hpp"
 
 #include <algorithm>
@@ -21,6 +23,7 @@
 #include "firmware_if/bus_load.hpp"
 #include "firmware_if/candump_log.hpp"
 #include "firmware_if/virtual_bus.hpp"
+#include "hil/sil/fault_transport.hpp"
 #include "hil/sil/virtual_boards.hpp"
 #include "tests/tools/alloc_counter.hpp"
 #include "tests/tools/can_rig.hpp"
@@ -29,6 +32,7 @@ namespace icub::firmware_if {
 namespace {
 
 using testing::CanRig;
+using testing::kPeriod;
 
 TEST(RobotInterface, StartupBringsEveryBoardIntoTorqueControl) {
   CanRig rig;
@@ -325,7 +329,9 @@ TEST(RobotInterface, EncoderJumpIsDroppedInItsCycleCountedAndTheLastGoodValueKep
   rig.boards->joint_board(hip).inject_position_offset(0.0);
   rig.cycle();
   EXPECT_TRUE(rig.state.joint_status[hip].valid);
-  EXPECT_EQ(rig.state.joint_status[hip].age_s, 0.0);
+  // Received in this cycle: its age is its wait for the read (at most the read's 0.7 ms).
+  EXPECT_GT(rig.state.joint_status[hip].age_s, 0.0);
+  EXPECT_LT(rig.state.joint_status[hip].age_s, 1e-9 * testing::kReadAt_ns);
   EXPECT_EQ(rig.host->counters(slot.bus).encoder_jump, 3u);
   std::printf(
       "[robot-interface] encoder jump of 0.1 rad in 1 ms: dropped in the cycle of its frame\n");
@@ -379,7 +385,9 @@ TEST(RobotInterface, OutOfRangeEncoderStaysInvalidWhileItLasts) {
   }
   EXPECT_EQ(rig.host->counters(slot.bus).encoder_out_of_range, 101u);
   EXPECT_EQ(rig.host->counters(slot.bus).encoder_jump, 0u);
-  EXPECT_NEAR(rig.state.joint_status[ankle].age_s, 0.101, 1e-9);
+  // From the last good frame's receive time, 101 cycles and its wait for the read ago.
+  EXPECT_GE(rig.state.joint_status[ankle].age_s, 0.101);
+  EXPECT_LT(rig.state.joint_status[ankle].age_s, 0.101 + 1e-9 * testing::kReadAt_ns);
   EXPECT_FALSE(rig.host->health(slot.bus, slot.board).silent);
   // Back in range: valid at once (the true joint moved 5 mm from the bad reading, not from the
   // last good one: the speed check bounds the change since that one, 101 ms ago).
@@ -607,6 +615,197 @@ TEST(RobotInterface, APositionStartUpNeedsProtocol11AndAValidMode) {
         std::string(e.what()).find("startup.interface.joint_mode: expected torque or position"),
         std::string::npos)
         << e.what();
+  }
+}
+
+// A rig whose host reads through a decorator T on every bus (built before the start-up).
+template <class T>
+struct WrappedRig {
+  CanRig rig;
+  std::vector<std::unique_ptr<T>> ports;
+  WrappedRig() {
+    std::vector<CanTransport*> raw;
+    for (CanTransport* p : rig.host_ports) {
+      ports.push_back(std::make_unique<T>(*p));
+      raw.push_back(ports.back().get());
+    }
+    rig.host = std::make_unique<RobotInterface>(rig.topology, raw);
+  }
+  T& port(int bus) { return *ports[static_cast<std::size_t>(bus)]; }
+};
+
+// Frames whose receive times lie age_ns before they did (a host that took that long to read).
+class OldFrames final : public CanTransport {
+ public:
+  explicit OldFrames(CanTransport& inner) : inner_(&inner) {}
+  [[nodiscard]] int send(std::span<const CanFrame> frames) noexcept override {
+    return inner_->send(frames);
+  }
+  int receive(std::span<CanFrame> out) noexcept override {
+    const int n = inner_->receive(out);
+    for (int k = 0; k < n; ++k) out[static_cast<std::size_t>(k)].timestamp_ns -= age_ns;
+    return n;
+  }
+  TransportStatus status() const noexcept override { return inner_->status(); }
+  std::int64_t receive_clock_ns() const noexcept override { return inner_->receive_clock_ns(); }
+  std::int64_t age_ns = 0;
+
+ private:
+  CanTransport* inner_;
+};
+
+const BoardHealth& joint_health(const CanRig& rig, int j) {
+  const JointSlot& slot = rig.topology.joints[static_cast<std::size_t>(j)];
+  return rig.host->health(slot.bus, slot.board);
+}
+
+// S = silent_after_periods lost frames in a row ride through (a gap of S + 1 intervals); one
+// more is silence, latched: the frames that follow do not make the joint valid again.
+TEST(RobotInterface, AGapBeyondTheAllowanceLatchesSilence) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 30; ++k) rig.cycle();
+  const int S = rig.topology.silent_after_periods;
+  const int hip = model::joint_index("l_hip_pitch"), knee = model::joint_index("r_knee");
+  rig.boards->joint_board(hip).set_silent(true);
+  for (int k = 0; k < S; ++k) {
+    rig.cycle();
+    EXPECT_TRUE(rig.state.joint_status[hip].valid) << k;
+  }
+  rig.boards->joint_board(hip).set_silent(false);
+  for (int k = 0; k < 50; ++k) {
+    rig.cycle();
+    ASSERT_TRUE(rig.state.joint_status[hip].valid) << k;
+  }
+  EXPECT_FALSE(joint_health(rig, hip).silent);
+  rig.boards->joint_board(knee).set_silent(true);
+  for (int k = 0; k < S + 1; ++k) rig.cycle();
+  rig.boards->joint_board(knee).set_silent(false);
+  for (int k = 0; k < 200; ++k) {
+    rig.cycle();
+    ASSERT_FALSE(rig.state.joint_status[knee].valid) << "latched, cycle " << k;
+  }
+  const BoardHealth& h = joint_health(rig, knee);
+  EXPECT_TRUE(h.silent);
+  EXPECT_GT(h.silent_gap_s, (S + 1.5) * kPeriod)
+      << "beyond S periods, an interval and half a period";
+  EXPECT_LT(h.silent_gap_s, (S + 2.5) * kPeriod);
+  EXPECT_GT(h.last_frame_s, rig.now() - 2 * kPeriod) << "it talks again";
+  EXPECT_EQ(rig.host->counters(rig.topology.joints[knee].bus).silences, 1u);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (j != knee) {
+      EXPECT_TRUE(rig.state.joint_status[j].valid) << model::kJointNames[j];
+    }
+  }
+}
+
+// Frames d cycles late from some cycle on: d <= S rides through with d cycles of extra
+// latency; d > S is a gap of d + 1 intervals at the onset: silent, detected within the
+// silent-board bound and latched, though a frame arrives every period after it.
+TEST(RobotInterface, LateFramesBeyondTheAllowanceAreASilentBoard) {
+  WrappedRig<hil::FaultInjectingTransport> w;
+  CanRig& rig = w.rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 30; ++k) rig.cycle();
+  const int S = rig.topology.silent_after_periods;
+  const int hip = model::joint_index("l_hip_pitch"), knee = model::joint_index("r_knee");
+  const int on_time = rig.topology.joints[hip].bus, late = rig.topology.joints[knee].bus;
+  hil::FrameFaults f;
+  f.delay_cycles = S;
+  w.port(on_time).set_receive_faults(f);
+  f.delay_cycles = S + 1;
+  w.port(late).set_receive_faults(f);
+  const double onset = rig.now();
+  double detected = -1.0;
+  for (int k = 0; k < 200; ++k) {
+    rig.cycle();
+    ASSERT_TRUE(rig.state.joint_status[hip].valid) << "d = S, cycle " << k;
+    if (detected < 0.0 && !rig.state.joint_status[knee].valid) detected = rig.now() - kPeriod;
+    if (detected >= 0.0) {
+      ASSERT_FALSE(rig.state.joint_status[knee].valid) << "cycle " << k;
+    }
+  }
+  ASSERT_GE(detected, 0.0);
+  std::printf("[robot-interface] frames %d cycles late: silent %.1f ms after the onset\n", S + 1,
+              1e3 * (detected - onset));
+  EXPECT_LE(detected - onset, 0.012 + 1e-9) << "the silent-board bound";
+  EXPECT_TRUE(joint_health(rig, knee).silent);
+  EXPECT_FALSE(joint_health(rig, hip).silent);
+  EXPECT_EQ(rig.host->counters(late).silences, rig.topology.buses[late].boards.size());
+  EXPECT_EQ(rig.host->counters(late).backlog_frames, 0u) << "late on the way, not in a queue";
+}
+
+// The host does not read for a while (a stalled process): its frames wait in the queues. What
+// waited beyond backlog_after_periods is counted; the sources are valid, their ages from the
+// newest frames' receive times; a board's gap inside the backlog is still silence.
+TEST(RobotInterface, AHostStallIsABacklogAndAGapInsideItIsStillSeen) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 30; ++k) rig.cycle();
+  for (int b = 0; b < static_cast<int>(rig.topology.buses.size()); ++b) {
+    EXPECT_EQ(rig.host->counters(b).backlog_frames, 0u) << "none in steady cycles";
+  }
+  for (int k = 0; k < 15; ++k) rig.cycle(CanRig::Host::kNone);  // the setpoints still go out
+  rig.cycle();
+  for (int b = 0; b < static_cast<int>(rig.topology.buses.size()); ++b) {
+    EXPECT_GT(rig.host->counters(b).backlog_frames, 0u) << rig.topology.buses[b].name;
+  }
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    EXPECT_TRUE(rig.state.joint_status[j].valid) << model::kJointNames[j];
+    EXPECT_LT(rig.state.joint_status[j].age_s, kPeriod) << model::kJointNames[j];
+  }
+  EXPECT_TRUE(rig.state.imu.status.valid);
+  // Stalled for 30 cycles, in which the r_knee board is silent for 15: its newest frame is
+  // fresh when the host reads again, but the gap between two of its frames is 16 intervals.
+  const int knee = model::joint_index("r_knee");
+  for (int k = 0; k < 30; ++k) {
+    rig.boards->joint_board(knee).set_silent(k >= 5 && k < 20);
+    rig.cycle(CanRig::Host::kNone);
+  }
+  rig.cycle();
+  EXPECT_FALSE(rig.state.joint_status[knee].valid);
+  EXPECT_TRUE(joint_health(rig, knee).silent);
+  EXPECT_NEAR(joint_health(rig, knee).silent_gap_s, 16 * kPeriod, 0.5 * kPeriod);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (j != knee) {
+      EXPECT_TRUE(rig.state.joint_status[j].valid) << model::kJointNames[j];
+    }
+  }
+}
+
+// Frames that were received long before their read (old receive times from the transport):
+// counted, their age runs from their receive time, and beyond the allowance they are silence
+// however regularly they come.
+TEST(RobotInterface, OldReceiveTimesAgeTheSource) {
+  WrappedRig<OldFrames> w;
+  CanRig& rig = w.rig;
+  const int hip = model::joint_index("l_hip_pitch"), knee = model::joint_index("r_knee");
+  const int hip_bus = rig.topology.joints[hip].bus, knee_bus = rig.topology.joints[knee].bus;
+  w.port(hip_bus).age_ns = 5000000;
+  w.port(knee_bus).age_ns = 13000000;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  const std::uint64_t before = rig.host->counters(hip_bus).backlog_frames;
+  for (int k = 0; k < 20; ++k) {
+    rig.cycle();
+    ASSERT_TRUE(rig.state.joint_status[hip].valid);
+    ASSERT_GE(rig.state.joint_status[hip].age_s, 0.005);
+    ASSERT_LT(rig.state.joint_status[hip].age_s, 0.005 + 1e-9 * testing::kReadAt_ns);
+    ASSERT_FALSE(rig.state.joint_status[knee].valid) << "13 ms old: beyond the allowance";
+  }
+  EXPECT_GE(rig.host->counters(hip_bus).backlog_frames - before,
+            20 * rig.topology.buses[hip_bus].boards.size())
+      << "every feedback frame at least";
+  EXPECT_FALSE(joint_health(rig, hip).silent);
+  EXPECT_TRUE(joint_health(rig, knee).silent);
+  EXPECT_GT(joint_health(rig, knee).silent_gap_s, 0.013);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const int bus = rig.topology.joints[j].bus;
+    if (bus != knee_bus) {
+      EXPECT_TRUE(rig.state.joint_status[j].valid) << model::kJointNames[j];
+    }
+    if (bus != knee_bus && bus != hip_bus) {
+      EXPECT_LT(rig.state.joint_status[j].age_s, kPeriod) << model::kJointNames[j];
+    }
   }
 }
 

@@ -99,14 +99,17 @@ TEST(CanLoop, EverySetpointLeavesInThePeriodOfTheFeedbackItUsed) {
   for (int k = 0; k < kCycles; ++k) {
     const sim::SensorReadings before = loop->readings();
     loop->step();
-    // The controller's inputs are this period's samples (1 icubdeg encoders, age 0).
+    // The controller's inputs are this period's samples (1 icubdeg encoders), received in this
+    // period before the read: aged by their wait for it only.
     const control::SensorState& s = loop->node().sensors();
+    const double read_at_s = 1e-9 * static_cast<double>(config.read_at_ns);
     for (int j = 0; j < model::kNumJoints; ++j) {
-      ASSERT_EQ(s.joint_status[j].age_s, 0.0) << "joint " << j << " period " << k;
+      ASSERT_GT(s.joint_status[j].age_s, 0.0) << "joint " << j << " period " << k;
+      ASSERT_LT(s.joint_status[j].age_s, read_at_s) << "joint " << j << " period " << k;
       ASSERT_NEAR(s.joint_position_rad[j], before.joint_position_rad[j], 1e-4);
     }
-    for (int f = 0; f < 2; ++f) ASSERT_EQ(s.foot_ft[f].status.age_s, 0.0);
-    ASSERT_EQ(s.imu.status.age_s, 0.0);
+    for (int f = 0; f < 2; ++f) ASSERT_LT(s.foot_ft[f].status.age_s, read_at_s);
+    ASSERT_LT(s.imu.status.age_s, read_at_s);
     ASSERT_TRUE(loop->node().running());
   }
   std::int64_t worst_setpoint_ns = 0, worst_feedback_ns = 0;

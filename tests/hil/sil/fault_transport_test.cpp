@@ -1,5 +1,6 @@
 // hil/sil/fault_transport.hpp over the virtual bus: each fault does what it says, on the
-// frames it selects, deterministically for a seed; a babbling node starves the bus; no heap.
+// frames it selects, deterministically for a seed; late frames are stamped when they come out;
+// sets of faults act together and end alone; a babbling node starves the bus; no heap.
 #include "hil/sil/fault_transport.hpp"
 
 #include <bit>
@@ -79,12 +80,60 @@ TEST(FaultInjection, DelayInCycles) {
   f.delay_cycles = 3;
   r.host.set_receive_faults(f);
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(r.step().empty()) << k;
+  const std::int64_t wire_ns = r.bus.wire_time_ns(encode_joint_feedback(1, 0, 0, 0));
   for (int k = 3; k < 20; ++k) {
     const std::vector<CanFrame> got = r.step();
     ASSERT_EQ(got.size(), 1u);
     EXPECT_EQ(sequence_of(got[0]), k - 3) << "three cycles late";
+    // Received when it comes out: its time on the bus (cycle k - 3) plus the 3 cycles held.
+    EXPECT_EQ(got[0].timestamp_ns, k * std::int64_t{1000000} + wire_ns) << k;
+    EXPECT_EQ(r.host.receive_clock_ns(), r.bus.now_ns()) << "the inner port's clock";
   }
   EXPECT_EQ(r.host.receive_counters().delayed, 20u);
+}
+
+// Two faults at once on one side, each removed alone: the other goes on.
+TEST(FaultInjection, FaultSetsActTogetherAndEndAlone) {
+  Rig r;
+  FrameFaults late;
+  late.delay_cycles = 2;
+  FrameFaults other_board;  // selects board 2's frames only: the rig's board 1 passes
+  other_board.silent = true;
+  other_board.id_mask = 0x7F0;
+  other_board.id_match = 0x120;
+  FrameFaults lost;
+  lost.silent = true;
+  const int a = r.host.add_receive_faults(late);
+  const int b = r.host.add_receive_faults(lost);
+  const int c = r.host.add_receive_faults(other_board);
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  ASSERT_GE(c, 0);
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(r.step().empty()) << "lost";
+  r.host.remove_receive_faults(b);
+  EXPECT_TRUE(r.step().empty());
+  EXPECT_TRUE(r.step().empty());
+  for (int k = 0; k < 5; ++k) {
+    const std::vector<CanFrame> got = r.step();
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(sequence_of(got[0]), static_cast<std::int32_t>(r.cycle - 3)) << "two cycles late";
+  }
+  r.host.remove_receive_faults(a);
+  for (int k = 0; k < 2; ++k) {
+    const std::vector<CanFrame> got = r.step();
+    ASSERT_EQ(got.size(), 2u) << "a held frame keeps its delay, then this cycle's";
+    EXPECT_EQ(sequence_of(got[1]), static_cast<std::int32_t>(r.cycle - 1)) << "on time again";
+  }
+  EXPECT_EQ(r.step().size(), 1u);
+  EXPECT_TRUE(r.host.receive_faults().any()) << "the filter on board 2 still acts";
+  r.host.remove_receive_faults(c);
+  EXPECT_FALSE(r.host.receive_faults().any());
+  // At most FaultSets::kMax at once; set_ replaces them all.
+  for (int k = 0; k < FaultSets::kMax; ++k) EXPECT_GE(r.host.add_receive_faults(late), 0);
+  EXPECT_EQ(r.host.add_receive_faults(late), -1);
+  r.host.set_receive_faults({});
+  EXPECT_FALSE(r.host.receive_faults().any());
+  EXPECT_EQ(r.host.add_receive_faults(late), 1) << "slot 0 holds the set_ one";
 }
 
 TEST(FaultInjection, DuplicateCorruptAndWrongDlc) {
