@@ -51,6 +51,8 @@ void FaultInjector::attach(CanLoop& loop) {
     babbler_ = std::make_unique<hil::BabblingNode>(loop.spare_port(bus_), s_.parameters.id,
                                                    s_.parameters.frames_per_cycle);
   }
+  rx_sets_.assign(static_cast<std::size_t>(loop.num_buses()), -1);
+  tx_sets_.assign(static_cast<std::size_t>(loop.num_buses()), -1);
   loop.set_period_hook(this);
 }
 
@@ -99,17 +101,19 @@ void FaultInjector::switch_on(CanLoop& loop, double t_s) noexcept {
     case FaultKind::kDuplicatedFrames:
     case FaultKind::kCorruptPayload:
     case FaultKind::kWrongDlc: {
+      // On top of whatever else acts on the ports: switch_off removes these sets only.
       const hil::FrameFaults f = frame_faults();
       for (int b = 0; b < loop.num_buses(); ++b) {
         if (bus_ >= 0 && b != bus_) continue;
         hil::FaultInjectingTransport* port = loop.faults(b);
         if (port == nullptr) continue;
+        const auto u = static_cast<std::size_t>(b);
         // Late frames only exist on the receive side (the decorator holds what it received).
         if (s_.where.direction != FrameDirection::kToBoards || s_.kind == FaultKind::kLateFrames) {
-          port->set_receive_faults(f);
+          rx_sets_[u] = port->add_receive_faults(f);
         }
         if (s_.where.direction != FrameDirection::kToHost && s_.kind != FaultKind::kLateFrames) {
-          port->set_send_faults(f);
+          tx_sets_[u] = port->add_send_faults(f);
         }
       }
       break;
@@ -161,10 +165,12 @@ void FaultInjector::switch_off(CanLoop& loop, double t_s) noexcept {
   hil::VirtualBoardSet& boards = loop.boards();
   const int joint = s_.where.joint_index;
   for (int b = 0; b < loop.num_buses(); ++b) {
+    const auto u = static_cast<std::size_t>(b);
     if (hil::FaultInjectingTransport* port = loop.faults(b)) {
-      port->set_receive_faults({});
-      port->set_send_faults({});
+      port->remove_receive_faults(rx_sets_[u]);
+      port->remove_send_faults(tx_sets_[u]);
     }
+    rx_sets_[u] = tx_sets_[u] = -1;
   }
   switch (s_.kind) {
     case FaultKind::kSilentJointBoard:
@@ -201,9 +207,44 @@ std::uint64_t FaultInjector::counter_sum(CanLoop& loop) const noexcept {
   return n;
 }
 
-bool FaultInjector::detected(CanLoop& loop) const noexcept {
+// Any joint, F/T or the IMU on the bus invalid in this period's SensorState.
+bool FaultInjector::source_invalid_on(CanLoop& loop, int bus) const noexcept {
   const control::SensorState& s = loop.node().sensors();
   const firmware_if::Topology& topology = loop.node().interface().topology();
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (topology.joints[static_cast<std::size_t>(j)].bus == bus &&
+        !s.joint_status[static_cast<std::size_t>(j)].valid) {
+      return true;
+    }
+  }
+  for (int k = 0; k < firmware_if::kNumSensors; ++k) {
+    if (topology.sensors[static_cast<std::size_t>(k)].bus != bus) continue;
+    const auto sensor = static_cast<firmware_if::Sensor>(k);
+    const control::SourceStatus& st =
+        sensor == firmware_if::Sensor::kImu
+            ? s.imu.status
+            : s.foot_ft[static_cast<std::size_t>(foot_of(sensor))].status;
+    if (!st.valid) return true;
+  }
+  return false;
+}
+
+// A board on the fault's buses latched silent by the host (a gap in its frames).
+bool FaultInjector::board_silent(CanLoop& loop) const noexcept {
+  const firmware_if::RobotInterface& host = loop.node().interface();
+  const firmware_if::Topology& topology = host.topology();
+  for (int b = 0; b < loop.num_buses(); ++b) {
+    if (bus_ >= 0 && b != bus_) continue;
+    const auto n = static_cast<int>(topology.buses[static_cast<std::size_t>(b)].boards.size());
+    for (int k = 0; k < n; ++k) {
+      if (host.health(b, k).silent) return true;
+    }
+  }
+  return false;
+}
+
+bool FaultInjector::detected(CanLoop& loop) const noexcept {
+  const control::SensorState& s = loop.node().sensors();
   switch (s_.kind) {
     case FaultKind::kSilentJointBoard:
     case FaultKind::kBoardReset:
@@ -218,13 +259,7 @@ bool FaultInjector::detected(CanLoop& loop) const noexcept {
       return !s.imu.status.valid;
     case FaultKind::kBusOff:
     case FaultKind::kBabblingNode:
-      for (int j = 0; j < model::kNumJoints; ++j) {
-        if (topology.joints[static_cast<std::size_t>(j)].bus == bus_ &&
-            !s.joint_status[static_cast<std::size_t>(j)].valid) {
-          return true;
-        }
-      }
-      return false;
+      return source_invalid_on(loop, bus_);
     case FaultKind::kCorruptPayload:
     case FaultKind::kWrongDlc:
       return counter_sum(loop) > counters_at_start_;
@@ -234,7 +269,9 @@ bool FaultInjector::detected(CanLoop& loop) const noexcept {
     case FaultKind::kLossBurst:
     case FaultKind::kLateFrames:
     case FaultKind::kDuplicatedFrames:
-      return false;  // nothing to detect (docs/FAULTS.md)
+      // Nothing to detect per frame (docs/FAULTS.md); a gap beyond a board's allowance (long
+      // bursts, the onset of a long delay) is its silence.
+      return board_silent(loop);
   }
   return false;
 }

@@ -10,15 +10,19 @@
 //   sensor faults  the strain board: a spike (once), silent; the inertial board silent
 //   bus-off        the host's node on the bus; babbling: a BabblingNode on the bus's spare port
 //   overrun        the host misses overrun_cycles periods (CanLoop::skip_host_periods), once
-// Detection, per kind: the joint's SensorState invalid (board and encoder faults, bus-off and a
-// babbling node: any joint of the bus), the F/T or the IMU invalid, the decoder's or the
-// plausibility checks' counters rising (corrupt payload, wrong DLC), the skipped period
-// (overrun); frame loss, late and duplicated frames have nothing to detect.
+// Detection, per kind: the joint's SensorState invalid (board and encoder faults), any source of
+// the bus invalid (bus-off, a babbling node: its joints, F/T or IMU), the F/T or the IMU
+// invalid, the decoder's or the plausibility checks' counters rising (corrupt payload, wrong
+// DLC), the skipped period (overrun); frame loss, late and duplicated frames only when the host
+// latches a board of their buses silent (a gap beyond its allowance: a long delay's onset).
+// Frame faults are added to the ports' fault sets and removed alone when the fault ends: other
+// faults on the same ports (set by a test or another injector) go on.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "hil/sil/can_loop.hpp"
 #include "hil/sil/fault_scenario.hpp"
@@ -67,6 +71,8 @@ class FaultInjector final : public PeriodHook {
   void switch_on(CanLoop& loop, double t_s) noexcept;
   void switch_off(CanLoop& loop, double t_s) noexcept;
   bool detected(CanLoop& loop) const noexcept;
+  bool source_invalid_on(CanLoop& loop, int bus) const noexcept;
+  bool board_silent(CanLoop& loop) const noexcept;
   std::uint64_t counter_sum(CanLoop& loop) const noexcept;
   std::uint64_t frames_hit(CanLoop& loop) const noexcept;
   hil::FrameFaults frame_faults() const noexcept;
@@ -78,6 +84,7 @@ class FaultInjector final : public PeriodHook {
   std::uint64_t last_counters_ = 0, last_hits_ = 0;
   int bus_ = -1;  // the bus the fault is on (-1: all)
   std::unique_ptr<hil::BabblingNode> babbler_;
+  std::vector<int> rx_sets_, tx_sets_;  // per bus: the handles of this fault's sets (-1: none)
   FaultObservation obs_;
 };
 

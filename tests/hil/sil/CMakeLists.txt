@@ -35,6 +35,11 @@ endif()
 # hand-written host: homing by POSITION_MOVE, lowering onto the feet; the standing start kept.
 icub_add_test(plant_node_test SOURCES plant_node_test.cpp DEPS icub_hil_can_loop LABELS sim)
 
+# The fault injector on the lockstep SIL: a frame fault's end leaves the others; a babbling node
+# on the IMU bus detected within the silent-board bound.
+icub_add_test(fault_injector_test SOURCES fault_injector_test.cpp DEPS icub_hil_fault_injector
+              LABELS sim)
+
 # The fault-injecting transport and the babbling node, over the virtual bus.
 icub_add_test(fault_transport_test SOURCES fault_transport_test.cpp
               DEPS icub_sil_fault_transport icub_can_protocol LABELS unit)
