@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <ctime>
 #include <fcntl.h>
@@ -29,6 +30,24 @@ constexpr std::size_t kControlBytes =
 
 std::string errno_text(int e) { return std::strerror(e); }
 
+// The fields checked before any system call.
+void check_config(const SocketCanConfig& c) {
+  const std::string& name = c.interface;
+  if (name.empty() || name.size() >= IFNAMSIZ) {
+    fail(name.empty() ? "(no interface)" : name,
+         "an interface name of 1 to " + std::to_string(IFNAMSIZ - 1) + " characters is expected");
+  }
+  if (!(std::isfinite(c.time_scale) && c.time_scale > 0.0)) {
+    fail(name, "time_scale: expected a finite number > 0, got " + std::to_string(c.time_scale));
+  }
+}
+
+std::int64_t realtime_now_ns() noexcept {
+  timespec ts{};
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
 }  // namespace
 
 struct SocketCan::Buffers {
@@ -50,10 +69,8 @@ bool kernel_has_can() noexcept {
 
 SocketCan::SocketCan(const SocketCanConfig& config) : config_(config) {
   const std::string& name = config_.interface;
-  if (name.empty() || name.size() >= IFNAMSIZ) {
-    fail(name.empty() ? "(no interface)" : name,
-         "an interface name of 1 to " + std::to_string(IFNAMSIZ - 1) + " characters is expected");
-  }
+  check_config(config_);
+  origin_ns_ = realtime_now_ns();
   fd_ = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd_ < 0) {
     const int e = errno;
@@ -151,6 +168,14 @@ SocketCan::~SocketCan() {
   delete buffers_;
 }
 
+std::int64_t SocketCan::scaled(std::int64_t realtime_ns) const noexcept {
+  if (config_.time_scale == 1.0) return realtime_ns;
+  return origin_ns_ +
+         std::llround(static_cast<double>(realtime_ns - origin_ns_) / config_.time_scale);
+}
+
+std::int64_t SocketCan::receive_clock_ns() const noexcept { return scaled(realtime_now_ns()); }
+
 int SocketCan::send(std::span<const CanFrame> frames) noexcept {
   Buffers& b = *buffers_;
   const int total = static_cast<int>(frames.size());
@@ -231,7 +256,7 @@ int SocketCan::receive(std::span<CanFrame> out) noexcept {
       f.dlc = c.len;
       f.data.fill(0);
       std::memcpy(f.data.data(), c.data, c.len);
-      f.timestamp_ns = stamp;
+      f.timestamp_ns = stamp != 0 ? scaled(stamp) : 0;
     }
     if (r < n) break;
   }

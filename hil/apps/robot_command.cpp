@@ -51,7 +51,8 @@ struct HostBuses {
   std::vector<firmware_if::CanTransport*> raw;
   std::vector<std::string> interfaces;  // the candump log's names, in bus order
 
-  explicit HostBuses(const firmware_if::Topology& topology) {
+  // time_scale: the runner's (the sockets' receive times in the controller's seconds).
+  HostBuses(const firmware_if::Topology& topology, double time_scale) {
     for (const firmware_if::BusConfig& b : topology.buses) {
       // The candump log names a bus by its interface; a shared segment's name may be too long
       // for that format, so those buses go by their own name.
@@ -63,6 +64,7 @@ struct HostBuses {
       } else {
         firmware_if::SocketCanConfig sc;
         sc.interface = b.interface;
+        sc.time_scale = time_scale;
         sockets.push_back(std::make_unique<firmware_if::SocketCan>(sc));
         raw.push_back(sockets.back().get());
       }
@@ -71,13 +73,15 @@ struct HostBuses {
 };
 
 void print_bus_counters(const firmware_if::RobotInterface& host, std::ostream& out) {
-  out << "buses (frames from unknown sources, rejected by the decoder, send failures):\n";
+  out << "buses (frames from unknown sources, rejected by the decoder, send failures; frames "
+         "that waited beyond the backlog bound, boards latched silent):\n";
   for (std::size_t b = 0; b < host.topology().buses.size(); ++b) {
     const firmware_if::BusCounters& c = host.counters(static_cast<int>(b));
     const firmware_if::BusConfig& bus = host.topology().buses[b];
     out << "  " << bus.name << " (" << bus.interface << "): " << c.unknown_source << " unknown, "
         << c.decode.rejected() << " rejected, " << c.send_failures << " send failures, "
-        << c.setpoint_frames << " setpoint frames\n";
+        << c.setpoint_frames << " setpoint frames, " << c.backlog_frames << " backlog, "
+        << c.silences << " silent\n";
   }
 }
 
@@ -210,7 +214,7 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
       rc.hook = hook.get();
     }
     // The buses after the supervisor's grid: a SIL plant owns the shared ones.
-    HostBuses host(topology);
+    HostBuses host(topology, rc.time_scale);
     RealtimeRunner runner(rc, host.interfaces);
     std::vector<firmware_if::CanTransport*> buses;
     for (std::size_t b = 0; b < host.raw.size(); ++b) {

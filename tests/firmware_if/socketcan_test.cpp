@@ -70,6 +70,11 @@ TEST(SocketCan, ConfigureErrorsSayWhatIsWrong) {
   EXPECT_NE(error_opening(c).find("an interface name of 1 to 15 characters"), std::string::npos);
   c.interface = "";
   EXPECT_NE(error_opening(c).find("(no interface)"), std::string::npos);
+  c.interface = "vcan0";
+  c.time_scale = 0.0;
+  EXPECT_NE(error_opening(c).find("vcan0: time_scale: expected a finite number > 0"),
+            std::string::npos)
+      << error_opening(c);
 }
 
 TEST(SocketCan, DownInterfaceIsRefused) {
@@ -109,6 +114,43 @@ TEST(SocketCan, BatchesArriveInOrderWithTimestamps) {
   EXPECT_EQ(a.status().sent, 150u);
   EXPECT_EQ(b.status().received, 150u);
   EXPECT_TRUE(receive_n(a, 1, 200).empty()) << "no own frames unless asked";
+}
+
+// How long a frame waited in the socket, on the receive clock: at least the time it was left
+// there (a stalled reader), in the reader's seconds under a stretched clock. RobotInterface::read
+// takes this wait off its own time (docs/FAULTS.md, backlog).
+TEST(SocketCan, ReceiveTimesShowHowLongAFrameWaited) {
+  if (vcan() == nullptr || !kernel_has_can()) {
+    GTEST_SKIP() << "the kernel has no CAN (runs in the vcan guest)";
+  }
+  SocketCanConfig c;
+  c.interface = vcan();
+  SocketCan tx(c), rx(c);
+  c.time_scale = 10.0;
+  SocketCan stretched(c);
+  const CanFrame f = encode_joint_feedback(2, 0.0, 0.0, 0.0);
+  const std::int64_t sent = realtime_ns();
+  ASSERT_EQ(tx.send({&f, 1}), 1);
+  for (SocketCan* s : {&rx, &stretched}) {  // both have it queued (poll does not take it)
+    pollfd p{s->fd(), POLLIN, 0};
+    ASSERT_EQ(::poll(&p, 1, 5000), 1);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  std::vector<CanFrame> buf(4);
+  ASSERT_EQ(rx.receive(buf), 1);
+  const std::int64_t waited = rx.receive_clock_ns() - buf[0].timestamp_ns;
+  ASSERT_EQ(stretched.receive(buf), 1);
+  const std::int64_t waited_stretched = stretched.receive_clock_ns() - buf[0].timestamp_ns;
+  const std::int64_t elapsed = realtime_ns() - sent;
+  std::printf(
+      "[socketcan] a frame left 30 ms in the socket: waited %.1f ms (%.2f ms at time "
+      "scale 10), %.1f ms since the send\n",
+      1e-6 * static_cast<double>(waited), 1e-6 * static_cast<double>(waited_stretched),
+      1e-6 * static_cast<double>(elapsed));
+  EXPECT_GE(waited, 30000000);
+  EXPECT_LE(waited, elapsed);
+  EXPECT_GE(waited_stretched, 3000000 - 1);
+  EXPECT_LE(waited_stretched, elapsed / 10 + 1);
 }
 
 TEST(SocketCan, FiltersByIdentifierAndClass) {
