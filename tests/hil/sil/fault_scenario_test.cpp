@@ -36,7 +36,7 @@ std::string error_of(const std::string& text) {
 
 TEST(FaultScenario, EveryShippedFileLoadsAndTheyCoverTheFaultList) {
   const std::vector<std::string> files = shipped_files();
-  ASSERT_EQ(files.size(), 18u);
+  ASSERT_EQ(files.size(), 22u);
   std::map<FaultKind, int> kinds;
   for (const std::string& f : files) {
     SCOPED_TRACE(f);
@@ -56,6 +56,18 @@ TEST(FaultScenario, EveryShippedFileLoadsAndTheyCoverTheFaultList) {
     EXPECT_GE(kinds[static_cast<FaultKind>(k)], 1) << fault_kind_name(static_cast<FaultKind>(k));
   }
   EXPECT_EQ(kinds[FaultKind::kFrameLoss], 2) << "1% and 10%";
+  // Late frames: 3 cycles ridden through; 12, 15, 20 and 50 cycles a silent board's safe stop.
+  EXPECT_EQ(kinds[FaultKind::kLateFrames], 5);
+  for (const int d : {12, 15, 20, 50}) {
+    const std::string name = "late_frames_" + std::to_string(d) + "ms";
+    const FaultScenario late =
+        load_fault_scenario(std::string(ICUB_HIL_FAULTS_DIR) + "/" + name + ".yaml");
+    EXPECT_EQ(late.parameters.delay_cycles, d) << name;
+    EXPECT_EQ(late.where.bus_index, -1) << name;
+    EXPECT_EQ(late.where.direction, FrameDirection::kToHost) << name;
+    EXPECT_EQ(late.expect.reaction, FaultReaction::kSafeStop) << name;
+    EXPECT_DOUBLE_EQ(late.expect.detection_bound_s, 0.012) << name;
+  }
   // The requirement: the push experiment still recovers under 1% random loss.
   const FaultScenario loss =
       load_fault_scenario(std::string(ICUB_HIL_FAULTS_DIR) + "/loss_1pct.yaml");
