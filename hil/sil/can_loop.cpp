@@ -53,16 +53,9 @@ CanLoop::CanLoop(const CanLoopConfig& config, const model::Model& plant)
   pc.sensors = config.loop.sensors;
   pc.boards = config.boards;
   if (config.node.crane.enabled) {
-    // Hanging, and the boards' position loop of the start-up (a PID: the PD that holds the
-    // safe stop would let the legs sag under their own weight).
-    const PlantNodeConfig hanging = hanging_plant_config();
-    pc.start_hanging = hanging.start_hanging;
+    pc.start_hanging = hanging_plant_config().start_hanging;
     pc.start_hanging.clearance_m = config.crane_clearance_m;
     pc.sim.crane.slack_margin_m = config.crane_slack_margin_m;
-    pc.boards.position_kp_Nmprad = hanging.boards.position_kp_Nmprad;
-    pc.boards.position_kd_Nmsprad = hanging.boards.position_kd_Nmsprad;
-    pc.boards.position_ki_Nmpradps = hanging.boards.position_ki_Nmpradps;
-    pc.boards.position_integral_limit_Nm = hanging.boards.position_integral_limit_Nm;
   }
   lowering_mps_ = config.crane_lowering_mps;
   hook_ = config.hook;

@@ -58,8 +58,7 @@ struct CanLoopConfig {
   // Frames kept for the candump log between flush_candump() calls (0: no log).
   std::size_t candump_capacity = 0;
   // The crane start-up (node.crane.enabled): where the robot hangs and how fast the simulated
-  // operator lowers it; the boards' position loop is then the start-up's PID
-  // (hil::hanging_plant_config()).
+  // operator lowers it (hil::hanging_plant_config()).
   double crane_clearance_m = 0.05;  // soles above the ground, hanging at rest
   double crane_lowering_mps = 0.05;
   // The rope is lowered until this slack: attached, but out of the way of one-foot balance and a

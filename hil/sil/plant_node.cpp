@@ -47,10 +47,6 @@ PlantNodeConfig hanging_plant_config() {
   PlantNodeConfig c;
   c.start_hanging.enabled = true;
   c.sim.crane.enabled = true;
-  c.boards.position_kp_Nmprad = hil::kCranePositionKp_Nmprad;
-  c.boards.position_kd_Nmsprad = hil::kCranePositionKd_Nmsprad;
-  c.boards.position_ki_Nmpradps = hil::kCranePositionKi_Nmpradps;
-  c.boards.position_integral_limit_Nm = hil::kCranePositionIntegralLimit_Nm;
   return c;
 }
 

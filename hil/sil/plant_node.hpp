@@ -56,8 +56,8 @@ struct PlantNodeConfig {
   StartHanging start_hanging;
 };
 
-// The crane start-up's plant: hanging, the boards' stiffer position PID of the start-up
-// (hil::kCranePosition*), everything else as PlantNodeConfig{}.
+// The crane start-up's plant: hanging, everything else as PlantNodeConfig{} (the boards' position
+// PID is the default one, hil::kPosition*).
 PlantNodeConfig hanging_plant_config();
 
 class PlantNode {

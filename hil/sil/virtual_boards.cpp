@@ -66,6 +66,7 @@ VirtualJointBoard::VirtualJointBoard(const firmware_if::BoardConfig& config,
       port_(&port),
       period_s_(1.0 / control_rate_hz),
       limit_Nm_(torque_limit_Nm),
+      integral_limit_Nm_(std::min(params.position_integral_limit_Nm, torque_limit_Nm)),
       params_(params) {
   if (!std::isfinite(params.position_ki_Nmpradps) || params.position_ki_Nmpradps < 0.0) {
     throw std::invalid_argument(
@@ -78,11 +79,25 @@ VirtualJointBoard::VirtualJointBoard(const firmware_if::BoardConfig& config,
   }
 }
 
-void VirtualJointBoard::hold_here() noexcept {
+void VirtualJointBoard::hold_here(double integral_Nm) noexcept {
   ref_rad_ = q_last_rad_;
   ref_rate_radps_ = 0.0;
   move_duration_s_ = 0.0;
-  integral_Nm_ = 0.0;
+  integral_Nm_ = std::clamp(integral_Nm, -integral_limit_Nm_, integral_limit_Nm_);
+}
+
+void VirtualJointBoard::enter_mode(double now_s, ControlMode mode) noexcept {
+  // From torque to position the hold starts from the torque applied until now: bumpless.
+  const bool bumpless = mode_ == ControlMode::kTorque && mode == ControlMode::kPosition;
+  mode_ = mode;
+  hold_here(bumpless ? setpoint_Nm_ : 0.0);
+  status_changed(now_s);
+}
+
+void VirtualJointBoard::expire(double now_s) noexcept {
+  fault_word_ |= firmware_if::kJointFaultSetpointExpired;
+  status_changed(now_s);
+  if (running_ && mode_ == ControlMode::kTorque) enter_mode(now_s, ControlMode::kPosition);
 }
 
 void VirtualJointBoard::start_move(double now_s, double target_rad, double speed_radps) noexcept {
@@ -130,6 +145,7 @@ void VirtualJointBoard::reset() noexcept {
 }
 
 void VirtualJointBoard::inject_fault(std::uint32_t bits) noexcept {
+  if ((bits & firmware_if::kJointFaultSetpointExpired) != 0) expire(last_setpoint_s_);
   fault_word_ |= bits;
   if ((bits & ~static_cast<std::uint32_t>(firmware_if::kJointFaultSetpointExpired)) != 0) {
     mode_ = ControlMode::kHwFault;
@@ -171,11 +187,10 @@ void VirtualJointBoard::receive(double now_s) noexcept {
         break;
       case MessageKind::kSetControlMode:
         if (mode_ == ControlMode::kHwFault) break;  // cleared only by IDLE then RUN
-        if (m.control_mode != mode_) {
-          mode_ = m.control_mode;
-          hold_here();
-          status_changed(now_s);
-        }
+        // The watchdog's hold is kept until CONTROLLER_IDLE: a host that lost its setpoints
+        // cannot take the joint back in torque mode.
+        if ((fault_word_ & firmware_if::kJointFaultSetpointExpired) != 0) break;
+        if (m.control_mode != mode_) enter_mode(now_s, m.control_mode);
         break;
       case MessageKind::kPositionMove:
         if (mode_ == ControlMode::kPosition && running_)
@@ -212,25 +227,20 @@ void VirtualJointBoard::receive(double now_s) noexcept {
   advance_reference(now_s);
   // The setpoint watchdog (torque mode only: position mode needs no setpoints).
   if (running_ && mode_ == ControlMode::kTorque &&
-      (fault_word_ & firmware_if::kJointFaultSetpointExpired) == 0 &&
       now_s - last_setpoint_s_ > config_.joint.watchdog_s + 1e-9) {
-    fault_word_ |= firmware_if::kJointFaultSetpointExpired;
-    status_changed(now_s);
+    expire(now_s);
   }
 }
 
 double VirtualJointBoard::torque_Nm(double q_rad, double qdot_radps) const noexcept {
   if (silent_ || !running_ || !pwm_) return 0.0;
-  if ((fault_word_ & firmware_if::kJointFaultSetpointExpired) != 0) {
-    return std::clamp(-params_.damping_Nmsprad * qdot_radps, -limit_Nm_, limit_Nm_);
-  }
   switch (mode_) {
     case ControlMode::kTorque:
       return setpoint_Nm_;
     case ControlMode::kPosition: {
-      double tau = params_.position_kp_Nmprad * (ref_rad_ - q_rad) -
-                   params_.position_kd_Nmsprad * (qdot_radps - ref_rate_radps_);
-      if (params_.position_ki_Nmpradps > 0.0) tau += integral_Nm_;  // 0: the PD's bits
+      const double tau = params_.position_kp_Nmprad * (ref_rad_ - q_rad) -
+                         params_.position_kd_Nmsprad * (qdot_radps - ref_rate_radps_) +
+                         integral_Nm_;
       return std::clamp(tau, -limit_Nm_, limit_Nm_);
     }
     default:
@@ -240,10 +250,9 @@ double VirtualJointBoard::torque_Nm(double q_rad, double qdot_radps) const noexc
 
 double VirtualJointBoard::control(double q_rad, double qdot_radps) noexcept {
   const double tau = torque_Nm(q_rad, qdot_radps);
-  const bool holding = mode_ == ControlMode::kPosition && running_ && pwm_ && !silent_ &&
-                       (fault_word_ & firmware_if::kJointFaultSetpointExpired) == 0;
+  const bool holding = mode_ == ControlMode::kPosition && running_ && pwm_ && !silent_;
   if (holding && params_.position_ki_Nmpradps > 0.0) {
-    const double lim = params_.position_integral_limit_Nm;
+    const double lim = integral_limit_Nm_;
     integral_Nm_ = std::clamp(
         integral_Nm_ + params_.position_ki_Nmpradps * (ref_rad_ - q_rad) * period_s_, -lim, lim);
   }

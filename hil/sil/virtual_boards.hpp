@@ -2,10 +2,19 @@
 // protocol (firmware_if/PROTOCOL.md) on the buses of a topology, as the real ones do. They own
 // their joints and sensors: a joint board applies the torque setpoints it reads (word address-1
 // of 0x10F) in torque mode, holds position in position mode (a PID whose reference POSITION_MOVE
-// moves), runs the setpoint watchdog
-// (expired: SetpointExpired and its safe state, joint damping), answers polling commands and
-// streams feedback and STATUS at its rates (STATUS also at once on a change, rate-limited); the
-// sensor boards stream the simulator's F/T and IMU readings. Tests inject faults on them.
+// moves), runs the setpoint watchdog, answers polling commands and streams feedback and STATUS at
+// its rates (STATUS also at once on a change, rate-limited); the sensor boards stream the
+// simulator's F/T and IMU readings. Tests inject faults on them.
+//
+// What the host's safety assumes of the real boards' firmware (docs/design.md, real-time rules;
+// docs/FAULTS.md), modelled here:
+//   - the setpoint watchdog: in torque mode, no setpoint for watchdog_s ends in a position hold
+//     at the angle at expiry with the position mode's gains (the robot keeps standing while the
+//     host is away), SetpointExpired in the fault word and STATUS in position mode; the board
+//     stays there (SET_CONTROL_MODE ignored) until CONTROLLER_IDLE;
+//   - a switch from torque to position mode (the host's SET_CONTROL_MODE or the watchdog) is
+//     bumpless: the hold's integral starts at the torque setpoint the board holds (clamped to the
+//     integral limit), so the hold carries the gravity load at once instead of sagging.
 //
 // One lockstep cycle at time t (hil/ drives it; docs/design.md, data flow):
 //   send(t, readings)        the boards' periodic frames for this cycle
@@ -30,33 +39,38 @@
 
 namespace icub::hil {
 
+// The position mode's PID, the one set of gains of every hold: the crane start-up's homing and
+// hanging, the host's shut-down and the watchdog's hold. Standing in position mode, the two
+// ankles hold the robot as an inverted pendulum, 2 kp against m g h = 33 kg 9.81 m/s^2 0.55 m =
+// 178 N m/rad (at kp = 100 it tips over; at 500 the legs sag 0.2 deg before the integral takes
+// the load). Hanging, the integral takes the gravity loads (1-5 N m at the hips, shoulders and
+// torso): the hold is within 0.1 deg 3 s after homing (0.3 deg documented). Stable with margin: a
+// joint of inertia J (up to 2.5 kg m^2, the torso pitch swinging the lower body) needs
+// ki < (kd + URDF damping) kp / J = 2200; standing on the ankles (J = m h^2 = 10 kg m^2)
+// kd (2 kp - m g h) > J 2 ki holds 5x over.
+inline constexpr double kPositionKp_Nmprad = 500.0;
+inline constexpr double kPositionKd_Nmsprad = 10.0;
+inline constexpr double kPositionKi_Nmpradps = 200.0;
+// Above the standing robot's static joint loads, so that a hold started from the torques that
+// carried them (bumpless) keeps carrying them: in the paper's run the largest is the stance hip
+// roll's 27.5 N m on one foot (two feet: 6.2 N m, a hip roll); below the legs' 37 N m limit. A
+// joint's integral is also capped at its own torque limit (the arms' 12-20 N m).
+inline constexpr double kPositionIntegralLimit_Nm = 35.0;
+
 struct VirtualBoardParams {
   firmware_if::FirmwareVersion firmware{
       0x0B, 2, 1, 0, firmware_if::kProtocolMajor, firmware_if::kProtocolMinor, true};
-  double damping_Nmsprad = 2.0;  // the watchdog's safe state: tau = -d qdot
   // Position mode: tau = kp (r - q) + kd (rdot - qdot) + I, r the reference (the angle at entry
-  // into position mode or at CONTROLLER_RUN, then where POSITION_MOVE takes it), I the integral
-  // of ki (r - q) dt clamped to +-position_integral_limit_Nm (reset on a mode change and at RUN).
-  double position_kp_Nmprad = 100.0;
-  double position_kd_Nmsprad = 5.0;
-  // Integral gain, N m/(rad s); 0 (the default) keeps the PD of the earlier runs. The crane
-  // start-up uses kCranePositionKi_Nmpradps.
-  double position_ki_Nmpradps = 0.0;
-  double position_integral_limit_Nm = 0.0;  // |I| at most this, N m
+  // into position mode, at CONTROLLER_RUN or at the watchdog's expiry, then where POSITION_MOVE
+  // takes it), I the integral of ki (r - q) dt clamped to +-min(position_integral_limit_Nm, the
+  // joint's torque limit). I starts at 0 at CONTROLLER_RUN and on entry into position mode from
+  // idle, at the held torque setpoint on entry from torque mode (bumpless). ki = 0: a PD with
+  // that constant feed-forward.
+  double position_kp_Nmprad = kPositionKp_Nmprad;
+  double position_kd_Nmsprad = kPositionKd_Nmsprad;
+  double position_ki_Nmpradps = kPositionKi_Nmpradps;  // N m/(rad s)
+  double position_integral_limit_Nm = kPositionIntegralLimit_Nm;
 };
-
-// The crane start-up's position PID (hil::hanging_plant_config sets it), stiffer than the
-// default: standing in position mode after the landing, the two ankles hold the robot as an
-// inverted pendulum, 2 kp against m g h = 33 kg 9.81 m/s^2 0.55 m = 178 N m/rad (at kp = 100 it
-// tips over; at 500 the legs sag 0.2 deg). Hanging, the integral takes the gravity loads (1-5 N m
-// at the hips, shoulders and torso): the hold is within 0.1 deg 3 s after homing (0.3 deg
-// documented). Stable with margin: a joint of inertia J (up to 2.5 kg m^2, the torso pitch
-// swinging the lower body) needs ki < (kd + URDF damping) kp / J = 2200; standing on the ankles
-// (J = m h^2 = 10 kg m^2) kd (2 kp - m g h) > J 2 ki holds 5x over.
-inline constexpr double kCranePositionKp_Nmprad = 500.0;
-inline constexpr double kCranePositionKd_Nmsprad = 10.0;
-inline constexpr double kCranePositionKi_Nmpradps = 200.0;
-inline constexpr double kCranePositionIntegralLimit_Nm = 20.0;  // above the hanging loads
 
 class VirtualJointBoard {
  public:
@@ -70,6 +84,7 @@ class VirtualJointBoard {
   // while running): a switch to torque mode then starts from the last one, without a jump; the
   // setpoint watchdog runs in torque mode only, from the last setpoint's time. POSITION_MOVE is
   // taken in position mode while running, ignored otherwise.
+  // In torque mode the watchdog then checks the last setpoint's age (expiry: the position hold).
   void receive(double now_s) noexcept;
   // The torque the board applies now, N m (0 when idle, unpowered, faulted or silent).
   double torque_Nm(double q_rad, double qdot_radps) const noexcept;
@@ -78,7 +93,8 @@ class VirtualJointBoard {
   double control(double q_rad, double qdot_radps) noexcept;
 
   // Fault injection. A fault bit other than SetpointExpired puts the board in hwFault (motor
-  // off) until CONTROLLER_IDLE then CONTROLLER_RUN; silent: it neither sends nor drives (a
+  // off) until CONTROLLER_IDLE then CONTROLLER_RUN; SetpointExpired alone acts as the watchdog's
+  // expiry (the position hold, from torque mode); silent: it neither sends nor drives (a
   // dead board); reset: power-cycled (idle, no broadcast policy, faults cleared).
   void inject_fault(std::uint32_t fault_bits) noexcept;
   void set_silent(bool silent) noexcept { silent_ = silent; }
@@ -108,7 +124,10 @@ class VirtualJointBoard {
  private:
   void status_changed(double now_s) noexcept;
   void send_frame(const firmware_if::CanFrame& f) noexcept;
-  void hold_here() noexcept;  // reference = the last position, no move, integral 0
+  // Reference = the last position, no move; the integral at `integral_Nm`, clamped.
+  void hold_here(double integral_Nm = 0.0) noexcept;
+  void enter_mode(double now_s, firmware_if::ControlMode mode) noexcept;  // bumpless from torque
+  void expire(double now_s) noexcept;  // the watchdog's expiry: SetpointExpired, position hold
   void start_move(double now_s, double target_rad, double speed_radps) noexcept;
   void advance_reference(double now_s) noexcept;
 
@@ -116,6 +135,7 @@ class VirtualJointBoard {
   firmware_if::CanTransport* port_;
   double period_s_;
   double limit_Nm_;
+  double integral_limit_Nm_;  // min(params' limit, limit_Nm_)
   VirtualBoardParams params_;
   firmware_if::ControlMode mode_ = firmware_if::ControlMode::kIdle;
   bool pwm_ = false, running_ = false, silent_ = false;

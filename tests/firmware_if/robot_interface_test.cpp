@@ -138,7 +138,7 @@ TEST(RobotInterface, WatchdogExpiresIntoTheSafeStateAndTheHostSeesIt) {
   for (int k = 0; k < 50; ++k) rig.cycle();
   const int hip = 11;  // l_hip_pitch
   ASSERT_EQ(rig.boards->joint_board(hip).fault_word(), 0u);
-  // The host stops writing: after the 20 ms watchdog the boards fault and damp.
+  // The host stops writing: after the 20 ms watchdog the boards hold position (SetpointExpired).
   const double stop = rig.now();
   double expired = -1.0, seen = -1.0;
   for (int k = 0; k < 100 && seen < 0.0; ++k) {
@@ -155,8 +155,8 @@ TEST(RobotInterface, WatchdogExpiresIntoTheSafeStateAndTheHostSeesIt) {
       "ms later\n",
       1e3 * (expired - stop), 1e3 * (seen - expired));
   EXPECT_LE(seen - expired, 0.012 + 1e-9) << "within the fault-word bound (PROTOCOL.md section 7)";
-  const double qdot = 0.3;
-  EXPECT_DOUBLE_EQ(rig.boards->joint_board(hip).torque_Nm(0.0, qdot), -2.0 * qdot) << "damping";
+  EXPECT_EQ(rig.boards->joint_board(hip).mode(), ControlMode::kPosition) << "the position hold";
+  EXPECT_TRUE(rig.boards->joint_board(hip).running());
   EXPECT_EQ(
       rig.host->health(rig.topology.joints[hip].bus, rig.topology.joints[hip].board).fault_word,
       static_cast<std::uint32_t>(kJointFaultSetpointExpired));
@@ -255,9 +255,11 @@ TEST(RobotInterface, ShutdownHoldsPositionThenIdles) {
     EXPECT_TRUE(rig.boards->joint_board(j).running())
         << "position hold, not idle, while unsupported";
   }
+  const hil::VirtualJointBoard& hip = rig.boards->joint_board(11);
   const double q = rig.readings.joint_position_rad[11];
-  EXPECT_NEAR(rig.boards->joint_board(11).torque_Nm(q + 0.01, 0.0), -1.0, 1e-12)
-      << "holds its angle";
+  EXPECT_DOUBLE_EQ(hip.position_reference_rad(), q) << "holds its angle";
+  EXPECT_NEAR(hip.torque_Nm(q + 0.01, 0.0) - hip.torque_Nm(q, 0.0),
+              -0.01 * hil::kPositionKp_Nmprad, 1e-9);
   s = rig.cycle(CanRig::Host::kShutdown, false, true);
   EXPECT_EQ(s, SequenceStatus::kDone);
   rig.cycle(CanRig::Host::kNone, false);
