@@ -99,6 +99,8 @@ class Controller {
   double gain_scale() const noexcept { return gain_scale_; }
   bool ramping() const noexcept { return gain_scale_ < 1.0; }
   Phase phase() const noexcept { return command_.phase; }
+  // The safe stop's hold posture (rad, model::kJointNames order): the joints at its entry.
+  const model::JointVector& hold_posture() const noexcept { return q_hold_; }
   const Command& command() const noexcept { return command_; }
   const EstimatedState& estimate() const noexcept { return estimator_.state(); }
   const ControllerDiagnostics& diagnostics() const noexcept { return diag_; }

@@ -240,7 +240,8 @@ void RobotInterface::take(int bus, const Message& m, double now_s) noexcept {
       b->health.mode = m.control_mode;
       if ((active(startup_seq_) && startup_seq_.stage == kStageMode &&
            m.control_mode == startup_.joint_mode) ||
-          (active(switch_seq_) && m.control_mode == ControlMode::kTorque) ||
+          (active(switch_seq_) && !active(shutdown_seq_) &&
+           m.control_mode == ControlMode::kTorque) ||
           (active(shutdown_seq_) && shutdown_seq_.stage == kStagePosition &&
            m.control_mode == ControlMode::kPosition)) {
         b->replied = true;
@@ -390,7 +391,7 @@ void RobotInterface::next_stage(Sequence& seq, double now_s) noexcept {
 }
 
 bool RobotInterface::request_stage(Sequence& seq, double now_s, const char* what, bool joint_only,
-                                   CanFrame (*make)(const Board&)) noexcept {
+                                   CanFrame (*make)(const Board&), bool give_up) noexcept {
   bool all = true;
   for (const Board& b : boards_) {
     if (joint_only && b.config->kind != BoardKind::kJoint) continue;
@@ -399,6 +400,7 @@ bool RobotInterface::request_stage(Sequence& seq, double now_s, const char* what
   if (all && seq.sent_s >= 0.0) return true;
   if (seq.sent_s >= 0.0 && now_s - seq.sent_s < startup_.reply_timeout_s) return false;
   if (seq.attempt >= startup_.attempts) {
+    if (give_up) return true;
     for (const Board& b : boards_) {
       if ((joint_only && b.config->kind != BoardKind::kJoint) || b.replied) continue;
       char msg[160];
@@ -530,16 +532,50 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
   return seq.status;
 }
 
-SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported) noexcept {
+void RobotInterface::report_unheld(const char* what) noexcept {
+  const Board* first = nullptr;
+  int n = 0;
+  for (const Board& b : boards_) {
+    if (b.config->kind != BoardKind::kJoint || b.replied) continue;
+    shutdown_unheld_ |= 1u << b.config->joint.joint;
+    if (first == nullptr) first = &b;
+    ++n;
+  }
+  if (first == nullptr) return;
+  const BusConfig& bus = topology_.buses[static_cast<std::size_t>(first->bus)];
+  std::snprintf(shutdown_report_.data(), shutdown_report_.size(),
+                "shut-down: no reply to %s after %d attempts of %.0f ms from bus '%s' (%s) "
+                "address %d (%s) and %d more joint board(s); the others hold position",
+                what, startup_.attempts, 1e3 * startup_.reply_timeout_s, bus.name.c_str(),
+                bus.interface.c_str(), first->config->address, first->config->name.c_str(), n - 1);
+}
+
+bool RobotInterface::shutdown_holding() const noexcept {
+  return shutdown_seq_.status != SequenceStatus::kPending || shutdown_seq_.stage > kStagePosition;
+}
+
+SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported,
+                                             const model::JointVector* hold_rad,
+                                             double hold_speed_radps) noexcept {
   Sequence& seq = shutdown_seq_;
   if (!enter_step(seq, now_s)) return seq.status;
   switch (seq.stage) {
-    case kStagePosition:
-      if (request_stage(seq, now_s, "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)",
-                        true, set_position_mode)) {
+    case kStagePosition: {
+      // A board takes the hold posture as soon as it has switched (its reply read back).
+      for (const Board& b : boards_) {
+        if (hold_rad == nullptr || b.config->kind != BoardKind::kJoint || !b.replied) continue;
+        const int j = b.config->joint.joint;
+        if (((shutdown_moved_ >> j) & 1u) != 0) continue;
+        send(b.bus, encode_position_move(b.config->address, (*hold_rad)[j], hold_speed_radps));
+        shutdown_moved_ |= 1u << j;
+      }
+      const char* what = "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)";
+      if (request_stage(seq, now_s, what, true, set_position_mode, true)) {
+        report_unheld(what);
         next_stage(seq, now_s);
       }
       break;
+    }
     case kStageSupported:
       if (!supported) break;
       for (const Board& b : boards_) {

@@ -137,9 +137,20 @@ class RobotInterface {
   // time; on kFailed, startup_error() names the bus, address, board and step.
   [[nodiscard]] SequenceStatus startup_step(double now_s) noexcept;
   // Shut-down: position control on every joint board (the boards hold position: the safe
-  // state, verified), then, once `supported` (the robot on the crane or on the ground at rest),
-  // CONTROLLER_IDLE and PWM off.
-  [[nodiscard]] SequenceStatus shutdown_step(double now_s, bool supported) noexcept;
+  // state, verified; the switch from torque mode is bumpless, PROTOCOL.md section 2), then, once
+  // `supported` (the robot on the crane or on the ground at rest), CONTROLLER_IDLE and PWM off.
+  // hold_rad (joint order; nullptr: the angle at the switch): each board moves its reference
+  // there at hold_speed_radps (POSITION_MOVE) as soon as it has switched. A board that has not
+  // switched after the last attempt (silent, faulted, on a bus that is off) does not fail the
+  // stop: the others hold, and it is reported (shutdown_unheld_joints, shutdown_report).
+  [[nodiscard]] SequenceStatus shutdown_step(double now_s, bool supported,
+                                             const model::JointVector* hold_rad = nullptr,
+                                             double hold_speed_radps = 0.2) noexcept;
+  // The shut-down's switch is over: every joint board holds position or was given up.
+  bool shutdown_holding() const noexcept;
+  std::uint32_t shutdown_unheld_joints() const noexcept { return shutdown_unheld_; }  // bit j
+  // The boards given up, named ("" when every board holds).
+  const char* shutdown_report() const noexcept { return shutdown_report_.data(); }
   const char* startup_error() const noexcept { return error_.data(); }
 
   // Position mode: every joint board moves its reference to q_rad (joint order) at speed_radps
@@ -203,9 +214,12 @@ class RobotInterface {
   Board* board_at(int bus, std::uint8_t address) noexcept;
   void send(int bus, const CanFrame& frame) noexcept;
   // Sends the stage's request to every board it concerns that has not replied; true when all
-  // replied; fails the sequence after the last attempt.
+  // replied; after the last attempt fails the sequence, or with give_up returns true (the boards
+  // that did not reply have replied == false).
   [[nodiscard]] bool request_stage(Sequence& seq, double now_s, const char* what,
-                                   bool joint_boards_only, CanFrame (*make)(const Board&)) noexcept;
+                                   bool joint_boards_only, CanFrame (*make)(const Board&),
+                                   bool give_up = false) noexcept;
+  void report_unheld(const char* what) noexcept;  // shutdown_unheld_, shutdown_report_
   static CanFrame set_torque_mode(const Board& b) noexcept;
   static CanFrame set_position_mode(const Board& b) noexcept;
   void fail(Sequence& seq, const Board& b, const char* what) noexcept;
@@ -234,6 +248,9 @@ class RobotInterface {
   Sequence startup_seq_, shutdown_seq_, switch_seq_;
   std::array<FtOffset, 2> ft_offsets_{};
   std::array<char, 256> error_{};
+  std::uint32_t shutdown_moved_ = 0;   // joints sent to the hold posture
+  std::uint32_t shutdown_unheld_ = 0;  // joints whose board did not switch
+  std::array<char, 256> shutdown_report_{};
   std::uint32_t saturated_ = 0;
   double period_s_ = 0.001;
 };

@@ -126,7 +126,34 @@ void ControllerNode::check_safe_stop(double now_s) noexcept {
   if (controller_.phase() == control::Phase::kSafeStop) {
     stop_cause_ = stop_requested_ ? StopCause::kRequested : StopCause::kControllerFault;
     enter(NodeState::kSafeStop, now_s);
+    switch_to_hold(now_s);  // in this period when there is no delay
   }
+}
+
+void ControllerNode::note_unheld() noexcept {
+  if (error_[0] == '\0' && interface_.shutdown_unheld_joints() != 0) {
+    std::snprintf(error_.data(), error_.size(), "%s", interface_.shutdown_report());
+  }
+}
+
+void ControllerNode::switch_to_hold(double now_s) noexcept {
+  if (now_s - state_since_s_ + 1e-9 < config_.safe_stop_switch_delay_s) return;
+  // Not supported yet: the boards are idled only from kStopping.
+  const firmware_if::SequenceStatus s = interface_.shutdown_step(
+      now_s, false, &controller_.hold_posture(), config_.safe_stop_hold_speed_radps);
+  if (s == firmware_if::SequenceStatus::kFailed) {
+    enter(NodeState::kFailed, now_s);
+  } else if (interface_.shutdown_holding()) {
+    note_unheld();
+    enter(NodeState::kStopping, now_s);
+  }
+}
+
+void ControllerNode::shutdown(double now_s) noexcept {
+  const firmware_if::SequenceStatus s = interface_.shutdown_step(now_s, supported_);
+  note_unheld();
+  if (s == firmware_if::SequenceStatus::kDone) enter(NodeState::kStopped, now_s);
+  if (s == firmware_if::SequenceStatus::kFailed) enter(NodeState::kFailed, now_s);
 }
 
 bool ControllerNode::held(bool condition, double now_s, double settle_s) noexcept {
@@ -284,18 +311,12 @@ NodeState ControllerNode::cycle(double now_s) noexcept {
       check_safe_stop(now_s);
       break;
     case NodeState::kSafeStop:
-      if (now_s - state_since_s_ + 1e-9 < config_.safe_stop_damping_s) {
-        control_cycle(now_s);
-        break;
-      }
-      enter(NodeState::kStopping, now_s);
-      [[fallthrough]];
-    case NodeState::kStopping: {
-      const firmware_if::SequenceStatus s = interface_.shutdown_step(now_s, supported_);
-      if (s == firmware_if::SequenceStatus::kDone) enter(NodeState::kStopped, now_s);
-      if (s == firmware_if::SequenceStatus::kFailed) enter(NodeState::kFailed, now_s);
+      control_cycle(now_s);  // the controller's torque hold until the boards have switched
+      switch_to_hold(now_s);
       break;
-    }
+    case NodeState::kStopping:
+      shutdown(now_s);
+      break;
     case NodeState::kStopped:
     case NodeState::kFailed:
       break;

@@ -17,10 +17,15 @@
 //                  zero: gravity compensation) written, then SET_CONTROL_MODE torque, read back;
 //                  the controller runs every period meanwhile
 //     kRunning     read -> Controller::update -> write
-//     kSafeStop    the controller's safe stop (joint damping, setpoints still sent) for
-//                  safe_stop_damping_s, then
-//     kStopping    RobotInterface::shutdown_step: position hold on every joint board (verified),
-//                  CONTROLLER_IDLE + PWM off once the robot is supported (set_supported)
+//     kSafeStop    the controller's safe stop (its torque hold, setpoints still sent) alone for
+//                  safe_stop_switch_delay_s (default 0), then also RobotInterface::shutdown_step:
+//                  every joint board switched to position hold (bumpless, verified) at the
+//                  controller's hold posture (Controller::hold_posture); the torque hold runs
+//                  until the boards have switched, so that the hold never depends on the host
+//                  afterwards (a host that stalls, a bus that goes off)
+//     kStopping    the boards hold position; CONTROLLER_IDLE + PWM off once the robot is
+//                  supported (set_supported). A board that did not switch (silent, faulted, its
+//                  bus off) does not fail the stop: the others hold, error() names it
 //     kStopped     the sequence is done; kFailed: start-up or shut-down failed (error())
 //
 // Every way out of kRunning goes through kSafeStop: request_stop() (SIGINT/SIGTERM, an
@@ -111,9 +116,11 @@ struct ControllerNodeConfig {
   // With the crane start-up the node sets joint_mode position and min_protocol_minor 1.
   firmware_if::StartupConfig startup;
   CraneStartupConfig crane;
-  // Damping before the boards are switched to position hold: the robot's motion dies out under
-  // the controller's damping first, so the hold takes a still posture.
-  double safe_stop_damping_s = 0.5;
+  // The controller's torque hold alone before the boards are switched to position hold (0: in
+  // the period the safe stop starts: the boards' hold does not depend on the host afterwards).
+  double safe_stop_switch_delay_s = 0.0;
+  // POSITION_MOVE's reference speed from the angle at the switch to the hold posture.
+  double safe_stop_hold_speed_radps = 0.2;
 };
 
 // The rules of every field and the ones relating them, when enabled; throws std::invalid_argument
@@ -131,8 +138,11 @@ void visit(V& v, ControllerNodeConfig& c) {
   using namespace config;
   v.section("interface", c.startup);
   v.section("crane", c.crane);
-  v.number("safe_stop_damping_s", c.safe_stop_damping_s,
-           "s, damping before the boards are switched to position hold", non_negative());
+  v.number("safe_stop_switch_delay_s", c.safe_stop_switch_delay_s,
+           "s, the controller's torque hold alone before the boards are switched to position hold",
+           non_negative());
+  v.number("safe_stop_hold_speed_radps", c.safe_stop_hold_speed_radps,
+           "rad/s, POSITION_MOVE's reference speed to the hold posture", open_closed(0.0, 2.0));
 }
 
 // Why the node left kRunning (first cause only).
@@ -168,7 +178,8 @@ class ControllerNode {
   // When the node entered its current state (cycle's now), s.
   double state_since_s() const noexcept { return state_since_s_; }
   // Start-up or shut-down failure: names bus, interface, address, board and step; or the crane
-  // start-up's (homing, calibration, ground, torque switch) with the joint or foot.
+  // start-up's (homing, calibration, ground, torque switch) with the joint or foot; or the
+  // joint boards the shut-down gave up (interface().shutdown_unheld_joints()).
   const char* error() const noexcept {
     return error_[0] != '\0' ? error_.data() : interface_.startup_error();
   }
@@ -194,6 +205,10 @@ class ControllerNode {
   bool held(bool condition, double now_s, double settle_s) noexcept;
   // Through kSafeStop when the controller has entered its safe stop this cycle.
   void check_safe_stop(double now_s) noexcept;
+  // kSafeStop's switch to position hold (after the delay); kStopping once the boards hold.
+  void switch_to_hold(double now_s) noexcept;
+  void shutdown(double now_s) noexcept;  // kStopping's step
+  void note_unheld() noexcept;           // error_ from the interface's shut-down report
   std::int64_t now_ns() const noexcept { return clock_ != nullptr ? clock_() : 0; }
 
   firmware_if::RobotInterface interface_;

@@ -187,7 +187,8 @@ RunnerReport RealtimeRunner::run(ControllerNode& node) {
   report.stop_signal = config_.handle_signals ? stop_signal() : 0;
   report.ran_s = controller_time_s(release_ns);
   report.periods = period_index_;
-  if (node.state() == NodeState::kFailed || node.stop_cause() == StopCause::kStartupFault) {
+  if (node.state() == NodeState::kFailed || node.stop_cause() == StopCause::kStartupFault ||
+      node.interface().shutdown_unheld_joints() != 0) {
     report.error = node.error();
   }
   report.telemetry = logger_->stop();

@@ -11,10 +11,10 @@
 //              node.cycle(now): start-up step, or read -> update -> write, or a stop step; a
 //              state record and every frame sent or received into the telemetry rings
 //   deactivate the safe stop: SIGINT/SIGTERM, the duration's end, a strict overrun fault and the
-//              controller's own faults all go through ControllerNode's safe stop (damping, then
-//              position hold, then idle once supported); run() returns when the node has
-//              stopped, failed, or held position for exit_holding_after_s without support (the
-//              boards keep holding: position mode has no setpoint watchdog)
+//              controller's own faults all go through ControllerNode's safe stop (the boards
+//              switched to position hold at once, then idle once supported); run() returns when the
+//              node has stopped, failed, or held position for exit_holding_after_s without support
+//              (the boards keep holding: position mode has no setpoint watchdog)
 //
 // Nothing in the period allocates, locks, throws or does I/O: telemetry goes through
 // preallocated lock-free rings to the logger thread, which writes the CSV state log, the candump

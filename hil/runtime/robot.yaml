@@ -134,7 +134,8 @@ startup:
     still_gyro_radps: 0.05  # rad/s, the IMU's angular speed below this; a finite number > 0
     ground_settle_s: 0.3  # s, for this long; a finite number >= 0
     ground_timeout_s: 300  # s, the operator has this long to lower the crane (> ground_settle_s); a finite number > 0
-  safe_stop_damping_s: 0.5  # s, damping before the boards are switched to position hold; a finite number >= 0
+  safe_stop_switch_delay_s: 0  # s, the controller's torque hold alone before the boards are switched to position hold; a finite number >= 0
+  safe_stop_hold_speed_radps: 0.2  # rad/s, POSITION_MOVE's reference speed to the hold posture; a finite number in (0, 2]
 runner:
   realtime:
     lock_memory: true  # mlockall(MCL_CURRENT | MCL_FUTURE)

@@ -6,7 +6,7 @@
 //   startup:      ControllerNodeConfig (hil/runtime/controller_node.hpp):
 //     interface:  the boards' start-up (firmware_if::StartupConfig)
 //     crane:      the crane start-up (CraneStartupConfig, its F/T calibration included)
-//     safe_stop_damping_s
+//     safe_stop_switch_delay_s, safe_stop_hold_speed_radps: the safe stop's switch to position hold
 //   runner:       RunnerConfig (hil/runtime/realtime_runner.hpp): realtime (priority, cpu,
 //                 memory), overrun (policy, limits), duration, support, the log files
 //

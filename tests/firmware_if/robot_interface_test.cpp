@@ -258,12 +258,75 @@ TEST(RobotInterface, ShutdownHoldsPositionThenIdles) {
   const hil::VirtualJointBoard& hip = rig.boards->joint_board(11);
   const double q = rig.readings.joint_position_rad[11];
   EXPECT_DOUBLE_EQ(hip.position_reference_rad(), q) << "holds its angle";
-  EXPECT_NEAR(hip.torque_Nm(q + 0.01, 0.0) - hip.torque_Nm(q, 0.0),
-              -0.01 * hil::kPositionKp_Nmprad, 1e-9);
+  EXPECT_NEAR(hip.torque_Nm(q + 0.01, 0.0) - hip.torque_Nm(q, 0.0), -0.01 * hil::kPositionKp_Nmprad,
+              1e-9);
+  EXPECT_FALSE(hip.moving()) << "no hold posture given: no POSITION_MOVE";
+  EXPECT_TRUE(rig.host->shutdown_holding());
+  EXPECT_EQ(rig.host->shutdown_unheld_joints(), 0u);
+  EXPECT_STREQ(rig.host->shutdown_report(), "");
   s = rig.cycle(CanRig::Host::kShutdown, false, true);
   EXPECT_EQ(s, SequenceStatus::kDone);
   rig.cycle(CanRig::Host::kNone, false);
   for (int j = 0; j < model::kNumJoints; ++j) EXPECT_FALSE(rig.boards->joint_board(j).running());
+}
+
+// One cycle as CanRig::cycle's shut-down, with a hold posture for the boards.
+SequenceStatus shutdown_cycle(CanRig& rig, bool supported, const model::JointVector& hold) {
+  rig.boards->send(rig.now(), rig.readings);
+  for (auto& b : rig.buses) b->advance_to(rig.tick * 1000000 + testing::kReadAt_ns);
+  const SequenceStatus s = rig.host->shutdown_step(rig.now(), supported, &hold, 0.2);
+  ++rig.tick;
+  for (auto& b : rig.buses) b->advance_to(rig.tick * 1000000);
+  rig.boards->receive(rig.now());
+  return s;
+}
+
+TEST(RobotInterface, ShutdownMovesEachBoardToTheHoldPostureOnceSwitched) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  model::JointVector hold = rig.readings.joint_position_rad;
+  hold[11] += 0.02;  // l_hip_pitch's hold posture differs from where it is
+  int k = 0;
+  for (; k < 10 && !rig.host->shutdown_holding(); ++k) {
+    ASSERT_EQ(shutdown_cycle(rig, false, hold), SequenceStatus::kPending);
+  }
+  EXPECT_LE(k, 5) << "switched and read back within a few periods";
+  const hil::VirtualJointBoard& hip = rig.boards->joint_board(11);
+  ASSERT_EQ(hip.mode(), ControlMode::kPosition);
+  EXPECT_TRUE(hip.moving()) << "toward the hold posture";
+  for (int n = 0; n < 1000; ++n) rig.cycle(CanRig::Host::kNone, false);
+  const double sent = kIcubDegRad * std::nearbyint(hold[11] / kIcubDegRad);  // its resolution
+  EXPECT_NEAR(hip.position_reference_rad(), sent, 1e-12);
+  EXPECT_EQ(rig.host->shutdown_unheld_joints(), 0u);
+}
+
+TEST(RobotInterface, ShutdownGivesUpASilentBoardAndTheOthersHold) {
+  CanRig rig;
+  ASSERT_GT(rig.start(), 0) << rig.host->startup_error();
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  const int knee = 20;  // r_knee
+  rig.boards->joint_board(knee).set_silent(true);
+  const model::JointVector hold = rig.readings.joint_position_rad;
+  int k = 0;
+  for (; k < 200 && !rig.host->shutdown_holding(); ++k) {
+    ASSERT_EQ(shutdown_cycle(rig, false, hold), SequenceStatus::kPending) << "never failed";
+  }
+  EXPECT_NEAR(k, 3 * 20, 2) << "3 attempts of 20 ms, then given up";
+  EXPECT_EQ(rig.host->shutdown_unheld_joints(), 1u << knee);
+  const std::string report = rig.host->shutdown_report();
+  EXPECT_NE(report.find("r_knee"), std::string::npos) << report;
+  EXPECT_NE(report.find("and 0 more"), std::string::npos) << report;
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (j == knee) continue;
+    EXPECT_EQ(rig.boards->joint_board(j).mode(), ControlMode::kPosition) << model::kJointNames[j];
+  }
+  EXPECT_EQ(shutdown_cycle(rig, true, hold), SequenceStatus::kDone) << "idle once supported";
+  rig.cycle(CanRig::Host::kNone, false);
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    if (j == knee) continue;
+    EXPECT_FALSE(rig.boards->joint_board(j).running()) << model::kJointNames[j];
+  }
 }
 
 TEST(RobotInterface, BusyTimeOverARunMatchesTheBudget) {

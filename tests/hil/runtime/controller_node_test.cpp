@@ -1,10 +1,13 @@
 // The host half's lifecycle (hil/runtime/controller_node.hpp) in SIL mode 1: start-up on the crane
 // into torque mode, the first setpoints in the period start-up ends, and the ways out: a requested
-// stop (SIGTERM's path) and the controller's own safe stop (a stale IMU) both go through the
-// damping, then position hold on every joint board, then idle once the robot is supported. A
-// short SIL run, so it is a unit test (it runs under ASan/UBSan too).
+// stop (SIGTERM's path) and the controller's own safe stop (a stale IMU) both switch every joint
+// board to position hold in the period of the safe stop (the controller's torque hold only until
+// the switch is read back; or after safe_stop_switch_delay_s), then idle once the robot is
+// supported. A short SIL run, so it is a unit test (it runs under ASan/UBSan too).
 #include "hil/runtime/controller_node.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -52,24 +55,47 @@ int run_until(CanLoop& loop, NodeState state, int periods) {
   return loop.node().state() == state ? periods : -1;
 }
 
-TEST(ControllerNode, ARequestedStopDampsThenHoldsThenIdlesOnceSupported) {
+TEST(ControllerNode, ARequestedStopHoldsAtOnceThenIdlesOnceSupported) {
   auto loop = std::make_unique<CanLoop>();
   for (int k = 0; k < 300; ++k) loop->step();
   ControllerNode& node = loop->node();
+  EXPECT_EQ(node.config().safe_stop_switch_delay_s, 0.0);
   node.request_stop();
   loop->step();
   EXPECT_EQ(node.state(), NodeState::kSafeStop);
   EXPECT_EQ(node.stop_cause(), StopCause::kRequested);
   EXPECT_EQ(loop->controller().phase(), control::Phase::kSafeStop);
-  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kTorque, true));  // damping, from the host
-  // 0.5 s of damping, then the boards switch to position hold (read back).
-  const int damping = run_until(*loop, NodeState::kStopping, 1000);
-  EXPECT_NEAR(damping, 500, 2);
-  ASSERT_GE(run_until(*loop, NodeState::kStopping, 1), 0);
+  // SET_CONTROL_MODE position and its read-back go out in the period of the safe stop, 46
+  // polling frames on buses at 59-74% load: the switch and its read-back take a few periods,
+  // the controller's torque hold runs until then, not after.
+  int position = 0;
+  for (int j = 0; j < model::kNumJoints; ++j)
+    position += loop->boards().joint_board(j).mode() == ControlMode::kPosition;
+  EXPECT_GT(position, 0) << "the first boards switched in the period of the safe stop";
+  const int switching = run_until(*loop, NodeState::kStopping, 20);
+  std::printf(
+      "requested stop: %d of 23 boards in position mode after the first period, all "
+      "read back after %d more\n",
+      position, switching);
+  EXPECT_GE(switching, 1);
+  EXPECT_LE(switching, 8);
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
+  const std::uint64_t cycles = node.control_cycles();
   for (int k = 0; k < 100; ++k) loop->step();
+  EXPECT_EQ(node.control_cycles(), cycles) << "no torque hold once the boards hold";
   EXPECT_EQ(node.state(), NodeState::kStopping);  // not supported: the boards keep holding
   EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
   EXPECT_GT(loop->sim().state().q.z(), 0.4);  // standing: the base did not drop
+  // Each board's reference went to the controller's hold posture.
+  for (int j = 0; j < model::kNumJoints; ++j) {
+    const double sent =
+        firmware_if::kIcubDegRad *
+        std::nearbyint(loop->controller().hold_posture()[j] / firmware_if::kIcubDegRad);
+    EXPECT_NEAR(loop->boards().joint_board(j).position_reference_rad(), sent, 1e-9)
+        << model::kJointNames[j];
+  }
+  EXPECT_EQ(node.interface().shutdown_unheld_joints(), 0u);
+  EXPECT_STREQ(node.error(), "");
   node.set_supported(true);
   ASSERT_GE(run_until(*loop, NodeState::kStopped, 100), 0);
   for (int k = 0; k < 3; ++k) loop->step();
@@ -77,6 +103,22 @@ TEST(ControllerNode, ARequestedStopDampsThenHoldsThenIdlesOnceSupported) {
     EXPECT_FALSE(loop->boards().joint_board(j).running()) << j;
     EXPECT_EQ(loop->boards().joint_board(j).fault_word(), 0u) << j;  // no watchdog expiry
   }
+}
+
+TEST(ControllerNode, TheSwitchCanBeDelayed) {
+  CanLoopConfig c;
+  c.node.safe_stop_switch_delay_s = 0.5;
+  auto loop = std::make_unique<CanLoop>(c);
+  for (int k = 0; k < 300; ++k) loop->step();
+  loop->node().request_stop();
+  loop->step();
+  EXPECT_EQ(loop->node().state(), NodeState::kSafeStop);
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kTorque, true));  // the torque hold, alone
+  const int held = run_until(*loop, NodeState::kStopping, 1000);
+  EXPECT_GE(held, 500);
+  EXPECT_LE(held, 508);
+  for (int k = 0; k < 20; ++k) loop->step();
+  EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
 }
 
 TEST(ControllerNode, TheControllersOwnSafeStopTakesTheSamePath) {
@@ -88,8 +130,7 @@ TEST(ControllerNode, TheControllersOwnSafeStopTakesTheSamePath) {
   EXPECT_EQ(loop->node().stop_cause(), StopCause::kControllerFault);
   EXPECT_NE(loop->controller().command().faults & control::kFaultStaleSensor, 0u);
   std::printf("silent IMU board: safe stop after %d periods\n", periods);
-  ASSERT_GE(run_until(*loop, NodeState::kStopping, 600), 0);
-  for (int k = 0; k < 20; ++k) loop->step();
+  ASSERT_GE(run_until(*loop, NodeState::kStopping, 5), 0);
   EXPECT_TRUE(all_joint_boards(*loop, ControlMode::kPosition, true));
 }
 
