@@ -533,10 +533,12 @@ SequenceStatus RobotInterface::startup_step(double now_s) noexcept {
 }
 
 void RobotInterface::report_unheld(const char* what) noexcept {
+  // A board that answered but sends no feedback (a reset board answers from idle, its controller
+  // not running) cannot be taken for holding either.
   const Board* first = nullptr;
   int n = 0;
   for (const Board& b : boards_) {
-    if (b.config->kind != BoardKind::kJoint || b.replied) continue;
+    if (b.config->kind != BoardKind::kJoint || (b.replied && !b.health.silent)) continue;
     shutdown_unheld_ |= 1u << b.config->joint.joint;
     if (first == nullptr) first = &b;
     ++n;
@@ -544,10 +546,11 @@ void RobotInterface::report_unheld(const char* what) noexcept {
   if (first == nullptr) return;
   const BusConfig& bus = topology_.buses[static_cast<std::size_t>(first->bus)];
   std::snprintf(shutdown_report_.data(), shutdown_report_.size(),
-                "shut-down: no reply to %s after %d attempts of %.0f ms from bus '%s' (%s) "
-                "address %d (%s) and %d more joint board(s); the others hold position",
-                what, startup_.attempts, 1e3 * startup_.reply_timeout_s, bus.name.c_str(),
-                bus.interface.c_str(), first->config->address, first->config->name.c_str(), n - 1);
+                "shut-down: %d joint board(s) not holding (no reply to %s after %d attempts of "
+                "%.0f ms, or silent), the first bus '%s' (%s) address %d (%s); the others hold "
+                "position",
+                n, what, startup_.attempts, 1e3 * startup_.reply_timeout_s, bus.name.c_str(),
+                bus.interface.c_str(), first->config->address, first->config->name.c_str());
 }
 
 bool RobotInterface::shutdown_holding() const noexcept {
@@ -571,7 +574,7 @@ SequenceStatus RobotInterface::shutdown_step(double now_s, bool supported,
       }
       const char* what = "SET_CONTROL_MODE position (read back with GET_CONTROL_MODE)";
       if (request_stage(seq, now_s, what, true, set_position_mode, true)) {
-        report_unheld(what);
+        report_unheld("SET_CONTROL_MODE position");
         next_stage(seq, now_s);
       }
       break;

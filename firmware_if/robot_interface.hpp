@@ -141,8 +141,9 @@ class RobotInterface {
   // `supported` (the robot on the crane or on the ground at rest), CONTROLLER_IDLE and PWM off.
   // hold_rad (joint order; nullptr: the angle at the switch): each board moves its reference
   // there at hold_speed_radps (POSITION_MOVE) as soon as it has switched. A board that has not
-  // switched after the last attempt (silent, faulted, on a bus that is off) does not fail the
-  // stop: the others hold, and it is reported (shutdown_unheld_joints, shutdown_report).
+  // switched after the last attempt (silent, faulted, on a bus that is off), or that answered but
+  // sends no feedback, does not fail the stop: the others hold, and it is reported
+  // (shutdown_unheld_joints, shutdown_report).
   [[nodiscard]] SequenceStatus shutdown_step(double now_s, bool supported,
                                              const model::JointVector* hold_rad = nullptr,
                                              double hold_speed_radps = 0.2) noexcept;

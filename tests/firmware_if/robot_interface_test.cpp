@@ -316,7 +316,7 @@ TEST(RobotInterface, ShutdownGivesUpASilentBoardAndTheOthersHold) {
   EXPECT_EQ(rig.host->shutdown_unheld_joints(), 1u << knee);
   const std::string report = rig.host->shutdown_report();
   EXPECT_NE(report.find("r_knee"), std::string::npos) << report;
-  EXPECT_NE(report.find("and 0 more"), std::string::npos) << report;
+  EXPECT_NE(report.find("1 joint board(s) not holding"), std::string::npos) << report;
   for (int j = 0; j < model::kNumJoints; ++j) {
     if (j == knee) continue;
     EXPECT_EQ(rig.boards->joint_board(j).mode(), ControlMode::kPosition) << model::kJointNames[j];
