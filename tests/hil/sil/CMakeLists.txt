@@ -43,3 +43,8 @@ icub_add_test(fault_transport_test SOURCES fault_transport_test.cpp
 # of setpoints stored in position mode to torque mode, on a one-joint pendulum over a virtual bus.
 icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
               DEPS icub_sil_boards icub_can_transport LABELS unit)
+
+# After the safe stop on one foot: the boards' position hold keeps the robot standing (the fall
+# detector seconds later); controller overruns below and beyond the boards' watchdog; a board that
+# cannot switch does not fail the stop.
+icub_add_test(can_loop_stop_test SOURCES can_loop_stop_test.cpp DEPS icub_hil_can_loop LABELS sim)
