@@ -46,10 +46,12 @@ namespace icub::hil {
 // the load). Hanging, the integral takes the gravity loads (1-5 N m at the hips, shoulders and
 // torso): the hold is within 0.1 deg 3 s after homing (0.3 deg documented). Stable with margin: a
 // joint of inertia J (up to 2.5 kg m^2, the torso pitch swinging the lower body) needs
-// ki < (kd + URDF damping) kp / J = 2200; standing on the ankles (J = m h^2 = 10 kg m^2)
-// kd (2 kp - m g h) > J 2 ki holds 5x over.
+// ki < (kd + URDF damping) kp / J = 4400. On one foot a single ankle carries the robot
+// (J = m h^2 = 10 kg m^2): a rigid body needs kd (kp - m g h) > J ki, 3.2x over at kd 20; the
+// legs' own compliance takes most of that margin: at kd 10 (1.6x on paper) the one-foot hold
+// sways with a growing amplitude in simulation (e-fold in about 7 s), at 20 it does not.
 inline constexpr double kPositionKp_Nmprad = 500.0;
-inline constexpr double kPositionKd_Nmsprad = 10.0;
+inline constexpr double kPositionKd_Nmsprad = 20.0;
 inline constexpr double kPositionKi_Nmpradps = 200.0;
 // Above the standing robot's static joint loads, so that a hold started from the torques that
 // carried them (bumpless) keeps carrying them: in the paper's run the largest is the stance hip

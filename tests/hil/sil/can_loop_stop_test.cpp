@@ -159,7 +159,7 @@ TEST(CanLoopStop, ABusOffEndsInTheWatchdogsHoldOnThatBusAndTheHostsOnTheOthers) 
     EXPECT_NE(loop->boards().joint_board(j).fault_word() & firmware_if::kJointFaultSetpointExpired,
               0u);
   }
-  EXPECT_LT(o.fall_s, 0.0) << sim::to_string(o.reason);
+  expect_standing_on_the_left_foot(*loop, o);
 }
 
 // A controller overrun of n host periods on one foot (CanLoop::skip_host_periods: no read, update

@@ -177,7 +177,7 @@ TEST(VirtualJointBoard, TheDefaultGainsAreTheOneSet) {
   EXPECT_EQ(p.position_ki_Nmpradps, kPositionKi_Nmpradps);
   EXPECT_EQ(p.position_integral_limit_Nm, kPositionIntegralLimit_Nm);
   EXPECT_EQ(kPositionKp_Nmprad, 500.0);
-  EXPECT_EQ(kPositionKd_Nmsprad, 10.0);
+  EXPECT_EQ(kPositionKd_Nmsprad, 20.0);
   EXPECT_EQ(kPositionKi_Nmpradps, 200.0);
   EXPECT_LT(kPositionIntegralLimit_Nm, 37.0) << "below the legs' torque limit";
 }
