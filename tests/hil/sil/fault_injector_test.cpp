@@ -112,6 +112,7 @@ TEST(FaultInjector, EndingOneFrameFaultLeavesTheOthers) {
 
 TEST(FaultInjector, ABabblingNodeOnTheImuBusIsDetected) {
   CanLoop loop;
+  for (int k = 0; k < 300; ++k) loop.step();  // the estimator ready (its gyro-bias window)
   const double period = 1e-9 * static_cast<double>(loop.period_ns());
   FaultScenario s = scenario(FaultKind::kBabblingNode, bus_index(loop, "imu"));
   s.parameters.id = 0x000;
@@ -125,8 +126,9 @@ TEST(FaultInjector, ABabblingNodeOnTheImuBusIsDetected) {
   ASSERT_GE(o.detected_s, 0.0) << "the IMU's bus has no joint: its IMU is the source to watch";
   EXPECT_FALSE(loop.node().sensors().imu.status.valid);
   EXPECT_LE(o.detected_s - o.start_s, 0.012 + 1e-9) << "the silent-board bound";
-  ASSERT_GE(o.safe_stop_s, 0.0);
-  EXPECT_LE(o.safe_stop_s - o.detected_s, 21 * period + 1e-9) << "N + 1 ticks";
+  // The IMU lost is not a stop: the base comes from the feet.
+  EXPECT_LT(o.safe_stop_s, 0.0);
+  EXPECT_NE(loop.controller().command().degraded & control::kDegradedImu, 0u);
 }
 
 }  // namespace
