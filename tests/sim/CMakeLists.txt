@@ -23,9 +23,13 @@ icub_add_test(standing_test SOURCES standing_test.cpp DEPS icub_sim icub_sim_sce
 icub_add_test(standing_short_test SOURCES standing_test.cpp DEPS icub_sim icub_sim_scenario
               LABELS unit)
 target_compile_definitions(standing_short_test PRIVATE ICUB_STANDING_SHORT=1)
+# The standing monitor (sim/standing.hpp): each condition, the speed window, the posture hold.
+icub_add_test(standing_monitor_test SOURCES standing_monitor_test.cpp
+              DEPS icub_sim icub_sim_scenario LABELS unit)
 icub_add_test(determinism_test SOURCES determinism_test.cpp
               DEPS icub_sim icub_sim_scenario icub_hil_sim_command LABELS unit)
-foreach(t scenario_test drop_test standing_test standing_short_test determinism_test)
+foreach(t scenario_test drop_test standing_test standing_short_test standing_monitor_test
+        determinism_test)
   if(TARGET ${t})
     target_compile_definitions(${t} PRIVATE ICUB_SCENARIO_DIR="${ICUB_SCENARIO_DIR}")
   endif()
