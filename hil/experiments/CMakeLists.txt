@@ -16,12 +16,16 @@ else()
   message(WARNING "hil: no Python 3 interpreter: the commands' --plot will only warn")
 endif()
 
+# "Recovered", the one definition every command judges a push by (recovery.hpp).
+icub_add_library(icub_hil_recovery SOURCES recovery.cpp)
+
 icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
-                 DEPS icub_hil_inprocess icub_hil_run_files)
+                 DEPS icub_hil_inprocess icub_hil_run_files icub_hil_recovery)
 
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
                  push_recovery_command.cpp push_sweep_command.cpp
-                 DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml)
+                 DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
+                      icub_hil_recovery)
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN.
 icub_add_library(icub_hil_fault_matrix SOURCES fault_matrix.cpp

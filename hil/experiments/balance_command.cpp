@@ -14,12 +14,14 @@
 #include <vector>
 
 #include "hil/experiments/csv_row.hpp"
+#include "hil/experiments/recovery.hpp"
 #include "hil/experiments/run_files.hpp"
 #include "hil/sil/inprocess_loop.hpp"
 #include "hil/sil/sim_truth.hpp"
 #include "model/centroidal.hpp"
 #include "model/foot_geometry.hpp"
 #include "model/kinematics.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 namespace {
@@ -28,9 +30,8 @@ using control::Phase;
 
 constexpr double kDefaultDuration_s = 8.0;
 constexpr double kPushDuration_s = 0.1;
-constexpr double kPushDelay_s = 2.0;    // default push: this long after one-foot balance
-constexpr double kSettleDelay_s = 2.0;  // the push is judged this long after its end
-constexpr double kSettleSpeed_mps = 0.01;
+constexpr double kPushDelay_s = 2.0;             // default push: this long after one-foot balance
+constexpr double kSettleDelay_s = kMinSettle_s;  // recovered: standing this long after the push
 constexpr double kAfterFall_s = 0.5;  // the run goes on this long after a fall, for the log
 
 // One row of the balance run's CSV.
@@ -128,6 +129,7 @@ class BalanceRun {
         plant_(sim_.model()),
         period_(config_.sim.period_s),
         truth_(std::make_unique<Truth>()),
+        standing_(sim::StandingConfig{}),
         one_foot_(o.one_foot_at_s >= 0.0),
         end_s_(o.duration_s > 0.0 ? o.duration_s : kDefaultDuration_s),
         row_(o.precision) {
@@ -145,7 +147,8 @@ class BalanceRun {
   // The ICP's margin inside the support the phase stands on; false in a phase without one.
   bool support_margin(Phase phase, double& margin) noexcept;
   void track_torque_step(std::int64_t n, const control::Command& cmd, double t) noexcept;
-  void track_push(const model::Vec3& com, double t, bool have_margin, double margin) noexcept;
+  void track_push(const model::Vec3& com, double t, Phase phase, bool have_margin,
+                  double margin) noexcept;
   void write_row(const control::Command& cmd, double t, int phase_index);
   void report_progress(const control::Command& cmd, const model::Vec3& com, double t);
   void finish(double wall_s) noexcept;
@@ -162,6 +165,9 @@ class BalanceRun {
   std::unique_ptr<Truth> truth_;
 
   BalanceSummary s_;
+  sim::StandingMonitor standing_;
+  RecoveryEvidence push_evidence_;
+  Phase last_phase_ = Phase::kStartup;
   sim::Push push_;
   bool push_scheduled_ = false;
   bool one_foot_;
@@ -252,11 +258,6 @@ void BalanceRun::tick(std::int64_t n) {
     min_clear_ = std::min(min_clear_, lowest_corner_z(*truth_, model::Foot::kRight));
   }
 
-  double margin = 0.0;
-  const bool have_margin = support_margin(cmd.phase, margin);
-  track_torque_step(n, cmd, t);
-  track_push(com, t, have_margin, margin);
-
   if (!s_.fall.fallen) {
     const sim::FallStatus f = sim::detect_fall(plant_, truth_->data, sim::FallThresholds{});
     if (f.fallen) {
@@ -264,6 +265,16 @@ void BalanceRun::tick(std::int64_t n) {
       s_.fall_time_s = t;
     }
   }
+  if (s_.diverged_s < 0.0 && !(sim_.state().q.allFinite() && sim_.state().v.allFinite())) {
+    s_.diverged_s = t;
+  }
+  s_.standing_at_end = standing_.update(sim_, truth_->data);
+
+  double margin = 0.0;
+  const bool have_margin = support_margin(cmd.phase, margin);
+  track_torque_step(n, cmd, t);
+  track_push(com, t, cmd.phase, have_margin, margin);
+  last_phase_ = cmd.phase;
 
   if (csv_ != nullptr && n % o_.every == 0) write_row(cmd, t, phase_index);
   if (progress_ != nullptr && t + 0.5 * period_ >= static_cast<double>(next_progress_s_)) {
@@ -308,8 +319,9 @@ void BalanceRun::track_torque_step(std::int64_t n, const control::Command& cmd, 
   tau_prev_ = cmd.tau_Nm;
 }
 
-// The push: where the CoM was before, how far it went, whether it settled.
-void BalanceRun::track_push(const model::Vec3& com, double t, bool have_margin,
+// The push: where the CoM was before, how far it went, whether it was recovered
+// (hil/experiments/recovery.hpp).
+void BalanceRun::track_push(const model::Vec3& com, double t, Phase phase, bool have_margin,
                             double margin) noexcept {
   if (!push_scheduled_) return;
   if (t < push_.start_s) {
@@ -319,12 +331,33 @@ void BalanceRun::track_push(const model::Vec3& com, double t, bool have_margin,
   s_.push_applied = true;
   max_excursion_ = std::max(max_excursion_, (com - com_before_push_).head<2>().norm());
   if (have_margin) min_push_margin_ = std::min(min_push_margin_, margin);
-  if (!s_.push_judged && t + 0.5 * period_ >= push_.start_s + kPushDuration_s + kSettleDelay_s) {
-    s_.push_judged = true;
-    s_.push_settle_speed_mps = truth_->data.v_WCom.head<2>().norm();
-    s_.push_rejected =
-        s_.push_settle_speed_mps < kSettleSpeed_mps && !s_.fall.fallen && s_.safe_stop_s < 0.0;
+  if (s_.push_judged) return;
+  RecoveryEvidence& e = push_evidence_;
+  e.push_applied = true;
+  e.push_end_s = push_.start_s + kPushDuration_s;
+  if (phase == Phase::kTouchdown && last_phase_ != Phase::kTouchdown) e.last_touchdown_s = t;
+  e.step_under_way = phase == Phase::kStep;
+  e.fall_s = s_.fall.fallen ? s_.fall_time_s : -1.0;
+  e.safe_stop_s = s_.safe_stop_s;
+  e.diverged_s = s_.diverged_s;
+  const double due = recovery_judgement_s(e, kSettleDelay_s);
+  // With the default duration the run lasts until the judgement (a step moves it).
+  if (o_.duration_s <= 0.0 && due >= 0.0 && due + period_ > end_s_) {
+    end_s_ = due + period_;
+    s_.duration_extended = true;
   }
+  if (due < 0.0 || t + 0.5 * period_ < due) {
+    s_.push_failures = recovery_failures(e, kSettleDelay_s);
+    return;
+  }
+  e.judged_at_s = t;
+  e.standing = s_.standing_at_end.standing;
+  s_.push_judged = true;
+  s_.push_judged_at_s = t;
+  s_.push_standing = s_.standing_at_end;
+  s_.push_settle_speed_mps = truth_->data.v_WCom.head<2>().norm();
+  s_.push_failures = recovery_failures(e, kSettleDelay_s);
+  s_.push_rejected = s_.push_failures == 0;
 }
 
 void BalanceRun::write_row(const control::Command& cmd, double t, int phase_index) {
@@ -399,6 +432,52 @@ BalanceSummary run_balance(const BalanceOptions& o, std::ostream* csv, std::ostr
   return BalanceRun(o, csv, progress).run();
 }
 
+namespace {
+
+// The summary's push: its impulse, excursion and margin, whether it was rejected (recovered).
+std::string push_lines(const BalanceSummary& s) {
+  std::string out;
+  char buf[512];
+  auto line = [&](const char* text) { out += text; };
+  if (s.push_impulse_Ns <= 0.0) {
+    std::snprintf(buf, sizeof buf, "  push: none (J0 = %.3f N s)\n", s.j0_Ns);
+    line(buf);
+  } else if (!s.push_applied) {
+    std::snprintf(buf, sizeof buf, "  push: %.3f N s (%.2f J0, J0 = %.3f N s) not applied (%s)\n",
+                  s.push_impulse_Ns, s.push_impulse_Ns / s.j0_Ns, s.j0_Ns,
+                  s.push_start_s < 0.0 ? "one-foot balance not reached" : "the run ended first");
+    line(buf);
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "  push: %.3f N s (%.2f J0, J0 = %.3f N s) toward (%+.2f, %+.2f) on the chest at "
+                  "%.3f s for %.1f s: CoM excursion %.1f mm, ICP margin from the push on min "
+                  "%.1f mm\n",
+                  s.push_impulse_Ns, s.push_impulse_Ns / s.j0_Ns, s.j0_Ns, s.push_direction_xy[0],
+                  s.push_direction_xy[1], s.push_start_s, s.push_duration_s,
+                  s.push_com_excursion_m * 1e3, s.push_min_icp_margin_m * 1e3);
+    line(buf);
+    if (!s.push_judged && (s.fall.fallen || s.safe_stop_s >= 0.0)) {
+      line(s.fall.fallen ? "  push rejected: NO (the robot fell)\n"
+                         : "  push rejected: NO (the controller entered safe stop)\n");
+    } else if (!s.push_judged) {
+      line(
+          "  push rejected: not judged (the run ended less than 3 s after the push or its "
+          "step)\n");
+    } else {
+      const std::string standing = sim::describe_standing(s.push_standing);
+      std::snprintf(buf, sizeof buf, "  push rejected: %s (at %.3f s: %s)\n",
+                    s.push_rejected ? "yes" : "NO", s.push_judged_at_s, standing.c_str());
+      line(buf);
+      if (!s.push_rejected) {
+        out += "    not recovered: " + recovery_failure_names(s.push_failures) + "\n";
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string format_balance_summary(const BalanceSummary& s) {
   std::string out;
   char buf[512];
@@ -449,36 +528,13 @@ std::string format_balance_summary(const BalanceSummary& s) {
                 s.max_torque_step_time_s);
   line(buf);
 
-  if (s.push_impulse_Ns <= 0.0) {
-    std::snprintf(buf, sizeof buf, "  push: none (J0 = %.3f N s)\n", s.j0_Ns);
-    line(buf);
-  } else if (!s.push_applied) {
-    std::snprintf(buf, sizeof buf, "  push: %.3f N s (%.2f J0, J0 = %.3f N s) not applied (%s)\n",
-                  s.push_impulse_Ns, s.push_impulse_Ns / s.j0_Ns, s.j0_Ns,
-                  s.push_start_s < 0.0 ? "one-foot balance not reached" : "the run ended first");
-    line(buf);
-  } else {
-    std::snprintf(buf, sizeof buf,
-                  "  push: %.3f N s (%.2f J0, J0 = %.3f N s) toward (%+.2f, %+.2f) on the chest at "
-                  "%.3f s for %.1f s: CoM excursion %.1f mm, ICP margin from the push on min "
-                  "%.1f mm\n",
-                  s.push_impulse_Ns, s.push_impulse_Ns / s.j0_Ns, s.j0_Ns, s.push_direction_xy[0],
-                  s.push_direction_xy[1], s.push_start_s, s.push_duration_s,
-                  s.push_com_excursion_m * 1e3, s.push_min_icp_margin_m * 1e3);
-    line(buf);
-    if (!s.push_judged && (s.fall.fallen || s.safe_stop_s >= 0.0)) {
-      line(s.fall.fallen ? "  push rejected: NO (the robot fell)\n"
-                         : "  push rejected: NO (the controller entered safe stop)\n");
-    } else if (!s.push_judged) {
-      line("  push rejected: not judged (the run ended less than 2 s after the push)\n");
-    } else {
-      std::snprintf(buf, sizeof buf,
-                    "  push rejected: %s (2 s after the push: CoM speed %.2f mm/s, limit 10)\n",
-                    s.push_rejected ? "yes" : "NO", s.push_settle_speed_mps * 1e3);
-      line(buf);
-    }
-  }
+  out += push_lines(s);
   out += "  faults: " + fault_names(s.faults) + "\n";
+  out += "  at the end: " + sim::describe_standing(s.standing_at_end) + "\n";
+  if (s.diverged_s >= 0.0) {
+    std::snprintf(buf, sizeof buf, "  diverged: a non-finite state at %.3f s\n", s.diverged_s);
+    line(buf);
+  }
   if (s.fall.fallen) {
     std::snprintf(buf, sizeof buf, "  fall: YES, %s at %.3f s%s%s\n", sim::to_string(s.fall.reason),
                   s.fall_time_s, s.fall.body >= 0 ? ", body " : "",

@@ -6,8 +6,8 @@
 // Configure-time code: allocates, throws, does I/O; the loop's tick does not allocate.
 //
 // Options (icub-sil balance --help):
-//   --duration S         simulated seconds (default 8; without it the run is extended to 2 s
-//                        after the push when the push ends later than that, so it can be judged)
+//   --duration S         simulated seconds (default 8; without it the run is extended to 3 s
+//                        after the push's end, or after its step's touchdown, so that it is judged)
 //   --one-foot-at S      request one-foot balance at S (default 0.5; negative: stay on two feet)
 //   --push-impulse NS    push impulse, N s (default 0: no push); rectangular, 0.1 s, on the chest
 //   --push-j0 F          push impulse as a fraction of J0 = m w0 r_max (m: total mass, w0 =
@@ -25,10 +25,11 @@
 // Summary: phases reached with their times, whether one-foot balance was held to the end, the
 // right foot's minimum clearance in one-foot balance, the minimum ICP margin inside the support
 // (the left foot in lift and one-foot balance; the convex hull of both feet before), the largest
-// torque step per tick, the push and whether it was rejected (the true CoM's horizontal speed
-// below 1 cm/s 2 s after the push ends, no fall, no safe stop), faults, wall time and real-time
-// factor. Exit status 1 when the robot falls or the controller ends in safe stop (the summary
-// says which), 2 on bad options or I/O errors.
+// torque step per tick, the push and whether it was rejected (recovered, hil/experiments/
+// recovery.hpp: standing 3 s after the push's end or its step's touchdown, no fall, no safe stop,
+// no divergence), faults, whether the robot stands at the end (sim/standing.hpp, and why not),
+// wall time and real-time factor. Exit status 1 when the robot falls or the controller ends in
+// safe stop (the summary says which), 2 on bad options or I/O errors.
 //
 // CSV: a header row, then one row per logged tick from t = one period on; world frame, SI.
 // "true" values come from the simulator, "est" from the controller's estimator.
@@ -51,6 +52,7 @@
 
 #include "control/command.hpp"
 #include "sim/fall_detector.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 
@@ -109,15 +111,20 @@ struct BalanceSummary {
   bool push_applied = false;  // scheduled and started within the run
   double push_start_s = -1.0;
   double push_duration_s = 0.1;
-  bool push_judged = false;            // the run lasted until 2 s after the push's end
-  bool push_rejected = false;          // judged, CoM speed < 1 cm/s then, no fall, no safe stop
-  double push_settle_speed_mps = 0.0;  // true CoM horizontal speed 2 s after the push's end
+  bool push_judged = false;    // the run lasted until 3 s after the push's end (or its step's)
+  bool push_rejected = false;  // recovered (hil/experiments/recovery.hpp)
+  double push_judged_at_s = -1.0;
+  sim::StandingStatus push_standing;   // then
+  std::uint32_t push_failures = 0;     // RecoveryFailure bits (0: recovered or not yet judged)
+  double push_settle_speed_mps = 0.0;  // true CoM horizontal speed then
   double push_com_excursion_m = 0.0;   // max horizontal CoM distance from its pre-push place
   double push_min_icp_margin_m = 0.0;  // min ICP margin from the push's start on
 
   sim::FallStatus fall;  // the first fall, or not fallen
   double fall_time_s = -1.0;
-  double safe_stop_s = -1.0;  // first entry into safe stop; < 0: never
+  double safe_stop_s = -1.0;            // first entry into safe stop; < 0: never
+  double diverged_s = -1.0;             // the first non-finite state; < 0: never
+  sim::StandingStatus standing_at_end;  // the standing monitor at the last tick
 };
 
 // Runs the loop. csv/progress may be null. Throws std::invalid_argument on bad options (the

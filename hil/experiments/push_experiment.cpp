@@ -110,7 +110,14 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     if (!std::isfinite(e.gain_ramp_s))
       r.fail(x, path + ".gain_ramp_s", Reader::describe(x), "a finite number >= 0 (s)");
   });
-  optional(n, "settle_s", [&](auto& x) { e.settle_s = r.positive(x, path + ".settle_s"); });
+  optional(n, "settle_s", [&](const YAML::Node& x) {
+    e.settle_s = r.positive(x, path + ".settle_s");
+    if (e.settle_s < kMinSettle_s || !std::isfinite(e.settle_s)) {
+      r.fail(x, path + ".settle_s", Reader::describe(x),
+             "a finite number >= 3 (s: recovered means standing at least 3 s after the last "
+             "touchdown, hil/experiments/recovery.hpp)");
+    }
+  });
   optional(n, "max_duration_s",
            [&](auto& x) { e.max_duration_s = r.positive(x, path + ".max_duration_s"); });
 }
@@ -291,6 +298,52 @@ PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::
   return r;
 }
 
+namespace {
+
+// The summary's end: standing and the judgement, the fall, the faults, recovered and why not.
+std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
+  std::string out;
+  char buf[768];
+  auto add = [&](const char* fmt, auto... args) {
+    if constexpr (sizeof...(args) == 0) {
+      out += fmt;
+    } else {
+      std::snprintf(buf, sizeof buf, fmt, args...);
+      out += buf;
+    }
+  };
+  const sim::StandingConfig standing = standing_config(e);
+  if (r.judged) {
+    add("  at %.3f s (%.1f s after the %s): %s; CoM %.1f mm %s the support, base tilt %.1f deg\n",
+        r.judged_at_s, r.judged_at_s - (r.touched_down ? r.last_touchdown_s : r.push_end_s),
+        r.touched_down ? "last touchdown" : "push's end",
+        sim::describe_standing(r.standing, standing).c_str(), 1e3 * std::abs(r.com_margin_m),
+        r.com_margin_m >= 0.0 ? "inside" : "outside", r.base_tilt_deg);
+  } else if (r.standing_end.time_s >= 0.0) {
+    add("  not judged; at the run's end (%.3f s): %s\n", r.standing_end.time_s,
+        sim::describe_standing(r.standing_end, standing).c_str());
+  }
+  if (r.diverged_s >= 0.0) add("  diverged: a non-finite state at %.3f s\n", r.diverged_s);
+  if (r.fall.fallen) {
+    add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,
+        r.fall.body >= 0 ? ", body " : "",
+        r.fall.body >= 0 ? model::generated::kBodies[r.fall.body].name : "");
+  } else {
+    add("  fall: no (only the soles touched the ground)\n");
+  }
+  add("  faults: %s; final phase: %s\n", fault_names(r.faults).c_str(),
+      control::phase_name(r.final_phase));
+  if (r.recovered) {
+    add("  recovered: yes (standing %.1f s after the %s)\n", e.settle_s,
+        r.touched_down ? "last touchdown" : "push's end");
+  } else {
+    add("  recovered: NO (%s)\n", recovery_failure_names(r.recovery_failures).c_str());
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string format_push_result(const PushExperiment& e, const PushResult& r) {
   std::string out;
   char buf[512];
@@ -367,21 +420,7 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
   } else if (r.triggered) {
     add("  touchdown: never\n");
   }
-  if (r.judged) {
-    add("  at %.3f s: CoM speed %.2f mm/s, CoM %.1f mm %s the support, base tilt %.1f deg\n",
-        r.judged_at_s, 1e3 * r.settle_speed_mps, 1e3 * std::abs(r.com_margin_m),
-        r.com_margin_m >= 0.0 ? "inside" : "outside", r.base_tilt_deg);
-  }
-  if (r.fall.fallen) {
-    add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,
-        r.fall.body >= 0 ? ", body " : "",
-        r.fall.body >= 0 ? model::generated::kBodies[r.fall.body].name : "");
-  } else {
-    add("  fall: no (only the soles touched the ground)\n");
-  }
-  add("  faults: %s; final phase: %s\n", fault_names(r.faults).c_str(),
-      control::phase_name(r.final_phase));
-  add("  recovered: %s\n", r.recovered ? "yes" : "NO");
+  out += judgement_lines(e, r);
   return out;
 }
 

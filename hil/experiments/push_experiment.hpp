@@ -26,7 +26,9 @@
 //     trigger_angular_momentum_gain: 1   # control::StepConfig's (>= 0; 0: the ICP alone)
 //     gain_ramp_s: 0                # control::ControllerConfig's activation gain ramp, s
 //                                   # (finite, >= 0; 0: off; one_foot_at_s waits for its end)
-//     settle_s: 2.0                 # rest is judged this long after touchdown, s
+//     settle_s: 3.0                 # standing is judged this long after the last touchdown
+//                                   # (or the push's end without a step), s (>= 3: "recovered",
+//                                   # hil/experiments/recovery.hpp)
 //     max_duration_s: 30            # the run never goes longer, s
 //   controller:                     # any control::ControllerConfig field, as in the robot
 //     momentum:                     # configuration file (hil/runtime/robot_config.hpp,
@@ -47,8 +49,10 @@
 #include "control/capture_point.hpp"
 #include "control/command.hpp"
 #include "control/controller_config.hpp"
+#include "hil/experiments/recovery.hpp"
 #include "sim/fall_detector.hpp"
 #include "sim/scenario.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 
@@ -70,7 +74,7 @@ struct PushExperiment {
   double step_time_s = 0.55;
   double trigger_angular_momentum_gain = control::StepConfig{}.trigger_angular_momentum_gain;
   double gain_ramp_s = control::ControllerConfig{}.gain_ramp_s;
-  double settle_s = 2.0;
+  double settle_s = kMinSettle_s;
   double max_duration_s = 30.0;
   // The controller: section's fields over the defaults (its period and the five fields above
   // are the experiment's: experiment_controller_config).
@@ -122,13 +126,21 @@ struct PushResult {
   Eigen::Vector2d predicted_cp_last_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d icp_at_touchdown_W = Eigen::Vector2d::Zero();
 
-  // Rest: judged at touchdown + settle_s (stepping) or push end + settle_s (no step taken).
+  double push_end_s = -1.0;        // the push's end (< 0: no push)
+  double last_touchdown_s = -1.0;  // the last step's touchdown (touchdown_s for a single step)
+
+  // Recovered (hil/experiments/recovery.hpp): standing judged at the last touchdown + settle_s
+  // (stepping) or the push's end + settle_s (no step taken).
   bool judged = false;
   double judged_at_s = -1.0;
+  sim::StandingStatus standing;   // then (sim/standing.hpp)
   double settle_speed_mps = 0.0;  // true CoM horizontal speed then
   double com_margin_m = 0.0;      // the CoM's margin inside the hull of the feet in contact then
   double base_tilt_deg = 0.0;     // root_link's z axis to the world's z then
-  bool recovered = false;         // judged, at rest, CoM inside the support, no fall/safe stop
+  bool recovered = false;         // recovered(): judged standing, no fall, safe stop, divergence
+  std::uint32_t recovery_failures = 0;  // RecoveryFailure bits (0: recovered, or not yet judged)
+  sim::StandingStatus standing_end;     // the standing monitor at the run's last tick
+  double diverged_s = -1.0;             // the first non-finite simulator state
 
   sim::FallStatus fall;       // the first fall (base low or tilted, or a link other than the soles
   double fall_time_s = -1.0;  // touching: the only-soles-touch criterion)

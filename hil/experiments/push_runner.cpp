@@ -19,8 +19,7 @@ namespace {
 
 using control::Phase;
 
-constexpr double kSettleSpeed_mps = 0.01;  // "at rest": the CoM slower than 1 cm/s
-constexpr double kAfterFall_s = 0.5;       // the log goes on this long after a fall
+constexpr double kAfterFall_s = 0.5;  // the log goes on this long after a fall
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 InProcessLoopConfig loop_config(const PushExperiment& e) {
@@ -85,6 +84,7 @@ void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept {
   const model::Se3& X_WR = model::frame_pose(truth.data, model::Frame::kRightSole);
   r.touched_down = true;
   r.touchdown_s = t_s;
+  r.last_touchdown_s = t_s;
   r.landed_W = xy(X_WR);
   r.icp_at_touchdown_W = truth.icp;
   r.icp_margin_at_touchdown_m = icp_margin_two_feet(truth);
@@ -103,22 +103,53 @@ void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperi
   }
 }
 
-void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
-                double period_s, double push_end_s, PushResult& r) noexcept {
-  if (r.judged || !r.push_applied) return;
-  // After the touchdown when a step was taken, else after the push.
-  const bool stepped = r.touched_down;
-  const double at = stepped ? r.touchdown_s + e.settle_s : push_end_s + e.settle_s;
-  if (!(stepped || !r.triggered) || t_s + 0.5 * period_s < at) return;
+RecoveryEvidence recovery_evidence(const PushResult& r, bool step_under_way) noexcept {
+  RecoveryEvidence e;
+  e.push_applied = r.push_applied;
+  e.push_end_s = r.push_end_s;
+  e.last_touchdown_s = r.last_touchdown_s;
+  e.step_under_way = step_under_way;
+  e.fall_s = r.fall.fallen ? r.fall_time_s : -1.0;
+  e.safe_stop_s = r.safe_stop_s;
+  e.diverged_s = r.diverged_s;
+  e.judged_at_s = r.judged_at_s;
+  e.standing = r.standing.standing;
+  return e;
+}
+
+sim::StandingConfig standing_config(const PushExperiment& e) noexcept {
+  sim::StandingConfig c;
+  c.fall = e.scenario.fall;
+  return c;
+}
+
+void judge_tick(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                double period_s, bool step_under_way, sim::StandingMonitor& standing,
+                PushResult& r) noexcept {
+  record_fall(sim, truth, e, t_s, r);
+  if (r.diverged_s < 0.0 && !(sim.state().q.allFinite() && sim.state().v.allFinite())) {
+    r.diverged_s = t_s;
+  }
+  r.standing_end = standing.update(sim, truth.data);
+  if (r.judged) return;  // the judgement is the push's: what comes later does not change it
+  RecoveryEvidence ev = recovery_evidence(r, step_under_way);
+  const double due = recovery_judgement_s(ev, e.settle_s);
+  if (due < 0.0 || t_s + 0.5 * period_s < due) {
+    r.recovery_failures = recovery_failures(ev, e.settle_s);  // so far, for the summary
+    return;
+  }
   r.judged = true;
   r.judged_at_s = t_s;
+  r.standing = r.standing_end;
   r.settle_speed_mps = truth.data.v_WCom.head<2>().norm();
   r.base_tilt_deg = sim::detect_fall(sim.model(), truth.data, e.scenario.fall).tilt_deg;
   const Eigen::Vector2d com = truth.data.p_WCom.head<2>();
-  r.com_margin_m =
-      stepped ? margin_two_feet(truth, com) : margin_one_foot(truth, model::Foot::kLeft, com);
-  r.recovered = r.settle_speed_mps < kSettleSpeed_mps && r.com_margin_m > 0.0 && !r.fall.fallen &&
-                r.safe_stop_s < 0.0;
+  r.com_margin_m = r.touched_down ? margin_two_feet(truth, com)
+                                  : margin_one_foot(truth, model::Foot::kLeft, com);
+  ev.judged_at_s = t_s;
+  ev.standing = r.standing.standing;
+  r.recovery_failures = recovery_failures(ev, e.settle_s);
+  r.recovered = r.recovery_failures == 0;
 }
 
 void push_bounds(const control::ControllerConfig& c, const Truth& truth, double mass_kg,
@@ -149,8 +180,8 @@ void push_bounds(const control::ControllerConfig& c, const Truth& truth, double 
 template <class Loop>
 BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOptions& o)
     : e_(e),
-      loop_(config_for<Loop>(e, o),
-            sim::perturbed_model(model::icub_model(), e.scenario.mismatch)) {
+      loop_(config_for<Loop>(e, o), sim::perturbed_model(model::icub_model(), e.scenario.mismatch)),
+      standing_(standing_config(e)) {
   if constexpr (std::is_same_v<Loop, CanLoop>) {
     if (o.crane_startup) {  // the experiment starts when the gains are up
       const double t0 = time_s() + loop_.controller().config().gain_ramp_s;
@@ -230,9 +261,16 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
     r_.final_target_W = diag.step_target_W;
     r_.target_clamped = diag.step_clamped;
   }
-  if (cmd.phase == Phase::kTouchdown && !r_.touched_down) record_touchdown(truth_, t, r_);
-  record_fall(sim, truth_, e_, t, r_);
-  judge_rest(sim, truth_, e_, t, controller.config().period_s, push_end_s_, r_);
+  if (cmd.phase == Phase::kTouchdown && last_phase_ != Phase::kTouchdown) {
+    if (!r_.touched_down) {
+      record_touchdown(truth_, t, r_);
+    } else {
+      r_.last_touchdown_s = t;  // a later step
+    }
+  }
+  last_phase_ = cmd.phase;
+  const bool step_under_way = cmd.phase == Phase::kStep || (r_.triggered && !r_.touched_down);
+  judge_tick(sim, truth_, e_, t, controller.config().period_s, step_under_way, standing_, r_);
 
   if (csv != nullptr) {
     const control::EstimatedState& est = controller.estimate();
@@ -320,10 +358,10 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
     push.start_s = time_s();
     r_.push_applied = loop_.sim().add_push(push);
     r_.push_start_s = push.start_s;
-    push_end_s_ = push.start_s + push.duration_s;
+    if (r_.push_applied) r_.push_end_s = push.start_s + push.duration_s;
   }
   while (ready && r_.push_applied && time_s() + 0.5 * period < e_.max_duration_s) {
-    if (r_.judged) break;
+    if (r_.judged || r_.diverged_s >= 0.0) break;
     if (r_.fall.fallen && time_s() >= r_.fall_time_s + kAfterFall_s) break;
     // A step that ended in the safe stop is over: nothing more to judge.
     if (r_.safe_stop_s >= 0.0 && time_s() >= r_.safe_stop_s + kAfterFall_s) break;
@@ -331,6 +369,17 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
   }
   if (csv != nullptr) csv->flush();
   return r_;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::run_on(double t_end_s, std::ostream* csv, std::ostream* progress) {
+  const double period = loop_.controller().config().period_s;
+  while (time_s() + 0.5 * period < t_end_s) {
+    if (r_.diverged_s >= 0.0) break;
+    if (r_.fall.fallen && time_s() >= r_.fall_time_s + kAfterFall_s) break;
+    tick(csv, progress);
+  }
+  if (csv != nullptr) csv->flush();
 }
 
 template class BasicPushRunner<InProcessLoop>;

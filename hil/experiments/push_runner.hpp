@@ -16,22 +16,30 @@
 
 #include "hil/experiments/csv_row.hpp"
 #include "hil/experiments/push_experiment.hpp"
+#include "hil/experiments/recovery.hpp"
 #include "hil/sil/can_loop.hpp"
 #include "hil/sil/inprocess_loop.hpp"
 #include "hil/sil/sim_truth.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 
 // The judgement from the simulator's truth, shared by the runners here and the two-process plant
 // (hil/sil/plant_process.cpp); noexcept, no heap. At the touchdown's tick: where the foot landed,
-// the ICP's margin, the step; every tick: the first fall; after the touchdown (a step) or the
-// push's end (none), e.settle_s later: at rest (CoM under 1 cm/s), CoM inside the support, no fall,
-// no safe stop.
+// the ICP's margin, the step; every tick (judge_tick): the first fall, the first non-finite state,
+// the standing monitor (sim/standing.hpp), and once it is due (hil/experiments/recovery.hpp: the
+// last touchdown or, without a step, the push's end, + e.settle_s) the judgement: recovered().
 void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept;
 void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
                  PushResult& r) noexcept;
-void judge_rest(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
-                double period_s, double push_end_s, PushResult& r) noexcept;
+// step_under_way: a step triggered and not landed (the judgement waits for its touchdown).
+void judge_tick(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
+                double period_s, bool step_under_way, sim::StandingMonitor& standing,
+                PushResult& r) noexcept;
+// The evidence recovered() judges, from a result.
+RecoveryEvidence recovery_evidence(const PushResult& r, bool step_under_way) noexcept;
+// The standing monitor's configuration for an experiment (its fall thresholds).
+sim::StandingConfig standing_config(const PushExperiment& e) noexcept;
 
 // Over CAN (CanLoop): the log and the fault decorators (hil/sil/can_loop.hpp); ignored in process.
 struct PushLoopOptions {
@@ -120,10 +128,15 @@ class BasicPushRunner {
   void set_stepping(bool enabled, control::PlacementModel model, double step_time_s);
 
   // Pushes now (impulse, N s, over e.push_duration_s, world xy direction, normalised here) and
-  // runs until the result is judged, the robot has fallen (plus 0.5 s for the log), or
-  // max_duration_s.
+  // runs until the result is judged, the robot has fallen or stopped safely (plus 0.5 s for the
+  // log), its state diverged, or max_duration_s.
   PushResult run_push(double impulse_Ns, std::array<double, 2> direction_xy, std::ostream* csv,
                       std::ostream* progress);
+  // After run_push(): runs on until t_end_s (max_duration_s does not apply), 0.5 s after a fall,
+  // or a divergence; the push's judgement and the standing monitor go on (the fault matrix).
+  void run_on(double t_end_s, std::ostream* csv, std::ostream* progress);
+  const PushResult& result() const noexcept { return r_; }
+  const sim::StandingMonitor& standing() const noexcept { return standing_; }
 
   // The experiment's own impulse: j0_fraction x J0 toward its direction, or impulse_Ns.
   double default_impulse_Ns() const noexcept;
@@ -145,9 +158,10 @@ class BasicPushRunner {
   double omega0_start_ = 0.0;
   double com_height_start_m_ = 0.0;
   PushResult r_;
+  sim::StandingMonitor standing_;
+  control::Phase last_phase_ = control::Phase::kStartup;
   double one_foot_requested_s_ = -1.0;
   double next_progress_s_ = 1.0;
-  double push_end_s_ = -1.0;
   PushCsvRecord record_;
   CsvRow row_{10};  // reserved once: filling it does not allocate
 };

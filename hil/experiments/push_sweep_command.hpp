@@ -4,8 +4,9 @@
 // docs/design.md, targets). The set-up (two feet -> one foot -> 1.35 s) runs once; every trial
 // starts from a copy of that snapshot (hil/experiments/push_runner.hpp). Prints a table and
 // progress, writes the table as CSV and a plot (hil/plots/plot_push_sweep.py). A trial counts as
-// recovered as in `push-recovery` (at rest 2 s after touchdown, or 2 s after the push when no step
-// was taken; no fall, no safe stop). Exit status 0, 2 on bad options or I/O errors.
+// recovered as in `push-recovery` (recovered(), hil/experiments/recovery.hpp: standing 3 s after
+// the touchdown, or after the push when no step was taken; no fall, no safe stop, no divergence).
+// Exit status 0, 2 on bad options or I/O errors.
 //
 // CSV columns: direction, dx, dy, step_time_s, stepping (0/1), largest_recovered_Ns,
 // first_failed_Ns, j0_Ns, j1_Ns, trials.

@@ -14,6 +14,7 @@
 
 #include "hil/experiments/csv_row.hpp"
 #include "sim/sensors.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 namespace {
@@ -97,6 +98,9 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
     throw std::invalid_argument("run_scenario: precision must be in 1..17");
 
   sim::ScenarioRunner runner(scenario);
+  sim::StandingConfig standing_config;
+  standing_config.fall = scenario.fall;
+  sim::StandingMonitor standing(standing_config);
   sim::SensorModel sensors(runner.plant(), scenario.sensors);
   sim::SensorReadings readings;
   const double period = scenario.sim.period_s;
@@ -111,6 +115,7 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
   std::int64_t next_progress_s = 1;
   for (std::int64_t n = 1; n <= steps; ++n) {
     runner.step();
+    standing.update(runner.simulator(), runner.kinematics());
     sensors.sample(runner.simulator(), readings);
     const sim::SimState& st = runner.simulator().state();
 
@@ -184,6 +189,8 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
   summary.max_penetration_m = runner.max_penetration_m();
   summary.fall = runner.fall();
   summary.fall_time_s = runner.fall_time_s();
+  summary.standing = standing.status();
+  summary.standing_config = standing_config;
   return summary;
 }
 
@@ -202,7 +209,8 @@ std::string format_summary(const std::string& source, const SimRunSummary& s) {
                 "fall detected: %s",
                 source.c_str(), s.simulated_s, s.wall_s, s.real_time_factor,
                 s.max_penetration_m * 1e3, fall.c_str());
-  return buf;
+  return std::string(buf) +
+         "; at the end: " + sim::describe_standing(s.standing, s.standing_config);
 }
 
 int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostream& err) {

@@ -26,6 +26,7 @@
 
 #include "sim/fall_detector.hpp"
 #include "sim/scenario.hpp"
+#include "sim/standing.hpp"
 
 namespace icub::hil {
 
@@ -45,8 +46,10 @@ struct SimRunSummary {
   double max_penetration_m = 0.0;
   sim::FallStatus fall;  // the first fall, or not fallen
   double fall_time_s = -1.0;
-  std::int64_t steps = 0;  // controller periods run
-  std::int64_t rows = 0;   // CSV rows written (header excluded)
+  std::int64_t steps = 0;        // controller periods run
+  std::int64_t rows = 0;         // CSV rows written (header excluded)
+  sim::StandingStatus standing;  // at the last step (sim/standing.hpp)
+  sim::StandingConfig standing_config;
 };
 
 // Runs a loaded scenario for duration_s (the scenario's when <= 0). Writes the CSV to csv and
@@ -56,7 +59,8 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
                            int precision, std::ostream* csv, std::ostream* progress);
 
 // One line: "<file>: 10.000 s simulated in 0.62 s (real-time factor 16.1), max penetration
-// 0.596 mm, fall detected: no".
+// 0.596 mm, fall detected: no; at the end: standing on two feet since 1.001 s (...)" (the
+// standing monitor of sim/standing.hpp at the last step, or why the robot is not standing).
 std::string format_summary(const std::string& source, const SimRunSummary& summary);
 
 // The command: validates the options, loads the scenario, runs it, writes the CSV file and

@@ -81,12 +81,14 @@ int timing_command(const TimingOptions& o, std::ostream& out, std::ostream& err)
     if (!o.quiet) {
       const TimingRun& r = runs.back();
       char line[256];
-      std::snprintf(line, sizeof line,
-                    "[timing] run %d/%d: %zu ticks, %.3f s simulated in %.2f s, %s, trigger "
-                    "%.3f s, touchdown %.3f s\n",
-                    k + 1, o.repeat, r.ticks.size(), r.result.simulated_s, r.wall_s,
-                    r.result.recovered ? "recovered" : "NOT recovered", r.result.trigger_s,
-                    r.result.touchdown_s);
+      std::snprintf(
+          line, sizeof line,
+          "[timing] run %d/%d: %zu ticks, %.3f s simulated in %.2f s, %s%s%s, trigger "
+          "%.3f s, touchdown %.3f s\n",
+          k + 1, o.repeat, r.ticks.size(), r.result.simulated_s, r.wall_s,
+          r.result.recovered ? "recovered" : "NOT recovered (",
+          r.result.recovered ? "" : recovery_failure_names(r.result.recovery_failures).c_str(),
+          r.result.recovered ? "" : ")", r.result.trigger_s, r.result.touchdown_s);
       err << line << std::flush;
     }
   }

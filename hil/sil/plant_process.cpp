@@ -35,12 +35,15 @@ constexpr double kTouchdownWeightFraction = 0.1;
 constexpr int kLockstepTimeoutMs = 30000;
 
 // The experiment on the plant's side: the push, and the judgement from the simulator's truth
-// and the controller's published status (hil/sil/sil_modes.hpp). noexcept, no heap after
-// construction.
+// and the controller's published status (hil/sil/sil_modes.hpp): recovered() of
+// hil/experiments/recovery.hpp, as in one process. noexcept, no heap after construction.
 class PlantJudge {
  public:
   PlantJudge(const PushExperiment& e, PlantNode& plant)
-      : e_(e), plant_(&plant), config_(experiment_controller_config(e)) {
+      : e_(e),
+        plant_(&plant),
+        config_(experiment_controller_config(e)),
+        standing_(standing_config(e)) {
     period_s_ = e.scenario.sim.period_s;
     update_truth(plant.sim(), truth_);
     omega0_start_ = truth_.omega0;
@@ -52,6 +55,7 @@ class PlantJudge {
   void before_period(const ControllerStatus& s) noexcept {
     const double t = plant_->time_s();
     const auto phase = static_cast<Phase>(s.phase);
+    phase_ = phase;
     if (!r_.judged) {  // after the verdict the controller stops: not the run's outcome
       r_.final_phase = phase;
       r_.faults = s.faults;
@@ -94,7 +98,7 @@ class PlantJudge {
         push.start_s = t;
         r_.push_applied = plant_->sim().add_push(push);
         r_.push_start_s = t;
-        push_end_s_ = t + push.duration_s;
+        if (r_.push_applied) r_.push_end_s = t + push.duration_s;
       }
     }
   }
@@ -111,8 +115,8 @@ class PlantJudge {
         fz_[1] > kTouchdownWeightFraction * weight_N_) {
       record_touchdown(truth_, t, r_);
     }
-    record_fall(sim, truth_, e_, t, r_);
-    judge_rest(sim, truth_, e_, t, period_s_, push_end_s_, r_);
+    const bool step_under_way = phase_ == Phase::kStep || (r_.triggered && !r_.touched_down);
+    judge_tick(sim, truth_, e_, t, period_s_, step_under_way, standing_, r_);
   }
 
   // The run is over: judged, fallen (plus 0.5 s), safe stop (plus 0.5 s) or out of time.
@@ -135,8 +139,10 @@ class PlantJudge {
   Truth truth_;
   double omega0_start_ = 0.0;
   double weight_N_ = 0.0;
-  double push_start_s_ = -1.0, push_end_s_ = -1.0;
+  double push_start_s_ = -1.0;
   double fz_[2] = {0.0, 0.0};
+  Phase phase_ = Phase::kStartup;  // the controller's, as last reported
+  sim::StandingMonitor standing_;
   PushResult r_;
 };
 

@@ -33,8 +33,9 @@
 // reported one-foot balance, as in one process, and counts cycles that ended after their period.
 // In mode 4 the controller asks for one-foot balance itself and the status travels with the
 // handshake. The plant judges from the simulator's truth: touchdown when the right foot's
-// contact force exceeds 10% of the robot's weight after the push, rest at touchdown + settle_s
-// (as hil/experiments/push_runner.hpp), the fall detector. It then requests the stop (the robot
+// contact force exceeds 10% of the robot's weight after the push, standing (sim/standing.hpp) at
+// touchdown + settle_s (>= 3 s), recovered() as hil/experiments/recovery.hpp defines it for
+// every command, the fall detector. It then requests the stop (the robot
 // is at rest, supported by the ground): safe stop, position hold, idle; the plant ends when the
 // controller is done.
 #pragma once

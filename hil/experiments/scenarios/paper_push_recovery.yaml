@@ -25,7 +25,7 @@ experiment:
   stepping: true
   placement_model: flip
   step_time_s: 0.55
-  settle_s: 2.0
+  settle_s: 3.0                 # standing judged 3 s after the last touchdown (at least 3)
   max_duration_s: 30.0
 sensors:
   seed: 1

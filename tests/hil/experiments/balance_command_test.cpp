@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hil/experiments/recovery.hpp"
 #include "model/model.hpp"
 
 namespace icub::hil {
@@ -71,10 +72,10 @@ BalanceOptions short_two_feet_run() {
 }
 
 TEST(BalanceCommand, HoldsOneFootAndRejectsHalfTheBalancingBoundPush) {
-  // One-foot balance is reached at about 4.3 s; the push starts 0.7 s later and is judged 2 s
-  // after its end.
+  // One-foot balance is reached at about 4.3 s; the push starts 0.7 s later and is judged 3 s
+  // after its end (recovered: standing then).
   BalanceOptions o;
-  o.duration_s = 7.2;
+  o.duration_s = 8.2;
   o.one_foot_at_s = 0.3;
   o.push_j0_fraction = 0.5;
   o.push_at_s = 5.0;
@@ -84,7 +85,7 @@ TEST(BalanceCommand, HoldsOneFootAndRejectsHalfTheBalancingBoundPush) {
   const BalanceSummary s = run_balance(o, &csv, nullptr);
   std::printf("%s", format_balance_summary(s).c_str());
 
-  EXPECT_NEAR(s.simulated_s, 7.2, 1e-9);
+  EXPECT_NEAR(s.simulated_s, 8.2, 1e-9);
   EXPECT_FALSE(s.duration_extended);
   // The set-up sequence, all of it; the push is too small for a step.
   for (int p = 0; p <= static_cast<int>(Phase::kOneFootBalance); ++p) {
@@ -108,11 +109,15 @@ TEST(BalanceCommand, HoldsOneFootAndRejectsHalfTheBalancingBoundPush) {
   EXPECT_NEAR(s.push_impulse_Ns, 0.5 * s.j0_Ns, 1e-12);
   EXPECT_TRUE(s.push_applied);
   EXPECT_TRUE(s.push_judged);
-  EXPECT_TRUE(s.push_rejected);
-  EXPECT_LT(s.push_settle_speed_mps, 0.01);
+  EXPECT_TRUE(s.push_rejected) << recovery_failure_names(s.push_failures);
+  EXPECT_NEAR(s.push_judged_at_s, 5.1 + 3.0, 1e-6);
+  EXPECT_TRUE(s.push_standing.standing) << sim::describe_standing(s.push_standing);
+  EXPECT_EQ(s.push_standing.support, sim::StandingSupport::kLeftFoot);
+  EXPECT_LT(s.push_settle_speed_mps, 0.005);
+  EXPECT_TRUE(s.standing_at_end.standing) << sim::describe_standing(s.standing_at_end);
 
   // The CSV: the documented header, one row every 10 ticks from t = 2 ms (the loop's first
-  // period is the start-up posture hold) to 7.2 s.
+  // period is the start-up posture hold) to 8.2 s.
   const std::vector<std::string> lines = lines_of(csv.str());
   ASSERT_FALSE(lines.empty());
   const std::string& header = lines[0];
@@ -126,7 +131,7 @@ TEST(BalanceCommand, HoldsOneFootAndRejectsHalfTheBalancingBoundPush) {
   const auto columns = std::count(header.begin(), header.end(), ',') + 1;
   EXPECT_EQ(columns, 31 + model::kNumJoints);
   EXPECT_EQ(static_cast<std::int64_t>(lines.size()) - 1, s.rows);
-  EXPECT_EQ(s.rows, 719);
+  EXPECT_EQ(s.rows, 819);
   for (std::size_t i = 1; i < lines.size(); ++i) {
     ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ',') + 1, columns) << "row " << i;
   }
@@ -156,7 +161,10 @@ TEST(BalanceCommand, WritesTheCsvFileAndTheSummary) {
   EXPECT_NE(out.str().find("phases reached: startup"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("one-foot balance: not requested"), std::string::npos);
   EXPECT_NE(out.str().find("push: 1.38"), std::string::npos) << out.str();
-  EXPECT_NE(out.str().find("not judged"), std::string::npos) << "1 s runs end before 2.6 s";
+  EXPECT_NE(out.str().find("not judged"), std::string::npos) << "1 s runs end before 3.6 s";
+  EXPECT_NE(out.str().find("at the end: not standing: "), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("watched too short"), std::string::npos)
+      << "a second of CoM speed is needed: " << out.str();
   EXPECT_NE(out.str().find("CSV: " + o.csv_path + " (999 rows)"), std::string::npos);
   EXPECT_EQ(lines_of(read_file(o.csv_path)).size(), 1000u);
 }

@@ -2,8 +2,9 @@
 // foot, a lateral push toward the swing foot 1.35 s later. With FLIP and with LIP, nominal and with
 // masses x U[0.9, 1.1]: the trigger fires, the right sole lands within 1 cm of the final target,
 // the ICP at touchdown is inside the new support polygon, only the soles touch the ground, and
-// the robot is at rest 2 s after touchdown (CoM between the feet, under 1 cm/s). The same push
-// with stepping disabled falls. Fixed lateral impulses: stepping recovers twice the first one
+// the robot is standing (sim/standing.hpp) 3 s after touchdown, the run judged then and at no
+// other time (a fall after the old 2 s judgement is seen). The same push with stepping disabled
+// falls. Fixed lateral impulses: stepping recovers twice the first one
 // balancing alone falls at. Zero heap allocations over a whole recovery run. File errors name the
 // field.
 #include "hil/experiments/push_experiment.hpp"
@@ -40,10 +41,14 @@ void expect_recovered_by_a_step(const PushExperiment& e, const PushResult& r) {
   EXPECT_FALSE(r.fall.fallen) << sim::to_string(r.fall.reason);  // only the soles touched
   EXPECT_LT(r.safe_stop_s, 0.0);
   ASSERT_TRUE(r.judged);
-  EXPECT_NEAR(r.judged_at_s, r.touchdown_s + 2.0, 2e-3);
-  EXPECT_LT(r.settle_speed_mps, 0.01);
+  EXPECT_NEAR(r.judged_at_s, r.touchdown_s + 3.0, 2e-3);
+  EXPECT_DOUBLE_EQ(r.last_touchdown_s, r.touchdown_s);
+  EXPECT_TRUE(r.standing.standing) << sim::describe_standing(r.standing);
+  EXPECT_EQ(r.standing.support, sim::StandingSupport::kTwoFeet);
+  EXPECT_LT(r.settle_speed_mps, 0.005);
   EXPECT_GT(r.com_margin_m, 0.0);  // between the feet
   EXPECT_EQ(r.final_phase, control::Phase::kTwoFeetBalance);
+  EXPECT_EQ(r.recovery_failures, 0u) << recovery_failure_names(r.recovery_failures);
   EXPECT_TRUE(r.recovered);
 }
 
@@ -97,8 +102,9 @@ TEST(PushExperiment, TheSamePushWithSteppingDisabledFalls) {
   EXPECT_FALSE(r.recovered);
 }
 
-// Fixed lateral impulses, each from the same one-foot snapshot: balancing alone keeps 1.0 J0 and
-// falls at 1.1 J0; stepping recovers 1.1, 1.6 and 2.0 J0 at the default T = 0.55 s, and
+// Fixed lateral impulses, each from the same one-foot snapshot: balancing alone keeps 0.95 J0
+// (at 1.0 J0 it stands again only 3.23 s after the push, past the 3 s judgement) and falls at
+// 1.1 J0; stepping recovers 1.1, 1.6 and 2.0 J0 at the default T = 0.55 s, and
 // 2.2 J0 = 2 x 1.1 J0 at T = 0.5 s (the sweep's 2x ratio; `icub-sil push-sweep` finds the limits
 // by bisection: 2.76 N s alone, 5.79 N s at T 0.55, 6.65 N s at T 0.5).
 TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
@@ -112,12 +118,12 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
     auto run = std::make_unique<PushRunner>(*setup);
     run->set_stepping(stepping, e.placement_model, step_time_s);
     const PushResult r = run->run_push(j0_fraction * j0, e.push_direction_xy, nullptr, nullptr);
-    std::printf("%.2f J0, stepping %s (T %.2f s): %s\n", j0_fraction, stepping ? "on" : "off",
-                step_time_s,
-                r.recovered ? "recovered" : (r.fall.fallen ? "fell" : "not recovered"));
+    std::printf("%.2f J0, stepping %s (T %.2f s): %s; %s\n", j0_fraction, stepping ? "on" : "off",
+                step_time_s, r.recovered ? "recovered" : (r.fall.fallen ? "fell" : "not recovered"),
+                sim::describe_standing(r.judged ? r.standing : r.standing_end).c_str());
     return r;
   };
-  EXPECT_TRUE(trial(1.0, false, e.step_time_s).recovered);
+  EXPECT_TRUE(trial(0.95, false, e.step_time_s).recovered);
   for (double f : {1.1, 2.2}) {
     const PushResult off = trial(f, false, e.step_time_s);
     EXPECT_FALSE(off.recovered) << f;
@@ -179,6 +185,88 @@ TEST(PushExperiment, ForwardStepRecoversEightyPercentOfJ1) {
   EXPECT_FALSE(alone.recovered);
 }
 
+// The run lasts until its judgement, 3 s after the touchdown, and is judged then: the judgement
+// is the standing monitor's at that tick.
+TEST(PushExperiment, TheRunIsJudgedAtTheTimeItSays) {
+  const PushExperiment e = paper();
+  EXPECT_DOUBLE_EQ(e.settle_s, 3.0);
+  EXPECT_DOUBLE_EQ(PushExperiment{}.settle_s, kMinSettle_s);
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  ASSERT_TRUE(r.judged);
+  EXPECT_NEAR(r.judged_at_s, r.last_touchdown_s + e.settle_s, 1e-6);
+  EXPECT_NEAR(r.simulated_s, r.judged_at_s, 1e-9) << "the run ends at its judgement";
+  EXPECT_DOUBLE_EQ(r.standing.time_s, r.judged_at_s);
+  EXPECT_GE(r.standing.standing_since_s, r.last_touchdown_s + 1.0) << "a second of slow CoM";
+  EXPECT_TRUE(r.recovered);
+}
+
+// A second push on two feet 2.5 s after the touchdown: after the old judgement (2 s) and before
+// the new one (3 s). The robot is no longer standing at the judgement: not recovered.
+TEST(PushExperiment, AFallOrAStumbleAfterTheOldJudgementIsSeen) {
+  const PushExperiment e = paper();
+  auto setup = std::make_unique<PushRunner>(e);
+  ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
+  const double impulse = setup->default_impulse_Ns();
+  auto first = std::make_unique<PushRunner>(*setup);
+  const PushResult clean = first->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+  ASSERT_TRUE(clean.recovered);
+  auto late = std::make_unique<PushRunner>(*setup);
+  sim::Push second;
+  second.body = -1;
+  second.direction_W = model::Vec3(0.0, 1.0, 0.0);
+  second.duration_s = 0.1;
+  second.force_N = 300.0;  // 30 N s toward the left
+  second.start_s = clean.touchdown_s + 2.5;
+  ASSERT_TRUE(late->loop().sim().add_push(second));
+  const PushResult r = late->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, r).c_str());
+  EXPECT_NEAR(r.touchdown_s, clean.touchdown_s, 1e-9) << "the same run up to the second push";
+  EXPECT_FALSE(r.recovered);
+  EXPECT_TRUE(r.fall.fallen || (r.judged && !r.standing.standing));
+  EXPECT_NE(r.recovery_failures & (kRecoveryFell | kRecoveryNotStanding), 0u);
+  if (r.fall.fallen) {
+    EXPECT_GT(r.fall_time_s, clean.touchdown_s + 2.0);
+  }
+}
+
+// Recovered() itself: each condition; a fall between the old 2 s and the 3 s judgement counts.
+TEST(Recovery, EachConditionAndTheJudgementTime) {
+  RecoveryEvidence e;
+  e.push_applied = true;
+  e.push_end_s = 5.0;
+  e.last_touchdown_s = 6.0;
+  e.judged_at_s = 9.0;
+  e.standing = true;
+  EXPECT_DOUBLE_EQ(recovery_judgement_s(e, 3.0), 9.0);
+  EXPECT_TRUE(recovered(e, 3.0));
+  auto failures = [](RecoveryEvidence x) { return recovery_failures(x, 3.0); };
+  RecoveryEvidence x = e;
+  x.fall_s = 8.5;  // after touchdown + 2 s
+  EXPECT_EQ(failures(x), kRecoveryFell);
+  x = e;
+  x.safe_stop_s = 7.0;
+  EXPECT_EQ(failures(x), kRecoverySafeStop);
+  x = e;
+  x.diverged_s = 7.0;
+  EXPECT_EQ(failures(x), kRecoveryDiverged);
+  x = e;
+  x.standing = false;
+  EXPECT_EQ(failures(x), kRecoveryNotStanding);
+  x = e;
+  x.judged_at_s = 8.0;  // the old 2 s: too early
+  EXPECT_EQ(failures(x), kRecoveryNotJudged);
+  x = e;
+  x.push_applied = false;
+  EXPECT_EQ(failures(x), kRecoveryNoPush | kRecoveryNotJudged);
+  x = e;
+  x.step_under_way = true;
+  EXPECT_LT(recovery_judgement_s(x, 3.0), 0.0);
+  x = e;
+  x.last_touchdown_s = -1.0;  // no step: from the push's end
+  EXPECT_DOUBLE_EQ(recovery_judgement_s(x, 3.0), 8.0);
+  EXPECT_EQ(recovery_failure_names(kRecoveryFell | kRecoveryNotStanding), "fell, not standing");
+}
+
 TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
   if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
   const PushExperiment e = paper();
@@ -227,6 +315,10 @@ TEST(PushExperiment, FileErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(message_of("experiment:\n  gain_ramp_s: .inf\n").find("experiment.gain_ramp_s"),
             std::string::npos);
+  EXPECT_EQ(message_of("experiment:\n  settle_s: 2\n"),
+            "e.yaml:2:13: experiment.settle_s: found '2', expected a finite number >= 3 (s: "
+            "recovered means standing at least 3 s after the last touchdown, "
+            "hil/experiments/recovery.hpp)");
   EXPECT_EQ(message_of(""), "");
   // The gain ramp reaches the controller's configuration; off by default.
   EXPECT_EQ(experiment_controller_config(parse_push_experiment("", "e.yaml")).gain_ramp_s, 0.0);
