@@ -154,15 +154,13 @@ int integer_in(const Reader& r, const YAML::Node& n, const std::string& path, in
   return x;
 }
 
-void read_where(const Reader& r, const YAML::Node& n, FaultScenario& s,
-                const firmware_if::Topology& t) {
-  FaultTarget& w = s.where;
-  const FaultKind k = s.kind;
+void read_where(const Reader& r, const YAML::Node& n, FaultKind k, FaultTarget& w,
+                const firmware_if::Topology& t, const std::string& p) {
   optional(n, "bus", [&](auto& x) {
-    w.bus_index = bus_index(r, x, "where.bus", t, is_frame_fault(k), w.bus);
+    w.bus_index = bus_index(r, x, p + "where.bus", t, is_frame_fault(k), w.bus);
   });
   optional(n, "direction", [&](auto& x) {
-    const std::string d = r.text(x, "where.direction");
+    const std::string d = r.text(x, p + "where.direction");
     if (d == "to_host") {
       w.direction = FrameDirection::kToHost;
     } else if (d == "to_boards") {
@@ -170,30 +168,30 @@ void read_where(const Reader& r, const YAML::Node& n, FaultScenario& s,
     } else if (d == "both") {
       w.direction = FrameDirection::kBoth;
     } else {
-      r.fail(x, "where.direction", Reader::describe(x), "to_host, to_boards or both");
+      r.fail(x, p + "where.direction", Reader::describe(x), "to_host, to_boards or both");
     }
   });
   optional(n, "id_mask", [&](auto& x) {
-    w.id_mask = static_cast<std::uint16_t>(integer_in(r, x, "where.id_mask", 0, 0x7FF));
+    w.id_mask = static_cast<std::uint16_t>(integer_in(r, x, p + "where.id_mask", 0, 0x7FF));
   });
   optional(n, "id_match", [&](auto& x) {
-    w.id_match = static_cast<std::uint16_t>(integer_in(r, x, "where.id_match", 0, 0x7FF));
+    w.id_match = static_cast<std::uint16_t>(integer_in(r, x, p + "where.id_match", 0, 0x7FF));
   });
   if ((w.id_match & ~w.id_mask) != 0) {
-    r.fail(n["id_match"], "where.id_match", Reader::describe(n["id_match"]),
+    r.fail(n["id_match"], p + "where.id_match", Reader::describe(n["id_match"]),
            "bits only where where.id_mask has them (no frame could match)");
   }
   optional(n, "joint", [&](auto& x) {
-    w.joint = r.text(x, "where.joint");
+    w.joint = r.text(x, p + "where.joint");
     w.joint_index = model::joint_index(w.joint);
     if (w.joint_index < 0) {
       std::vector<std::string> names(std::begin(model::kJointNames), std::end(model::kJointNames));
-      r.fail(x, "where.joint", "unknown joint '" + w.joint + "'", "one of " + names_of(names));
+      r.fail(x, p + "where.joint", "unknown joint '" + w.joint + "'", "one of " + names_of(names));
     }
   });
   if (k == FaultKind::kImuLoss) w.sensor = "imu";
   optional(n, "sensor", [&](auto& x) {
-    w.sensor = r.text(x, "where.sensor");
+    w.sensor = r.text(x, p + "where.sensor");
     const bool ft = k == FaultKind::kFtSpike || k == FaultKind::kFtLoss;
     if (ft && w.sensor == "l_foot_ft") {
       w.sensor_id = firmware_if::Sensor::kLeftFootFt;
@@ -202,11 +200,11 @@ void read_where(const Reader& r, const YAML::Node& n, FaultScenario& s,
     } else if (!ft && w.sensor == "imu") {
       w.sensor_id = firmware_if::Sensor::kImu;
     } else {
-      r.fail(x, "where.sensor", "'" + w.sensor + "'", ft ? "l_foot_ft or r_foot_ft" : "imu");
+      r.fail(x, p + "where.sensor", "'" + w.sensor + "'", ft ? "l_foot_ft or r_foot_ft" : "imu");
     }
   });
   optional(n, "node", [&](auto& x) {
-    w.node = r.text(x, "where.node");
+    w.node = r.text(x, p + "where.node");
     if (w.node == "host") return;
     std::vector<std::string> names{"host"};
     for (const firmware_if::BoardConfig& b :
@@ -214,101 +212,138 @@ void read_where(const Reader& r, const YAML::Node& n, FaultScenario& s,
       if (b.name == w.node) return;
       names.push_back(b.name);
     }
-    r.fail(x, "where.node", "'" + w.node + "', not on bus '" + w.bus + "'",
+    r.fail(x, p + "where.node", "'" + w.node + "', not on bus '" + w.bus + "'",
            "one of " + names_of(names));
   });
 }
 
-void read_parameters(const Reader& r, const YAML::Node& root, FaultScenario& s) {
-  FaultParameters& p = s.parameters;
+void read_parameters(const Reader& r, const YAML::Node& root, FaultKind kind, FaultParameters& p,
+                     const std::string& prefix) {
   const bool given = root["parameters"].IsDefined() && root["parameters"].IsMap();
   const YAML::Node n = given ? root["parameters"] : YAML::Node(YAML::NodeType::Map);
   optional(n, "probability", [&](auto& x) {
-    p.probability = r.number(x, "parameters.probability", "a probability in (0, 1]");
+    p.probability = r.number(x, prefix + "parameters.probability", "a probability in (0, 1]");
     if (!(p.probability > 0.0 && p.probability <= 1.0)) {
-      r.fail(x, "parameters.probability", Reader::describe(x), "a probability in (0, 1]");
+      r.fail(x, prefix + "parameters.probability", Reader::describe(x), "a probability in (0, 1]");
     }
   });
-  optional(n, "seed", [&](auto& x) { p.seed = r.unsigned_integer(x, "parameters.seed"); });
-  optional(n, "burst_cycles",
-           [&](auto& x) { p.burst_cycles = r.integer_at_least(x, "parameters.burst_cycles", 1); });
+  optional(n, "seed", [&](auto& x) { p.seed = r.unsigned_integer(x, prefix + "parameters.seed"); });
+  optional(n, "burst_cycles", [&](auto& x) {
+    p.burst_cycles = r.integer_at_least(x, prefix + "parameters.burst_cycles", 1);
+  });
   optional(n, "burst_period_cycles", [&](auto& x) {
     p.burst_period_cycles =
-        r.integer_at_least(x, "parameters.burst_period_cycles", p.burst_cycles + 1);
+        r.integer_at_least(x, prefix + "parameters.burst_period_cycles", p.burst_cycles + 1);
   });
-  optional(n, "delay_cycles",
-           [&](auto& x) { p.delay_cycles = r.integer_at_least(x, "parameters.delay_cycles", 1); });
+  optional(n, "delay_cycles", [&](auto& x) {
+    p.delay_cycles = r.integer_at_least(x, prefix + "parameters.delay_cycles", 1);
+  });
   optional(n, "offset_rad", [&](auto& x) {
-    p.offset_rad = r.number(x, "parameters.offset_rad", "a non-zero angle (rad)");
+    p.offset_rad = r.number(x, prefix + "parameters.offset_rad", "a non-zero angle (rad)");
     if (p.offset_rad == 0.0) {
-      r.fail(x, "parameters.offset_rad", Reader::describe(x), "a non-zero angle (rad)");
+      r.fail(x, prefix + "parameters.offset_rad", Reader::describe(x), "a non-zero angle (rad)");
     }
   });
-  optional(n, "beyond_limit_rad",
-           [&](auto& x) { p.beyond_limit_rad = r.positive(x, "parameters.beyond_limit_rad"); });
+  optional(n, "beyond_limit_rad", [&](auto& x) {
+    p.beyond_limit_rad = r.positive(x, prefix + "parameters.beyond_limit_rad");
+  });
   auto vec = [&](const YAML::Node& x, const std::string& path, std::array<double, 3>& out) {
     const model::Vec3 v = r.vec3(x, path);
     for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(i)] = v[i];
   };
-  optional(n, "force_N", [&](auto& x) { vec(x, "parameters.force_N", p.force_N); });
-  optional(n, "torque_Nm", [&](auto& x) { vec(x, "parameters.torque_Nm", p.torque_Nm); });
-  optional(n, "frames", [&](auto& x) { p.frames = r.integer_at_least(x, "parameters.frames", 1); });
+  optional(n, "force_N", [&](auto& x) { vec(x, prefix + "parameters.force_N", p.force_N); });
+  optional(n, "torque_Nm", [&](auto& x) { vec(x, prefix + "parameters.torque_Nm", p.torque_Nm); });
+  optional(n, "frames",
+           [&](auto& x) { p.frames = r.integer_at_least(x, prefix + "parameters.frames", 1); });
   optional(n, "id", [&](auto& x) {
-    p.id = static_cast<std::uint16_t>(integer_in(r, x, "parameters.id", 0, 0x7FF));
+    p.id = static_cast<std::uint16_t>(integer_in(r, x, prefix + "parameters.id", 0, 0x7FF));
   });
   optional(n, "frames_per_cycle", [&](auto& x) {
-    p.frames_per_cycle = r.integer_at_least(x, "parameters.frames_per_cycle", 1);
+    p.frames_per_cycle = r.integer_at_least(x, prefix + "parameters.frames_per_cycle", 1);
   });
   optional(n, "overrun_cycles", [&](auto& x) {
-    p.overrun_cycles = r.integer_at_least(x, "parameters.overrun_cycles", 1);
+    p.overrun_cycles = r.integer_at_least(x, prefix + "parameters.overrun_cycles", 1);
   });
-  if (s.kind == FaultKind::kFtSpike) {
+  if (kind == FaultKind::kFtSpike) {
     bool any = false;
     for (int i = 0; i < 3; ++i) {
       any = any || p.force_N[static_cast<std::size_t>(i)] != 0.0 ||
             p.torque_Nm[static_cast<std::size_t>(i)] != 0.0;
     }
     if (!any) {
-      r.fail(given ? root["parameters"] : root, "parameters", "no force_N or torque_Nm",
+      r.fail(given ? root["parameters"] : root, prefix + "parameters", "no force_N or torque_Nm",
              "a non-zero spike in force_N or torque_Nm");
     }
   }
 }
 
-void read_when(const Reader& r, const YAML::Node& n, FaultWhen& w, double period_s) {
-  r.check_map(n, "when", {"from", "start_s", "duration_s", "duration_cycles"});
+void read_when(const Reader& r, const YAML::Node& n, FaultWhen& w, double period_s,
+               const std::string& p) {
+  r.check_map(n, p + "when", {"from", "start_s", "duration_s", "duration_cycles"});
   optional(n, "from", [&](auto& x) {
-    const std::string f = r.text(x, "when.from");
+    const std::string f = r.text(x, p + "when.from");
     if (f == "run") {
       w.from = FaultClock::kRun;
     } else if (f == "push") {
       w.from = FaultClock::kPush;
+    } else if (f == "trigger") {
+      w.from = FaultClock::kTrigger;
+    } else if (f == "touchdown") {
+      w.from = FaultClock::kTouchdown;
     } else {
-      r.fail(x, "when.from", Reader::describe(x),
-             "run (from the start of the run) or push (from the push's start)");
+      r.fail(x, p + "when.from", Reader::describe(x),
+             "run (from the start of the run), push (from the push's start), trigger or "
+             "touchdown (from the step's)");
     }
   });
   optional(n, "start_s", [&](auto& x) {
-    w.start_s = w.from == FaultClock::kRun ? r.non_negative(x, "when.start_s")
-                                           : r.number(x, "when.start_s", "a time (s)");
+    w.start_s = w.from == FaultClock::kRun ? r.non_negative(x, p + "when.start_s")
+                                           : r.number(x, p + "when.start_s", "a time (s)");
   });
   if (n["duration_s"].IsDefined() && n["duration_cycles"].IsDefined()) {
-    r.fail(n["duration_cycles"], "when.duration_cycles", "both duration_s and duration_cycles",
+    r.fail(n["duration_cycles"], p + "when.duration_cycles", "both duration_s and duration_cycles",
            "one of them (or neither: to the end of the run)");
   }
-  optional(n, "duration_s", [&](auto& x) { w.duration_s = r.positive(x, "when.duration_s"); });
+  optional(n, "duration_s", [&](auto& x) { w.duration_s = r.positive(x, p + "when.duration_s"); });
   optional(n, "duration_cycles", [&](auto& x) {
-    w.duration_cycles = r.integer_at_least(x, "when.duration_cycles", 1);
+    w.duration_cycles = r.integer_at_least(x, p + "when.duration_cycles", 1);
     w.duration_s = w.duration_cycles * period_s;
+  });
+}
+
+void read_outcome(const Reader& r, const YAML::Node& n, FaultExpectation& e) {
+  const char* expected = "standing, crane or not_capturable (docs/FAULTS.md, the matrix)";
+  if (!n["outcome"].IsDefined()) r.fail(n, "expect.outcome", "nothing", expected);
+  const std::string o = r.text(n["outcome"], "expect.outcome");
+  if (o == "standing") {
+    e.outcome = FaultOutcome::kStanding;
+  } else if (o == "crane") {
+    e.outcome = FaultOutcome::kCrane;
+  } else if (o == "not_capturable") {
+    e.outcome = FaultOutcome::kNotCapturable;
+  } else {
+    r.fail(n["outcome"], "expect.outcome", Reader::describe(n["outcome"]), expected);
+  }
+  if (e.recovers && e.outcome != FaultOutcome::kStanding) {
+    r.fail(n["recovers"], "expect.recovers", std::string("true with outcome ") + o,
+           "false (a recovered push ends standing)");
+  }
+  optional(n, "judge_after_s", [&](const YAML::Node& x) {
+    e.judge_after_s = r.positive(x, "expect.judge_after_s");
+    if (e.judge_after_s < 1.0 || !std::isfinite(e.judge_after_s)) {
+      r.fail(x, "expect.judge_after_s", Reader::describe(x),
+             "a finite number >= 1 (s: standing needs a second of slow CoM, sim/standing.hpp)");
+    }
   });
 }
 
 void read_expect(const Reader& r, const YAML::Node& root, FaultExpectation& e) {
   const YAML::Node n = root["expect"];
   if (!n.IsDefined()) {
-    r.fail(root, "expect", "nothing", "a map with reaction and recovers");
+    r.fail(root, "expect", "nothing", "a map with reaction, recovers and outcome");
   }
-  r.check_map(n, "expect", {"reaction", "recovers", "detection_bound_s"});
+  r.check_map(n, "expect",
+              {"reaction", "recovers", "detection_bound_s", "outcome", "judge_after_s"});
   if (!n["reaction"].IsDefined()) {
     r.fail(n, "expect.reaction", "nothing", "ride_through, degrade or safe_stop");
   }
@@ -334,9 +369,104 @@ void read_expect(const Reader& r, const YAML::Node& root, FaultExpectation& e) {
   }
   optional(n, "detection_bound_s",
            [&](auto& x) { e.detection_bound_s = r.positive(x, "expect.detection_bound_s"); });
+  read_outcome(r, n, e);
+}
+
+FaultKind read_kind(const Reader& r, const YAML::Node& map, const std::string& p) {
+  if (!map["fault"].IsDefined()) {
+    r.fail(map, p + "fault", "nothing", "one of " + yaml::join(kKindNames));
+  }
+  const std::string kind = r.text(map["fault"], p + "fault");
+  for (std::size_t i = 0; i < kKindNames.size(); ++i) {
+    if (kind == kKindNames[i]) return static_cast<FaultKind>(i);
+  }
+  r.fail(map["fault"], p + "fault", "unknown fault '" + kind + "'",
+         "one of " + yaml::join(kKindNames));
+}
+
+// One fault's where, parameters and when, from the file's top level (p "") or an also entry.
+void read_fault(const Reader& r, const YAML::Node& map, const std::string& p, FaultKind k,
+                FaultTarget& where, FaultWhen& when, FaultParameters& parameters,
+                const firmware_if::Topology& t) {
+  const std::string kind = kKindNames[static_cast<std::size_t>(k)];
+  check_section(r, map, map["where"], p + "where", where_keys(k), kind);
+  if (map["where"].IsDefined() && map["where"].IsMap()) read_where(r, map["where"], k, where, t, p);
+  check_section(r, map, map["parameters"], p + "parameters", parameter_keys(k), kind);
+  read_parameters(r, map, k, parameters, p);
+  optional(map, "when", [&](auto& n) { read_when(r, n, when, 1.0 / t.control_rate_hz, p); });
+}
+
+void read_also(const Reader& r, const YAML::Node& root, FaultScenario& s,
+               const firmware_if::Topology& t) {
+  const YAML::Node list = root["also"];
+  if (!list.IsDefined()) return;
+  if (!list.IsSequence() || list.size() == 0) {
+    r.fail(list, "also", Reader::describe(list), "a non-empty list of faults");
+  }
+  int frame_faults = is_frame_fault(s.kind) ? 1 : 0;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = "also[" + std::to_string(i) + "].";
+    const YAML::Node n = list[i];
+    r.check_map(n, "also[" + std::to_string(i) + "]",
+                {"fault", "where", "when", "parameters", "detection_bound_s"});
+    FaultSpec f;
+    f.kind = read_kind(r, n, p);
+    if (is_frame_fault(f.kind) && ++frame_faults > 1) {
+      r.fail(n["fault"], p + "fault", "a second frame fault",
+             "at most one frame fault per scenario (the host's fault decorator on a bus takes "
+             "one set of frame faults)");
+    }
+    read_fault(r, n, p, f.kind, f.where, f.when, f.parameters, t);
+    optional(n, "detection_bound_s",
+             [&](auto& x) { f.detection_bound_s = r.positive(x, p + "detection_bound_s"); });
+    s.also.push_back(f);
+  }
 }
 
 }  // namespace
+
+bool is_frame_fault_kind(FaultKind kind) noexcept { return is_frame_fault(kind); }
+
+std::size_t fault_count(const FaultScenario& s) noexcept { return 1 + s.also.size(); }
+
+FaultScenario single_fault(const FaultScenario& s, std::size_t k) {
+  FaultScenario one = s;
+  one.also.clear();
+  if (k == 0) return one;
+  const FaultSpec& f = s.also.at(k - 1);
+  one.kind = f.kind;
+  one.where = f.where;
+  one.when = f.when;
+  one.parameters = f.parameters;
+  one.expect.detection_bound_s = f.detection_bound_s;
+  return one;
+}
+
+const char* fault_clock_name(FaultClock clock) noexcept {
+  switch (clock) {
+    case FaultClock::kRun:
+      return "run";
+    case FaultClock::kPush:
+      return "push";
+    case FaultClock::kTrigger:
+      return "trigger";
+    case FaultClock::kTouchdown:
+      return "touchdown";
+  }
+  return "unknown";
+}
+
+const char* fault_outcome_name(FaultOutcome outcome) noexcept {
+  switch (outcome) {
+    case FaultOutcome::kStanding:
+      return "standing";
+    case FaultOutcome::kCrane:
+      return "crane";
+    case FaultOutcome::kNotCapturable:
+      return "not_capturable";
+  }
+  return "unknown";
+}
 
 const char* fault_kind_name(FaultKind kind) noexcept {
   const auto i = static_cast<std::size_t>(kind);
@@ -359,33 +489,17 @@ FaultScenario parse_fault_scenario(const std::string& yaml_text, const std::stri
                                    const firmware_if::Topology& topology) {
   const Reader r(source);
   const YAML::Node root = yaml::load_document(yaml_text, source);
-  r.check_map(root, "", {"name", "description", "fault", "where", "when", "parameters", "expect"});
+  r.check_map(root, "",
+              {"name", "description", "fault", "where", "when", "parameters", "also", "expect"});
   FaultScenario s;
   s.source = source;
   if (!root["name"].IsDefined()) r.fail(root, "name", "nothing", "the scenario's name");
   s.name = r.text(root["name"], "name");
   if (s.name.empty()) r.fail(root["name"], "name", "an empty name", "the scenario's name");
   optional(root, "description", [&](auto& x) { s.description = r.text(x, "description"); });
-  if (!root["fault"].IsDefined()) {
-    r.fail(root, "fault", "nothing", "one of " + yaml::join(kKindNames));
-  }
-  const std::string kind = r.text(root["fault"], "fault");
-  bool known = false;
-  for (std::size_t i = 0; i < kKindNames.size(); ++i) {
-    if (kind == kKindNames[i]) {
-      s.kind = static_cast<FaultKind>(i);
-      known = true;
-    }
-  }
-  if (!known) {
-    r.fail(root["fault"], "fault", "unknown fault '" + kind + "'",
-           "one of " + yaml::join(kKindNames));
-  }
-  check_section(r, root, root["where"], "where", where_keys(s.kind), kind);
-  if (root["where"].IsDefined() && root["where"].IsMap()) read_where(r, root["where"], s, topology);
-  check_section(r, root, root["parameters"], "parameters", parameter_keys(s.kind), kind);
-  read_parameters(r, root, s);
-  optional(root, "when", [&](auto& n) { read_when(r, n, s.when, 1.0 / topology.control_rate_hz); });
+  s.kind = read_kind(r, root, "");
+  read_fault(r, root, "", s.kind, s.where, s.when, s.parameters, topology);
+  read_also(r, root, s, topology);
   read_expect(r, root, s.expect);
   return s;
 }

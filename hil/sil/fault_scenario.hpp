@@ -11,12 +11,21 @@
 //   where: {bus: all, direction: both}    # what the kind needs (see FaultTarget)
 //   when: {from: push, start_s: -1.0, duration_s: 4.0}   # or duration_cycles; none: to the end
 //   parameters: {probability: 0.01, seed: 7}             # the kind's (see FaultParameters)
-//   expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.012}
+//   also:                                 # optional: more faults in the same run, each as above
+//     - {fault: imu_loss, when: {from: trigger, start_s: 0.1}, detection_bound_s: 0.012}
+//   expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.012,
+//            outcome: standing, judge_after_s: 5}
+//
+// expect.outcome (FaultOutcome) is what the design says the row ends in, judged judge_after_s
+// (default 5 s) after the latest of the faults' onsets, the safe stop and the push's end
+// (hil/experiments/fault_matrix.hpp). A scenario holds at most one frame fault (the host's fault
+// decorator on a bus takes one set of frame faults).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "firmware_if/topology.hpp"
 
@@ -72,9 +81,13 @@ struct FaultTarget {
   std::string node = "host";
 };
 
-// When, in simulated time: from the start of the run or from the push's start (the experiment's
-// push on one foot); start_s may be negative with from push (before it).
-enum class FaultClock : std::uint8_t { kRun, kPush };
+// When, in simulated time: from the start of the run, the push's start (the experiment's push on
+// one foot), the step's trigger (the first period after the controller chose to step) or its
+// touchdown (the first period after the controller took it); start_s may be negative except from
+// the run. The matrix takes the events from a run with the scenario's faults that start on an
+// earlier clock (run < push < trigger < touchdown), so the same run up to the event.
+enum class FaultClock : std::uint8_t { kRun, kPush, kTrigger, kTouchdown };
+const char* fault_clock_name(FaultClock clock) noexcept;
 struct FaultWhen {
   FaultClock from = FaultClock::kPush;
   double start_s = 0.0;
@@ -98,24 +111,50 @@ struct FaultParameters {
   int overrun_cycles = 1;                        // controller_overrun
 };
 
+// How the row is to end (docs/FAULTS.md, the matrix): standing (the robot on its feet at the
+// judgement), crane (a fall is expected: the fault leaves a leg or the torso unpowered, the robot
+// needs the crane), not_capturable (the true ICP lies outside every support the controller can
+// still reach: a fall is no failure of the controller's).
+enum class FaultOutcome : std::uint8_t { kStanding, kCrane, kNotCapturable };
+const char* fault_outcome_name(FaultOutcome outcome) noexcept;
+
 struct FaultExpectation {
   FaultReaction reaction = FaultReaction::kRideThrough;
   bool recovers = false;  // the push experiment must still recover under the fault
   // The documented detection bound, s (docs/FAULTS.md, for the default topology); < 0: nothing
   // to detect (the fault is ridden through without a flag, e.g. 1% loss).
   double detection_bound_s = -1.0;
+  FaultOutcome outcome = FaultOutcome::kStanding;
+  double judge_after_s = 5.0;  // the judgement, after the latest onset, safe stop or push end
+};
+
+// One more fault of a scenario (FaultScenario::also).
+struct FaultSpec {
+  FaultKind kind = FaultKind::kFrameLoss;
+  FaultTarget where;
+  FaultWhen when;
+  FaultParameters parameters;
+  double detection_bound_s = -1.0;  // as FaultExpectation's, for this fault
 };
 
 struct FaultScenario {
   std::string source;  // the file (for messages)
   std::string name;
   std::string description;
-  FaultKind kind = FaultKind::kFrameLoss;
+  FaultKind kind = FaultKind::kFrameLoss;  // the first fault
   FaultTarget where;
   FaultWhen when;
   FaultParameters parameters;
+  std::vector<FaultSpec> also;  // the others, in the file's order
   FaultExpectation expect;
 };
+
+// The scenario's faults: 1 + also.size(); fault k as a single-fault scenario (k = 0 the first,
+// with expect's detection bound; k >= 1 also[k - 1], with its own), for one FaultInjector each.
+std::size_t fault_count(const FaultScenario& s) noexcept;
+FaultScenario single_fault(const FaultScenario& s, std::size_t k);
+// Frame loss, bursts, late, duplicated, corrupt frames, wrong DLCs.
+bool is_frame_fault_kind(FaultKind kind) noexcept;
 
 // Reads and validates a fault scenario file against a topology (bus, joint and sensor names).
 FaultScenario load_fault_scenario(const std::string& path, const firmware_if::Topology& topology =

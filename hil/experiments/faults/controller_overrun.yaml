@@ -6,4 +6,4 @@ description: one controller overrun of 2 cycles during the step
 fault: controller_overrun
 when: {from: push, start_s: 0.1}
 parameters: {overrun_cycles: 2}
-expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001}
+expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001, outcome: standing}

@@ -5,4 +5,4 @@ fault: duplicated_frames
 where: {bus: all, direction: both}
 when: {from: push, start_s: 0.0}
 parameters: {probability: 0.05, seed: 3}
-expect: {reaction: ride_through, recovers: true}
+expect: {reaction: ride_through, recovers: true, outcome: standing}

@@ -6,4 +6,4 @@ fault: encoder_jump
 where: {joint: l_hip_roll}
 when: {from: push, start_s: 0.1, duration_cycles: 5}
 parameters: {offset_rad: 0.1}
-expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001}
+expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001, outcome: standing}

@@ -6,4 +6,4 @@ description: the right foot F/T lost from the push on
 fault: ft_loss
 where: {sensor: r_foot_ft}
 when: {from: push, start_s: 0.0}
-expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012}
+expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012, outcome: standing}

@@ -6,4 +6,4 @@ fault: ft_spike
 where: {sensor: l_foot_ft}
 when: {from: push, start_s: 0.2}
 parameters: {force_N: [0.0, 0.0, 700.0], torque_Nm: [0.0, 0.0, 0.0], frames: 5}
-expect: {reaction: degrade, recovers: true, detection_bound_s: 0.001}
+expect: {reaction: degrade, recovers: true, detection_bound_s: 0.001, outcome: standing}

@@ -6,4 +6,4 @@ fault: late_frames
 where: {bus: all, direction: to_host}
 when: {from: push, start_s: 0.0}
 parameters: {delay_cycles: 3}
-expect: {reaction: ride_through, recovers: true}
+expect: {reaction: ride_through, recovers: true, outcome: standing}

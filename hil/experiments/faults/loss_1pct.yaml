@@ -6,4 +6,4 @@ fault: frame_loss
 where: {bus: all, direction: both}
 when: {from: run, start_s: 0.0}
 parameters: {probability: 0.01, seed: 1}
-expect: {reaction: ride_through, recovers: true}
+expect: {reaction: ride_through, recovers: true, outcome: standing}

@@ -6,4 +6,4 @@ fault: loss_burst
 where: {bus: all, direction: both}
 when: {from: push, start_s: 0.0}
 parameters: {burst_cycles: 5, burst_period_cycles: 100}
-expect: {reaction: ride_through, recovers: true}
+expect: {reaction: ride_through, recovers: true, outcome: standing}

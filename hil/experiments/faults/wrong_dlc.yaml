@@ -6,4 +6,4 @@ fault: wrong_dlc
 where: {bus: all, direction: to_host}
 when: {from: push, start_s: 0.0}
 parameters: {probability: 0.01, seed: 5}
-expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001}
+expect: {reaction: ride_through, recovers: true, detection_bound_s: 0.001, outcome: standing}

@@ -98,7 +98,8 @@ TEST(FaultScenario, FieldsAreRead) {
 }
 
 TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
-  const std::string ok_expect = "expect: {reaction: ride_through, recovers: true}\n";
+  const std::string ok_expect =
+      "expect: {reaction: ride_through, recovers: true, outcome: standing}\n";
   struct Case {
     std::string text, message;
   };
@@ -141,14 +142,45 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
       {"name: x\nfault: imu_loss\nwhen: {duration_s: 1, duration_cycles: 3}\n" + ok_expect,
        "bad.yaml:3:40: when.duration_cycles: found both duration_s and duration_cycles, "
        "expected one of them (or neither: to the end of the run)"},
-      {"name: x\nfault: imu_loss\nexpect: {reaction: stop, recovers: false}\n",
+      {"name: x\nfault: imu_loss\nexpect: {reaction: stop, recovers: false, outcome: crane}\n",
        "bad.yaml:3:20: expect.reaction: found 'stop', expected ride_through, degrade or "
        "safe_stop"},
-      {"name: x\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: true}\n",
+      {"name: x\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: true, outcome: crane}\n",
        "bad.yaml:3:41: expect.recovers: found true with reaction safe_stop, expected false (the "
        "safe stop does not recover the push: docs/decisions.md)"},
       {"name: x\nfault: imu_loss\n",
-       "bad.yaml:1:1: expect: found nothing, expected a map with reaction and recovers"},
+       "bad.yaml:1:1: expect: found nothing, expected a map with reaction, recovers and outcome"},
+      {"name: x\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: false}\n",
+       "bad.yaml:3:9: expect.outcome: found nothing, expected standing, crane or not_capturable "
+       "(docs/FAULTS.md, the matrix)"},
+      {"name: x\nfault: imu_loss\nexpect: {reaction: degrade, recovers: false, outcome: fall}\n",
+       "bad.yaml:3:55: expect.outcome: found 'fall', expected standing, crane or not_capturable"},
+      {"name: x\nfault: imu_loss\nexpect: {reaction: degrade, recovers: true, outcome: crane}\n",
+       "bad.yaml:3:39: expect.recovers: found true with outcome crane, expected false (a "
+       "recovered push ends standing)"},
+      {"name: x\nfault: imu_loss\nexpect: {reaction: degrade, recovers: false, outcome: crane, "
+       "judge_after_s: 0.5}\n",
+       "bad.yaml:3:77: expect.judge_after_s: found '0.5', expected a finite number >= 1 (s: "
+       "standing needs a second of slow CoM, sim/standing.hpp)"},
+      {"name: x\nfault: imu_loss\nwhen: {from: step}\n" + ok_expect,
+       "bad.yaml:3:14: when.from: found 'step', expected run (from the start of the run), push "
+       "(from the push's start), trigger or touchdown (from the step's)"},
+      {"name: x\nfault: frame_loss\nwhere: {bus: all}\nparameters: {probability: 0.1}\n"
+       "also:\n  - {fault: corrupt_payload, where: {bus: all}, parameters: {probability: 0.1}}\n" +
+           ok_expect,
+       "bad.yaml:6:13: also[0].fault: found a second frame fault, expected at most one frame "
+       "fault per scenario"},
+      {"name: x\nfault: imu_loss\nalso:\n  - {fault: overcurrent, where: {joint: r_kne}}\n" +
+           ok_expect,
+       "bad.yaml:4:41: also[0].where.joint: found unknown joint 'r_kne', expected one of"},
+      {"name: x\nfault: imu_loss\nalso:\n  - {fault: imu_loss, when: {from: run, start_s: -1}}\n" +
+           ok_expect,
+       "bad.yaml:4:50: also[0].when.start_s: found '-1', expected a number >= 0"},
+      {"name: x\nfault: imu_loss\nalso:\n  - {fault: imu_loss, surprise: 1}\n" + ok_expect,
+       "bad.yaml:4:23: also[0].surprise: found unknown key 'surprise', expected one of fault, "
+       "where, when, parameters, detection_bound_s"},
+      {"name: x\nfault: imu_loss\nalso: []\n" + ok_expect,
+       "bad.yaml:3:7: also: found [], expected a non-empty list of faults"},
       {"name: x\nfault: controller_overrun\nparameters: {overrun_cycles: 0}\n" + ok_expect,
        "bad.yaml:3:30: parameters.overrun_cycles: found '0', expected an integer >= 1"},
       {"name: x\nfault: controller_overrun\nwhere: {bus: torso}\nparameters: {overrun_cycles: "
@@ -163,7 +195,7 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
        "has them (no frame could match)"},
       {"name: x\nfault: imu_loss\nsurprise: 1\n" + ok_expect,
        "bad.yaml:3:1: surprise: found unknown key 'surprise', expected one of name, description, "
-       "fault, where, when, parameters, expect"},
+       "fault, where, when, parameters, also, expect"},
       {"name: [x\n", "bad.yaml:2:1: YAML syntax error"},
   };
   for (const Case& c : cases) {
@@ -173,13 +205,53 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
   }
 }
 
+// Several faults in one scenario (also:), each read as the first; the event clocks.
+TEST(FaultScenario, ASecondFaultAndTheEventClocksAreRead) {
+  const FaultScenario s = parse_fault_scenario(
+      "name: two\nfault: imu_loss\nwhen: {from: trigger, start_s: -0.02}\n"
+      "also:\n"
+      "  - {fault: frame_loss, where: {bus: all}, when: {from: run, start_s: 0},\n"
+      "     parameters: {probability: 0.1, seed: 9}}\n"
+      "  - {fault: board_reset, where: {joint: r_knee}, when: {from: touchdown, start_s: 0},\n"
+      "     detection_bound_s: 0.012}\n"
+      "expect: {reaction: safe_stop, recovers: false, outcome: not_capturable, "
+      "judge_after_s: 30}\n",
+      "two.yaml");
+  EXPECT_EQ(s.kind, FaultKind::kImuLoss);
+  EXPECT_EQ(s.when.from, FaultClock::kTrigger);
+  EXPECT_DOUBLE_EQ(s.when.start_s, -0.02);
+  ASSERT_EQ(fault_count(s), 3u);
+  EXPECT_EQ(s.also[0].kind, FaultKind::kFrameLoss);
+  EXPECT_EQ(s.also[0].parameters.seed, 9u);
+  EXPECT_EQ(s.also[1].when.from, FaultClock::kTouchdown);
+  EXPECT_EQ(s.expect.outcome, FaultOutcome::kNotCapturable);
+  EXPECT_DOUBLE_EQ(s.expect.judge_after_s, 30.0);
+  const FaultScenario reset = single_fault(s, 2);
+  EXPECT_EQ(reset.kind, FaultKind::kBoardReset);
+  EXPECT_EQ(reset.where.joint_index, model::joint_index("r_knee"));
+  EXPECT_DOUBLE_EQ(reset.expect.detection_bound_s, 0.012);
+  EXPECT_TRUE(reset.also.empty());
+  EXPECT_EQ(single_fault(s, 0).kind, FaultKind::kImuLoss);
+  EXPECT_THROW((void)single_fault(s, 3), std::out_of_range);
+  EXPECT_STREQ(fault_clock_name(FaultClock::kTouchdown), "touchdown");
+  EXPECT_STREQ(fault_outcome_name(FaultOutcome::kCrane), "crane");
+  // Without judge_after_s: 5 s.
+  EXPECT_DOUBLE_EQ(parse_fault_scenario("name: x\nfault: imu_loss\nexpect: {reaction: degrade, "
+                                        "recovers: false, outcome: crane}\n",
+                                        "x.yaml")
+                       .expect.judge_after_s,
+                   5.0);
+}
+
 TEST(FaultScenario, TheNameMustBeTheFilesAndAMissingFileIsNamed) {
   const std::string path = ::testing::TempDir() + "/not_its_name.yaml";
   {
     std::FILE* f = std::fopen(path.c_str(), "w");
     ASSERT_NE(f, nullptr);
-    std::fputs("name: imu_loss\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: false}\n",
-               f);
+    std::fputs(
+        "name: imu_loss\nfault: imu_loss\nexpect: {reaction: safe_stop, recovers: false, "
+        "outcome: standing}\n",
+        f);
     std::fclose(f);
   }
   try {
