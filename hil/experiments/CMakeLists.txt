@@ -27,8 +27,9 @@ icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runne
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
                       icub_hil_recovery)
 
-# The fault matrix: the scenarios of faults/ injected into the push experiment over CAN.
-icub_add_library(icub_hil_fault_matrix SOURCES fault_matrix.cpp
+# The fault matrix: the scenarios of faults/ injected into the push experiment over CAN, judged
+# after the stop (standing, fell, or not capturable: capturability.hpp).
+icub_add_library(icub_hil_fault_matrix SOURCES fault_matrix.cpp capturability.cpp
                  DEPS icub_hil_push_experiment icub_hil_fault_injector icub_hil_run_files
                       icub_json_report)
 
