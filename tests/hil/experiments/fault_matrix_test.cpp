@@ -161,7 +161,7 @@ TEST(Capturability, TheRectangleTheFeetAndOneStep) {
 
 TEST(FaultMatrixReport, EveryShippedFaultKindHasARowInTheTableAndTheJson) {
   const std::vector<std::string> paths = shipped_fault_scenarios();
-  ASSERT_GE(paths.size(), 18u);
+  ASSERT_GE(paths.size(), 38u);
   std::vector<bool> kinds(kNumFaultKinds, false);
   int several = 0;
   for (const std::string& p : paths) {
@@ -172,7 +172,7 @@ TEST(FaultMatrixReport, EveryShippedFaultKindHasARowInTheTableAndTheJson) {
   for (int k = 0; k < kNumFaultKinds; ++k) {
     EXPECT_TRUE(kinds[k]) << fault_kind_name(static_cast<FaultKind>(k));
   }
-  EXPECT_GE(several, 0) << "scenarios with two faults at once";
+  EXPECT_GE(several, 4) << "scenarios with two faults at once";
   // The report's shape, on one short scenario.
   FaultMatrixRow row;
   row.scenario = load_fault_scenario(paths.front());
