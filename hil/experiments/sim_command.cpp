@@ -86,6 +86,51 @@ void visit_columns(V& v, const SimCsvRecord& r) {
   v.axes("imu_a", "xyz", "_mps2", r.imu_a);
 }
 
+// The row of the scenario's current state: truth, energies, sensor readings (runs crba for the
+// energies: a logged row's cost).
+void fill_record(sim::ScenarioRunner& runner, const sim::SensorReadings& readings,
+                 SimCsvRecord& rec) {
+  const sim::SimState& st = runner.simulator().state();
+  const model::Data& d = runner.kinematics();
+  rec.time_s = st.time_s;
+  rec.base_p = st.q.head<3>();
+  rec.base_q = st.q.segment<4>(3);
+  rec.base_tilt_deg =
+      std::acos(std::clamp(d.X_WB[0].R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi);
+  rec.com = d.p_WCom;
+  rec.q = st.q.tail<model::kNumJoints>();
+  rec.tau_cmd = st.tau_command_Nm;
+  rec.tau_act = st.tau_actuator_Nm;
+  rec.contact_f = {model::Vec3::Zero(), model::Vec3::Zero()};
+  rec.max_penetration_m = 0.0;
+  for (int k = 0; k < sim::kNumContacts; ++k) {
+    const sim::ContactPoint& c = st.contacts[k];
+    rec.contact_f[static_cast<std::size_t>(k / 4)] += c.force_W;
+    rec.max_penetration_m = std::max(rec.max_penetration_m, c.penetration_m);
+    rec.fn[static_cast<std::size_t>(k)] = c.force_W.z();
+    rec.slip[static_cast<std::size_t>(k)] = c.slipping ? 1.0 : 0.0;
+  }
+  rec.push_f = st.push_force_W;
+  const sim::EnergyTerms e = runner.energy();
+  rec.kinetic_J = e.kinetic_J;
+  rec.gravity_J = e.gravity_J;
+  rec.pd_spring_J = e.pd_spring_J;
+  rec.contact_spring_J = e.contact_spring_J;
+  rec.joint_stop_J = e.joint_stop_J;
+  rec.total_J = e.total_J;
+  rec.fallen = runner.fall().fallen ? 1.0 : 0.0;
+  rec.enc = readings.joint_position_rad;
+  rec.vel = readings.joint_velocity_radps;
+  rec.trq = readings.joint_torque_Nm;
+  for (std::size_t f = 0; f < 2; ++f) {
+    rec.ft_f[f] = readings.foot_ft[f].force_N;
+    rec.ft_t[f] = readings.foot_ft[f].torque_Nm;
+  }
+  rec.imu_q = readings.imu.orientation_xyzw;
+  rec.imu_w = readings.imu.angular_velocity_radps;
+  rec.imu_a = readings.imu.linear_acceleration_mps2;
+}
+
 using Row = CsvRow;
 
 }  // namespace
@@ -120,44 +165,7 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
     const sim::SimState& st = runner.simulator().state();
 
     if (csv != nullptr && n % every == 0) {
-      const model::Data& d = runner.kinematics();
-      rec.time_s = st.time_s;
-      rec.base_p = st.q.head<3>();
-      rec.base_q = st.q.segment<4>(3);
-      rec.base_tilt_deg =
-          std::acos(std::clamp(d.X_WB[0].R(2, 2), -1.0, 1.0)) * (180.0 / std::numbers::pi);
-      rec.com = d.p_WCom;
-      rec.q = st.q.tail<model::kNumJoints>();
-      rec.tau_cmd = st.tau_command_Nm;
-      rec.tau_act = st.tau_actuator_Nm;
-      rec.contact_f = {model::Vec3::Zero(), model::Vec3::Zero()};
-      rec.max_penetration_m = 0.0;
-      for (int k = 0; k < sim::kNumContacts; ++k) {
-        const sim::ContactPoint& c = st.contacts[k];
-        rec.contact_f[static_cast<std::size_t>(k / 4)] += c.force_W;
-        rec.max_penetration_m = std::max(rec.max_penetration_m, c.penetration_m);
-        rec.fn[static_cast<std::size_t>(k)] = c.force_W.z();
-        rec.slip[static_cast<std::size_t>(k)] = c.slipping ? 1.0 : 0.0;
-      }
-      rec.push_f = st.push_force_W;
-      const sim::EnergyTerms e = runner.energy();
-      rec.kinetic_J = e.kinetic_J;
-      rec.gravity_J = e.gravity_J;
-      rec.pd_spring_J = e.pd_spring_J;
-      rec.contact_spring_J = e.contact_spring_J;
-      rec.joint_stop_J = e.joint_stop_J;
-      rec.total_J = e.total_J;
-      rec.fallen = runner.fall().fallen ? 1.0 : 0.0;
-      rec.enc = readings.joint_position_rad;
-      rec.vel = readings.joint_velocity_radps;
-      rec.trq = readings.joint_torque_Nm;
-      for (std::size_t f = 0; f < 2; ++f) {
-        rec.ft_f[f] = readings.foot_ft[f].force_N;
-        rec.ft_t[f] = readings.foot_ft[f].torque_Nm;
-      }
-      rec.imu_q = readings.imu.orientation_xyzw;
-      rec.imu_w = readings.imu.angular_velocity_radps;
-      rec.imu_a = readings.imu.linear_acceleration_mps2;
+      fill_record(runner, readings, rec);
       row.clear();
       visit_columns(row, rec);
       *csv << row.text() << '\n';
