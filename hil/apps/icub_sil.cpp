@@ -272,7 +272,8 @@ int main(int argc, char** argv) {
   auto* faults = app.add_subcommand(
       "faults",
       "The fault matrix: each fault scenario injected into the paper's push over CAN "
-      "(lockstep); detection latency, reaction, torques, recovery; exit 1 if a row fails");
+      "(lockstep); detection latency, reaction, torques, recovery, and the outcome judged after "
+      "the stop (standing, fell, not capturable); exit 1 if a row fails");
   add_faults_options(*faults, faults_options, faults_quiet);
 
   icub::hil::TimingOptions timing_options;
