@@ -119,10 +119,12 @@ class PlantJudge {
     judge_tick(sim, truth_, e_, t, period_s_, step_under_way, standing_, r_);
   }
 
-  // The run is over: judged, fallen (plus 0.5 s), safe stop (plus 0.5 s) or out of time.
+  // The run is over: judged, diverged, fallen (plus 0.5 s), safe stop (plus 0.5 s) or out of
+  // time.
   bool over() const noexcept {
     const double t = r_.simulated_s;
-    return r_.judged || (r_.fall.fallen && t >= r_.fall_time_s + kAfterFall_s) ||
+    return r_.judged || r_.diverged_s >= 0.0 ||
+           (r_.fall.fallen && t >= r_.fall_time_s + kAfterFall_s) ||
            (r_.safe_stop_s >= 0.0 && t >= r_.safe_stop_s + kAfterFall_s) ||
            t + 0.5 * period_s_ >= e_.max_duration_s;
   }
