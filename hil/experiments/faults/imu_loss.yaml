@@ -6,4 +6,4 @@ description: the IMU lost on one foot
 fault: imu_loss
 where: {sensor: imu}
 when: {from: push, start_s: -0.5}
-expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012}
+expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012, outcome: standing}

@@ -6,4 +6,4 @@ description: the r_elbow joint board raises OverCurrent on one foot
 fault: overcurrent
 where: {joint: r_elbow}
 when: {from: push, start_s: -0.5}
-expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012}
+expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012, outcome: standing}
