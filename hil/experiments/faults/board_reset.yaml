@@ -1,10 +1,9 @@
-# The r_hip_yaw board is power-cycled on one foot, 0.5 s before the push: idle, no broadcast
-# policy, so silent (12 ms); no restart at run time: the safe stop.
-# Outcome standing: on one foot before the push the ICP is inside the stance foot at the stop, the
-# position hold keeps the robot on it.
+# The r_hip_yaw board resets (idle, no broadcast policy) on one foot, 0.5 s before the push:
+# silent after 12 ms, the safe stop 21 ticks later. The reset board's joint is unpowered: crane
+# (measured: not fallen, the free hip yaw keeps the robot moving at about 10 mm/s).
 name: board_reset
 description: the r_hip_yaw joint board resets on one foot
 fault: board_reset
 where: {joint: r_hip_yaw}
 when: {from: push, start_s: -0.5}
-expect: {reaction: safe_stop, recovers: false, detection_bound_s: 0.012, outcome: standing}
+expect: {reaction: safe_stop, recovers: false, detection_bound_s: 0.012, outcome: crane}

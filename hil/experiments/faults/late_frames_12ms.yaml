@@ -8,4 +8,4 @@ fault: late_frames
 where: {bus: all, direction: to_host}
 when: {from: push, start_s: -0.5}
 parameters: {delay_cycles: 12}
-expect: {reaction: safe_stop, recovers: false, detection_bound_s: 0.012}
+expect: {reaction: safe_stop, recovers: false, detection_bound_s: 0.012, outcome: standing}
