@@ -110,6 +110,7 @@ void validate(const ControllerConfig& c) {
 MomentumGains scaled(MomentumGains g, double s) noexcept {
   g.com_kp_1ps2 *= s;
   g.com_kd_1ps *= s;
+  g.com_kd_without_imu_1ps *= s;
   g.com_ki_1ps3 *= s;
   g.angular_kd_1ps *= s;
   g.base_orientation_kp_Nmprad *= s;
@@ -593,10 +594,11 @@ void Controller::desired_momentum_rate(double mass, double t) noexcept {
   const double dt = config_.period_s;
   const double gs = gain_scale_;
   const MomentumGains mg = scaled(config_.momentum, gs);
+  const double com_kd = est.base_from_feet ? mg.com_kd_without_imu_1ps : mg.com_kd_1ps;
   const model::Vec3 com_error = diag_.p_WCom_ref - est.p_WCom;
   com_error_integral_ += gs * com_error * dt;
   diag_.hdot_desired_W.head<3>() =
-      mass * (diag_.a_WCom_ref + mg.com_kd_1ps * (diag_.v_WCom_ref - est.v_WCom) +
+      mass * (diag_.a_WCom_ref + com_kd * (diag_.v_WCom_ref - est.v_WCom) +
               mg.com_kp_1ps2 * com_error + mg.com_ki_1ps3 * com_error_integral_);
   const model::Vec3 h_ang = data_.h_G.tail<3>();
   h_ang_integral_ += gs * h_ang * dt;

@@ -21,6 +21,10 @@ namespace icub::control {
 struct MomentumGains {
   double com_kp_1ps2 = 50.0;                 // 1/s^2 (times the mass)
   double com_kd_1ps = 14.0;                  // 1/s
+  // Without the IMU (EstimatedState::base_from_feet) the CoM velocity comes from the joints
+  // alone and misses the feet's rocking on the ground; at full damping that error pumps a
+  // lateral sway (docs/decisions.md). 1/s.
+  double com_kd_without_imu_1ps = 7.0;
   double com_ki_1ps3 = 0.0;                  // 1/s^3
   double angular_kd_1ps = 4.0;               // 1/s on h_ang
   double base_orientation_kp_Nmprad = 50.0;  // N m per rad of base orientation error
@@ -206,6 +210,9 @@ void visit(V& v, MomentumGains& c) {
   v.number("com_kp_1ps2", c.com_kp_1ps2, "1/s^2 (times the mass), the CoM's stiffness",
            non_negative());
   v.number("com_kd_1ps", c.com_kd_1ps, "1/s (times the mass), the CoM's damping", non_negative());
+  v.number("com_kd_without_imu_1ps", c.com_kd_without_imu_1ps,
+           "1/s (times the mass), the CoM's damping while the base comes from the feet",
+           non_negative());
   v.number("com_ki_1ps3", c.com_ki_1ps3, "1/s^3 (times the mass), the CoM's integral",
            non_negative());
   v.number("angular_kd_1ps", c.angular_kd_1ps, "1/s, damping on the angular momentum",

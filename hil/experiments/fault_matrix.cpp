@@ -310,7 +310,7 @@ void judge_outcome(FaultMatrixRow& r, const std::function<void(const std::string
   fail(b);
 }
 
-void judge(FaultMatrixRow& r, const control::ControllerConfig& c) {
+void judge(FaultMatrixRow& r, const control::ControllerConfig& c, double settle_s) {
   std::string why;
   const std::function<void(const std::string&)> fail = [&why](const std::string& what) {
     why += (why.empty() ? "" : "; ") + what;
@@ -320,9 +320,17 @@ void judge(FaultMatrixRow& r, const control::ControllerConfig& c) {
   r.torques_ok = true;
   for (const FaultObservation& o : r.observed_all) r.torques_ok = r.torques_ok && o.torques_ok;
   if (!r.torques_ok) fail("a torque command was non-finite or beyond its limit");
-  r.recovery_ok = !r.scenario.expect.recovers || r.push.recovered;
+  // Recovered, judged when the row is (at least settle_s after the last touchdown: the row runs
+  // judge_after_s past the push's end and every onset).
+  RecoveryEvidence ev = recovery_evidence(r.push, false);
+  ev.judged_at_s = r.judged_at_s;
+  ev.standing = r.standing.standing;
+  const std::uint32_t failures = recovery_failures(ev, settle_s);
+  r.push_recovery_failures = failures;
+  r.push_recovered = failures == 0;
+  r.recovery_ok = !r.scenario.expect.recovers || r.push_recovered;
   if (!r.recovery_ok) {
-    fail("the push was not recovered (" + recovery_failure_names(r.push.recovery_failures) + ")");
+    fail("the push was not recovered (" + recovery_failure_names(failures) + ")");
   }
   judge_outcome(r, fail);
   r.why = why;
@@ -452,7 +460,7 @@ FaultMatrixRow run_fault_scenario(const FaultScenario& s, const PushExperiment& 
   const control::ControllerConfig& c = runner.loop().controller().config();
   row.capture = analyse(row, *run.hook, c, e);
   classify(row);
-  judge(row, c);
+  judge(row, c, e.settle_s);
   return row;
 }
 
@@ -475,7 +483,7 @@ std::string format_fault_matrix(const std::vector<FaultMatrixRow>& rows) {
     if (r.judged_at_s >= 0.0) std::snprintf(judged, sizeof judged, "%.3f", r.judged_at_s);
     std::string fault = fault_kind_name(r.scenario.kind);
     if (!r.scenario.also.empty()) fault += " +" + std::to_string(r.scenario.also.size());
-    const char* push = r.push.recovered            ? "recovered"
+    const char* push = r.push_recovered            ? "recovered"
                        : r.push.fall.fallen        ? "fell"
                        : r.push.safe_stop_s >= 0.0 ? "stopped"
                        : !r.push.push_applied      ? "not pushed"
@@ -525,8 +533,8 @@ std::string fault_matrix_json(const std::vector<FaultMatrixRow>& rows) {
                          {"worst_torque_ratio", o.worst_torque_ratio},
                          {"torques_ok", r.torques_ok},
                          {"must_recover", r.scenario.expect.recovers},
-                         {"recovered", r.push.recovered},
-                         {"recovery_failures", recovery_failure_names(r.push.recovery_failures)},
+                         {"recovered", r.push_recovered},
+                         {"recovery_failures", recovery_failure_names(r.push_recovery_failures)},
                          {"expected_outcome", fault_outcome_name(r.scenario.expect.outcome)},
                          {"outcome", seen_outcome_name(r.outcome)},
                          {"outcome_s", r.outcome_s},

@@ -35,6 +35,7 @@ controller:
   momentum:
     com_kp_1ps2: 50  # 1/s^2 (times the mass), the CoM's stiffness; a finite number >= 0
     com_kd_1ps: 14  # 1/s (times the mass), the CoM's damping; a finite number >= 0
+    com_kd_without_imu_1ps: 7  # 1/s (times the mass), the CoM's damping while the base comes from the feet; a finite number >= 0
     com_ki_1ps3: 0  # 1/s^3 (times the mass), the CoM's integral; a finite number >= 0
     angular_kd_1ps: 4  # 1/s, damping on the angular momentum; a finite number >= 0
     base_orientation_kp_Nmprad: 50  # N m/rad, stiffness on the base orientation error on one foot; a finite number >= 0

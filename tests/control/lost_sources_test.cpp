@@ -167,21 +167,18 @@ TEST_F(LostSources, AnArmJointLostOnOneFootPutsTheFootDownAndTheRobotStands) {
   EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
 }
 
-// Without the IMU the feet's rocking on the compliant ground is unobservable: on two feet the
-// robot keeps a lateral sway of a few mm/s at about 4 Hz (docs/FAULTS.md, not covered), so these
-// runs are judged up and balancing, not at rest.
 TEST_F(LostSources, TheImuLostOnTwoFeetGivesTheBaseFromTheFeet) {
   const Outcome o = run(*two_feet_, false, 10.0, imu_lost(0.0), "IMU, two feet");
-  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_TRUE(o.standing());
   EXPECT_LT(o.safe_stop_s, 0.0);
   EXPECT_EQ(o.degraded_seen, kImu);
   EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
-  EXPECT_LT(o.worst_base_error_rad, 0.05);
+  EXPECT_LT(o.worst_base_error_rad, 0.005);
 }
 
 TEST_F(LostSources, TheImuLostOnOneFootPutsTheFootDown) {
   const Outcome o = run(*one_foot_, false, 10.0, imu_lost(0.0), "IMU, one foot");
-  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_TRUE(o.standing());
   EXPECT_LT(o.safe_stop_s, 0.0);
   EXPECT_GE(o.touchdown_s, 0.0);
   EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
@@ -190,7 +187,7 @@ TEST_F(LostSources, TheImuLostOnOneFootPutsTheFootDown) {
 
 TEST_F(LostSources, TheImuLostInTheSwingFinishesTheStep) {
   const Outcome o = run(*one_foot_, true, 8.0, imu_lost(0.25), "IMU, the push's swing");
-  EXPECT_LT(o.fall_s, 0.0);
+  EXPECT_TRUE(o.standing());
   EXPECT_LT(o.safe_stop_s, 0.0);
   EXPECT_GE(o.step_s, 0.0);
   EXPECT_LT(o.step_s, 0.25) << "the step started before the IMU went";

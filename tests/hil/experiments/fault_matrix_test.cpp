@@ -56,7 +56,7 @@ TEST_P(FaultMatrix, DetectedReactedBoundedRecoveredAndJudgedAfterTheStop) {
   }
   if (s.expect.reaction == FaultReaction::kSafeStop) {
     EXPECT_GE(r.observed.safe_stop_s, 0.0);
-    EXPECT_FALSE(r.push.recovered);
+    EXPECT_FALSE(r.push_recovered);
   } else {
     EXPECT_LT(r.observed.safe_stop_s, 0.0);
   }
