@@ -374,6 +374,32 @@ void Estimator::contact_plane(const model::Data& data, const Mat3& R_WB,
                                : Vec3(state_.p_WCom.x(), state_.p_WCom.y(), plane_z_);
 }
 
+// The base orientation: from the IMU's filter, or without the IMU (once ready) the fixed-foot
+// assumption: the orientation anchor of the holding foot through the kinematics (with no foot in
+// contact, the last orientation). The holding foot is the primary foot when the IMU went, for as
+// long as it stays in contact: switching with the primary's load hysteresis would hand the anchor
+// to a lightly loaded foot as it rocks, a ratchet (15 mrad in 2 s of swaying in simulation).
+Eigen::Quaterniond Estimator::base_orientation(const Eigen::Quaterniond& q_BI,
+                                               const std::array<model::Se3, 2>& X_BSole) noexcept {
+  state_.base_from_feet = state_.ready && !imu_sample_good_;
+  if (!state_.base_from_feet) {
+    held_by_ = -1;
+  } else if (held_by_ < 0 || !state_.feet[held_by_].in_contact) {
+    held_by_ = primary_ >= 0 && state_.feet[primary_].in_contact
+                   ? primary_
+                   : (state_.feet[0].in_contact ? 0 : (state_.feet[1].in_contact ? 1 : -1));
+  }
+  Eigen::Quaterniond q_WB = q_WI_ * q_BI.conjugate();
+  if (state_.base_from_feet) {
+    q_WB = Eigen::Quaterniond(
+        held_by_ >= 0 ? Mat3(anchor_R_W_[held_by_] * X_BSole[held_by_].R.transpose()) : R_WB_last_);
+  }
+  q_WB.normalize();
+  if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
+  R_WB_last_ = q_WB.toRotationMatrix();
+  return q_WB;
+}
+
 void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   accept_inputs(sensors);
   constexpr int kNj = model::kNumJoints;
@@ -402,31 +428,9 @@ void Estimator::update(const SensorState& sensors, model::Data& data) noexcept {
   const Eigen::Quaterniond q_BI(X_BI.R);
   update_orientation(q_BI,
                      Eigen::Quaterniond(X_BSole[static_cast<int>(config_.initial_heading_foot)].R));
-  Eigen::Quaterniond q_WB = q_WI_ * q_BI.conjugate();
-  // Without the IMU (once ready): the fixed-foot assumption, the base orientation from the
-  // orientation anchor of the foot that was primary (or the other one in contact); with no foot
-  // in contact, the last orientation.
-  state_.base_from_feet = state_.ready && !imu_sample_good_;
-  // The foot whose orientation anchor gives the base's: the primary foot when the IMU went, for
-  // as long as it stays in contact. Switching with the primary's load hysteresis would hand the
-  // anchor to a lightly loaded foot as it rocks, a ratchet (15 mrad in 2 s of swaying in
-  // simulation).
-  if (!state_.ready || imu_sample_good_) {
-    held_by_ = -1;
-  } else if (held_by_ < 0 || !state_.feet[held_by_].in_contact) {
-    held_by_ = primary_ >= 0 && state_.feet[primary_].in_contact
-                   ? primary_
-                   : (state_.feet[0].in_contact ? 0 : (state_.feet[1].in_contact ? 1 : -1));
-  }
-  const int held_by = held_by_;
-  if (state_.base_from_feet) {
-    q_WB = Eigen::Quaterniond(
-        held_by >= 0 ? Mat3(anchor_R_W_[held_by] * X_BSole[held_by].R.transpose()) : R_WB_last_);
-  }
-  q_WB.normalize();
-  if (q_WB.w() < 0.0) q_WB.coeffs() = -q_WB.coeffs();
+  const Eigen::Quaterniond q_WB = base_orientation(q_BI, X_BSole);
   const Mat3 R_WB = q_WB.toRotationMatrix();
-  R_WB_last_ = R_WB;
+  const int held_by = held_by_;
   const Mat3 R_WI = q_WI_.toRotationMatrix();
   Vec3 omega_WB = R_WI * gyro_filtered_ - R_WB * omega_BI_B;
 

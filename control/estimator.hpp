@@ -207,6 +207,9 @@ class Estimator {
   void accept_inputs(const SensorState& sensors) noexcept;
   void update_orientation(const Eigen::Quaterniond& q_BI,
                           const Eigen::Quaterniond& q_BHeadingSole) noexcept;
+  // Writes EstimatedState::base_from_feet and the holding foot.
+  Eigen::Quaterniond base_orientation(const Eigen::Quaterniond& q_BI,
+                                      const std::array<model::Se3, 2>& X_BSole) noexcept;
   void initialise_pose(const model::Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole) noexcept;
   void foot_wrenches(const model::Mat3& R_WB, const std::array<model::Se3, 2>& X_BSole,
                      std::array<model::Vec3, 2>& p_BContact, std::array<bool, 2>& was,

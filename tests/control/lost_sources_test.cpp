@@ -17,6 +17,7 @@
 #include "hil/experiments/push_experiment.hpp"
 #include "hil/experiments/push_runner.hpp"
 #include "hil/sil/sim_truth.hpp"
+#include "hil/sil/virtual_boards.hpp"
 #include "model/gravity_stiffness.hpp"
 #include "sim/fall_detector.hpp"
 
@@ -244,6 +245,14 @@ TEST_F(LostSources, TheHoldsStiffnessExceedsGravitysWithMargin) {
                   margin / g_max);
       EXPECT_GT(g_max, 100.0) << "an upright robot tips about its stance ankle";
       EXPECT_GE(margin, 0.3 * g_max);
+      // The boards' own position hold (the host's stop, their watchdog): a uniform K.
+      const model::JointMatrix boards =
+          hil::kPositionKp_Nmprad * model::JointMatrix::Identity() - G;
+      const double boards_margin =
+          Eigen::SelfAdjointEigenSolver<model::JointMatrix>(boards).eigenvalues().minCoeff();
+      std::printf("[hold] the boards' K - G min %.1f (%.2f)\n", boards_margin,
+                  boards_margin / g_max);
+      EXPECT_GE(boards_margin, 0.3 * g_max);
     }
   }
 }

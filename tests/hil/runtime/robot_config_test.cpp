@@ -220,7 +220,9 @@ TEST(RobotConfig, ANonDefaultConfigurationRoundTripsFieldByField) {
   c.runner.realtime.prefault_heap_bytes = 64u << 20;
   c.runner.overrun.policy = OverrunPolicy::kLenient;
   c.runner.overrun.hard_deadline_ns = 750'000;
-  c.runner.csv_path = "/var/log/icub/a \"quoted\" state\twith\x01" "controls\n.csv";
+  c.runner.csv_path =
+      "/var/log/icub/a \"quoted\" state\twith\x01"
+      "controls\n.csv";
   c.runner.candump_path = "";
   const RobotConfig back = parse_robot_config(write_robot_config(c), "custom.yaml");
   expect_equal_field_by_field(back, c);
@@ -315,7 +317,8 @@ TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
   EXPECT_EQ(error_of("unknown.yaml", "controller:\n  momentum:\n    com_kp: 3\n"),
             dir +
                 "/unknown.yaml:3: controller.momentum.com_kp: expected one of com_kp_1ps2, "
-                "com_kd_1ps, com_ki_1ps3, angular_kd_1ps, base_orientation_kp_Nmprad, "
+                "com_kd_1ps, com_kd_without_imu_1ps, com_ki_1ps3, angular_kd_1ps, "
+                "base_orientation_kp_Nmprad, "
                 "base_orientation_kp_two_feet_Nmprad, angular_ki_1ps2, got the unknown key "
                 "'com_kp'");
   EXPECT_EQ(error_of("section.yaml", "controllers:\n  period_s: 0.001\n"),
