@@ -1,6 +1,6 @@
 # The host bus-off on right_knee_ankle (the swinging leg's knee and ankle) 0.25 s after the
 # trigger, with 1% random frame loss for the whole run: the bus seen off at the next read, the
-# safe stop; the leg's boards get no setpoints and damp: crane.
+# safe stop; the leg's boards get no setpoints and hold on their watchdog: crane.
 name: bus_off_swing_loss1
 description: the host bus-off on right_knee_ankle in the middle of the step, with 1% frame loss
 fault: bus_off
