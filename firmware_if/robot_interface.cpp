@@ -400,7 +400,9 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
       ft.torque_Nm[k] = b.torque_ft_Nm[i] - offset.torque_Nm[i];
     }
     const double last = std::min(b.force_s, b.torque_ft_s);
-    ft.status.valid = !b.health.silent && fresh(b.force_s, now_s, allowance) &&
+    // A controller in bus-off takes no part in the bus: nothing it holds from that bus is current.
+    const bool off = counters_[static_cast<std::size_t>(b.bus)].bus_off;
+    ft.status.valid = !off && !b.health.silent && fresh(b.force_s, now_s, allowance) &&
                       fresh(b.torque_ft_s, now_s, allowance) && !b.force_saturated &&
                       !b.torque_saturated && !b.force_implausible && !b.torque_implausible;
     ft.status.age_s = last >= 0.0 ? now_s - last : 1e9;
@@ -414,7 +416,8 @@ void RobotInterface::read(double now_s, control::SensorState& s) noexcept {
     s.imu.linear_acceleration_mps2[k] = imu.accel_mps2[static_cast<std::size_t>(k)];
   }
   const double last = std::min({imu.quaternion_s, imu.gyro_s, imu.accel_s});
-  s.imu.status.valid = last >= 0.0 && !imu.health.silent;
+  s.imu.status.valid =
+      last >= 0.0 && !imu.health.silent && !counters_[static_cast<std::size_t>(imu.bus)].bus_off;
   s.imu.status.age_s = last >= 0.0 ? now_s - last : 1e9;
 }
 

@@ -36,7 +36,7 @@ std::string error_of(const std::string& text) {
 
 TEST(FaultScenario, EveryShippedFileLoadsAndTheyCoverTheFaultList) {
   const std::vector<std::string> files = shipped_files();
-  ASSERT_EQ(files.size(), 42u);
+  ASSERT_EQ(files.size(), 44u);
   std::map<FaultKind, int> kinds;
   for (const std::string& f : files) {
     SCOPED_TRACE(f);
