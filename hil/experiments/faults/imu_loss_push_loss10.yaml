@@ -1,6 +1,7 @@
-# The IMU lost at the push's start, with 10% random frame loss on every bus for the whole run. By
-# design the controller keeps balancing on the leg kinematics and takes no new step: the step the
-# push needs (1.8 J0 > J0) is never taken, the push is not capturable.
+# The IMU lost at the push, with 10% random frame loss over the whole run: stale after 12 ms,
+# lost 20 ticks later, by when the push has started the step (or, on one foot, the lost IMU puts
+# the foot down at the capture point's placement): the step finishes on the feet's kinematics,
+# the push recovered, standing.
 name: imu_loss_push_loss10
 description: the IMU lost at the push, with 10% random frame loss
 fault: imu_loss
@@ -11,4 +12,4 @@ also:
     where: {bus: all, direction: both}
     when: {from: run, start_s: 0.0}
     parameters: {probability: 0.1, seed: 2}
-expect: {reaction: degrade, recovers: false, detection_bound_s: 0.012, outcome: not_capturable}
+expect: {reaction: degrade, recovers: true, detection_bound_s: 0.012, outcome: standing}
