@@ -3,6 +3,7 @@
 // too short a watch); one foot alone with the other clear of the ground stands; the speed window
 // is the whole last second, both ends; and the posture hold of sim/scenarios/standing.yaml stands
 // on two feet once the monitor has watched for a second.
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -91,7 +92,7 @@ TEST(StandingMonitor, EachConditionAloneStopsStanding) {
        kNotStandingNoSupport},
       {"the CoM at 5 mm/s (the limit is strict)",
        [](StandingSample& x) { x.com_speed_mps = 0.005; }, kNotStandingMoving},
-      {"a non-finite CoM speed", [](StandingSample& x) { x.com_speed_mps = NAN; },
+      {"a non-finite CoM speed", [](StandingSample& x) { x.com_speed_mps = std::numeric_limits<double>::quiet_NaN(); },
        kNotStandingMoving},
   };
   for (const Case& c : cases) {
