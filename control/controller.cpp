@@ -766,8 +766,8 @@ bool Controller::balance() noexcept {
 }
 
 // The hold's damping takes the boards' own joint velocities where they are good: the
-// estimator's filtered ones lag by joint_velocity_delay_s (9 ms), and a stiff hold on that lag
-// oscillates on the light joints (hip yaw, torso) within 0.2 s in simulation.
+// estimator's filtered ones lag by joint_velocity_delay_s, too late for a stiff hold's damping
+// on the light joints (docs/decisions.md).
 void Controller::safe_stop_torques(const SensorState& sensors) noexcept {
   const EstimatedState& est = estimator_.state();
   model::JointVector v = est.v.tail<model::kNumJoints>();

@@ -378,7 +378,7 @@ void Estimator::contact_plane(const model::Data& data, const Mat3& R_WB,
 // assumption: the orientation anchor of the holding foot through the kinematics (with no foot in
 // contact, the last orientation). The holding foot is the primary foot when the IMU went, for as
 // long as it stays in contact: switching with the primary's load hysteresis would hand the anchor
-// to a lightly loaded foot as it rocks, a ratchet (15 mrad in 2 s of swaying in simulation).
+// to a lightly loaded foot as it rocks, and the error would ratchet (docs/decisions.md).
 Eigen::Quaterniond Estimator::base_orientation(const Eigen::Quaterniond& q_BI,
                                                const std::array<model::Se3, 2>& X_BSole) noexcept {
   state_.base_from_feet = state_.ready && !imu_sample_good_;
