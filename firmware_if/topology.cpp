@@ -194,6 +194,14 @@ BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path
   return bus;
 }
 
+// "bus 'torso' address 1 (line 23)": where a joint or sensor already is.
+std::string board_place(const Topology& t, int bus, std::uint8_t address, int line) {
+  std::string s = "bus '" + t.buses[static_cast<std::size_t>(bus)].name + "' address " +
+                  std::to_string(address);
+  if (line > 0) s += " (line " + std::to_string(line) + ")";
+  return s;
+}
+
 }  // namespace
 
 const char* bus_transport_name(BusTransport t) noexcept {
@@ -239,6 +247,8 @@ Topology parse_topology(const std::string& yaml_text, const std::string& source)
            buses.IsDefined() ? Reader::describe(buses) : "nothing", "a list of at least one bus");
   }
   std::set<std::string> names, interfaces;
+  std::array<int, model::kNumJoints> joint_lines{};  // where each joint's board is, for messages
+  std::array<int, kNumSensors> sensor_lines{};
   for (std::size_t i = 0; i < buses.size(); ++i) {
     const std::string path = "buses[" + std::to_string(i) + "]";
     BusConfig bus = read_bus(r, buses[i], path, t.control_rate_hz, joint_defaults);
@@ -250,32 +260,40 @@ Topology parse_topology(const std::string& yaml_text, const std::string& source)
       r.fail(buses[i]["interface"], path + ".interface", "'" + bus.interface + "' again",
              "an interface no other bus uses");
     }
+    // Added before its boards are mapped: a joint or sensor twice on this bus names it too.
     const int bus_index = static_cast<int>(t.buses.size());
-    for (std::size_t k = 0; k < bus.boards.size(); ++k) {
-      const BoardConfig& b = bus.boards[k];
+    t.buses.push_back(std::move(bus));
+    const BusConfig& added = t.buses.back();
+    for (std::size_t k = 0; k < added.boards.size(); ++k) {
+      const BoardConfig& b = added.boards[k];
+      const YAML::Node board = buses[i]["boards"][k];
       const std::string bp = path + ".boards[" + std::to_string(k) + "]";
       if (b.kind == BoardKind::kJoint) {
-        JointSlot& s = t.joints[static_cast<std::size_t>(b.joint.joint)];
+        const auto j = static_cast<std::size_t>(b.joint.joint);
+        JointSlot& s = t.joints[j];
         if (s.bus >= 0) {
-          r.fail(buses[i]["boards"][k]["joint"], bp + ".joint",
-                 "joint '" + b.name + "' already on bus '" +
-                     t.buses[static_cast<std::size_t>(s.bus)].name + "' address " +
-                     std::to_string(s.address),
+          r.fail(board["joint"], bp + ".joint",
+                 "joint '" + b.name + "' already on " +
+                     board_place(t, s.bus, s.address, joint_lines[j]),
                  "each joint on exactly one board");
         }
         s = {bus_index, static_cast<int>(k), b.address};
+        joint_lines[j] = board.Mark().line + 1;
       } else {
-        const int sensor = b.kind == BoardKind::kInertial ? static_cast<int>(Sensor::kImu)
-                                                          : static_cast<int>(b.strain.sensor);
-        SensorSlot& s = t.sensors[static_cast<std::size_t>(sensor)];
+        const bool imu = b.kind == BoardKind::kInertial;
+        const auto sensor = static_cast<std::size_t>(imu ? Sensor::kImu : b.strain.sensor);
+        SensorSlot& s = t.sensors[sensor];
         if (s.bus >= 0) {
-          r.fail(buses[i]["boards"][k], bp, "sensor '" + b.name + "' again",
+          const char* key = imu ? "inertial" : "strain";
+          r.fail(board[key], bp + "." + key,
+                 "sensor '" + b.name + "' already on " +
+                     board_place(t, s.bus, s.address, sensor_lines[sensor]),
                  "each sensor on exactly one board");
         }
         s = {bus_index, static_cast<int>(k), b.address};
+        sensor_lines[sensor] = board.Mark().line + 1;
       }
     }
-    t.buses.push_back(std::move(bus));
   }
   std::string unmapped;
   for (int j = 0; j < model::kNumJoints; ++j) {

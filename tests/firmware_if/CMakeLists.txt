@@ -15,8 +15,10 @@ if(ICUB_CLANGXX)
                        TIMEOUT 300)
 endif()
 
-# The topology file's validation and the bus budget (hand arithmetic on the default topology).
+# The topology file's validation (the shipped files load) and the bus budget (hand arithmetic on
+# the default topology).
 icub_add_test(topology_test SOURCES topology_test.cpp DEPS icub_firmware_if LABELS unit)
+target_compile_definitions(topology_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 icub_add_test(bus_load_test SOURCES bus_load_test.cpp DEPS icub_firmware_if LABELS unit)
 
 # The user-space virtual bus (wire time, arbitration, queues, bus-off, no heap; busy time over a

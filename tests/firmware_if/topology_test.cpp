@@ -1,13 +1,17 @@
-// firmware_if/topology.hpp: the default topology maps every joint and sensor once; each
-// validation rule refuses a broken file with a message naming the file, the field and what was
-// expected.
+// firmware_if/topology.hpp: the default topology maps every joint and sensor once and every
+// shipped topology loads; each validation rule refuses a broken file with a message naming the
+// file, the line, the field and what was expected.
 #include "firmware_if/topology.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "firmware_if/yaml_reader.hpp"
 
 namespace icub::firmware_if {
 namespace {
@@ -72,11 +76,24 @@ void expect_error(const std::string& text, std::initializer_list<const char*> pa
     EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
 }
 
-TEST(TopologyErrors, DuplicateAddressOnABus) {
-  expect_error(
-      edited("{address: 2, joint: torso_roll}", "{address: 1, joint: torso_roll}"),
-      {"buses[0].boards[1].address", "address 1 already used by torso_pitch", "a free address"});
+// The 1-based line of the default file's first line holding `needle`.
+int default_line(const std::string& needle) {
+  const std::string text = default_topology_yaml();
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) throw std::logic_error("not in the default topology: " + needle);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
 }
+
+// `text` is refused at line `line` (the message starts "edited.yaml:<line>:"), with `parts`.
+void expect_error_at(const std::string& text, int line, std::initializer_list<const char*> parts) {
+  expect_error(text, parts);
+  const std::string where = "edited.yaml:" + std::to_string(line) + ":";
+  const std::string msg = error_of(text);
+  EXPECT_EQ(msg.rfind(where, 0), 0u) << "not at " << where << ": " << msg;
+}
+
+// "(line N)": where the first of two boards owning one thing is.
+std::string first_at(int line) { return "(line " + std::to_string(line) + ")"; }
 
 TEST(TopologyErrors, TorqueBoardOutsideTheSetpointWords) {
   expect_error(edited("{address: 3, joint: torso_yaw}", "{address: 5, joint: torso_yaw}"),
@@ -98,17 +115,61 @@ TEST(TopologyErrors, UnknownJointAndSensor) {
       {"buses[7].boards[1].strain", "unknown sensor 'r_leg_ft'", "l_foot_ft or r_foot_ft"});
 }
 
-TEST(TopologyErrors, JointMappedTwiceOrNotAtAll) {
-  expect_error(edited("{address: 3, joint: r_shoulder_yaw}", "{address: 3, joint: l_shoulder_yaw}"),
-               {"buses[2].boards[2].joint", "'l_shoulder_yaw' already on bus 'left_arm' address 3",
-                "each joint on exactly one board"});
+TEST(TopologyErrors, JointOnNoBoard) {
   expect_error(edited("      - {address: 4, joint: r_elbow}\n", ""),
                {"buses:", "no board for r_elbow", "every one of the 23 controlled joints"});
 }
 
+// A joint twice on one bus used to name the bus from one not yet added (a crash); both places
+// are named, the first with its line.
+TEST(TopologyErrors, JointTwiceOnOneBus) {
+  const std::string from = "{address: 2, joint: torso_roll}";
+  const std::string first = first_at(default_line("{address: 1, joint: torso_pitch}"));
+  expect_error_at(
+      edited(from, "{address: 2, joint: torso_pitch}"), default_line(from),
+      {"buses[0].boards[1].joint", "found joint 'torso_pitch' already on bus 'torso' address 1",
+       first.c_str(), "expected each joint on exactly one board"});
+}
+
+TEST(TopologyErrors, JointTwiceOnTwoBuses) {
+  const std::string from = "{address: 3, joint: r_shoulder_yaw}";
+  const std::string first = first_at(default_line("{address: 3, joint: l_shoulder_yaw}"));
+  expect_error_at(edited(from, "{address: 3, joint: l_shoulder_yaw}"), default_line(from),
+                  {"buses[2].boards[2].joint",
+                   "found joint 'l_shoulder_yaw' already on bus 'left_arm' address 3",
+                   first.c_str(), "expected each joint on exactly one board"});
+}
+
+// The same address twice on a bus, whatever the boards own.
+TEST(TopologyErrors, AddressTwiceOnABus) {
+  const std::string from = "{address: 3, joint: torso_yaw}";
+  expect_error_at(
+      edited(from, "{address: 1, joint: torso_yaw}"), default_line(from),
+      {"buses[0].boards[2].address", "found address 1 already used by torso_pitch on bus 'torso'",
+       "expected a free address on this bus"});
+  expect_error_at(
+      edited("accelerometer_hz: 1000}\n",
+             "accelerometer_hz: 1000}\n      - {address: 14, strain: r_foot_ft}\n"),
+      default_line("accelerometer_hz: 1000}") + 1,
+      {"buses[8].boards[1].address", "found address 14 already used by imu on bus 'imu'",
+       "expected a free address on this bus"});
+}
+
 TEST(TopologyErrors, SensorTwiceOrMissing) {
-  expect_error(edited("strain: r_foot_ft,", "strain: l_foot_ft,"),
-               {"buses[7].boards[1]", "sensor 'l_foot_ft' again"});
+  std::string from = "strain: r_foot_ft,";
+  std::string first = first_at(default_line("strain: l_foot_ft,"));
+  expect_error_at(
+      edited(from, "strain: l_foot_ft,"), default_line(from),
+      {"buses[7].boards[1].strain", "found sensor 'l_foot_ft' already on bus 'feet_ft' address 13",
+       first.c_str(), "expected each sensor on exactly one board"});
+  // The IMU also on the right arm's bus, read first: the imu bus's own board is refused.
+  from = "      - {address: 4, joint: r_elbow}\n";
+  first = first_at(default_line(from) + 1);
+  expect_error_at(
+      edited(from, from + "      - {address: 9, inertial: imu}\n"),
+      default_line("{address: 14, inertial: imu") + 1,
+      {"buses[8].boards[0].inertial", "found sensor 'imu' already on bus 'right_arm' address 9",
+       first.c_str(), "expected each sensor on exactly one board"});
   expect_error(edited("  - name: imu\n    interface: can8\n    bitrate_bps: 1000000\n    boards:\n"
                       "      - {address: 14, inertial: imu, quaternion_hz: 1000, gyro_hz: 1000, "
                       "accelerometer_hz: 1000}\n",
@@ -133,6 +194,21 @@ TEST(TopologyErrors, RatesBitratesAndKeys) {
   expect_error(edited("{address: 1, joint: torso_pitch}",
                       "{address: 1, joint: torso_pitch, strain: l_foot_ft}"),
                {"buses[0].boards[0]", "exactly one of joint"});
+}
+
+// Every topology the project ships loads, and the built-in one is the shipped default file.
+TEST(Topology, ShippedTopologiesLoad) {
+  const std::filesystem::path dir =
+      std::filesystem::path(ICUB_SOURCE_DIR) / "firmware_if/topologies";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    EXPECT_NO_THROW(load_topology(entry.path().string())) << entry.path();
+  }
+  EXPECT_GE(files, 1);
+  const std::string text = yaml::read_text_file((dir / "icub_1khz.yaml").string(), "topology");
+  EXPECT_EQ(text, default_topology_yaml());
 }
 
 TEST(TopologyErrors, FileAndSyntax) {
