@@ -14,7 +14,11 @@ namespace {
 using yaml::optional;
 using yaml::Reader;
 
-constexpr double kMaxBitrate_bps = 1e6;  // classical CAN
+constexpr double kMaxBitrate_bps = 1e6;              // classical CAN
+constexpr std::size_t kMaxInterfaceNameLength = 15;  // IFNAMSIZ - 1
+constexpr const char* kInterfaceNameRule =
+    "a Linux interface name: 1-15 characters (IFNAMSIZ - 1), no whitespace, '/', ':' or control "
+    "characters, not '.' or '..', not starting with '-'";
 
 int joint_index(const std::string& name) {
   for (int j = 0; j < model::kNumJoints; ++j)
@@ -139,6 +143,52 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
   return b;
 }
 
+// Linux's rules for a network interface name (the kernel's dev_valid_name, plus no control
+// characters and no leading '-', which ip(8) would read as an option): "" when `name` obeys
+// them, else what breaks them.
+std::string interface_name_problem(const std::string& name) {
+  if (name.empty()) return "an empty name";
+  if (name.size() > kMaxInterfaceNameLength) {
+    const bool ascii = std::all_of(name.begin(), name.end(),
+                                   [](char c) { return static_cast<unsigned char>(c) < 0x80; });
+    return std::to_string(name.size()) + (ascii ? " characters" : " bytes");
+  }
+  if (name == "." || name == "..") return "'" + name + "'";
+  if (name[0] == '-') return "a leading '-'";
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const auto c = static_cast<unsigned char>(name[i]);
+    const std::string at = " at character " + std::to_string(i + 1);
+    if (c == ' ') return "a space" + at;
+    if (c == '\n') return "a newline" + at;
+    if (c == '\t' || c == '\v' || c == '\f' || c == '\r') return "whitespace" + at;
+    if (c < 0x20 || c == 0x7f) return "a control character" + at;
+    if (c == '/') return "'/'" + at;
+    if (c == ':') return "':'" + at;
+  }
+  return "";
+}
+
+// `text` quoted, control characters escaped (a name in a message stays on one line).
+std::string quoted(const std::string& text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string s = "'";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      s += "\\n";
+    } else if (c == '\t') {
+      s += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      s += "\\x";
+      s += kHex[c >> 4];
+      s += kHex[c & 0xf];
+    } else {
+      s += ch;
+    }
+  }
+  return s + "'";
+}
+
 BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz,
                    const JointBoardConfig& joint_defaults) {
   r.check_map(
@@ -172,6 +222,14 @@ BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path
   });
   optional(n, "polling_hz",
            [&](auto& x) { bus.polling_hz = r.non_negative(x, path + ".polling_hz"); });
+  // A shared-memory segment's name is checked where it is opened (firmware_if/shared_bus.cpp).
+  if (bus.transport == BusTransport::kSocketCan) {
+    const std::string problem = interface_name_problem(bus.interface);
+    if (!problem.empty()) {
+      r.fail(n["interface"], path + ".interface", quoted(bus.interface) + " (" + problem + ")",
+             kInterfaceNameRule);
+    }
+  }
   const YAML::Node boards = n["boards"];
   if (!boards.IsDefined() || !boards.IsSequence() || boards.size() == 0) {
     r.fail(boards.IsDefined() ? boards : n, path + ".boards",

@@ -61,7 +61,7 @@ const char* bus_transport_name(BusTransport t) noexcept;
 
 struct BusConfig {
   std::string name;
-  std::string interface;  // SocketCAN interface (can0, vcan0, ...) or the shared segment's name
+  std::string interface;  // SocketCAN interface (Linux name rules, checked) or shared segment name
   BusTransport transport = BusTransport::kSocketCan;
   double bitrate_bps = 1e6;  // classical CAN: up to 1 Mbit/s
   double load_limit = 0.8;   // worst-case load above this is refused (fraction of the bitrate)

@@ -196,6 +196,45 @@ TEST(TopologyErrors, RatesBitratesAndKeys) {
                {"buses[0].boards[0]", "exactly one of joint"});
 }
 
+// The torso bus's interface replaced by `yaml` (a YAML scalar) is refused at its line, naming the
+// field, what breaks the rule and the rule.
+void expect_bad_interface(const std::string& yaml, const char* found) {
+  SCOPED_TRACE(yaml);
+  expect_error_at(
+      edited("interface: can0", "interface: " + yaml), default_line("interface: can0"),
+      {"buses[0].interface: found ", found,
+       "expected a Linux interface name: 1-15 characters (IFNAMSIZ - 1), no whitespace, "
+       "'/', ':' or control characters, not '.' or '..', not starting with '-'"});
+}
+
+TEST(TopologyErrors, InterfaceNames) {
+  expect_bad_interface("\"\"", "'' (an empty name)");
+  expect_bad_interface("can0123456789abc", "'can0123456789abc' (16 characters)");
+  expect_bad_interface("\"can 0\"", "'can 0' (a space at character 4)");
+  expect_bad_interface("\"can\\n0\"", "'can\\n0' (a newline at character 4)");
+  expect_bad_interface("\"can\\t0\"", "'can\\t0' (whitespace at character 4)");
+  expect_bad_interface("can/0", "'can/0' ('/' at character 4)");
+  expect_bad_interface("\"can:0\"", "'can:0' (':' at character 4)");
+  expect_bad_interface("\".\"", "'.' ('.')");
+  expect_bad_interface("\"..\"", "'..' ('..')");
+  expect_bad_interface("\"-can0\"", "'-can0' (a leading '-')");
+  expect_bad_interface("\"can\\x01\"", "'can\\x01' (a control character at character 4)");
+  expect_bad_interface("\"can\\x7f\"", "'can\\x7f' (a control character at character 4)");
+  expect_bad_interface("\"can\\0\"", "'can\\x00' (a control character at character 4)");
+}
+
+TEST(Topology, InterfaceNamesTheRulesAllow) {
+  for (const char* name : {"c", "can0123456789ab", "vcan-0", "can_0", "can.0", "..can", "can0-"}) {
+    const std::string msg = error_of(edited("interface: can0", std::string("interface: ") + name));
+    EXPECT_EQ(msg, "") << name;
+  }
+  // A shared-memory bus's interface is a segment name, not a network interface (the SIL's are
+  // "<session>-<bus>", longer than 15 characters).
+  EXPECT_EQ(error_of(edited("interface: can0",
+                            "interface: sil-12345-left_knee_ankle\n    transport: shared_memory")),
+            "");
+}
+
 // Every topology the project ships loads, and the built-in one is the shipped default file.
 TEST(Topology, ShippedTopologiesLoad) {
   const std::filesystem::path dir =
