@@ -6,6 +6,9 @@
 # controller sees the bus-off and stops safely); virtual CAN (vcan, no bit timing) is only set
 # up. Every interface gets txqueuelen 1024 (SocketCAN's default 10 overflows at 1 kHz).
 #
+# Every interface name is checked against Linux's rules (as icub-controller checks the topology,
+# firmware_if/topology.cpp) before any ip command runs: a name that breaks them refuses the lot.
+#
 # Usage: can-up.sh [--dry-run] [--down] [TOPOLOGY.yaml]
 #   no TOPOLOGY: icub-controller's built-in default topology
 #   --dry-run    print the ip commands instead of running them (no root needed)
@@ -22,6 +25,37 @@ die() {
   echo "can-up: ERROR: $*" >&2
   exit 1
 }
+
+# What breaks Linux's interface-name rules in $1, nothing when it obeys them: 1-15 bytes
+# (IFNAMSIZ - 1), no whitespace, '/', ':' or control characters, not '.' or '..', no leading '-'
+# (ip would read an option). A subshell, for the C locale (bytes, ASCII classes).
+ifname_problem() (
+  LC_ALL=C
+  name=$1
+  if [ -z "${name}" ]; then
+    echo "an empty name"
+  elif [ "${#name}" -gt 15 ]; then
+    if [[ ${name} == *[![:ascii:]]* ]]; then echo "${#name} bytes"; else echo "${#name} characters"; fi
+  elif [ "${name}" = . ] || [ "${name}" = .. ]; then
+    echo "'${name}'"
+  elif [[ ${name} == -* ]]; then
+    echo "a leading '-'"
+  elif [[ ${name} == *[[:space:]]* ]]; then
+    echo "whitespace"
+  elif [[ ${name} == *[[:cntrl:]]* ]]; then
+    echo "a control character"
+  elif [[ ${name} == */* ]]; then
+    echo "'/'"
+  elif [[ ${name} == *:* ]]; then
+    echo "':'"
+  fi
+)
+# $1 quoted for a message, control characters escaped ($'...').
+shown() (
+  LC_ALL=C
+  if [[ $1 == *[[:cntrl:]]* ]]; then printf '%q' "$1"; else printf "'%s'" "$1"; fi
+)
+IFNAME_RULE="a Linux interface name: 1-15 characters (IFNAMSIZ - 1), no whitespace, '/', ':' or control characters, not '.' or '..', not starting with '-'"
 
 dry_run=0
 down=0
@@ -58,12 +92,32 @@ if ! lines=$("${ICUB_CONTROLLER}" interfaces ${topology:+"${topology}"}); then
 fi
 [ -n "${lines}" ] || die "${source_name} has no buses"
 
-count=0
-while read -r iface bitrate; do
-  [ -n "${iface}" ] || continue
-  case "${bitrate}" in
-    '' | *[!0-9]*) die "bad line from icub-controller interfaces: '${iface} ${bitrate}'" ;;
+# Every line checked before anything runs: "<interface> <bitrate>", the name by Linux's rules.
+ifaces=()
+bitrates=()
+while IFS= read -r line; do
+  [ -n "${line}" ] || continue
+  shown_line=$(shown "${line}")
+  case "${line}" in
+    *' '*) ;;
+    *) die "bad line from icub-controller interfaces: ${shown_line} (expected '<interface> <bitrate>')" ;;
   esac
+  iface=${line% *}
+  bitrate=${line##* }
+  case "${bitrate}" in
+    '' | *[!0-9]*) die "bad line from icub-controller interfaces: ${shown_line} (expected '<interface> <bitrate>')" ;;
+  esac
+  problem=$(ifname_problem "${iface}")
+  [ -z "${problem}" ] ||
+    die "interface $(shown "${iface}") (${source_name}): found ${problem}, expected ${IFNAME_RULE}; nothing was changed"
+  ifaces+=("${iface}")
+  bitrates+=("${bitrate}")
+done <<<"${lines}"
+
+count=0
+for i in "${!ifaces[@]}"; do
+  iface=${ifaces[i]}
+  bitrate=${bitrates[i]}
   dir="${SYSFS}/class/net/${iface}"
   [ -e "${dir}" ] ||
     die "${iface} (${source_name}) does not exist: plug in the CAN adapter and load its driver (lsmod | grep can; dmesg | grep -i can), or fix the bus's interface in the topology"
@@ -83,7 +137,7 @@ while read -r iface bitrate; do
     run ip link set "${iface}" up
   fi
   count=$((count + 1))
-done <<<"${lines}"
+done
 
 if [ "${down}" -eq 1 ]; then
   echo "can-up: ${count} interface(s) down (${source_name})"

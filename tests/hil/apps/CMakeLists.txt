@@ -32,6 +32,13 @@ if(TARGET icub_hil_preflight_command)
                              ICUB_UNITS_DIR="${CMAKE_CURRENT_BINARY_DIR}/units")
 endif()
 
+# can-up.sh refuses every interface name Linux's rules refuse before any ip command (--dry-run,
+# a stand-in icub-controller and a fake sysfs: no root, no interface touched).
+add_test(NAME apps.can_up_interface_names
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/can_up_names_test.sh
+                 ${PROJECT_SOURCE_DIR}/toolchain/can-up.sh)
+set_tests_properties(apps.can_up_interface_names PROPERTIES LABELS "unit")
+
 # icub-controller links no simulator, simulated boards, fault injection or experiments (its
 # symbols), and its help offers no simulation option.
 find_program(ICUB_NM nm)
