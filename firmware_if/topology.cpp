@@ -260,6 +260,49 @@ std::string board_place(const Topology& t, int bus, std::uint8_t address, int li
   return s;
 }
 
+// The line of each joint's and sensor's board, for messages.
+struct BoardLines {
+  std::array<int, model::kNumJoints> joints{};
+  std::array<int, kNumSensors> sensors{};
+};
+
+// Maps the joints and sensors of the last bus of `t` (read from `bus`), each on one board only.
+void map_boards(const Reader& r, const YAML::Node& bus, const std::string& path, Topology& t,
+                BoardLines& lines) {
+  const int bus_index = static_cast<int>(t.buses.size()) - 1;
+  const BusConfig& added = t.buses.back();
+  for (std::size_t k = 0; k < added.boards.size(); ++k) {
+    const BoardConfig& b = added.boards[k];
+    const YAML::Node board = bus["boards"][k];
+    const std::string bp = path + ".boards[" + std::to_string(k) + "]";
+    if (b.kind == BoardKind::kJoint) {
+      const auto j = static_cast<std::size_t>(b.joint.joint);
+      JointSlot& s = t.joints[j];
+      if (s.bus >= 0) {
+        r.fail(board["joint"], bp + ".joint",
+               "joint '" + b.name + "' already on " +
+                   board_place(t, s.bus, s.address, lines.joints[j]),
+               "each joint on exactly one board");
+      }
+      s = {bus_index, static_cast<int>(k), b.address};
+      lines.joints[j] = board.Mark().line + 1;
+    } else {
+      const bool imu = b.kind == BoardKind::kInertial;
+      const auto sensor = static_cast<std::size_t>(imu ? Sensor::kImu : b.strain.sensor);
+      SensorSlot& s = t.sensors[sensor];
+      if (s.bus >= 0) {
+        const char* key = imu ? "inertial" : "strain";
+        r.fail(board[key], bp + "." + key,
+               "sensor '" + b.name + "' already on " +
+                   board_place(t, s.bus, s.address, lines.sensors[sensor]),
+               "each sensor on exactly one board");
+      }
+      s = {bus_index, static_cast<int>(k), b.address};
+      lines.sensors[sensor] = board.Mark().line + 1;
+    }
+  }
+}
+
 }  // namespace
 
 const char* bus_transport_name(BusTransport t) noexcept {
@@ -305,8 +348,7 @@ Topology parse_topology(const std::string& yaml_text, const std::string& source)
            buses.IsDefined() ? Reader::describe(buses) : "nothing", "a list of at least one bus");
   }
   std::set<std::string> names, interfaces;
-  std::array<int, model::kNumJoints> joint_lines{};  // where each joint's board is, for messages
-  std::array<int, kNumSensors> sensor_lines{};
+  BoardLines lines;
   for (std::size_t i = 0; i < buses.size(); ++i) {
     const std::string path = "buses[" + std::to_string(i) + "]";
     BusConfig bus = read_bus(r, buses[i], path, t.control_rate_hz, joint_defaults);
@@ -319,39 +361,8 @@ Topology parse_topology(const std::string& yaml_text, const std::string& source)
              "an interface no other bus uses");
     }
     // Added before its boards are mapped: a joint or sensor twice on this bus names it too.
-    const int bus_index = static_cast<int>(t.buses.size());
     t.buses.push_back(std::move(bus));
-    const BusConfig& added = t.buses.back();
-    for (std::size_t k = 0; k < added.boards.size(); ++k) {
-      const BoardConfig& b = added.boards[k];
-      const YAML::Node board = buses[i]["boards"][k];
-      const std::string bp = path + ".boards[" + std::to_string(k) + "]";
-      if (b.kind == BoardKind::kJoint) {
-        const auto j = static_cast<std::size_t>(b.joint.joint);
-        JointSlot& s = t.joints[j];
-        if (s.bus >= 0) {
-          r.fail(board["joint"], bp + ".joint",
-                 "joint '" + b.name + "' already on " +
-                     board_place(t, s.bus, s.address, joint_lines[j]),
-                 "each joint on exactly one board");
-        }
-        s = {bus_index, static_cast<int>(k), b.address};
-        joint_lines[j] = board.Mark().line + 1;
-      } else {
-        const bool imu = b.kind == BoardKind::kInertial;
-        const auto sensor = static_cast<std::size_t>(imu ? Sensor::kImu : b.strain.sensor);
-        SensorSlot& s = t.sensors[sensor];
-        if (s.bus >= 0) {
-          const char* key = imu ? "inertial" : "strain";
-          r.fail(board[key], bp + "." + key,
-                 "sensor '" + b.name + "' already on " +
-                     board_place(t, s.bus, s.address, sensor_lines[sensor]),
-                 "each sensor on exactly one board");
-        }
-        s = {bus_index, static_cast<int>(k), b.address};
-        sensor_lines[sensor] = board.Mark().line + 1;
-      }
-    }
+    map_boards(r, buses[i], path, t, lines);
   }
   std::string unmapped;
   for (int j = 0; j < model::kNumJoints; ++j) {
