@@ -188,9 +188,11 @@ TEST(TopologyErrors, RatesBitratesAndKeys) {
       {"buses[0].bitrate_bps", "at most 1000000"});
   expect_error(edited("interface: can1", "interface: can1\n    bitrate: 500000"),
                {"buses[1].bitrate", "unknown key 'bitrate'", "bitrate_bps"});
-  expect_error(edited("interface: can2", "interface: can1"),
-               {"buses[2].interface", "'can1' again", "an interface no other bus uses"});
-  expect_error(edited("name: right_arm", "name: left_arm"), {"buses[2].name", "'left_arm' again"});
+  // A bus name or interface twice: refused at the second, naming the field.
+  expect_error_at(edited("interface: can2", "interface: can1"), default_line("interface: can2"),
+                  {"buses[2].interface", "found 'can1' again", "an interface no other bus uses"});
+  expect_error_at(edited("name: right_arm", "name: left_arm"), default_line("name: right_arm"),
+                  {"buses[2].name", "found 'left_arm' again", "a name no other bus has"});
   expect_error(edited("{address: 1, joint: torso_pitch}",
                       "{address: 1, joint: torso_pitch, strain: l_foot_ft}"),
                {"buses[0].boards[0]", "exactly one of joint"});
