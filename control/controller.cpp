@@ -54,6 +54,17 @@ model::Vec3 contact_origin(const model::Se3& X_WSole) noexcept {
   return X_WSole.p + X_WSole.R * model::Vec3(0.0, 0.0, -model::kSoleAboveContactPlane_m);
 }
 
+// A loaded sole's contact: its frame on the plane below it, the normal force at least f_min_N.
+FootContact sole_contact(const model::Se3& X_WSole, double f_min_N) noexcept {
+  FootContact c;
+  c.active = true;
+  c.R_WC = X_WSole.R;
+  c.p_WC = contact_origin(X_WSole);
+  c.f_min_N = f_min_N;
+  c.f_max_N = std::numeric_limits<double>::infinity();
+  return c;
+}
+
 // The sole lying flat with the heading it has.
 model::Mat3 flat(const model::Mat3& R) noexcept {
   return Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), model::Vec3::UnitZ()).toRotationMatrix();
@@ -181,7 +192,7 @@ void Controller::activate() noexcept {
   tau_last_good_.setZero();
   tau_hold_ff_.setZero();
   invalid_input_ticks_ = 0;
-  arm_lost_ = imu_lost_ = two_feet_only_ = false;
+  two_feet_only_ = false;
   load_from_ = 0.0;
   trigger_.reset();
 }
@@ -296,17 +307,16 @@ void Controller::watch_lost_sources() noexcept {
   const EstimatedState& est = estimator_.state();
   const int n_max = config_.safety.max_invalid_input_ticks;
   invalid_input_ticks_ = 0;
-  arm_lost_ = false;
+  bool arm_lost = false;
   for (int j = 0; j < model::kNumJoints; ++j) {
     const int n = est.joint_bad_ticks[static_cast<std::size_t>(j)];
     if (is_arm_joint(j)) {
-      arm_lost_ = arm_lost_ || n > n_max;
+      arm_lost = arm_lost || n > n_max;
     } else {
       invalid_input_ticks_ = std::max(invalid_input_ticks_, n);
     }
   }
-  imu_lost_ = est.imu_bad_ticks > n_max;
-  two_feet_only_ = two_feet_only_ || arm_lost_ || imu_lost_;
+  two_feet_only_ = two_feet_only_ || arm_lost || est.imu_bad_ticks > n_max;
   diag_.invalid_input_ticks = invalid_input_ticks_;
   std::uint32_t d = kDegradedNone;
   if (est.ft_bad_ticks[kLeft] > 0) d |= kDegradedLeftFt;
@@ -315,7 +325,7 @@ void Controller::watch_lost_sources() noexcept {
     d |= kDegradedPlacementLip;
   }
   if (est.base_from_feet) d |= kDegradedImu;
-  if (arm_lost_) d |= kDegradedArmHeld;
+  if (arm_lost) d |= kDegradedArmHeld;
   if (two_feet_only_) d |= kDegradedTwoFeetOnly;
   command_.degraded = d;
 }
@@ -570,18 +580,25 @@ void Controller::touchdown_com_reference(double t) noexcept {
 
 namespace {
 
-// The soles' Jacobians, Jdot v, poses and velocities at the state data holds (world).
-void sole_kinematics(const model::Model& model, const model::Data& data, SoleJacobians& J,
-                     SoleVector& Jdot_v, std::array<model::Se3, 2>& X_WSole,
-                     std::array<model::Vec6, 2>& v_Sole) noexcept {
+// The soles' Jacobians, Jdot v, poses and velocities (world).
+struct SoleKinematics {
+  SoleJacobians J;
+  SoleVector Jdot_v;
+  std::array<model::Se3, 2> X_WSole;
+  std::array<model::Vec6, 2> v_Sole;
+};
+
+// At the state data holds.
+void sole_kinematics(const model::Model& model, const model::Data& data,
+                     SoleKinematics& k) noexcept {
   model::FrameJacobian J_sole;
   for (int i = 0; i < 2; ++i) {
     const model::Frame frame = model::sole_frame(static_cast<model::Foot>(i));
     model::frame_jacobian(model, data, frame, J_sole);
-    J.middleRows<6>(6 * i) = J_sole;
-    Jdot_v.segment<6>(6 * i) = model::frame_jdot_v(model, data, frame);
-    X_WSole[i] = model::frame_pose(data, frame);
-    v_Sole[i] = model::frame_velocity(model, data, frame);
+    k.J.middleRows<6>(6 * i) = J_sole;
+    k.Jdot_v.segment<6>(6 * i) = model::frame_jdot_v(model, data, frame);
+    k.X_WSole[i] = model::frame_pose(data, frame);
+    k.v_Sole[i] = model::frame_velocity(model, data, frame);
   }
 }
 
@@ -621,11 +638,7 @@ bool Controller::phase_contacts(double mass, double t,
                                 const std::array<model::Se3, 2>& X_WSole) noexcept {
   std::array<FootContact, 2>& feet = diag_.contacts;
   for (int i = 0; i < 2; ++i) {
-    feet[i].active = true;
-    feet[i].R_WC = X_WSole[i].R;
-    feet[i].p_WC = contact_origin(X_WSole[i]);
-    feet[i].f_min_N = config_.contact.min_normal_force_N;
-    feet[i].f_max_N = std::numeric_limits<double>::infinity();
+    feet[i] = sole_contact(X_WSole[i], config_.contact.min_normal_force_N);
   }
   const bool swinging = command_.phase == Phase::kLiftRight ||
                         command_.phase == Phase::kOneFootBalance || command_.phase == Phase::kStep;
@@ -716,11 +729,9 @@ bool Controller::balance() noexcept {
 
   // Kinematics at the estimate (the estimator ran forward_kinematics(q, v) and the centroidal
   // quantities on data_); Jacobians and Jdot v before crba/rnea reuse the workspace.
-  SoleJacobians J;
-  SoleVector Jdot_v;
-  std::array<model::Se3, 2> X_WSole;
-  std::array<model::Vec6, 2> v_Sole;
-  sole_kinematics(model_, data_, J, Jdot_v, X_WSole, v_Sole);
+  SoleKinematics soles;
+  sole_kinematics(model_, data_, soles);
+  const auto& [J, Jdot_v, X_WSole, v_Sole] = soles;
   const double mass = data_.mass_kg;
   diag_.h_W = data_.h_G;
   const model::MassMatrix& M = model::crba(model_, data_, est.q);
@@ -790,21 +801,15 @@ void Controller::hold_feedforward_at_entry() noexcept {
   const model::VelocityVector v0 = model::VelocityVector::Zero();
   model::forward_kinematics(model_, data_, est.q, v0);
   model::center_of_mass(model_, data_);
-  SoleJacobians J;
-  SoleVector Jdot_v;
-  std::array<model::Se3, 2> X_WSole;
-  std::array<model::Vec6, 2> v_Sole;
-  sole_kinematics(model_, data_, J, Jdot_v, X_WSole, v_Sole);
+  SoleKinematics soles;
+  sole_kinematics(model_, data_, soles);
   const double mass = data_.mass_kg;
   const model::Vec3 p_WCom = data_.p_WCom;
   std::array<FootContact, 2>& feet = diag_.contacts;
   bool any = false;
   for (int i = 0; i < 2; ++i) {
+    feet[i] = sole_contact(soles.X_WSole[i], config_.contact.min_normal_force_N);
     feet[i].active = est.feet[i].in_contact;
-    feet[i].R_WC = X_WSole[i].R;
-    feet[i].p_WC = contact_origin(X_WSole[i]);
-    feet[i].f_min_N = config_.contact.min_normal_force_N;
-    feet[i].f_max_N = std::numeric_limits<double>::infinity();
     any = any || feet[i].active;
   }
   const model::VelocityVector& g = model::nonlinear_effects(model_, data_, est.q, v0);
@@ -817,7 +822,7 @@ void Controller::hold_feedforward_at_entry() noexcept {
   sole_wrenches(sol, f_W);
   constexpr int nj = model::kNumJoints;
   tau_hold_ff_ = g.tail<nj>();
-  tau_hold_ff_.noalias() -= J.rightCols<nj>().transpose() * f_W;
+  tau_hold_ff_.noalias() -= soles.J.rightCols<nj>().transpose() * f_W;
   saturate(tau_hold_ff_);
 }
 

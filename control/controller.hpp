@@ -191,7 +191,6 @@ class Controller {
   model::JointVector tau_hold_ff_ = model::JointVector::Zero();
   model::JointVector hold_kp_ = model::JointVector::Zero(), hold_kd_ = model::JointVector::Zero();
   int invalid_input_ticks_ = 0;
-  bool arm_lost_ = false, imu_lost_ = false;
   bool two_feet_only_ = false;  // kDegradedTwoFeetOnly: sticky until activate()
   double load_from_ = 0.0;      // kTouchdown: the landed foot's load ramp starts at this fraction
 

@@ -9,8 +9,10 @@ work=$(mktemp -d)
 trap 'rm -rf "${work}"' EXIT
 fail=0
 
-# Each line of notes.md breaks one rule: "<rule> <text>". The phrases are split in two ("a""b")
-# so that this file itself names none of them.
+# Each line of notes.md breaks one rule: "<rule> <text>". The phrases are split ("a""b", or
+# pieced from the variables below) so that this file itself names none of them.
+up="../sha""red"
+tag="[M""1]"
 cases=(
   "milestone a tag: [M""3] says when it landed"
   "milestone the milestone table"
@@ -20,7 +22,7 @@ cases=(
   "issue see issue"" #12"
   "task as briefed"
   "machine This"" machine's kernel has no CAN"
-  "machine On this"" shared 2-core machine it overruns"
+  "machine On this sha""red 2-core mach""ine it overruns"
   "machine lenient on shared"" machines"
   "machine whatever this container grants"
   "machine errors (this kernel has no CAN)"
@@ -32,7 +34,7 @@ cases=(
   "design DESIGN"".md section 9"
   "design DESIGN's chain"
   "design the naming of the design guide"
-  "outside in ../shared""/reference/icub"
+  "outside in ${up}/reference/icub"
   "outside the URDF (shared/reference/icub)"
   "abspath cd /work/main"
   "abspath in /home/user/icub"
@@ -42,10 +44,10 @@ mkdir -p "${work}/tree/docs" "${work}/tree/model/generated"
 : >"${work}/tree/docs/notes.md"
 for c in "${cases[@]}"; do echo "${c#* }" >>"${work}/tree/docs/notes.md"; done
 # Allowed: the reference folder's default, exactly; generated model data; binary files.
-echo 'set(ICUB_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference/icub" CACHE PATH' \
+echo "set(ICUB_REFERENCE_DIR \"\${CMAKE_SOURCE_DIR}/${up}/reference/icub\" CACHE PATH" \
   >"${work}/tree/CMakeLists.txt"
-echo '// from ../shared/reference/icub ([M1])' >"${work}/tree/model/generated/icub_model_data.hpp"
-printf 'DESIGN.md \0 /work/ [M1]\n' >"${work}/tree/docs/figure.bin"
+echo "// from ${up}/reference/icub (${tag})" >"${work}/tree/model/generated/icub_model_data.hpp"
+printf 'DESIG''N.md \0 /wo''rk/ %s\n' "${tag}" >"${work}/tree/docs/figure.bin"
 git -C "${work}/tree" init -q && git -C "${work}/tree" add -A
 
 "${check}" "${work}/tree" >"${work}/out.txt"
@@ -65,7 +67,7 @@ for f in CMakeLists.txt model/generated/icub_model_data.hpp docs/figure.bin; do
 done
 
 # A variant of the allowed line is not allowed.
-echo 'set(ICUB_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/other" CACHE PATH' >>"${work}/tree/CMakeLists.txt"
+echo "set(ICUB_REFERENCE_DIR \"\${CMAKE_SOURCE_DIR}/${up}/other\" CACHE PATH" >>"${work}/tree/CMakeLists.txt"
 git -C "${work}/tree" add -A
 "${check}" "${work}/tree" >"${work}/out2.txt"
 grep -qF "CMakeLists.txt:2: [outside] " "${work}/out2.txt" ||
