@@ -20,6 +20,7 @@
 #include "hil/sil/virtual_boards.hpp"
 #include "model/gravity_stiffness.hpp"
 #include "sim/fall_detector.hpp"
+#include "tests/tools/alloc_counter.hpp"
 
 namespace icub::control {
 namespace {
@@ -219,6 +220,35 @@ TEST_F(LostSources, ALegJointLostIsTheSafeStopAndItsHoldStands) {
     EXPECT_EQ(o.final_phase, Phase::kSafeStop);
     EXPECT_EQ(o.bad_torque_ticks, 0);
   }
+}
+
+// The tick allocates nothing on the paths a lost source takes: an arm joint and the IMU lost on
+// one foot (the put-down step, the base from the feet, the halved damping), then a leg joint
+// lost (the safe stop's entry, its feed-forward QP, the hold).
+TEST_F(LostSources, NoHeapAllocationThroughTheLostSourcesAndTheHold) {
+  if (!testing::kAllocationCountingAvailable) GTEST_SKIP() << "allocation counting off under ASan";
+  auto loop = std::make_unique<hil::InProcessLoop>(one_foot_->loop());
+  const auto arm = static_cast<std::size_t>(joint("r_elbow"));
+  const auto knee = static_cast<std::size_t>(joint("l_knee"));
+  std::uint32_t degraded = 0;
+  bool stopped = false;
+  std::size_t allocations = 0;
+  {
+    const testing::AllocationGuard guard;
+    for (int k = 0; k < 3000; ++k) {
+      const Command& c = loop->step([&](SensorState& s) {
+        s.joint_status[arm].valid = false;
+        s.imu.status.valid = false;
+        if (k >= 2000) s.joint_status[knee].valid = false;
+      });
+      degraded |= c.degraded;
+      stopped = stopped || c.phase == Phase::kSafeStop;
+    }
+    allocations = guard.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(degraded & (kArm | kImu), kArm | kImu);
+  EXPECT_TRUE(stopped);
 }
 
 // The hold's stiffness against the gravity stiffness of the postures it may hold: the home
