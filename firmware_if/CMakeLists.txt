@@ -13,7 +13,7 @@ icub_add_library(icub_can_transport SOURCES virtual_bus.cpp shared_bus.cpp candu
 # The configuration files' YAML reader (file, line and field in every error): no CAN, no robot
 # interface, so that sim/ and the experiments read YAML without them.
 find_package(yaml-cpp REQUIRED)
-icub_add_library(icub_config_yaml INTERFACE DEPS icub_model yaml-cpp)
+icub_add_library(icub_config_yaml SOURCES yaml_reader.cpp DEPS icub_model yaml-cpp)
 
 # The default topology is compiled in from its YAML file, so the executables need no source tree.
 set(ICUB_DEFAULT_TOPOLOGY_REL "firmware_if/topologies/icub_1khz.yaml")

@@ -297,16 +297,6 @@ void write_fields(std::string& out, const char* key, const S& s, int indent = 0)
   w.section(key, copy);
 }
 
-// The configuration file's text: refuses a directory or an unreadable file, naming it.
-inline std::string read_config_file(const std::string& path, const char* what) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw std::runtime_error(path + ": (top level): expected the " + std::string(what) +
-                             ", got a directory");
-  }
-  return read_text_file(path, what);
-}
-
 // The line (1-based) of the value at a dotted path in doc ("controller.step.max_late_s"), 0 when
 // the file does not have it: for the constructors' cross-field messages.
 inline int line_of(const YAML::Node& doc, const std::string& dotted) {

@@ -6,9 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <initializer_list>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -156,26 +154,21 @@ class Reader {
   std::string file_;
 };
 
-// The whole file as text; `what` says what it should be ("scenario file (YAML, ...)").
-inline std::string read_text_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw std::runtime_error(path + ": cannot open the " + what + " (missing or unreadable)");
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+// The largest configuration file read: a larger one is not a configuration file.
+inline constexpr std::size_t kMaxFileBytes = std::size_t{1} << 20;
 
-// The YAML document of `text`; syntax errors name the source, line and column.
-inline YAML::Node load_document(const std::string& text, const std::string& source) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(source + ":" + std::to_string(e.mark.line + 1) + ":" +
-                             std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
-  }
-}
+// The whole file as text; `what` says what it should be ("scenario file (YAML, ...)"). Refused,
+// naming the file: a missing or unreadable path; anything but a regular file (a directory, FIFO
+// or device, opened without blocking); more than kMaxFileBytes; a NUL byte; a last line without
+// its newline (a file cut short).
+std::string read_text_file(const std::string& path, const char* what);
+
+// The one YAML document of `text`, a map with at least one key. Refused with the source, line,
+// column and field: a syntax error; an empty or comment-only text; a second document; a key twice
+// in a map; a key that is not a plain name; anchors and aliases (not used in these files).
+// `expected`: what the top level should be, for the message.
+YAML::Node load_document(const std::string& text, const std::string& source,
+                         const std::string& expected = "a map of sections");
 
 // Calls read(value) when the map has the key.
 template <typename F>

@@ -44,14 +44,9 @@ RobotConfig default_robot_config() {
 
 RobotConfig parse_robot_config(const std::string& yaml_text, const std::string& source,
                                const RobotConfig& base) {
-  const YAML::Node doc = yaml::load_document(yaml_text, source);
   RobotConfig c = base;
   const std::string sections = "a map with the sections " + yaml::join(yaml::field_keys(c));
-  if (doc.IsNull()) {  // an empty document has no position: its first line
-    throw std::runtime_error(source + ":1: (top level): expected " + sections +
-                             ", got an empty file");
-  }
-  if (!doc.IsMap()) yaml::fail_field(source, doc, "", sections, yaml::Reader::describe(doc));
+  const YAML::Node doc = yaml::load_document(yaml_text, source, sections);
   yaml::read_fields(source, doc, "", c);
   check_relations(c, source, doc);
   return c;
@@ -59,7 +54,7 @@ RobotConfig parse_robot_config(const std::string& yaml_text, const std::string& 
 
 RobotConfig load_robot_config(const std::string& path, const RobotConfig& base) {
   return parse_robot_config(
-      yaml::read_config_file(path, "robot configuration file (YAML, hil/runtime/robot.yaml)"), path,
+      yaml::read_text_file(path, "robot configuration file (YAML, hil/runtime/robot.yaml)"), path,
       base);
 }
 

@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
 #include "hil/runtime/robot_config.hpp"
 #include "hil/sil/process_link.hpp"
@@ -79,9 +80,11 @@ std::string controller_program() {
 // The topology icub-controller runs on: the experiment's, each bus's interface what the plant
 // opens (paced: the shared virtual bus /<session>-<bus>; vcan: vcan0.. unless kept).
 void write_controller_topology(const SilOptions& o, const std::string& path) {
-  YAML::Node root = o.topology_path.empty() ? YAML::Load(firmware_if::default_topology_yaml())
-                                            : YAML::LoadFile(o.topology_path);
   const firmware_if::Topology t = sil_detail::topology(o);  // validated, interfaces renamed
+  YAML::Node root =
+      o.topology_path.empty()
+          ? YAML::Load(firmware_if::default_topology_yaml())
+          : yaml::load_document(yaml::read_text_file(o.topology_path, "topology"), o.topology_path);
   YAML::Node buses = root["buses"];
   for (std::size_t b = 0; b < t.buses.size(); ++b) {
     if (o.mode == SilMode::kPaced) {

@@ -43,3 +43,6 @@ icub_add_test(socketcan_test SOURCES socketcan_test.cpp DEPS icub_can_transport 
 # The virtual bus across processes (POSIX shared memory, lock-free rings): a forked remote.
 icub_add_test(shared_bus_test SOURCES shared_bus_test.cpp DEPS icub_can_transport icub_can_protocol
               LABELS unit)
+
+# The strict file and document rules every configuration reader shares (firmware_if/yaml_reader.hpp).
+icub_add_test(yaml_reader_test SOURCES yaml_reader_test.cpp DEPS icub_config_yaml LABELS unit)

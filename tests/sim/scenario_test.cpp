@@ -115,8 +115,8 @@ TEST(Scenario, ExamplesHoldWhatTheySay) {
   EXPECT_EQ(push.sensors.seed, 42u);
 }
 
-TEST(Scenario, EmptyFileGivesTheEmbeddedDefaults) {
-  const Scenario s = parse_scenario("", "empty.yaml");
+TEST(Scenario, AbsentSectionsGiveTheEmbeddedDefaults) {
+  const Scenario s = parse_scenario("description: the defaults\n", "defaults.yaml");
   const SimConfig d;
   EXPECT_EQ(s.sim.period_s, d.period_s);
   EXPECT_EQ(s.sim.substeps, d.substeps);

@@ -328,8 +328,8 @@ TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
   EXPECT_EQ(
       error_of("duplicate.yaml", "runner:\n  csv_every: 5\n  duration_s: 1\n  csv_every: 6\n"),
       dir +
-          "/duplicate.yaml:4: runner.csv_every: expected each key once, got a second "
-          "'csv_every'");
+          "/duplicate.yaml:4:3: runner.csv_every: found 'csv_every' a second time (first at "
+          "line 2), expected each key once");
   EXPECT_EQ(error_of("type.yaml", "controller:\n  momentum:\n    com_kp_1ps2: abc\n"),
             dir +
                 "/type.yaml:3: controller.momentum.com_kp_1ps2: expected a finite number >= 0, "
@@ -390,12 +390,25 @@ TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
                 "(ns; 0: none)");
   EXPECT_EQ(error_of("empty.yaml", ""),
             dir +
-                "/empty.yaml:1: (top level): expected a map with the sections controller, "
-                "startup, runner, got an empty file");
+                "/empty.yaml: (top level): found nothing (an empty or comment-only file), "
+                "expected a map with the sections controller, startup, runner");
+  EXPECT_EQ(error_of("comments.yaml", "# nothing but a comment\n\n"),
+            dir +
+                "/comments.yaml: (top level): found nothing (an empty or comment-only file), "
+                "expected a map with the sections controller, startup, runner");
+  EXPECT_EQ(error_of("two.yaml", "runner:\n  csv_every: 5\n---\nrunner:\n  csv_every: 6\n"),
+            dir +
+                "/two.yaml:3:1: (top level): found a second YAML document, expected one "
+                "document per file");
+  EXPECT_EQ(error_of("cut.yaml", "runner:\n  csv_every: 5"),
+            dir +
+                "/cut.yaml:2: expected the robot configuration file (YAML, "
+                "hil/runtime/robot.yaml) to end with a newline, got a last line without one "
+                "(cut short?)");
   EXPECT_EQ(error_of("list.yaml", "- controller\n"),
             dir +
-                "/list.yaml:1: (top level): expected a map with the sections controller, "
-                "startup, runner, got [controller]");
+                "/list.yaml: (top level): found a list, expected a map with the sections "
+                "controller, startup, runner");
   std::filesystem::create_directories(dir + "/robot_config_dir.yaml");
   try {
     load_robot_config(dir + "/robot_config_dir.yaml");
@@ -403,7 +416,7 @@ TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()),
               dir +
-                  "/robot_config_dir.yaml: (top level): expected the robot configuration file "
+                  "/robot_config_dir.yaml: expected the robot configuration file "
                   "(YAML, hil/runtime/robot.yaml), got a directory");
   }
   EXPECT_NE(

@@ -281,7 +281,7 @@ TEST(FaultScenario, TheNameMustBeTheFilesAndAMissingFileIsNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()),
               "/nonexistent/x.yaml: cannot open the fault scenario file (YAML, docs/FAULTS.md) "
-              "(missing or unreadable)");
+              "(missing or unreadable: No such file or directory)");
   }
 }
 
