@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
@@ -59,9 +60,11 @@ struct Range {
     }
     return s;
   }
+  // Text that reads back as the same double: %.15g when that round-trips, else %.17g.
   static std::string format(double x) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.10g", x);
+    std::snprintf(buf, sizeof buf, "%.15g", x);
+    if (std::strtod(buf, nullptr) != x) std::snprintf(buf, sizeof buf, "%.17g", x);
     return buf;
   }
 };

@@ -206,13 +206,6 @@ void read_fields(const std::string& file, const YAML::Node& node, const std::str
   r.read(node, s);
 }
 
-// The shortest text that reads back as the same double.
-inline std::string format_number(double x) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, res.ptr);
-}
-
 // A double-quoted YAML string; control characters as \xNN escapes, so that any path reads back.
 inline std::string quoted(const std::string& s) {
   std::string q = "\"";

@@ -35,7 +35,7 @@ std::string joint_names() {
 
 // A rate in (0, control rate]: a board cannot send a stream faster than the host reads it.
 double rate(const Reader& r, const YAML::Node& n, const std::string& path, double control_hz) {
-  const double x = r.positive(n, path);
+  const double x = r.positive(n, path, 1e6, "Hz");
   if (x > control_hz) {
     r.fail(n, path, Reader::describe(n),
            "a rate in (0, " + std::to_string(static_cast<int>(control_hz)) +
@@ -53,10 +53,11 @@ void read_joint_defaults(const Reader& r, const YAML::Node& n, double control_hz
   optional(n, "status_hz",
            [&](auto& x) { d.status_hz = rate(r, x, "joint_defaults.status_hz", control_hz); });
   optional(n, "status_sporadic_max_hz", [&](auto& x) {
-    d.status_sporadic_max_hz = r.non_negative(x, "joint_defaults.status_sporadic_max_hz");
+    d.status_sporadic_max_hz =
+        r.non_negative(x, "joint_defaults.status_sporadic_max_hz", 1e5, "Hz");
   });
   optional(n, "watchdog_s",
-           [&](auto& x) { d.watchdog_s = r.positive(x, "joint_defaults.watchdog_s"); });
+           [&](auto& x) { d.watchdog_s = r.positive(x, "joint_defaults.watchdog_s", 10.0, "s"); });
 }
 
 BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& path,
@@ -72,7 +73,7 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
   }
   if (!n["address"].IsDefined()) r.fail(n, path + ".address", "nothing", "an address 1-14");
   const YAML::Node a = n["address"];
-  const int address = r.integer_at_least(a, path + ".address", 1);
+  const int address = r.integer_in(a, path + ".address", 1, 1000);
   if (address > kMaxBoardAddress)
     r.fail(a, path + ".address", Reader::describe(a),
            "an address 1-14 (0 is the host, 15 broadcast)");
@@ -100,10 +101,11 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
     optional(n, "status_hz",
              [&](auto& x) { b.joint.status_hz = rate(r, x, path + ".status_hz", control_hz); });
     optional(n, "status_sporadic_max_hz", [&](auto& x) {
-      b.joint.status_sporadic_max_hz = r.non_negative(x, path + ".status_sporadic_max_hz");
+      b.joint.status_sporadic_max_hz =
+          r.non_negative(x, path + ".status_sporadic_max_hz", 1e5, "Hz");
     });
     optional(n, "watchdog_s",
-             [&](auto& x) { b.joint.watchdog_s = r.positive(x, path + ".watchdog_s"); });
+             [&](auto& x) { b.joint.watchdog_s = r.positive(x, path + ".watchdog_s", 10.0, "s"); });
   } else if (n["strain"].IsDefined()) {
     r.check_map(n, path,
                 {"address", "strain", "rate_hz", "force_full_scale_N", "torque_full_scale_Nm"});
@@ -120,10 +122,10 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
     optional(n, "rate_hz",
              [&](auto& x) { b.strain.rate_hz = rate(r, x, path + ".rate_hz", control_hz); });
     optional(n, "force_full_scale_N", [&](auto& x) {
-      b.strain.force_full_scale_N = r.positive(x, path + ".force_full_scale_N");
+      b.strain.force_full_scale_N = r.positive(x, path + ".force_full_scale_N", 1e6, "N");
     });
     optional(n, "torque_full_scale_Nm", [&](auto& x) {
-      b.strain.torque_full_scale_Nm = r.positive(x, path + ".torque_full_scale_Nm");
+      b.strain.torque_full_scale_Nm = r.positive(x, path + ".torque_full_scale_Nm", 1e5, "N m");
     });
   } else {
     r.check_map(n, path, {"address", "inertial", "quaternion_hz", "gyro_hz", "accelerometer_hz"});
@@ -211,17 +213,14 @@ BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path
     }
   });
   optional(n, "bitrate_bps", [&](auto& x) {
-    bus.bitrate_bps = r.positive(x, path + ".bitrate_bps");
-    if (bus.bitrate_bps > kMaxBitrate_bps)
-      r.fail(x, path + ".bitrate_bps", Reader::describe(x), "at most 1000000 (classical CAN)");
+    bus.bitrate_bps =
+        r.number(x, path + ".bitrate_bps", 10000.0, kMaxBitrate_bps, "bit/s (classical CAN)");
   });
   optional(n, "load_limit", [&](auto& x) {
-    bus.load_limit = r.positive(x, path + ".load_limit");
-    if (bus.load_limit > 1.0)
-      r.fail(x, path + ".load_limit", Reader::describe(x), "a fraction in (0, 1]");
+    bus.load_limit = r.positive(x, path + ".load_limit", 1.0, "(a fraction of the bitrate)");
   });
   optional(n, "polling_hz",
-           [&](auto& x) { bus.polling_hz = r.non_negative(x, path + ".polling_hz"); });
+           [&](auto& x) { bus.polling_hz = r.non_negative(x, path + ".polling_hz", 1e4, "Hz"); });
   // A shared-memory segment's name is checked where it is opened (firmware_if/shared_bus.cpp).
   if (bus.transport == BusTransport::kSocketCan) {
     const std::string problem = interface_name_problem(bus.interface);
@@ -328,14 +327,14 @@ Topology parse_topology(const std::string& yaml_text, const std::string& source)
   Topology t;
   t.source = source;
   optional(root, "control_rate_hz",
-           [&](auto& x) { t.control_rate_hz = r.positive(x, "control_rate_hz"); });
+           [&](auto& x) { t.control_rate_hz = r.number(x, "control_rate_hz", 1.0, 1e4, "Hz"); });
   optional(root, "detection", [&](auto& n) {
     r.check_map(n, "detection", {"silent_after_periods", "stale_after_periods"});
     optional(n, "silent_after_periods", [&](auto& x) {
-      t.silent_after_periods = r.integer_at_least(x, "detection.silent_after_periods", 1);
+      t.silent_after_periods = r.integer_in(x, "detection.silent_after_periods", 1, 1000);
     });
     optional(n, "stale_after_periods", [&](auto& x) {
-      t.stale_after_periods = r.integer_at_least(x, "detection.stale_after_periods", 1);
+      t.stale_after_periods = r.integer_in(x, "detection.stale_after_periods", 1, 1000);
     });
   });
   JointBoardConfig joint_defaults;

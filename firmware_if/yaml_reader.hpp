@@ -13,9 +13,14 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "control/config_fields.hpp"
 #include "model/spatial.hpp"
 
 namespace icub::yaml {
+
+// A double as text that reads back as the same double: %.15g when that round-trips (1000000,
+// 0.1), else %.17g.
+inline std::string format_number(double x) { return config::Range::format(x); }
 
 // "a, b, c".
 template <class Names>
@@ -94,38 +99,35 @@ class Reader {
     return path.empty() ? key : path + "." + key;
   }
 
-  double number(const YAML::Node& node, const std::string& path,
-                const char* expected = "a number") const {
-    double x = 0.0;
-    if (!node.IsScalar() || !YAML::convert<double>::decode(node, x) || !std::isfinite(x)) {
-      fail(node, path, describe(node), expected);
-    }
-    return x;
+  // Numbers are finite and inside a stated range, printed in their shortest round-trip form.
+  double number(const YAML::Node& node, const std::string& path, double lo, double hi,
+                const std::string& unit = "") const {
+    return ranged(node, path, lo, hi, false, unit);
   }
-  double positive(const YAML::Node& node, const std::string& path) const {
-    const double x = number(node, path, "a number > 0");
-    if (!(x > 0.0)) fail(node, path, describe(node), "a number > 0");
-    return x;
+  double positive(const YAML::Node& node, const std::string& path, double hi,
+                  const std::string& unit = "") const {
+    return ranged(node, path, 0.0, hi, true, unit);
   }
-  double non_negative(const YAML::Node& node, const std::string& path) const {
-    const double x = number(node, path, "a number >= 0");
-    if (!(x >= 0.0)) fail(node, path, describe(node), "a number >= 0");
-    return x;
+  double non_negative(const YAML::Node& node, const std::string& path, double hi,
+                      const std::string& unit = "") const {
+    return ranged(node, path, 0.0, hi, false, unit);
   }
-  int integer_at_least(const YAML::Node& node, const std::string& path, int lo) const {
-    const std::string expected = "an integer >= " + std::to_string(lo);
+  int integer_in(const YAML::Node& node, const std::string& path, long long lo,
+                 long long hi) const {
     long long x = 0;
-    if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x) || x < lo ||
-        x > 1000000000LL) {
-      fail(node, path, describe(node), expected);
+    if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x) || x < lo || x > hi) {
+      fail(node, path, describe(node),
+           "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return static_cast<int>(x);
   }
+  // Seeds: any 64-bit unsigned integer, never a negative one wrapped around.
   std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& path) const {
     std::uint64_t x = 0;
-    const bool negative = node.IsScalar() && !node.Scalar().empty() && node.Scalar()[0] == '-';
-    if (!node.IsScalar() || negative || !YAML::convert<std::uint64_t>::decode(node, x)) {
-      fail(node, path, describe(node), "an integer >= 0");
+    const bool digits = node.IsScalar() && !node.Scalar().empty() &&
+                        node.Scalar().find_first_not_of("0123456789") == std::string::npos;
+    if (!digits || !YAML::convert<std::uint64_t>::decode(node, x)) {
+      fail(node, path, describe(node), "an integer in [0, 18446744073709551615]");
     }
     return x;
   }
@@ -140,17 +142,31 @@ class Reader {
     if (!node.IsScalar()) fail(node, path, describe(node), "a string");
     return node.Scalar();
   }
-  model::Vec3 vec3(const YAML::Node& node, const std::string& path) const {
+  // Each component within [-limit, limit].
+  model::Vec3 vec3(const YAML::Node& node, const std::string& path, double limit) const {
     const char* expected = "a list of 3 numbers";
     if (!node.IsSequence() || node.size() != 3) fail(node, path, describe(node), expected);
     model::Vec3 v;
     for (int i = 0; i < 3; ++i) {
-      v[i] = number(node[i], path + "[" + std::to_string(i) + "]", expected);
+      v[i] = number(node[i], path + "[" + std::to_string(i) + "]", -limit, limit);
     }
     return v;
   }
 
  private:
+  double ranged(const YAML::Node& node, const std::string& path, double lo, double hi, bool lo_open,
+                const std::string& unit) const {
+    double x = 0.0;
+    const bool ok = node.IsScalar() && YAML::convert<double>::decode(node, x) && std::isfinite(x) &&
+                    (lo_open ? x > lo : x >= lo) && x <= hi;
+    if (!ok) {
+      fail(node, path, describe(node),
+           "a number in " + std::string(lo_open ? "(" : "[") + format_number(lo) + ", " +
+               format_number(hi) + "]" + (unit.empty() ? "" : " " + unit));
+    }
+    return x;
+  }
+
   std::string file_;
 };
 

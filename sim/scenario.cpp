@@ -34,18 +34,21 @@ void read_contact(const Reader& r, const YAML::Node& n, const std::string& path,
               {"normal_stiffness_Npm", "normal_damping_Nspm", "tangential_stiffness_Npm",
                "tangential_damping_Nspm", "friction_coefficient"});
   auto p = [&](const char* k) { return Reader::child(path, k); };
-  optional(n, "normal_stiffness_Npm",
-           [&](auto& x) { c.normal_stiffness_Npm = r.positive(x, p("normal_stiffness_Npm")); });
-  optional(n, "normal_damping_Nspm",
-           [&](auto& x) { c.normal_damping_Nspm = r.non_negative(x, p("normal_damping_Nspm")); });
+  optional(n, "normal_stiffness_Npm", [&](auto& x) {
+    c.normal_stiffness_Npm = r.positive(x, p("normal_stiffness_Npm"), 1e9, "N/m");
+  });
+  optional(n, "normal_damping_Nspm", [&](auto& x) {
+    c.normal_damping_Nspm = r.non_negative(x, p("normal_damping_Nspm"), 1e7, "N s/m");
+  });
   optional(n, "tangential_stiffness_Npm", [&](auto& x) {
-    c.tangential_stiffness_Npm = r.positive(x, p("tangential_stiffness_Npm"));
+    c.tangential_stiffness_Npm = r.positive(x, p("tangential_stiffness_Npm"), 1e9, "N/m");
   });
   optional(n, "tangential_damping_Nspm", [&](auto& x) {
-    c.tangential_damping_Nspm = r.non_negative(x, p("tangential_damping_Nspm"));
+    c.tangential_damping_Nspm = r.non_negative(x, p("tangential_damping_Nspm"), 1e7, "N s/m");
   });
-  optional(n, "friction_coefficient",
-           [&](auto& x) { c.friction_coefficient = r.non_negative(x, p("friction_coefficient")); });
+  optional(n, "friction_coefficient", [&](auto& x) {
+    c.friction_coefficient = r.non_negative(x, p("friction_coefficient"), 10.0);
+  });
 }
 
 void read_joints(const Reader& r, const YAML::Node& n, const std::string& path, JointParams& j) {
@@ -55,26 +58,31 @@ void read_joints(const Reader& r, const YAML::Node& n, const std::string& path, 
   auto p = [&](const char* k) { return Reader::child(path, k); };
   optional(n, "damping_from_urdf",
            [&](auto& x) { j.damping_from_urdf = r.boolean(x, p("damping_from_urdf")); });
-  optional(n, "damping_Nmsprad",
-           [&](auto& x) { j.damping_Nmsprad = r.non_negative(x, p("damping_Nmsprad")); });
-  optional(n, "coulomb_Nm", [&](auto& x) { j.coulomb_Nm = r.non_negative(x, p("coulomb_Nm")); });
-  optional(n, "coulomb_width_radps",
-           [&](auto& x) { j.coulomb_width_radps = r.positive(x, p("coulomb_width_radps")); });
-  optional(n, "stop_stiffness_Nmprad", [&](auto& x) {
-    j.stop_stiffness_Nmprad = r.non_negative(x, p("stop_stiffness_Nmprad"));
+  optional(n, "damping_Nmsprad", [&](auto& x) {
+    j.damping_Nmsprad = r.non_negative(x, p("damping_Nmsprad"), 1e3, "N m s/rad");
   });
-  optional(n, "stop_damping_Nmsprad",
-           [&](auto& x) { j.stop_damping_Nmsprad = r.non_negative(x, p("stop_damping_Nmsprad")); });
+  optional(n, "coulomb_Nm",
+           [&](auto& x) { j.coulomb_Nm = r.non_negative(x, p("coulomb_Nm"), 1e3, "N m"); });
+  optional(n, "coulomb_width_radps", [&](auto& x) {
+    j.coulomb_width_radps = r.positive(x, p("coulomb_width_radps"), 1e3, "rad/s");
+  });
+  optional(n, "stop_stiffness_Nmprad", [&](auto& x) {
+    j.stop_stiffness_Nmprad = r.non_negative(x, p("stop_stiffness_Nmprad"), 1e7, "N m/rad");
+  });
+  optional(n, "stop_damping_Nmsprad", [&](auto& x) {
+    j.stop_damping_Nmsprad = r.non_negative(x, p("stop_damping_Nmsprad"), 1e5, "N m s/rad");
+  });
   optional(n, "actuator_time_constant_s", [&](auto& x) {
-    j.actuator_time_constant_s = r.non_negative(x, p("actuator_time_constant_s"));
+    j.actuator_time_constant_s = r.non_negative(x, p("actuator_time_constant_s"), 1.0, "s");
   });
 }
 
 void read_sim(const Reader& r, const YAML::Node& n, SimConfig& s) {
   const std::string path = "sim";
   r.check_map(n, path, {"period_s", "substeps", "gravity", "contact_enabled", "contact", "joints"});
-  optional(n, "period_s", [&](auto& x) { s.period_s = r.positive(x, "sim.period_s"); });
-  optional(n, "substeps", [&](auto& x) { s.substeps = r.integer_at_least(x, "sim.substeps", 1); });
+  optional(n, "period_s",
+           [&](auto& x) { s.period_s = r.number(x, "sim.period_s", 1e-4, 0.1, "s"); });
+  optional(n, "substeps", [&](auto& x) { s.substeps = r.integer_in(x, "sim.substeps", 1, 1000); });
   optional(n, "gravity", [&](auto& x) { s.gravity = r.boolean(x, "sim.gravity"); });
   optional(n, "contact_enabled",
            [&](auto& x) { s.contact_enabled = r.boolean(x, "sim.contact_enabled"); });
@@ -104,7 +112,7 @@ void read_initial(const Reader& r, const YAML::Node& n, const model::Model& nomi
       if (j < 0)
         r.fail(kv.first, path, "unknown joint '" + name + "'",
                "one of the controlled joints: " + joint_list());
-      const double deg = r.number(kv.second, path, "a number (deg)");
+      const double deg = r.number(kv.second, path, -360.0, 360.0, "deg");
       const double lo = nominal.q_lower_rad[j] / kDegToRad, hi = nominal.q_upper_rad[j] / kDegToRad;
       if (deg < lo || deg > hi) {
         std::ostringstream e;
@@ -115,8 +123,9 @@ void read_initial(const Reader& r, const YAML::Node& n, const model::Model& nomi
     }
   });
   optional(n, "standing", [&](auto& x) { init.standing = r.boolean(x, "initial.standing"); });
-  optional(n, "drop_height_m",
-           [&](auto& x) { init.drop_height_m = r.non_negative(x, "initial.drop_height_m"); });
+  optional(n, "drop_height_m", [&](auto& x) {
+    init.drop_height_m = r.non_negative(x, "initial.drop_height_m", 1.0, "m");
+  });
   const YAML::Node settled = n["settled"];
   if (settled.IsDefined()) {
     init.settled = r.boolean(settled, "initial.settled");
@@ -133,7 +142,7 @@ void read_initial(const Reader& r, const YAML::Node& n, const model::Model& nomi
       r.fail(x, std::string("initial.") + key, "a base pose with standing: true",
              "standing: false for an explicit base pose (standing places the feet on the ground)");
     }
-    const model::Vec3 v = r.vec3(x, std::string("initial.") + key);
+    const model::Vec3 v = r.vec3(x, std::string("initial.") + key, 360.0);
     if (std::string_view(key) == "base_position_m") {
       init.base_position_m = v;
     } else {
@@ -144,10 +153,12 @@ void read_initial(const Reader& r, const YAML::Node& n, const model::Model& nomi
 
 void read_hold(const Reader& r, const YAML::Node& n, PostureHoldSettings& h) {
   r.check_map(n, "posture_hold", {"kp_Nmprad", "kd_Nmsprad", "gravity_compensation"});
-  optional(n, "kp_Nmprad",
-           [&](auto& x) { h.gains.kp_Nmprad = r.non_negative(x, "posture_hold.kp_Nmprad"); });
-  optional(n, "kd_Nmsprad",
-           [&](auto& x) { h.gains.kd_Nmsprad = r.non_negative(x, "posture_hold.kd_Nmsprad"); });
+  optional(n, "kp_Nmprad", [&](auto& x) {
+    h.gains.kp_Nmprad = r.non_negative(x, "posture_hold.kp_Nmprad", 1e5, "N m/rad");
+  });
+  optional(n, "kd_Nmsprad", [&](auto& x) {
+    h.gains.kd_Nmsprad = r.non_negative(x, "posture_hold.kd_Nmsprad", 1e4, "N m s/rad");
+  });
   optional(n, "gravity_compensation", [&](const YAML::Node& x) {
     const char* expected = "one of live, frozen, off";
     const std::string s = x.IsScalar() ? x.Scalar() : "";
@@ -182,7 +193,7 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
   sp.link = "chest";
   model::Vec3 point = model::Vec3::Zero();
   optional(n, "link", [&](auto& x) { sp.link = r.text(x, p("link")); });
-  optional(n, "point_m", [&](auto& x) { point = r.vec3(x, p("point_m")); });
+  optional(n, "point_m", [&](auto& x) { point = r.vec3(x, p("point_m"), 10.0); });
 
   // Link: a body (point in its URDF frame) or a frame of interest (point in that frame).
   int body = -1;
@@ -210,7 +221,7 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
   const YAML::Node dir = n["direction"];
   if (!dir.IsDefined())
     r.fail(n, p("direction"), "no direction", "a list of 3 numbers (world frame)");
-  const model::Vec3 d = r.vec3(dir, p("direction"));
+  const model::Vec3 d = r.vec3(dir, p("direction"), 1e3);
   const double norm = d.norm();
   if (!(norm > 0.0) || !std::isfinite(norm)) {
     r.fail(dir, p("direction"), Reader::describe(dir), "a non-zero direction (world frame)");
@@ -219,8 +230,9 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
 
   const YAML::Node start = n["start_s"];
   if (!start.IsDefined()) r.fail(n, p("start_s"), "no start_s", "the push's start time, s >= 0");
-  sp.push.start_s = r.non_negative(start, p("start_s"));
-  optional(n, "duration_s", [&](auto& x) { sp.push.duration_s = r.positive(x, p("duration_s")); });
+  sp.push.start_s = r.non_negative(start, p("start_s"), 3600.0, "s");
+  optional(n, "duration_s",
+           [&](auto& x) { sp.push.duration_s = r.positive(x, p("duration_s"), 10.0, "s"); });
 
   const YAML::Node force = n["force_N"], impulse = n["impulse_Ns"];
   if (force.IsDefined() == impulse.IsDefined()) {
@@ -229,20 +241,22 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
            "exactly one of force_N (with duration_s) or impulse_Ns (with duration_s)");
   }
   if (force.IsDefined()) {
-    sp.push.force_N = r.non_negative(force, p("force_N"));
+    sp.push.force_N = r.non_negative(force, p("force_N"), 1e4, "N");
   } else {
-    sp.push.force_N = r.non_negative(impulse, p("impulse_Ns")) / sp.push.duration_s;
+    sp.push.force_N = r.non_negative(impulse, p("impulse_Ns"), 1e3, "N s") / sp.push.duration_s;
   }
   return sp;
 }
 
 void read_channel(const Reader& r, const YAML::Node& n, const std::string& path, ChannelNoise& c) {
   r.check_map(n, path, {"noise_std", "bias", "quantum"});
-  optional(n, "noise_std",
-           [&](auto& x) { c.noise_std = r.non_negative(x, Reader::child(path, "noise_std")); });
-  optional(n, "bias", [&](auto& x) { c.bias = r.number(x, Reader::child(path, "bias")); });
+  optional(n, "noise_std", [&](auto& x) {
+    c.noise_std = r.non_negative(x, Reader::child(path, "noise_std"), 1e3);
+  });
+  optional(n, "bias",
+           [&](auto& x) { c.bias = r.number(x, Reader::child(path, "bias"), -1e3, 1e3); });
   optional(n, "quantum",
-           [&](auto& x) { c.quantum = r.non_negative(x, Reader::child(path, "quantum")); });
+           [&](auto& x) { c.quantum = r.non_negative(x, Reader::child(path, "quantum"), 1e3); });
 }
 
 void read_sensors(const Reader& r, const YAML::Node& n, SensorConfig& s) {
@@ -273,7 +287,7 @@ void read_sensors(const Reader& r, const YAML::Node& n, SensorConfig& s) {
     }
   });
   optional(n, "imu_heading_deg", [&](auto& x) {
-    s.imu_heading_rad = r.number(x, "sensors.imu_heading_deg") * kDegToRad;
+    s.imu_heading_rad = r.number(x, "sensors.imu_heading_deg", -360.0, 360.0, "deg") * kDegToRad;
   });
 }
 
@@ -281,9 +295,10 @@ void read_scales(const Reader& r, const YAML::Node& n, const std::string& path, 
                  double& inertia) {
   r.check_map(n, path, {"mass_scale", "inertia_scale"});
   optional(n, "mass_scale",
-           [&](auto& x) { mass = r.positive(x, Reader::child(path, "mass_scale")); });
-  optional(n, "inertia_scale",
-           [&](auto& x) { inertia = r.positive(x, Reader::child(path, "inertia_scale")); });
+           [&](auto& x) { mass = r.number(x, Reader::child(path, "mass_scale"), 0.01, 100.0); });
+  optional(n, "inertia_scale", [&](auto& x) {
+    inertia = r.number(x, Reader::child(path, "inertia_scale"), 0.01, 100.0);
+  });
 }
 
 void read_mismatch(const Reader& r, const YAML::Node& n, ModelMismatch& m) {
@@ -321,15 +336,16 @@ void read_mismatch(const Reader& r, const YAML::Node& n, ModelMismatch& m) {
 
 void read_fall(const Reader& r, const YAML::Node& n, FallThresholds& f) {
   r.check_map(n, "fall", {"min_base_height_m", "max_tilt_deg", "touch_margin_m"});
-  optional(n, "min_base_height_m",
-           [&](auto& x) { f.min_base_height_m = r.number(x, "fall.min_base_height_m"); });
+  optional(n, "min_base_height_m", [&](auto& x) {
+    f.min_base_height_m = r.number(x, "fall.min_base_height_m", 0.0, 2.0, "m");
+  });
   optional(n, "max_tilt_deg", [&](const YAML::Node& x) {
-    f.max_tilt_deg = r.positive(x, "fall.max_tilt_deg");
+    f.max_tilt_deg = r.positive(x, "fall.max_tilt_deg", 180.0, "deg");
     if (f.max_tilt_deg > 180.0)
       r.fail(x, "fall.max_tilt_deg", Reader::describe(x), "an angle in (0, 180] deg");
   });
   optional(n, "touch_margin_m",
-           [&](auto& x) { f.touch_margin_m = r.non_negative(x, "fall.touch_margin_m"); });
+           [&](auto& x) { f.touch_margin_m = r.non_negative(x, "fall.touch_margin_m", 1.0, "m"); });
 }
 
 Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& source,
@@ -344,7 +360,8 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   r.check_map(root, "", known);
   const model::Model& nominal = model::icub_model();
   optional(root, "description", [&](auto& x) { s.description = r.text(x, "description"); });
-  optional(root, "duration_s", [&](auto& x) { s.duration_s = r.positive(x, "duration_s"); });
+  optional(root, "duration_s",
+           [&](auto& x) { s.duration_s = r.positive(x, "duration_s", 3600.0, "s"); });
   optional(root, "sim", [&](auto& x) { read_sim(r, x, s.sim); });
   optional(root, "initial", [&](auto& x) { read_initial(r, x, nominal, s.initial); });
   optional(root, "posture_hold", [&](auto& x) { read_hold(r, x, s.hold); });

@@ -30,28 +30,28 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
               {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
                "point_m"});
   optional(n, "after_one_foot_s", [&](auto& x) {
-    e.push_after_one_foot_s = r.non_negative(x, path + ".after_one_foot_s");
+    e.push_after_one_foot_s = r.non_negative(x, path + ".after_one_foot_s", 60.0, "s");
   });
   const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
   if (j0 && ns) {
     r.fail(n["impulse_Ns"], path, "both j0_fraction and impulse_Ns", "one of them");
   }
   optional(n, "j0_fraction", [&](auto& x) {
-    e.push_j0_fraction = r.non_negative(x, path + ".j0_fraction");
+    e.push_j0_fraction = r.non_negative(x, path + ".j0_fraction", 100.0);
     e.push_impulse_Ns = 0.0;
   });
   optional(n, "impulse_Ns", [&](auto& x) {
-    e.push_impulse_Ns = r.non_negative(x, path + ".impulse_Ns");
+    e.push_impulse_Ns = r.non_negative(x, path + ".impulse_Ns", 1e3, "N s");
     e.push_j0_fraction = 0.0;
   });
   optional(n, "duration_s",
-           [&](auto& x) { e.push_duration_s = r.positive(x, path + ".duration_s"); });
+           [&](auto& x) { e.push_duration_s = r.positive(x, path + ".duration_s", 10.0, "s"); });
   optional(n, "direction", [&](const YAML::Node& x) {
     const char* expected = "a non-zero list of 2 numbers (world x, y)";
     if (!x.IsSequence() || x.size() != 2)
       r.fail(x, path + ".direction", Reader::describe(x), expected);
-    const double dx = r.number(x[0], path + ".direction[0]"),
-                 dy = r.number(x[1], path + ".direction[1]");
+    const double dx = r.number(x[0], path + ".direction[0]", -1e3, 1e3),
+                 dy = r.number(x[1], path + ".direction[1]", -1e3, 1e3);
     const double len = std::hypot(dx, dy);
     if (!(len > 1e-9)) r.fail(x, path + ".direction", Reader::describe(x), expected);
     e.push_direction_xy = {dx / len, dy / len};
@@ -70,7 +70,7 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
              k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
     }
   });
-  optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m"); });
+  optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m", 10.0); });
 }
 
 void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
@@ -78,10 +78,11 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   r.check_map(n, path,
               {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
                "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
-  optional(n, "one_foot_at_s",
-           [&](auto& x) { e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s"); });
+  optional(n, "one_foot_at_s", [&](auto& x) {
+    e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s", 60.0, "s");
+  });
   optional(n, "rate_hz", [&](const YAML::Node& x) {
-    e.rate_hz = r.integer_at_least(x, path + ".rate_hz", 1);
+    e.rate_hz = r.integer_in(x, path + ".rate_hz", 1, 1000000);
     if (e.rate_hz != 1000 && e.rate_hz != 100)
       r.fail(x, path + ".rate_hz", Reader::describe(x), "1000 or 100");
   });
@@ -98,28 +99,23 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     }
   });
   optional(n, "step_time_s", [&](const YAML::Node& x) {
-    e.step_time_s = r.positive(x, path + ".step_time_s");
-    if (e.step_time_s < 0.2 || e.step_time_s > 2.0)
-      r.fail(x, path + ".step_time_s", Reader::describe(x), "a step time in [0.2, 2] s");
+    e.step_time_s = r.number(x, path + ".step_time_s", 0.2, 2.0, "s");
   });
   optional(n, "trigger_angular_momentum_gain", [&](auto& x) {
-    e.trigger_angular_momentum_gain = r.non_negative(x, path + ".trigger_angular_momentum_gain");
+    e.trigger_angular_momentum_gain =
+        r.non_negative(x, path + ".trigger_angular_momentum_gain", 100.0);
   });
   optional(n, "gain_ramp_s", [&](const YAML::Node& x) {
-    e.gain_ramp_s = r.non_negative(x, path + ".gain_ramp_s");
-    if (!std::isfinite(e.gain_ramp_s))
-      r.fail(x, path + ".gain_ramp_s", Reader::describe(x), "a finite number >= 0 (s)");
+    e.gain_ramp_s = r.non_negative(x, path + ".gain_ramp_s", 60.0, "s");
   });
   optional(n, "settle_s", [&](const YAML::Node& x) {
-    e.settle_s = r.positive(x, path + ".settle_s");
-    if (e.settle_s < kMinSettle_s || !std::isfinite(e.settle_s)) {
-      r.fail(x, path + ".settle_s", Reader::describe(x),
-             "a finite number >= 3 (s: recovered means standing at least 3 s after the last "
-             "touchdown, hil/experiments/recovery.hpp)");
-    }
+    e.settle_s = r.number(x, path + ".settle_s", kMinSettle_s, 600.0,
+                          "s (recovered means standing at least 3 s after the last touchdown, "
+                          "hil/experiments/recovery.hpp)");
   });
-  optional(n, "max_duration_s",
-           [&](auto& x) { e.max_duration_s = r.positive(x, path + ".max_duration_s"); });
+  optional(n, "max_duration_s", [&](auto& x) {
+    e.max_duration_s = r.positive(x, path + ".max_duration_s", 3600.0, "s");
+  });
 }
 
 }  // namespace

@@ -146,12 +146,7 @@ int bus_index(const Reader& r, const YAML::Node& n, const std::string& path,
 }
 
 int integer_in(const Reader& r, const YAML::Node& n, const std::string& path, int lo, int hi) {
-  const int x = r.integer_at_least(n, path, lo);
-  if (x > hi) {
-    r.fail(n, path, Reader::describe(n),
-           "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
-  return x;
+  return r.integer_in(n, path, lo, hi);
 }
 
 void read_where(const Reader& r, const YAML::Node& n, FaultKind k, FaultTarget& w,
@@ -222,47 +217,44 @@ void read_parameters(const Reader& r, const YAML::Node& root, FaultKind kind, Fa
   const bool given = root["parameters"].IsDefined() && root["parameters"].IsMap();
   const YAML::Node n = given ? root["parameters"] : YAML::Node(YAML::NodeType::Map);
   optional(n, "probability", [&](auto& x) {
-    p.probability = r.number(x, prefix + "parameters.probability", "a probability in (0, 1]");
-    if (!(p.probability > 0.0 && p.probability <= 1.0)) {
-      r.fail(x, prefix + "parameters.probability", Reader::describe(x), "a probability in (0, 1]");
-    }
+    p.probability = r.positive(x, prefix + "parameters.probability", 1.0, "(a probability)");
   });
   optional(n, "seed", [&](auto& x) { p.seed = r.unsigned_integer(x, prefix + "parameters.seed"); });
   optional(n, "burst_cycles", [&](auto& x) {
-    p.burst_cycles = r.integer_at_least(x, prefix + "parameters.burst_cycles", 1);
+    p.burst_cycles = r.integer_in(x, prefix + "parameters.burst_cycles", 1, 1000000);
   });
   optional(n, "burst_period_cycles", [&](auto& x) {
     p.burst_period_cycles =
-        r.integer_at_least(x, prefix + "parameters.burst_period_cycles", p.burst_cycles + 1);
+        r.integer_in(x, prefix + "parameters.burst_period_cycles", p.burst_cycles + 1, 10000000);
   });
   optional(n, "delay_cycles", [&](auto& x) {
-    p.delay_cycles = r.integer_at_least(x, prefix + "parameters.delay_cycles", 1);
+    p.delay_cycles = r.integer_in(x, prefix + "parameters.delay_cycles", 1, 100000);
   });
   optional(n, "offset_rad", [&](auto& x) {
-    p.offset_rad = r.number(x, prefix + "parameters.offset_rad", "a non-zero angle (rad)");
+    p.offset_rad = r.number(x, prefix + "parameters.offset_rad", -10.0, 10.0, "rad, not 0");
     if (p.offset_rad == 0.0) {
       r.fail(x, prefix + "parameters.offset_rad", Reader::describe(x), "a non-zero angle (rad)");
     }
   });
   optional(n, "beyond_limit_rad", [&](auto& x) {
-    p.beyond_limit_rad = r.positive(x, prefix + "parameters.beyond_limit_rad");
+    p.beyond_limit_rad = r.positive(x, prefix + "parameters.beyond_limit_rad", 10.0, "rad");
   });
   auto vec = [&](const YAML::Node& x, const std::string& path, std::array<double, 3>& out) {
-    const model::Vec3 v = r.vec3(x, path);
+    const model::Vec3 v = r.vec3(x, path, 1e4);
     for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(i)] = v[i];
   };
   optional(n, "force_N", [&](auto& x) { vec(x, prefix + "parameters.force_N", p.force_N); });
   optional(n, "torque_Nm", [&](auto& x) { vec(x, prefix + "parameters.torque_Nm", p.torque_Nm); });
   optional(n, "frames",
-           [&](auto& x) { p.frames = r.integer_at_least(x, prefix + "parameters.frames", 1); });
+           [&](auto& x) { p.frames = r.integer_in(x, prefix + "parameters.frames", 1, 1000000); });
   optional(n, "id", [&](auto& x) {
     p.id = static_cast<std::uint16_t>(integer_in(r, x, prefix + "parameters.id", 0, 0x7FF));
   });
   optional(n, "frames_per_cycle", [&](auto& x) {
-    p.frames_per_cycle = r.integer_at_least(x, prefix + "parameters.frames_per_cycle", 1);
+    p.frames_per_cycle = r.integer_in(x, prefix + "parameters.frames_per_cycle", 1, 1000);
   });
   optional(n, "overrun_cycles", [&](auto& x) {
-    p.overrun_cycles = r.integer_at_least(x, prefix + "parameters.overrun_cycles", 1);
+    p.overrun_cycles = r.integer_in(x, prefix + "parameters.overrun_cycles", 1, 100000);
   });
   if (kind == FaultKind::kFtSpike) {
     bool any = false;
@@ -297,16 +289,17 @@ void read_when(const Reader& r, const YAML::Node& n, FaultWhen& w, double period
     }
   });
   optional(n, "start_s", [&](auto& x) {
-    w.start_s = w.from == FaultClock::kRun ? r.non_negative(x, p + "when.start_s")
-                                           : r.number(x, p + "when.start_s", "a time (s)");
+    w.start_s = w.from == FaultClock::kRun ? r.non_negative(x, p + "when.start_s", 3600.0, "s")
+                                           : r.number(x, p + "when.start_s", -3600.0, 3600.0, "s");
   });
   if (n["duration_s"].IsDefined() && n["duration_cycles"].IsDefined()) {
     r.fail(n["duration_cycles"], p + "when.duration_cycles", "both duration_s and duration_cycles",
            "one of them (or neither: to the end of the run)");
   }
-  optional(n, "duration_s", [&](auto& x) { w.duration_s = r.positive(x, p + "when.duration_s"); });
+  optional(n, "duration_s",
+           [&](auto& x) { w.duration_s = r.positive(x, p + "when.duration_s", 3600.0, "s"); });
   optional(n, "duration_cycles", [&](auto& x) {
-    w.duration_cycles = r.integer_at_least(x, p + "when.duration_cycles", 1);
+    w.duration_cycles = r.integer_in(x, p + "when.duration_cycles", 1, 10000000);
     w.duration_s = w.duration_cycles * period_s;
   });
 }
@@ -329,7 +322,7 @@ void read_outcome(const Reader& r, const YAML::Node& n, FaultExpectation& e) {
            "false (a recovered push ends standing)");
   }
   optional(n, "judge_after_s", [&](const YAML::Node& x) {
-    e.judge_after_s = r.positive(x, "expect.judge_after_s");
+    e.judge_after_s = r.positive(x, "expect.judge_after_s", 600.0, "s");
     if (e.judge_after_s < 1.0 || !std::isfinite(e.judge_after_s)) {
       r.fail(x, "expect.judge_after_s", Reader::describe(x),
              "a finite number >= 1 (s: standing needs a second of slow CoM, sim/standing.hpp)");
@@ -367,8 +360,9 @@ void read_expect(const Reader& r, const YAML::Node& root, FaultExpectation& e) {
     r.fail(n["recovers"], "expect.recovers", "true with reaction safe_stop",
            "false (the safe stop does not recover the push: docs/decisions.md)");
   }
-  optional(n, "detection_bound_s",
-           [&](auto& x) { e.detection_bound_s = r.positive(x, "expect.detection_bound_s"); });
+  optional(n, "detection_bound_s", [&](auto& x) {
+    e.detection_bound_s = r.positive(x, "expect.detection_bound_s", 60.0, "s");
+  });
   read_outcome(r, n, e);
 }
 
@@ -417,8 +411,9 @@ void read_also(const Reader& r, const YAML::Node& root, FaultScenario& s,
              "one set of frame faults)");
     }
     read_fault(r, n, p, f.kind, f.where, f.when, f.parameters, t);
-    optional(n, "detection_bound_s",
-             [&](auto& x) { f.detection_bound_s = r.positive(x, p + "detection_bound_s"); });
+    optional(n, "detection_bound_s", [&](auto& x) {
+      f.detection_bound_s = r.positive(x, p + "detection_bound_s", 60.0, "s");
+    });
     s.also.push_back(f);
   }
 }

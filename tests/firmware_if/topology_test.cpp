@@ -104,7 +104,7 @@ TEST(TopologyErrors, AddressOutOfRange) {
   expect_error(edited("{address: 14, inertial: imu", "{address: 15, inertial: imu"),
                {"buses[8].boards[0].address", "1-14"});
   expect_error(edited("{address: 14, inertial: imu", "{address: 0, inertial: imu"),
-               {"buses[8].boards[0].address", "an integer >= 1"});
+               {"buses[8].boards[0].address", "an integer in [1, 1000]"});
 }
 
 TEST(TopologyErrors, UnknownJointAndSensor) {
@@ -181,11 +181,11 @@ TEST(TopologyErrors, RatesBitratesAndKeys) {
   expect_error(edited("feedback_hz: 1000", "feedback_hz: 2000"),
                {"joint_defaults.feedback_hz", "found '2000'", "at most the control rate"});
   expect_error(edited("rate_hz: 1000, force", "rate_hz: -1, force"),
-               {"buses[7].boards[0].rate_hz", "a number > 0"});
+               {"buses[7].boards[0].rate_hz", "a number in (0, 1000000] Hz"});
   expect_error(
       edited("bitrate_bps: 1000000\n    boards:\n      - {address: 1, joint: torso_pitch}",
              "bitrate_bps: 2000000\n    boards:\n      - {address: 1, joint: torso_pitch}"),
-      {"buses[0].bitrate_bps", "at most 1000000"});
+      {"buses[0].bitrate_bps", "a number in [10000, 1000000] bit/s"});
   expect_error(edited("interface: can1", "interface: can1\n    bitrate: 500000"),
                {"buses[1].bitrate", "unknown key 'bitrate'", "bitrate_bps"});
   // A bus name or interface twice: refused at the second, naming the field.

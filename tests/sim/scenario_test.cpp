@@ -214,12 +214,12 @@ TEST(Scenario, ErrorsNameTheFileTheFieldAndTheExpectation) {
                  "pushes:\n  - {direction: [0, 1, 0], force_N: 1, start_s: 0, dur: 1}\n",
                  "pushes[0].dur", {"unknown key 'dur'", "duration_s"});
   expect_message("wrong_type", "duration_s: abc\n", "duration_s",
-                 {"found 'abc'", "expected a number > 0"});
+                 {"found 'abc'", "expected a number in (0, 3600] s"});
   expect_message("wrong_type_map", "sim: 3\n", "sim", {"found '3'", "expected a map"});
   expect_message("bad_substeps", "sim: {substeps: 2.5}\n", "sim.substeps",
-                 {"found '2.5'", "expected an integer >= 1"});
+                 {"found '2.5'", "expected an integer in [1, 1000]"});
   expect_message("zero_substeps", "sim: {substeps: 0}\n", "sim.substeps",
-                 {"expected an integer >= 1"});
+                 {"expected an integer in [1, 1000]"});
   expect_message("wrong_type_bool", "sim: {gravity: maybe}\n", "sim.gravity",
                  {"'maybe'", "true or false"});
   expect_message("short_vector", "pushes:\n  - {direction: [1, 0], force_N: 1, start_s: 0}\n",
@@ -241,21 +241,22 @@ TEST(Scenario, ErrorsNameTheFileTheFieldAndTheExpectation) {
                  "pushes:\n  - {link: chst, direction: [0, 1, 0], force_N: 1, start_s: 0}\n",
                  "pushes[0].link", {"unknown link 'chst'", "chest", "l_sole"});
   expect_message("negative_duration", "duration_s: -1\n", "duration_s",
-                 {"found '-1'", "expected a number > 0"});
+                 {"found '-1'", "expected a number in (0, 3600] s"});
   expect_message("negative_push_duration",
                  "pushes:\n  - {direction: [0, 1, 0], force_N: 1, start_s: 0, duration_s: -0.1}\n",
-                 "pushes[0].duration_s", {"found '-0.1'", "> 0"});
+                 "pushes[0].duration_s", {"found '-0.1'", "a number in (0, 10] s"});
   expect_message("negative_drop", "initial: {drop_height_m: -0.05}\n", "initial.drop_height_m",
-                 {">= 0"});
+                 {"a number in [0, 1] m"});
   expect_message("unknown_body", "mismatch:\n  bodies: {torso: {mass_scale: 1.1}}\n",
                  "mismatch.bodies.torso", {"unknown body 'torso'", "torso_1"});
   expect_message("bad_scale", "mismatch:\n  all: {mass_scale: 0}\n", "mismatch.all.mass_scale",
-                 {"> 0"});
+                 {"a number in [0.01, 100]"});
   expect_message("bad_enum", "posture_hold: {gravity_compensation: yes}\n",
                  "posture_hold.gravity_compensation", {"live, frozen, off"});
   expect_message("pose_with_standing", "initial: {base_position_m: [0, 0, 1]}\n",
                  "initial.base_position_m", {"standing: false"});
-  expect_message("negative_seed", "sensors: {seed: -3}\n", "sensors.seed", {"an integer >= 0"});
+  expect_message("negative_seed", "sensors: {seed: -3}\n", "sensors.seed",
+                 {"an integer in [0, 18446744073709551615]"});
   expect_message("sensor_channel_key", "sensors: {imu_gyro_radps: {sigma: 1}}\n",
                  "sensors.imu_gyro_radps.sigma", {"unknown key 'sigma'", "noise_std"});
 }

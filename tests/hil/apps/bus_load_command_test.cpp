@@ -90,9 +90,9 @@ TEST(BusLoadCommand, BadFileExitsTwoNamingIt) {
   o.topology_path = write("bad.yaml", "control_rate_hz: fast\n");
   CommandRun r = run(o);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(
-      r.err.find(o.topology_path + ":1:18: control_rate_hz: found 'fast', expected a number > 0"),
-      std::string::npos)
+  EXPECT_NE(r.err.find(o.topology_path +
+                       ":1:18: control_rate_hz: found 'fast', expected a number in [1, 10000] Hz"),
+            std::string::npos)
       << r.err;
   o.topology_path = "/nonexistent.yaml";
   r = run(o);

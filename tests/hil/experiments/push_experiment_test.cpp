@@ -327,12 +327,17 @@ TEST(PushExperiment, FileErrorsNameTheField) {
   EXPECT_NE(message_of("experiment:\n  gain_ramp_s: .inf\n").find("experiment.gain_ramp_s"),
             std::string::npos);
   EXPECT_EQ(message_of("experiment:\n  settle_s: 2\n"),
-            "e.yaml:2:13: experiment.settle_s: found '2', expected a finite number >= 3 (s: "
-            "recovered means standing at least 3 s after the last touchdown, "
+            "e.yaml:2:13: experiment.settle_s: found '2', expected a number in [3, 600] s "
+            "(recovered means standing at least 3 s after the last touchdown, "
             "hil/experiments/recovery.hpp)");
-  EXPECT_EQ(message_of(""), "");
+  EXPECT_EQ(message_of(""),
+            "e.yaml: (top level): found nothing (an empty or comment-only file), expected a map "
+            "of sections");
   // The gain ramp reaches the controller's configuration; off by default.
-  EXPECT_EQ(experiment_controller_config(parse_push_experiment("", "e.yaml")).gain_ramp_s, 0.0);
+  EXPECT_EQ(experiment_controller_config(
+                parse_push_experiment("experiment:\n  stepping: true\n", "e.yaml"))
+                .gain_ramp_s,
+            0.0);
   EXPECT_EQ(experiment_controller_config(
                 parse_push_experiment("experiment:\n  gain_ramp_s: 0.75\n", "e.yaml"))
                 .gain_ramp_s,

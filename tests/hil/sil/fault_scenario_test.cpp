@@ -128,7 +128,8 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
        "left_knee_ankle, right_hip, right_knee_ankle, feet_ft, imu"},
       {"name: x\nfault: frame_loss\nwhere: {bus: all}\nparameters: {probability: 1.5}\n" +
            ok_expect,
-       "bad.yaml:4:27: parameters.probability: found '1.5', expected a probability in (0, 1]"},
+       "bad.yaml:4:27: parameters.probability: found '1.5', expected a number in (0, 1] (a "
+       "probability)"},
       {"name: x\nfault: frame_loss\nwhere: {bus: all}\n" + ok_expect,
        "bad.yaml:1:1: parameters: found nothing, expected a map with probability (fault "
        "frame_loss)"},
@@ -150,7 +151,7 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
        "bad.yaml:3:27: where.node: found 'l_knee', not on bus 'torso', expected one of host, "
        "torso_pitch, torso_roll, torso_yaw"},
       {"name: x\nfault: imu_loss\nwhen: {from: run, start_s: -1}\n" + ok_expect,
-       "bad.yaml:3:28: when.start_s: found '-1', expected a number >= 0"},
+       "bad.yaml:3:28: when.start_s: found '-1', expected a number in [0, 3600] s"},
       {"name: x\nfault: imu_loss\nwhen: {duration_s: 1, duration_cycles: 3}\n" + ok_expect,
        "bad.yaml:3:40: when.duration_cycles: found both duration_s and duration_cycles, "
        "expected one of them (or neither: to the end of the run)"},
@@ -187,14 +188,14 @@ TEST(FaultScenario, BadFilesNameFileLineFieldAndExpectation) {
        "bad.yaml:4:41: also[0].where.joint: found unknown joint 'r_kne', expected one of"},
       {"name: x\nfault: imu_loss\nalso:\n  - {fault: imu_loss, when: {from: run, start_s: -1}}\n" +
            ok_expect,
-       "bad.yaml:4:50: also[0].when.start_s: found '-1', expected a number >= 0"},
+       "bad.yaml:4:50: also[0].when.start_s: found '-1', expected a number in [0, 3600] s"},
       {"name: x\nfault: imu_loss\nalso:\n  - {fault: imu_loss, surprise: 1}\n" + ok_expect,
        "bad.yaml:4:23: also[0].surprise: found unknown key 'surprise', expected one of fault, "
        "where, when, parameters, detection_bound_s"},
       {"name: x\nfault: imu_loss\nalso: []\n" + ok_expect,
        "bad.yaml:3:7: also: found [], expected a non-empty list of faults"},
       {"name: x\nfault: controller_overrun\nparameters: {overrun_cycles: 0}\n" + ok_expect,
-       "bad.yaml:3:30: parameters.overrun_cycles: found '0', expected an integer >= 1"},
+       "bad.yaml:3:30: parameters.overrun_cycles: found '0', expected an integer in [1, 100000]"},
       {"name: x\nfault: controller_overrun\nwhere: {bus: torso}\nparameters: {overrun_cycles: "
        "1}\n" +
            ok_expect,
