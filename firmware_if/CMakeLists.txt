@@ -7,8 +7,8 @@ icub_add_library(icub_can_protocol SOURCES protocol.cpp)
 
 # Transports behind firmware_if/transport.hpp: SocketCAN, the user-space virtual bus (lockstep
 # and across processes), candump logs.
-icub_add_library(icub_can_transport SOURCES virtual_bus.cpp shared_bus.cpp candump_log.cpp
-                 socketcan.cpp)
+icub_add_library(icub_can_transport SOURCES virtual_bus.cpp shm_segment.cpp shared_bus.cpp
+                 candump_log.cpp socketcan.cpp)
 
 # The configuration files' YAML reader (file, line and field in every error): no CAN, no robot
 # interface, so that sim/ and the experiments read YAML without them.

@@ -1,10 +1,14 @@
 // firmware_if/shared_bus.hpp: a remote node in another process (fork) exchanges frames with a
 // node of the host's bus, with the host's wire time and arbitration; attach errors name the
-// segment and the node; full rings drop and count; the ring itself under two threads.
+// segment and the node; full rings drop and count; the ring itself under two threads. What
+// another process may write into the segment (a ring's head or tail, a frame's sequence) is a
+// fault reported at once, never a long loop; a second host or a second holder of a remote node
+// is refused while the first lives; what a dead one left is taken over.
 #include "firmware_if/shared_bus.hpp"
 
 #include <chrono>
 #include <cstring>
+#include <fcntl.h>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -13,6 +17,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 
 #include "firmware_if/protocol.hpp"
@@ -135,6 +140,8 @@ TEST(SharedBus, FullRingsDropAndCount) {
 
 TEST(SharedFrameRing, TwoThreadsLoseNothingInOrder) {
   auto ring = std::make_unique<SharedFrameRing>();
+  RingProducer writer(*ring);
+  RingConsumer reader(*ring);
   constexpr int kN = 50000;
   std::thread producer([&] {
     for (int k = 0; k < kN;) {
@@ -142,13 +149,13 @@ TEST(SharedFrameRing, TwoThreadsLoseNothingInOrder) {
       f.id = static_cast<std::uint16_t>(k & 0x7FF);
       f.dlc = 4;
       std::memcpy(f.data.data(), &k, 4);
-      if (ring->push(f)) ++k;
+      if (writer.push(f)) ++k;
     }
   });
   int next = 0, bad = 0;
-  while (next < kN) {
+  while (next < kN && !reader.faulted()) {
     CanFrame f;
-    if (!ring->pop(f)) continue;
+    if (!reader.pop(f)) continue;
     int v = 0;
     std::memcpy(&v, f.data.data(), 4);
     bad += v != next;
@@ -156,6 +163,159 @@ TEST(SharedFrameRing, TwoThreadsLoseNothingInOrder) {
   }
   producer.join();
   EXPECT_EQ(bad, 0);
+  EXPECT_FALSE(reader.faulted()) << describe(reader.fault());
+  EXPECT_FALSE(writer.faulted()) << describe(writer.fault());
+}
+
+// The segment's file as another process of the same user maps it.
+struct Outside {
+  explicit Outside(const std::string& name) {
+    const int fd = ::shm_open(name.c_str(), O_RDWR, 0);
+    EXPECT_GE(fd, 0);
+    struct stat st {};
+    ::fstat(fd, &st);
+    bytes = static_cast<std::size_t>(st.st_size);
+    map = static_cast<char*>(::mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0));
+    ::close(fd);
+  }
+  ~Outside() { ::munmap(map, bytes); }
+  void write_u64(std::size_t at, std::uint64_t v) { std::memcpy(map + at, &v, sizeof v); }
+  char* map = nullptr;
+  std::size_t bytes = 0;
+};
+
+TEST(SharedBus, AHeadWrittenFromOutsideIsAFaultNotAHang) {
+  const std::string name = segment("head");
+  SharedBusHost host(name, {}, {"controller"});
+  SharedBusPort port(name, "controller");
+  const CanFrame f = encode_joint_feedback(1, 0, 0, 0);
+  ASSERT_EQ(port.send({&f, 1}), 1);
+  host.pump(1'000'000);
+  EXPECT_FALSE(host.corrupt());
+  // The remote's send ring: its head 2^62 frames ahead (an 8-byte write).
+  Outside outside(name);
+  outside.write_u64(shared_bus_head_offset(0, true), std::uint64_t{1} << 62);
+  const auto t0 = std::chrono::steady_clock::now();
+  host.pump(2'000'000);
+  const double took_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(took_s, 0.1);
+  ASSERT_TRUE(host.corrupt());
+  EXPECT_NE(host.corruption().find(name + ": the ring from remote node 'controller': the other "
+                                          "side's index 4611686018427387904 is not within 1024 "
+                                          "frames of this side's 1"),
+            std::string::npos)
+      << host.corruption();
+  // Declared corrupt, the bus moves nothing more across the segment.
+  VirtualBusPort board(host.bus(), "board");
+  ASSERT_EQ(board.send({&f, 1}), 1);
+  host.pump(3'000'000);
+  std::vector<CanFrame> got(4);
+  EXPECT_EQ(port.receive(got), 0);
+  // The producer side finds its own head overwritten.
+  EXPECT_EQ(port.send({&f, 1}), 0);
+  EXPECT_TRUE(port.corrupt());
+  EXPECT_NE(port.corruption().find("its own index 1 was overwritten with 4611686018427387904"),
+            std::string::npos)
+      << port.corruption();
+  EXPECT_TRUE(port.status().bus_off);
+}
+
+TEST(SharedBus, ASequenceOrAFrameNoHostWroteIsAFault) {
+  const std::string name = segment("sequence");
+  SharedBusHost host(name, {}, {"controller"});
+  SharedBusPort port(name, "controller");
+  VirtualBusPort board(host.bus(), "board");
+  const CanFrame f = encode_joint_feedback(1, 0, 0, 0);
+  ASSERT_EQ(board.send({&f, 1}), 1);
+  host.pump(1'000'000);
+  std::vector<CanFrame> got(4);
+  ASSERT_EQ(port.receive(got), 1);
+  // The host's ring to the remote: a head 3 frames on, slots never written.
+  Outside outside(name);
+  outside.write_u64(shared_bus_head_offset(0, false), 4);
+  EXPECT_EQ(port.receive(got), 0);
+  EXPECT_TRUE(port.corrupt());
+  EXPECT_TRUE(port.status().bus_off);
+  EXPECT_NE(port.corruption().find("the ring to remote node 'controller': frame 1 carries the "
+                                   "sequence number 0"),
+            std::string::npos)
+      << port.corruption();
+  // And the host notices its own head changed.
+  ASSERT_EQ(board.send({&f, 1}), 1);
+  host.pump(2'000'000);
+  EXPECT_TRUE(host.corrupt());
+  EXPECT_NE(host.corruption().find("its own index 1 was overwritten with 4"), std::string::npos)
+      << host.corruption();
+}
+
+TEST(SharedBus, ASecondHolderIsRefusedWhileTheFirstLives) {
+  const std::string name = segment("second");
+  SharedBusHost host(name, {}, {"controller", "logger"});
+  try {
+    SharedBusHost again(name, {}, {"controller"});
+    FAIL() << "a second host took a live bus";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), name + ": in use by its owner, pid " +
+                                         std::to_string(::getpid()) +
+                                         ", which is alive (another run of the same session?)");
+  }
+  {
+    SharedBusPort first(name, "controller");
+    try {
+      SharedBusPort second(name, "controller");
+      FAIL() << "a second process attached as the same node";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()),
+                name + ": remote node 'controller' (slot 0) is in use by pid " +
+                    std::to_string(::getpid()) + ", which is alive; a second one is refused");
+    }
+    SharedBusPort other(name, "logger");  // another slot is free
+  }
+  SharedBusPort after(name, "controller");  // the first one detached: free again
+}
+
+TEST(SharedBus, WhatADeadProcessHeldIsTakenOver) {
+  const std::string name = segment("dead");
+  // A host killed without removing its segment (no destructor runs in the child).
+  const pid_t owner = ::fork();
+  ASSERT_GE(owner, 0);
+  if (owner == 0) {
+    new SharedBusHost(name, {}, {"controller"});  // never deleted: the segment stays
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(owner, &status, 0), owner);
+  try {
+    SharedBusPort port(name, "controller");
+    FAIL() << "attached to a dead host's bus";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), name + ": its owner, pid " + std::to_string(owner) +
+                                         ", has ended (a segment left behind by an ended run) "
+                                         "(start the process that owns it again)");
+  }
+  SharedBusHost host(name, {}, {"controller"});
+  EXPECT_EQ(host.reclaimed_from(), owner);
+  // A remote node killed while attached, frames queued for it: the next one takes the node over
+  // and starts with the frames sent after it attached.
+  VirtualBusPort board(host.bus(), "board");
+  const pid_t remote = ::fork();
+  ASSERT_GE(remote, 0);
+  if (remote == 0) {
+    new SharedBusPort(name, "controller");
+    ::_exit(0);
+  }
+  ASSERT_EQ(::waitpid(remote, &status, 0), remote);
+  const CanFrame f = encode_joint_feedback(1, 0, 0, 0);
+  ASSERT_EQ(board.send({&f, 1}), 1);
+  host.pump(1'000'000);
+  SharedBusPort port(name, "controller");
+  std::vector<CanFrame> got(4);
+  EXPECT_EQ(port.receive(got), 0) << "the dead holder's frame";
+  ASSERT_EQ(board.send({&f, 1}), 1);
+  host.pump(2'000'000);
+  EXPECT_EQ(port.receive(got), 1);
+  EXPECT_FALSE(host.corrupt()) << host.corruption();
 }
 
 }  // namespace
