@@ -1,16 +1,9 @@
 #include "hil/runtime/supervisor_link.hpp"
 
-#include <cerrno>
 #include <chrono>
-#include <cstring>
-#include <fcntl.h>
 #include <new>
 #include <stdexcept>
 #include <thread>
-#include <unistd.h>
-
-#include <sys/mman.h>
-#include <sys/stat.h>
 
 #include "control/command.hpp"
 #include "hil/runtime/periodic_schedule.hpp"
@@ -18,11 +11,10 @@
 namespace icub::hil {
 
 namespace {
-constexpr std::uint64_t kStatusMagic = 0x6943756253563031ULL;  // "iCubSV01"
+constexpr std::uint64_t kStatusMagic = 0x6943756253563032ULL;  // "iCubSV02"
 }
 
 struct SupervisorSegment::Block {
-  std::atomic<std::uint64_t> magic{0};
   std::atomic<std::int64_t> start_ns{0};  // 0 until published
   std::atomic<double> t0_s{0.0};
   std::atomic<std::int64_t> period_ns{0};
@@ -41,67 +33,47 @@ static_assert(std::atomic<double>::is_always_lock_free,
               "the supervisor link needs lock-free doubles");
 
 SupervisorSegment::SupervisorSegment(const std::string& name, bool create, double wait_s)
-    : name_("/" + name), owner_(create) {
+    : name_("/" + name) {
   if (name.empty() || name.find('/') != std::string::npos || name.size() > 200) {
     throw std::runtime_error("supervisor segment '" + name +
                              "': expected one word without '/' (it names the shared memory "
                              "segment /<name>)");
   }
-  int fd = -1;
   if (create) {
-    ::shm_unlink(name_.c_str());
-    fd = ::shm_open(name_.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
-    if (fd < 0) throw std::runtime_error(name_ + ": shm_open failed: " + std::strerror(errno));
-    if (::ftruncate(fd, sizeof(Block)) != 0) {
-      const int e = errno;
-      ::close(fd);
-      ::shm_unlink(name_.c_str());
-      throw std::runtime_error(name_ + ": ftruncate failed: " + std::strerror(e));
-    }
-  } else {
-    const std::int64_t until = monotonic_now_ns() + static_cast<std::int64_t>(wait_s * 1e9);
-    for (;;) {
-      fd = ::shm_open(name_.c_str(), O_RDWR, 0);
-      if (fd >= 0) {
-        struct stat st {};
-        if (::fstat(fd, &st) == 0 && static_cast<std::size_t>(st.st_size) == sizeof(Block)) {
-          break;
-        }
-        ::close(fd);
-        fd = -1;
-      }
-      if (monotonic_now_ns() > until) {
+    segment_ = firmware_if::ShmSegment::create(name_, sizeof(Block));
+    block_ = new (segment_.data()) Block;
+    segment_.publish(kStatusMagic);
+    return;
+  }
+  attach(wait_s);
+}
+
+void SupervisorSegment::attach(double wait_s) {
+  const std::int64_t until = monotonic_now_ns() + static_cast<std::int64_t>(wait_s * 1e9);
+  std::string detail;
+  for (;;) {
+    const firmware_if::ShmAttach a =
+        firmware_if::ShmSegment::attach(name_, sizeof(Block), kStatusMagic, segment_, detail);
+    if (a == firmware_if::ShmAttach::kOk) break;
+    if (monotonic_now_ns() > until) {
+      if (a == firmware_if::ShmAttach::kAbsent) {
         throw std::runtime_error(name_ + ": no supervisor created this segment within " +
                                  std::to_string(wait_s) + " s (start the supervisor first)");
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
-  void* p = ::mmap(nullptr, sizeof(Block), PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
-  ::close(fd);
-  if (p == MAP_FAILED) throw std::runtime_error(name_ + ": mmap failed: " + std::strerror(errno));
-  if (create) {
-    block_ = new (p) Block;
-    block_->magic.store(kStatusMagic, std::memory_order_release);
-  } else {
-    block_ = static_cast<Block*>(p);
-    const std::int64_t until = monotonic_now_ns() + static_cast<std::int64_t>(wait_s * 1e9);
-    while (block_->magic.load(std::memory_order_acquire) != kStatusMagic) {
-      if (monotonic_now_ns() > until) {
-        ::munmap(block_, sizeof(Block));
-        block_ = nullptr;
-        throw std::runtime_error(name_ + ": not a supervisor segment of this version");
+      if (a == firmware_if::ShmAttach::kOwnerDead) {
+        throw std::runtime_error(name_ + ": " + detail + "; no live supervisor within " +
+                                 std::to_string(wait_s) + " s (start the supervisor first)");
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      throw std::runtime_error(name_ + ": not a supervisor segment of this version (" + detail +
+                               ")");
     }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  (void)segment_.claim_slot(0, "the controller");
+  block_ = static_cast<Block*>(segment_.data());
 }
 
-SupervisorSegment::~SupervisorSegment() {
-  if (block_ == nullptr) return;
-  ::munmap(block_, sizeof(Block));
-  if (owner_) ::shm_unlink(name_.c_str());
-}
+SupervisorSegment::~SupervisorSegment() = default;
 
 void SupervisorSegment::publish_grid(std::int64_t start_ns, double t0_s,
                                      std::int64_t period_ns) noexcept {

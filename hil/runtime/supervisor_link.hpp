@@ -9,12 +9,16 @@
 //                              capture point (ControllerStatus); "done" once the runner returns
 //
 // Lock-free atomics, no system calls after set-up: real-time safe on both sides. SupervisorHook
-// applies the requests and publishes the status around each period's cycle.
+// applies the requests and publishes the status around each period's cycle. The segment is a
+// firmware_if/shm_segment.hpp one: the supervisor its owner, the controller its one slot, so a
+// second supervisor or a second controller while the first lives is refused (naming its pid),
+// and what a dead one left is taken over.
 #pragma once
 
 #include <cstdint>
 #include <string>
 
+#include "firmware_if/shm_segment.hpp"
 #include "hil/runtime/controller_node.hpp"
 #include "hil/runtime/realtime_runner.hpp"
 
@@ -43,8 +47,9 @@ inline constexpr std::uint32_t kRequestSupported = 1u << 2;  // the shut-down ma
 
 class SupervisorSegment {
  public:
-  // create: the supervisor (replaces a segment left by a crashed run); else attach, waiting up
-  // to wait_s for the supervisor to have created it. name: one word without '/'. Throws
+  // create: the supervisor (replaces a segment whose supervisor has died; a live one's is
+  // refused); else attach as the controller, waiting up to wait_s for a live supervisor to have
+  // created it (a dead one's is not attached to). name: one word without '/'. Throws
   // std::runtime_error naming the segment.
   SupervisorSegment(const std::string& name, bool create, double wait_s = 10.0);
   ~SupervisorSegment();
@@ -70,12 +75,15 @@ class SupervisorSegment {
   bool controller_done() const noexcept;
 
   const std::string& name() const noexcept { return name_; }
+  // The supervisor: the pid of a dead supervisor whose segment it replaced (0: none).
+  int reclaimed_from() const noexcept { return segment_.reclaimed_from(); }
 
  private:
   struct Block;
   static void read_status(const Block& b, ControllerStatus& s) noexcept;
+  void attach(double wait_s);
   std::string name_;
-  bool owner_;
+  firmware_if::ShmSegment segment_;
   Block* block_ = nullptr;
 };
 

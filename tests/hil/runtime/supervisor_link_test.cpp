@@ -1,7 +1,8 @@
 // hil/runtime/supervisor_link.hpp: what a supervisor publishes reaches the controller's side and
 // back, across a fork (two processes, as in use); bad names and a missing supervisor are refused
 // with the segment named; the requests are applied once each by the hook (through the SIL paced
-// run, tests/hil/sil).
+// run, tests/hil/sil). A second supervisor or controller is refused while the first lives; a dead
+// supervisor's segment is not attached to, and the next supervisor replaces it.
 #include "hil/runtime/supervisor_link.hpp"
 
 #include <stdexcept>
@@ -84,6 +85,58 @@ TEST(SupervisorLink, BadNamesAndAMissingSupervisorAreNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/" + name), std::string::npos) << e.what();
   }
+}
+
+TEST(SupervisorLink, ASecondSupervisorOrControllerIsRefused) {
+  const std::string name = unique_name("second");
+  SupervisorSegment supervisor(name, true);
+  const std::string pid = std::to_string(::getpid());
+  try {
+    SupervisorSegment again(name, true);
+    FAIL() << "a second supervisor took a live segment";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "/" + name + ": in use by its owner, pid " + pid +
+                                         ", which is alive (another run of the same session?)");
+  }
+  {
+    SupervisorSegment controller(name, false, 1.0);
+    try {
+      SupervisorSegment second(name, false, 1.0);
+      FAIL() << "a second controller attached";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "/" + name + ": the controller (slot 0) is in use by pid " +
+                                           pid + ", which is alive; a second one is refused");
+    }
+  }
+  SupervisorSegment controller(name, false, 1.0);  // the first one gone: free again
+}
+
+TEST(SupervisorLink, ADeadSupervisorsSegmentIsReplacedNotFollowed) {
+  const std::string name = unique_name("dead");
+  const pid_t dead = ::fork();
+  ASSERT_GE(dead, 0);
+  if (dead == 0) {
+    auto* s = new SupervisorSegment(name, true);  // never deleted: the segment stays
+    s->publish_grid(1, 0.0, 1'000'000);
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(dead, &status, 0), dead);
+  try {
+    SupervisorSegment controller(name, false, 0.05);
+    FAIL() << "attached to a dead supervisor's segment";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/" + name + ": its owner, pid " + std::to_string(dead) +
+                                         ", has ended"),
+              std::string::npos)
+        << e.what();
+  }
+  SupervisorSegment supervisor(name, true);
+  EXPECT_EQ(supervisor.reclaimed_from(), dead);
+  SupervisorSegment controller(name, false, 1.0);
+  std::int64_t start = 0, period = 0;
+  double t0 = 0.0;
+  EXPECT_FALSE(controller.wait_grid(0.01, start, t0, period)) << "the dead run's grid is gone";
 }
 
 }  // namespace
