@@ -205,7 +205,8 @@ void add_sil_options(CLI::App& a, icub::hil::SilOptions& o, std::string& mode, b
   a.add_option("--candump", o.candump_path, "The host's frames as a candump -l log (controller)");
   if (orchestrator) {
     a.add_option("--plant-csv", o.plant_csv_path, "The plant's truth CSV");
-    a.add_option("--timeout", o.timeout_s, "Kill both after this long, s (600)");
+    a.add_option("--timeout", o.timeout_s,
+                 "Stop both after this long, s (600; SIGTERM, SIGKILL 5 s later)");
   } else {
     a.add_option("--lockstep-fd", o.lockstep_fd,
                  "lockstep: the socketpair end (passed by `icub-sil sil`)");

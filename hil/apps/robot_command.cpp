@@ -230,7 +230,13 @@ int robot_command(const RobotOptions& o, std::ostream& out, std::ostream& err) {
     print_realtime_report(out, r.realtime);
     print_runner_report(out, r);
     print_bus_counters(node.interface(), out);
-    if (r.final_state == NodeState::kFailed) return 1;
+    bool corrupt = false;  // a shared bus's segment held what no side writes: reported bus_off
+    for (const auto& p : host.shared) {
+      if (!p->corrupt()) continue;
+      err << kName << ": error: the bus is corrupt: " << p->corruption() << '\n';
+      corrupt = true;
+    }
+    if (corrupt || r.final_state == NodeState::kFailed) return 1;
     if (r.stop_cause == StopCause::kStartupFault) {
       err << kName << ": the crane start-up stopped: " << node.error() << '\n';
       return 1;

@@ -10,6 +10,7 @@
 
 #include "firmware_if/socketcan.hpp"
 #include "hil/runtime/controller_node.hpp"
+#include "hil/runtime/stop_signal.hpp"
 #include "hil/runtime/supervisor_link.hpp"
 #include "hil/sil/process_link.hpp"
 #include "hil/sil/sil_modes.hpp"
@@ -114,6 +115,8 @@ int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream&
     LockstepChannel channel(o.lockstep_fd);
     std::int64_t cycles = 0;
     std::string failure;
+    bool stop_sent = false;
+    install_stop_handlers();
     for (;;) {
       PlantToHost m;
       if (!channel.receive(&m, sizeof m, kLockstepTimeoutMs)) {
@@ -130,6 +133,10 @@ int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream&
       }
       if (!failure.empty()) break;
       const double now_s = m.t_s - t0_s;
+      if (stop_requested() && !stop_sent) {  // SIGINT/SIGTERM: the safe stop, as icub-controller
+        node.request_stop();
+        stop_sent = true;
+      }
       link.before_cycle(node, now_s, static_cast<PlantVerdict>(m.verdict));
       const NodeState s = node.cycle(now_s);
       link.after_cycle(node, now_s);

@@ -228,6 +228,20 @@ struct PlantBuses {
   void pump(std::int64_t bus_ns) noexcept {
     for (auto& s : shared) s->pump(bus_ns);
   }
+  // A shared bus whose segment held what no side of it writes (firmware_if/shared_bus.hpp).
+  bool corrupt() const noexcept {
+    for (const auto& s : shared) {
+      if (s->corrupt()) return true;
+    }
+    return false;
+  }
+  std::string corruption() const {
+    std::string c;
+    for (const auto& s : shared) {
+      if (s->corrupt()) c += (c.empty() ? "" : "; ") + s->corruption();
+    }
+    return c;
+  }
   // Frames the boards of each bus have sent so far (vcan modes).
   void sent_per_bus(std::array<std::uint64_t, kSilMaxBuses>& n) const noexcept {
     n.fill(0);
@@ -256,6 +270,22 @@ void log_record(TelemetryLogger<PlantRecord>& log, const PlantNode& plant, const
   r.push[1] = plant.sim().state().push_force_W.y();
   r.lateness_ns = lateness_ns;
   (void)log.log_state(r);  // false: no CSV, or the ring full (TelemetryStats counts it)
+}
+
+// Segments of this session that a dead run had left behind, replaced (ShmSegment::create).
+void report_reclaimed(const SupervisorSegment& status, const PlantBuses& buses, const SilOptions& o,
+                      std::ostream& out) {
+  int n = status.reclaimed_from() != 0 ? 1 : 0, pid = status.reclaimed_from();
+  for (const auto& s : buses.shared) {
+    if (s->reclaimed_from() == 0) continue;
+    ++n;
+    pid = s->reclaimed_from();
+  }
+  if (n > 0) {
+    out << "[sil-plant] reclaimed " << n << " shared memory segment(s) of session " << o.session
+        << " left behind by an ended run (pid " << pid << ")\n"
+        << std::flush;
+  }
 }
 
 // Wall time of a bus time offset in the period (the clock stretched by the time scale).
@@ -440,6 +470,10 @@ bool PlantRun::end_period(double t) {
     status.request(kRequestStop | kRequestSupported);
     verdict_at_s = plant->time_s();
   }
+  if (buses.corrupt()) {
+    failure = "a shared bus is corrupt, the run stops: " + buses.corruption();
+    return false;
+  }
   if (!lockstep) controller_done = status.controller_done();
   if (controller_done) return false;
   // The controller stops within a second of the verdict (safe stop, hold, idle).
@@ -563,9 +597,12 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
     check_timing(o, T, read_at);
     // Wall time of a bus time offset in the period (the clock stretched by the time scale).
     const auto wall = [&o](std::int64_t bus_ns) { return wall_ns(o, bus_ns); };
+    // A stop signal from here on ends the run at its first period, the segments removed.
+    install_stop_handlers();
     // The controller's supervisor (paced): the time grid, the experiment's requests, its status.
     SupervisorSegment status(sil_detail::supervisor_segment(o), true);
     PlantBuses buses(o, topology);
+    report_reclaimed(status, buses, o, out);
     PlantNodeConfig pc;
     pc.sim = e.scenario.sim;
     pc.sensors = e.scenario.sensors;
@@ -590,7 +627,6 @@ int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err)
       rc.priority = 70;  // below the controller's 80 when permitted
       rt = apply_realtime(rc);
     }
-    install_stop_handlers();
 
     const double t0 = plant->time_s();
     const std::int64_t start_ns =

@@ -60,7 +60,7 @@ struct SilOptions {
   std::string candump_path;          // controller: the host's frames (candump -l)
   std::string plant_csv_path;        // plant: the simulator's truth
   int lockstep_fd = -1;              // lockstep: the socketpair's end (set by `sil`)
-  double timeout_s = 600.0;          // `sil`: both processes are killed after this
+  double timeout_s = 600.0;          // `sil`: both processes are stopped after this (> 0)
   // Paced modes: wall time per simulated time (>= 1), for a host slower than real time (an
   // emulated guest); the controller's period and every logical latency stay as they are.
   double time_scale = 1.0;
@@ -71,7 +71,16 @@ struct SilOptions {
 };
 
 // Exit status: 0 recovered (plant) / stopped cleanly (controller); 1 not recovered or the
-// controller failed; 2 a configuration or start-up error (named on err).
+// controller failed; 2 a configuration or start-up error (named on err). `sil` besides: 3 the
+// timeout, or one process killed or failing with status 2 or more (the other then stopped);
+// 128 + N stopped by signal N (SIGINT, SIGTERM, SIGHUP).
+//
+// `sil` supervises both processes (each in a process group of its own, sent SIGTERM should `sil`
+// die): a signal, the timeout or one process's death stops them, the controller first (SIGTERM,
+// its safe stop, the plant still simulating), the plant once it has ended (at the latest 2 s
+// in), SIGKILL to what is left 5 s in; it reaps both and removes the session's segments that a
+// killed process left (a live run's are kept). A segment set of a dead run with the same session
+// is reclaimed by the plant at start-up (firmware_if/shm_segment.hpp).
 [[nodiscard]] int sil_plant_command(const SilOptions& o, std::ostream& out, std::ostream& err);
 [[nodiscard]] int sil_controller_command(const SilOptions& o, std::ostream& out, std::ostream& err);
 [[nodiscard]] int sil_command(const SilOptions& o, std::ostream& out, std::ostream& err);

@@ -53,3 +53,14 @@ icub_add_test(virtual_boards_test SOURCES virtual_boards_test.cpp
 # detector seconds later); controller overruns below and beyond the boards' watchdog; a board that
 # cannot switch does not fail the stop.
 icub_add_test(can_loop_stop_test SOURCES can_loop_stop_test.cpp DEPS icub_hil_can_loop LABELS sim)
+
+# `icub-sil sil` supervising its processes in SIL mode 2 (short runs, a few seconds each): SIGTERM,
+# the timeout, a child killed, a ring head written from outside, a second run of a live session,
+# a killed run's segments reclaimed; no process or shared memory segment left after any.
+if(TARGET icub-sil AND TARGET icub-controller)
+  icub_add_test(sil_supervision_test SOURCES sil_supervision_test.cpp DEPS icub_can_transport
+                LABELS sil)
+  target_compile_definitions(sil_supervision_test PRIVATE
+    ICUB_SIL_PATH="$<TARGET_FILE:icub-sil>")
+  add_dependencies(sil_supervision_test icub-sil icub-controller)
+endif()
