@@ -231,7 +231,7 @@ struct Child {
   std::string who() const { return std::string(name) + " (pid " + std::to_string(pid) + ")"; }
 };
 
-// The supervision's waits, wall time.
+// The supervision's waits, wall time (stretched with the clock, --time-scale).
 constexpr std::int64_t kFollowNs = 2'000'000'000;       // one ended by itself: the other follows
 constexpr std::int64_t kPlantAfterNs = 500'000'000;     // a stop: the plant after the controller
 constexpr std::int64_t kPlantLatestNs = 2'000'000'000;  // ... or this long into the stop
@@ -242,18 +242,19 @@ constexpr std::int64_t kPollNs = 20'000'000;
 // this process), past the timeout, or when one has died. A stop sends SIGTERM to the controller
 // (its safe stop; the plant, still running, judges it and lets it idle the boards), then to the
 // plant once the controller has ended (or 2 s into the stop), and SIGKILL to whatever is left
-// 5 s into it; a second signal sends SIGKILL at once. The signals are blocked and taken with
-// sigtimedwait: no handler, no flag to miss.
+// 5 s into it (times the time scale); a second signal sends SIGKILL at once. The signals are
+// blocked and taken with sigtimedwait: no handler, no flag to miss.
 class Supervision {
  public:
   enum class Cause { kNone, kSignal, kTimeout, kChildDied };
 
   Supervision(Child& plant, Child& controller, std::int64_t deadline_ns, double timeout_s,
-              std::ostream& err)
+              double time_scale, std::ostream& err)
       : plant_(plant),
         controller_(controller),
         deadline_ns_(deadline_ns),
         timeout_s_(timeout_s),
+        scale_(time_scale),
         err_(err) {}
 
   void run(const sigset_t& signals) {
@@ -294,10 +295,12 @@ class Supervision {
 
   void watch(std::int64_t now) {
     const Child* gone = !plant_.running ? &plant_ : !controller_.running ? &controller_ : nullptr;
-    if (gone != nullptr && now - gone->ended_ns > kFollowNs) {
+    if (gone != nullptr && now - gone->ended_ns > wall(kFollowNs)) {
       const Child& left = gone == &plant_ ? controller_ : plant_;
-      begin_stop(now, left.who() + " still runs 2 s after " + gone->name + " " +
-                          how_ended(gone->status) + ": stopping it");
+      std::ostringstream why;
+      why << left.who() << " still runs " << 1e-9 * static_cast<double>(wall(kFollowNs))
+          << " s after " << gone->name << ' ' << how_ended(gone->status) << ": stopping it";
+      begin_stop(now, why.str());
     } else if (now > deadline_ns_) {
       cause_ = Cause::kTimeout;
       std::ostringstream why;
@@ -333,21 +336,24 @@ class Supervision {
     if (controller_.running && !controller_.term_sent) terminate(controller_);
     const bool controller_gone =
         !controller_.running &&
-        (cause_ == Cause::kChildDied || now - controller_.ended_ns >= kPlantAfterNs);
+        (cause_ == Cause::kChildDied || now - controller_.ended_ns >= wall(kPlantAfterNs));
     if (plant_.running && !plant_.term_sent &&
-        (controller_gone || now - stop_ns_ >= kPlantLatestNs)) {
+        (controller_gone || now - stop_ns_ >= wall(kPlantLatestNs))) {
       terminate(plant_);
     }
-    if (now - stop_ns_ < kKillAfterNs) return;
+    if (now - stop_ns_ < wall(kKillAfterNs)) return;
     for (Child* c : {&controller_, &plant_}) {
       if (c->running && !c->kill_sent) {
         err_ << "icub-sil sil: " << c->who() << " did not exit within "
-             << kKillAfterNs / 1'000'000'000 << " s of the stop: SIGKILL\n";
+             << 1e-9 * static_cast<double>(wall(kKillAfterNs)) << " s of the stop: SIGKILL\n";
         kill_now(*c);
       }
     }
   }
 
+  std::int64_t wall(std::int64_t ns) const {
+    return static_cast<std::int64_t>(static_cast<double>(ns) * scale_);
+  }
   static void terminate(Child& c) {
     ::kill(c.pid, SIGTERM);
     c.term_sent = true;
@@ -362,6 +368,7 @@ class Supervision {
   Child& controller_;
   std::int64_t deadline_ns_;
   double timeout_s_;
+  double scale_;
   std::ostream& err_;
   std::int64_t stop_ns_ = -1;  // when the stop began (-1: none)
   Cause cause_ = Cause::kNone;
@@ -501,7 +508,7 @@ int sil_command(const SilOptions& given, std::ostream& out, std::ostream& err) {
   }
   const double timeout_s = o.timeout_s * o.time_scale;
   Supervision sup(plant, controller, t_start + static_cast<std::int64_t>(timeout_s * 1e9),
-                  timeout_s, err);
+                  timeout_s, o.time_scale, err);
   sup.run(signals.set());
   const int removed = remove_segments(o, err);
   return report_end(sup, plant, controller, removed, t_start, out, err);
