@@ -1,19 +1,27 @@
 #!/usr/bin/env bash
 # Brings every CAN interface of a topology up at its bitrate, as root: the one privileged step of
-# the deployment (icub-can-up.service runs it; docs/DEPLOYMENT.md). The interface and bitrate of
-# each bus come from `icub-controller interfaces TOPOLOGY` ("<interface> <bitrate>" lines). A real CAN
-# controller is set to its bitrate with restart-ms 0 (no automatic restart after bus-off: the
-# controller sees the bus-off and stops safely); virtual CAN (vcan, no bit timing) is only set
-# up. Every interface gets txqueuelen 1024 (SocketCAN's default 10 overflows at 1 kHz).
+# the deployment (docs/DEPLOYMENT.md). Two steps, so that root parses no YAML:
+#   1. unprivileged (icub-can-interfaces.service, a transient user): --write-list FILE runs
+#      `icub-controller interfaces TOPOLOGY` ("<interface> <bitrate>" lines), checks every line and
+#      writes them to FILE;
+#   2. root with CAP_NET_ADMIN only (icub-can-up.service): --from FILE reads that list, checks
+#      every line again (the file is an unprivileged user's output) and runs ip.
+# A real CAN controller is set to its bitrate with restart-ms 0 (no automatic restart after
+# bus-off: the controller sees the bus-off and stops safely); virtual CAN (vcan, no bit timing) is
+# only set up. Every interface gets txqueuelen 1024 (SocketCAN's default 10 overflows at 1 kHz).
 #
-# Every interface name is checked against Linux's rules (as icub-controller checks the topology,
-# firmware_if/topology.cpp) before any ip command runs: a name that breaks them refuses the lot.
+# Every line is checked before any ip command runs, and one bad line refuses the lot: the
+# interface name against Linux's rules (as icub-controller checks the topology,
+# firmware_if/topology.cpp), no interface twice, the bitrate a decimal number 1..1000000 without
+# a leading zero (ip would read 010 as octal).
 #
-# Usage: can-up.sh [--dry-run] [--down] [TOPOLOGY.yaml]
+# Usage: can-up.sh --write-list FILE [TOPOLOGY.yaml]   step 1 (no root needed)
+#        can-up.sh [--dry-run] [--down] --from FILE     step 2
+#        can-up.sh --dry-run [--down] [TOPOLOGY.yaml]   the commands for a topology, printed
 #   no TOPOLOGY: icub-controller's built-in default topology
 #   --dry-run    print the ip commands instead of running them (no root needed)
 #   --down       bring the interfaces down instead (ExecStop of icub-can-up.service)
-# Environment: ICUB_CONTROLLER (default icub-controller on PATH; icub-can-up.service names the installed one),
+# Environment: ICUB_CONTROLLER (default icub-controller on PATH; icub-can-interfaces.service names the installed one),
 #   ICUB_TXQUEUELEN (default 1024), ICUB_SYSFS (default /sys; tests point it at a fake tree)
 set -eu
 
@@ -57,21 +65,38 @@ shown() (
 )
 IFNAME_RULE="a Linux interface name: 1-15 characters (IFNAMSIZ - 1), no whitespace, '/', ':' or control characters, not '.' or '..', not starting with '-'"
 
+USAGE="usage: $0 --write-list FILE [TOPOLOGY.yaml] | [--dry-run] [--down] --from FILE | --dry-run [--down] [TOPOLOGY.yaml]"
 dry_run=0
 down=0
 topology=""
-for arg in "$@"; do
-  case "${arg}" in
+from=""
+write_list=""
+while [ $# -gt 0 ]; do
+  case "$1" in
     --dry-run) dry_run=1 ;;
     --down) down=1 ;;
-    -*) die "unknown option '${arg}' (usage: $0 [--dry-run] [--down] [TOPOLOGY.yaml])" ;;
+    --from | --write-list)
+      if [ $# -lt 2 ] || [ -z "$2" ]; then die "$1 needs a file (${USAGE})"; fi
+      if [ "$1" = --from ]; then from=$2; else write_list=$2; fi
+      shift
+      ;;
+    -*) die "unknown option '$1' (${USAGE})" ;;
     *)
-      [ -z "${topology}" ] || die "one topology file expected, found '${topology}' and '${arg}'"
-      topology=${arg}
+      [ -z "${topology}" ] || die "one topology file expected, found '${topology}' and '$1'"
+      topology=$1
       ;;
   esac
+  shift
 done
-source_name=${topology:-the built-in default topology}
+if [ -n "${write_list}" ]; then
+  if [ -n "${from}" ] || [ "${dry_run}" -eq 1 ] || [ "${down}" -eq 1 ]; then
+    die "--write-list takes only a topology (${USAGE})"
+  fi
+elif [ -n "${from}" ]; then
+  [ -z "${topology}" ] || die "--from reads the list, not the topology '${topology}' (${USAGE})"
+elif [ "${dry_run}" -eq 0 ]; then
+  die "bringing interfaces up or down reads the list that --write-list wrote: --from FILE, never a topology (${USAGE})"
+fi
 
 run() {
   echo "+ $*"
@@ -81,16 +106,30 @@ run() {
   "$@" || die "'$*' failed (exit $?): see ip's message above, and ip -details link show $4"
 }
 
-command -v "${ICUB_CONTROLLER}" >/dev/null 2>&1 || die "${ICUB_CONTROLLER} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_CONTROLLER"
-if [ "${dry_run}" -eq 0 ]; then
+if [ -n "${from}" ]; then
+  source_name="the list ${from}"
+  origin=${from}
+  # Root reads this file: a regular file, not a link to one of root's, and small.
+  [ -e "${from}" ] || die "${from} does not exist: start icub-can-interfaces.service (it writes the list), or write it with $0 --write-list ${from} TOPOLOGY"
+  if [ -L "${from}" ] || [ ! -f "${from}" ]; then die "${from} is not a regular file (a link or a device is refused)"; fi
+  size=$(wc -c <"${from}")
+  [ "${size}" -le 65536 ] || die "${from} has ${size} bytes: too long for an interface list"
+  # The shell would drop a NUL byte and join the name around it.
+  [ "$(tr -d '\000' <"${from}" | wc -c)" -eq "${size}" ] || die "${from} holds a NUL byte: not an interface list"
+  lines=$(cat "${from}")
+else
+  source_name=${topology:-the built-in default topology}
+  origin="icub-controller interfaces"
+  command -v "${ICUB_CONTROLLER}" >/dev/null 2>&1 || die "${ICUB_CONTROLLER} not found or not executable: install it (toolchain/install-control-pc.sh) or set ICUB_CONTROLLER"
+  if ! lines=$("${ICUB_CONTROLLER}" interfaces ${topology:+"${topology}"}); then
+    die "'${ICUB_CONTROLLER} interfaces ${topology}' failed (the message above names the file and field)"
+  fi
+fi
+[ -n "${lines}" ] || die "${source_name} has no buses"
+if [ -z "${write_list}" ] && [ "${dry_run}" -eq 0 ]; then
   [ "$(id -u)" -eq 0 ] || die "must run as root (it configures network interfaces); try --dry-run"
   command -v ip >/dev/null 2>&1 || die "'ip' not found: sudo apt install iproute2"
 fi
-
-if ! lines=$("${ICUB_CONTROLLER}" interfaces ${topology:+"${topology}"}); then
-  die "'${ICUB_CONTROLLER} interfaces ${topology}' failed (the message above names the file and field)"
-fi
-[ -n "${lines}" ] || die "${source_name} has no buses"
 
 # Every line checked before anything runs: "<interface> <bitrate>", the name by Linux's rules.
 ifaces=()
@@ -100,19 +139,40 @@ while IFS= read -r line; do
   shown_line=$(shown "${line}")
   case "${line}" in
     *' '*) ;;
-    *) die "bad line from icub-controller interfaces: ${shown_line} (expected '<interface> <bitrate>')" ;;
+    *) die "bad line from ${origin}: ${shown_line} (expected '<interface> <bitrate>')" ;;
   esac
   iface=${line% *}
   bitrate=${line##* }
   case "${bitrate}" in
-    '' | *[!0-9]*) die "bad line from icub-controller interfaces: ${shown_line} (expected '<interface> <bitrate>')" ;;
+    '' | *[!0-9]*) die "bad line from ${origin}: ${shown_line} (expected '<interface> <bitrate>')" ;;
+    0*) die "bitrate ${bitrate} of $(shown "${iface}") (${source_name}): expected 1..1000000 bit/s without a leading zero; nothing was changed" ;;
   esac
+  # The length first: the shell's arithmetic would wrap a longer number.
+  if [ "${#bitrate}" -gt 7 ] || [ "${bitrate}" -gt 1000000 ]; then
+    die "bitrate ${bitrate} of $(shown "${iface}") (${source_name}): expected 1..1000000 bit/s (classical CAN); nothing was changed"
+  fi
   problem=$(ifname_problem "${iface}")
   [ -z "${problem}" ] ||
     die "interface $(shown "${iface}") (${source_name}): found ${problem}, expected ${IFNAME_RULE}; nothing was changed"
+  for other in "${ifaces[@]}"; do
+    [ "${other}" != "${iface}" ] || die "interface $(shown "${iface}") twice (${source_name}); nothing was changed"
+  done
   ifaces+=("${iface}")
   bitrates+=("${bitrate}")
 done <<<"${lines}"
+
+if [ -n "${write_list}" ]; then
+  # Written whole or not at all: a temporary file beside it, then renamed over it.
+  tmp=$(mktemp "${write_list}.XXXXXX") || die "cannot write beside ${write_list} (does its directory exist?)"
+  for i in "${!ifaces[@]}"; do printf '%s %s\n' "${ifaces[i]}" "${bitrates[i]}"; done >"${tmp}" ||
+    { rm -f "${tmp}"; die "cannot write ${tmp}"; }
+  if ! chmod 0644 "${tmp}" || ! mv -f "${tmp}" "${write_list}"; then
+    rm -f "${tmp}"
+    die "cannot write ${write_list}"
+  fi
+  echo "can-up: ${#ifaces[@]} interface(s) of ${source_name} listed in ${write_list}"
+  exit 0
+fi
 
 count=0
 for i in "${!ifaces[@]}"; do
@@ -142,5 +202,5 @@ done
 if [ "${down}" -eq 1 ]; then
   echo "can-up: ${count} interface(s) down (${source_name})"
 else
-  echo "can-up: ${count} interface(s) up (${source_name}); check with: icub-controller preflight ${topology}"
+  echo "can-up: ${count} interface(s) up (${source_name}); check with: icub-controller preflight TOPOLOGY"
 fi

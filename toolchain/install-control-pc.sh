@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the controller on a Debian 12 control PC (docs/DEPLOYMENT.md): the system user icub,
 # then `cmake --install` of the build's runtime component into /usr/local (the programs, their
-# data, the documentation, the root bring-up script can-up.sh and the two systemd units written
+# data, the documentation, the CAN bring-up script can-up.sh and the three systemd units written
 # for that prefix), /etc/icub (topology, robot configuration and unit environment) and /var/log/icub. Prints every
 # step. Enables only icub-can-up.service: the controller is started by hand, with the robot on
 # its crane. Never run by the tests.
@@ -21,7 +21,7 @@ build_dir="${repo}/build/release"
 topology="${repo}/firmware_if/topologies/icub_1khz.yaml"
 cpus="2,3"
 prefix=/usr/local  # systemd reads its units in /usr/local/lib/systemd/system
-units="icub-can-up.service icub-controller.service"
+units="icub-can-interfaces.service icub-can-up.service icub-controller.service"
 
 die() {
   echo "install-control-pc: ERROR: $*" >&2
@@ -47,8 +47,13 @@ command -v cmake >/dev/null 2>&1 || die "cmake not found: toolchain/install-deps
 [ -r "${topology}" ] || die "topology ${topology} not readable"
 command -v systemctl >/dev/null 2>&1 || die "systemctl not found: this needs a systemd host"
 
-# Check the topology before installing anything (names file, line and field when bad).
-"${build_dir}/bin/icub-controller" interfaces "${topology}" >/dev/null ||
+# Check the topology before installing anything (names file, line and field when bad), as the
+# user who called sudo (the build tree's owner): root parses no YAML, here as in the units.
+as_caller=()
+if [ -n "${SUDO_USER:-}" ] && [ "${SUDO_USER}" != root ] && command -v runuser >/dev/null 2>&1; then
+  as_caller=(runuser -u "${SUDO_USER}" --)
+fi
+"${as_caller[@]}" "${build_dir}/bin/icub-controller" interfaces "${topology}" >/dev/null ||
   die "the topology ${topology} is not valid (see above)"
 
 if id icub >/dev/null 2>&1; then
@@ -91,7 +96,7 @@ if [ -e /etc/icub/controller.env ]; then
 else
   step "writing /etc/icub/controller.env (ICUB_CPUS=${cpus})"
   cat >/etc/icub/controller.env <<ENV
-# Read by icub-can-up.service and icub-controller.service (docs/DEPLOYMENT.md).
+# Read by icub-can-interfaces.service and icub-controller.service (docs/DEPLOYMENT.md).
 ICUB_TOPOLOGY=/etc/icub/topology.yaml
 # The controller's CPU list (taskset --cpu-list): the isolated controller core and a housekeeping core.
 ICUB_CPUS=${cpus}
@@ -104,11 +109,11 @@ fi
 step "creating /var/log/icub (owner icub)"
 install -d -m 0750 -o icub -g icub /var/log/icub
 
-step "systemctl daemon-reload; systemctl enable icub-can-up.service"
+step "systemctl daemon-reload; systemctl enable icub-can-up.service (it pulls in icub-can-interfaces.service)"
 systemctl daemon-reload
 systemctl enable icub-can-up.service
 
 step "done. Next (docs/DEPLOYMENT.md):"
-step "  sudo systemctl start icub-can-up        # the CAN interfaces up"
+step "  sudo systemctl start icub-can-up        # the interface list (unprivileged), then the CAN interfaces up"
 step "  icub-controller preflight /etc/icub/topology.yaml --cpu 3 --no-privileges   # any user"
 step "  robot on the crane, then: sudo systemctl start icub-controller; journalctl -fu icub-controller"

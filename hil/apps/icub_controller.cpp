@@ -26,8 +26,8 @@ void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
   app.add_option("--topology", o.topology_path,
                  "Topology file (YAML; default: the built-in icub_1khz.yaml)");
   app.add_flag("--allow-root", o.allow_root,
-               "Run as root (refused otherwise: run as the user icub with CAP_SYS_NICE and "
-               "CAP_IPC_LOCK)");
+               "Run as root (refused otherwise: run as the user icub, as icub-controller.service "
+               "does)");
   app.add_flag("--skip-preflight", o.skip_preflight,
                "Skip the interface checks (the privileges are always checked)");
   // The file's settings (--config) with these options' overrides: an option given replaces the

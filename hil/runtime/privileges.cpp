@@ -47,13 +47,14 @@ PrivilegeReport check_privileges(const PrivilegeOptions& o, const ProcessCredent
     r.findings.push_back({s, "", "", check, message});
   };
   const std::string grant =
-      "start it through icub-controller.service (User=icub, AmbientCapabilities=CAP_SYS_NICE "
-      "CAP_IPC_LOCK), see docs/DEPLOYMENT.md";
+      "start it through icub-controller.service (User=icub, LimitRTPRIO=99, "
+      "LimitMEMLOCK=infinity; docs/DEPLOYMENT.md)";
 
   if (c.euid == 0 && !o.allow_root) {
     add(Severity::kError, "user",
-        "running as root is refused: run as the unprivileged user `icub` with CAP_SYS_NICE and "
-        "CAP_IPC_LOCK (icub-controller.service; see docs/DEPLOYMENT.md), or pass --allow-root");
+        "running as root is refused: run as the unprivileged user `icub`, SCHED_FIFO and mlockall "
+        "through LimitRTPRIO and LimitMEMLOCK (icub-controller.service; see docs/DEPLOYMENT.md), "
+        "or pass --allow-root");
   } else if (c.euid == 0) {
     add(Severity::kWarning, "user", "running as root (--allow-root)");
   } else {
@@ -69,8 +70,7 @@ PrivilegeReport check_privileges(const PrivilegeOptions& o, const ProcessCredent
         "no CAP_SYS_NICE and RLIMIT_RTPRIO " + limit_text(c.rlimit_rtprio) + " < " + prio +
             ": SCHED_FIFO will be refused and the loop runs under the normal scheduler "
             "(milliseconds of jitter): " +
-            grant +
-            "; or LimitRTPRIO=99, or `icub - rtprio 99` in /etc/security/limits.d/icub.conf");
+            grant + ", or `icub - rtprio 99` in /etc/security/limits.d/icub.conf, or CAP_SYS_NICE");
   } else {
     add(Severity::kOk, "rt-priority",
         "RLIMIT_RTPRIO " + limit_text(c.rlimit_rtprio) + " >= " + prio +
@@ -85,8 +85,8 @@ PrivilegeReport check_privileges(const PrivilegeOptions& o, const ProcessCredent
         "no CAP_IPC_LOCK and RLIMIT_MEMLOCK " + limit_text(c.rlimit_memlock) + " bytes < " +
             std::to_string(o.memlock_bytes) +
             ": mlockall will fail and page faults can stall the loop: " + grant +
-            "; or LimitMEMLOCK=infinity, or `icub - memlock unlimited` in "
-            "/etc/security/limits.d/icub.conf");
+            ", or `icub - memlock unlimited` in /etc/security/limits.d/icub.conf, or "
+            "CAP_IPC_LOCK");
   } else {
     add(Severity::kOk, "memlock",
         "RLIMIT_MEMLOCK " + limit_text(c.rlimit_memlock) + ": mlockall allowed");

@@ -1,9 +1,9 @@
 // Least privilege for `icub-controller run` (docs/DEPLOYMENT.md): the controller runs as the
-// unprivileged user `icub` with exactly the two capabilities it needs, CAP_SYS_NICE (SCHED_FIFO,
-// CPU affinity) and CAP_IPC_LOCK (mlockall), which icub-controller.service grants as ambient
-// capabilities; or, without them, RLIMIT_RTPRIO / RLIMIT_MEMLOCK large enough. Running as root is
-// refused unless allowed explicitly (--allow-root). The process's credentials are a value, so
-// tests inject the uid and the capabilities.
+// unprivileged user `icub` with SCHED_FIFO and mlockall allowed by RLIMIT_RTPRIO and
+// RLIMIT_MEMLOCK, which icub-controller.service sets (LimitRTPRIO=99, LimitMEMLOCK=infinity) with
+// no capability at all; CAP_SYS_NICE and CAP_IPC_LOCK do as well. CPU affinity to the process's
+// own CPUs needs neither. Running as root is refused unless allowed explicitly (--allow-root).
+// The process's credentials are a value, so tests inject the uid and the capabilities.
 #pragma once
 
 #include <cstdint>

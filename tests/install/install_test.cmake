@@ -45,7 +45,8 @@ if(STEP STREQUAL "install")
             include/icub/icub_version.hpp include/icub/hil/runtime/data_dir.hpp
             lib/cmake/icub_push_recovery/icub_push_recoveryConfig.cmake
             lib/cmake/icub_push_recovery/icub_push_recoveryConfigVersion.cmake
-            lib/systemd/system/icub-controller.service libexec/icub_push_recovery/can-up.sh
+            lib/systemd/system/icub-controller.service lib/systemd/system/icub-can-up.service
+            lib/systemd/system/icub-can-interfaces.service libexec/icub_push_recovery/can-up.sh
             share/icub_push_recovery/firmware_if/topologies/icub_1khz.yaml
             share/icub_push_recovery/hil/experiments/scenarios/paper_push_recovery.yaml
             share/icub_push_recovery/sim/scenarios/standing.yaml
@@ -58,8 +59,11 @@ if(STEP STREQUAL "install")
   file(STRINGS "${PREFIX}/lib/systemd/system/icub-controller.service" exec REGEX "^ExecStart=")
   expect("exec;MATCHES; ${PREFIX}/bin/icub-controller run " "icub-controller.service: ${exec}")
   file(STRINGS "${PREFIX}/lib/systemd/system/icub-can-up.service" exec REGEX "^ExecStart=")
-  expect("exec;STREQUAL;ExecStart=${PREFIX}/libexec/icub_push_recovery/can-up.sh \${ICUB_TOPOLOGY}"
+  expect("exec;STREQUAL;ExecStart=${PREFIX}/libexec/icub_push_recovery/can-up.sh --from /run/icub-can/interfaces"
          "icub-can-up.service: ${exec}")
+  file(STRINGS "${PREFIX}/lib/systemd/system/icub-can-interfaces.service" exec REGEX "^ExecStart=")
+  expect("exec;STREQUAL;ExecStart=${PREFIX}/libexec/icub_push_recovery/can-up.sh --write-list /run/icub-can/interfaces \${ICUB_TOPOLOGY}"
+         "icub-can-interfaces.service: ${exec}")
   # The installed files name neither the source nor the build tree (binaries included).
   file(GLOB_RECURSE files "${PREFIX}/*")
   string(REGEX REPLACE "([][+.*()^$?|\\])" "\\\\\\1" source_re "${SOURCE_DIR}/")

@@ -7,7 +7,7 @@
 #                                                  (icub_install_data; hil/runtime/data_dir.hpp)
 #   <prefix>/share/doc/icub_push_recovery/         the documentation and the model's licence
 #   <prefix>/lib/systemd/system/                   the control PC's units, written for the prefix
-#   <prefix>/libexec/icub_push_recovery/can-up.sh  their root bring-up script
+#   <prefix>/libexec/icub_push_recovery/can-up.sh  their CAN bring-up script
 # Two components: runtime (programs, data, documentation, units) for the control PC, development
 # (libraries, headers, package) for programs built on the controller.
 include_guard(GLOBAL)
@@ -102,7 +102,7 @@ function(icub_install_units)
     set(DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
     set(OUT \"${_dest}\")
     include(\"${PROJECT_SOURCE_DIR}/toolchain/systemd/configure_units.cmake\")
-    foreach(unit icub-can-up.service icub-controller.service)
+    foreach(unit IN LISTS ICUB_UNITS)
       message(STATUS \"Installing: \${OUT}/\${unit}\")
       list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${OUT}/\${unit}\")
     endforeach()

@@ -1,5 +1,6 @@
 # Writes the systemd units for an install prefix: icub-*.service.in -> OUT/icub-*.service, with
-# the absolute paths of the program, can-up.sh and the documentation under PREFIX. Variables:
+# the absolute paths of the program, can-up.sh and the documentation under PREFIX; ICUB_UNITS
+# names them. Variables:
 # PREFIX (absolute), BINDIR, HELPERDIR, DOCDIR (relative to PREFIX, or absolute), OUT.
 # Run at install time (IcubInstall.cmake, with the prefix the install is given) and at configure
 # time for the tests (prefix /usr/local).
@@ -10,6 +11,7 @@ foreach(_var BINDIR HELPERDIR DOCDIR)
     set(ICUB_UNIT_${_var} "${PREFIX}/${${_var}}")
   endif()
 endforeach()
-foreach(_unit icub-can-up.service icub-controller.service)
+set(ICUB_UNITS icub-can-interfaces.service icub-can-up.service icub-controller.service)
+foreach(_unit IN LISTS ICUB_UNITS)
   configure_file("${CMAKE_CURRENT_LIST_DIR}/${_unit}.in" "${OUT}/${_unit}" @ONLY)
 endforeach()

@@ -60,8 +60,9 @@ TEST(SystemdUnits, ControllerKeyLines) {
            "After=icub-can-up.service",
            "User=icub",
            "Group=icub",
-           "AmbientCapabilities=CAP_SYS_NICE CAP_IPC_LOCK",
-           "CapabilityBoundingSet=CAP_SYS_NICE CAP_IPC_LOCK",
+           // No capability: SCHED_FIFO and mlockall through the limits.
+           "AmbientCapabilities=",
+           "CapabilityBoundingSet=",
            "NoNewPrivileges=yes",
            "LimitRTPRIO=99",
            "LimitMEMLOCK=infinity",
@@ -73,12 +74,42 @@ TEST(SystemdUnits, ControllerKeyLines) {
            "KillSignal=SIGTERM",
            "TimeoutStopSec=30",
            "Restart=no",
+           "PrivateDevices=yes",
+           "RestrictAddressFamilies=AF_CAN AF_NETLINK AF_UNIX",
+           "SystemCallFilter=@system-service",
+           "SystemCallFilter=~@privileged",
+           "SystemCallFilter=sched_setscheduler sched_setparam sched_setattr sched_setaffinity "
+           "mlockall",
+           "SystemCallErrorNumber=EPERM",
        }) {
     EXPECT_TRUE(has_line(unit, line)) << line;
   }
-  // Never started at boot, never regains root.
+  // Never started at boot, never regains root; SCHED_FIFO and the CAN buses stay reachable.
   EXPECT_EQ(unit.find("WantedBy="), std::string::npos);
   EXPECT_EQ(unit.find("RestrictRealtime=yes"), std::string::npos);
+  EXPECT_EQ(unit.find("PrivateNetwork=yes"), std::string::npos);
+  EXPECT_EQ(unit.find("User=root"), std::string::npos);
+}
+
+TEST(SystemdUnits, CanInterfacesKeyLines) {
+  const std::string unit = read(kUnits / "icub-can-interfaces.service");
+  for (const char* line : {
+           "Type=oneshot",
+           "RemainAfterExit=yes",
+           "DynamicUser=yes",
+           "Before=icub-can-up.service",
+           "PartOf=icub-can-up.service",
+           "RuntimeDirectory=icub-can",
+           "EnvironmentFile=/etc/icub/controller.env",
+           "Environment=ICUB_CONTROLLER=/usr/local/bin/icub-controller",
+           "ExecStart=/usr/local/libexec/icub_push_recovery/can-up.sh --write-list "
+           "/run/icub-can/interfaces ${ICUB_TOPOLOGY}",
+           "CapabilityBoundingSet=",
+           "PrivateNetwork=yes",
+           "SystemCallErrorNumber=EPERM",
+       }) {
+    EXPECT_TRUE(has_line(unit, line)) << line;
+  }
   EXPECT_EQ(unit.find("User=root"), std::string::npos);
 }
 
@@ -89,19 +120,30 @@ TEST(SystemdUnits, CanUpKeyLines) {
            "RemainAfterExit=yes",
            "User=root",
            "Before=icub-controller.service",
-           "ExecStart=/usr/local/libexec/icub_push_recovery/can-up.sh ${ICUB_TOPOLOGY}",
-           "ExecStop=/usr/local/libexec/icub_push_recovery/can-up.sh --down ${ICUB_TOPOLOGY}",
+           "Requires=icub-can-interfaces.service",
+           "ExecStart=/usr/local/libexec/icub_push_recovery/can-up.sh --from "
+           "/run/icub-can/interfaces",
+           "ExecStop=/usr/local/libexec/icub_push_recovery/can-up.sh --down --from "
+           "/run/icub-can/interfaces",
            "CapabilityBoundingSet=CAP_NET_ADMIN",
-           "Environment=ICUB_CONTROLLER=/usr/local/bin/icub-controller",
+           "SystemCallErrorNumber=EPERM",
            "WantedBy=multi-user.target",
        }) {
     EXPECT_TRUE(has_line(unit, line)) << line;
   }
+  // Root reads the list only: neither the topology nor the program that parses it.
+  EXPECT_EQ(unit.find("ICUB_TOPOLOGY"), std::string::npos);
+  EXPECT_EQ(unit.find("icub-controller interfaces"), std::string::npos);
+  EXPECT_EQ(unit.find("EnvironmentFile="), std::string::npos);
+  EXPECT_TRUE(has_line(unit,
+                       "After=icub-can-interfaces.service systemd-udevd.service "
+                       "network-pre.target"));
 }
 
 // Every path of the units comes from the install prefix: none is written in the templates.
 TEST(SystemdUnits, PathsFromThePrefix) {
-  for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
+  for (const char* name :
+       {"icub-can-interfaces.service", "icub-can-up.service", "icub-controller.service"}) {
     const std::string in = read(kToolchain / "systemd" / (std::string(name) + ".in"));
     ASSERT_FALSE(in.empty()) << name;
     EXPECT_EQ(in.find("/usr/local"), std::string::npos) << name;
@@ -121,7 +163,8 @@ TEST(SystemdUnits, SystemdAnalyzeVerify) {
   const fs::path fake = dir / "fake-exe";
   std::ofstream(fake) << "#!/bin/sh\nexit 0\n";
   fs::permissions(fake, fs::perms::owner_all);
-  for (const char* name : {"icub-can-up.service", "icub-controller.service"}) {
+  for (const char* name :
+       {"icub-can-interfaces.service", "icub-can-up.service", "icub-controller.service"}) {
     std::string text = read(kUnits / name);
     for (const std::string exe :
          {"/usr/local/bin/icub-controller", "/usr/local/libexec/icub_push_recovery/can-up.sh"}) {
@@ -132,8 +175,8 @@ TEST(SystemdUnits, SystemdAnalyzeVerify) {
     std::ofstream(dir / name) << text;
   }
   const Shell r = sh("cd '" + dir.string() +
-                     "' && systemd-analyze verify --man=no icub-can-up.service "
-                     "icub-controller.service");
+                     "' && systemd-analyze verify --man=no icub-can-interfaces.service "
+                     "icub-can-up.service icub-controller.service");
   EXPECT_EQ(r.code, 0) << r.output;
   // verify exits 0 on unknown keys and bad values too; it must print nothing about our units.
   EXPECT_EQ(r.output.find("icub-"), std::string::npos) << r.output;
@@ -196,6 +239,26 @@ TEST_F(CanUpDryRun, RealAndVirtualInterfaces) {
   EXPECT_NE(down.output.find("+ ip link set can0 down\n+ ip link set vcan0 down\n"),
             std::string::npos)
       << down.output;
+}
+
+// The two steps of the units: the list written from the topology, then the commands from the list
+// alone (the stand-in is gone by then: root runs no icub-controller).
+TEST_F(CanUpDryRun, TheListRootReads) {
+  sysfs_.add_interface("can0", 280, 0x80, "down", 10, true);
+  sysfs_.add_vcan("vcan0", 10);
+  const std::string list = sysfs_.root() + "/interfaces";
+  const Shell write = sh("ICUB_CONTROLLER='" + sil_.string() + "' bash '" +
+                         (kToolchain / "can-up.sh").string() + "' --write-list '" + list + "'");
+  ASSERT_EQ(write.code, 0) << write.output;
+  EXPECT_EQ(read(list), "can0 1000000\nvcan0 500000\n");
+  fs::remove(sil_);
+  const Shell r = run("--from '" + list + "'");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("+ ip link set can0 type can bitrate 1000000 restart-ms 0\n"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("can-up: 2 interface(s) up (the list " + list + ")"), std::string::npos)
+      << r.output;
 }
 
 TEST_F(CanUpDryRun, ClearErrors) {

@@ -38,7 +38,7 @@ TEST(Privileges, RootIsRefusedWithoutTheFlag) {
   const PrivilegeReport r = check_privileges(PrivilegeOptions{}, root);
   const Finding& f = get(r, "user");
   EXPECT_EQ(f.severity, Severity::kError);
-  for (const char* part : {"unprivileged user `icub`", "CAP_SYS_NICE and CAP_IPC_LOCK",
+  for (const char* part : {"unprivileged user `icub`", "LimitRTPRIO and LimitMEMLOCK",
                            "docs/DEPLOYMENT.md", "--allow-root"}) {
     EXPECT_NE(f.message.find(part), std::string::npos) << part << ": " << f.message;
   }
@@ -57,7 +57,7 @@ TEST(Privileges, RootIsAllowedWithTheFlag) {
   EXPECT_EQ(get(r, "memlock").severity, Severity::kOk);
 }
 
-TEST(Privileges, TheUnitsCapabilitiesAreEnough) {
+TEST(Privileges, CapabilitiesAreEnough) {
   const PrivilegeReport r = check_privileges(PrivilegeOptions{}, user(kBoth));
   EXPECT_TRUE(r.ok());
   EXPECT_EQ(r.count(Severity::kWarning), 0);
@@ -65,6 +65,7 @@ TEST(Privileges, TheUnitsCapabilitiesAreEnough) {
   EXPECT_EQ(get(r, "memlock").message, "CAP_IPC_LOCK: mlockall");
 }
 
+// The unit's way: limits, no capability.
 TEST(Privileges, LimitsInsteadOfCapabilities) {
   const PrivilegeReport r =
       check_privileges(PrivilegeOptions{}, user(0, 99, ProcessCredentials::kUnlimited));
@@ -78,7 +79,7 @@ TEST(Privileges, NeitherWarnsWhichAndHowToGrant) {
   EXPECT_TRUE(r.ok());  // warnings: the runner then runs without SCHED_FIFO or mlockall
   const Finding& rt = get(r, "rt-priority");
   EXPECT_EQ(rt.severity, Severity::kWarning);
-  for (const char* part : {"no CAP_SYS_NICE", "RLIMIT_RTPRIO 0 < 80", "AmbientCapabilities",
+  for (const char* part : {"no CAP_SYS_NICE", "RLIMIT_RTPRIO 0 < 80", "icub-controller.service",
                            "LimitRTPRIO=99", "rtprio 99"}) {
     EXPECT_NE(rt.message.find(part), std::string::npos) << part << ": " << rt.message;
   }
