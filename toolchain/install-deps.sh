@@ -21,6 +21,7 @@ PACKAGES=(
   libmujoco-dev        # oracle: MuJoCo kinematics and dynamics
   libtinyxml2-dev      # oracle: URDF text edits for MuJoCo and KDL
   libcli11-dev         # command-line parsing of the executables
+  libseccomp-dev       # tests: the units' system-call allow-lists under the programs they run
   libyaml-cpp-dev      # configuration files
   nlohmann-json3-dev   # the JSON reports (bus load, timing, fault matrix)
   # Tests and benchmarks

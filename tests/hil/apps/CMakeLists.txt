@@ -30,6 +30,29 @@ if(TARGET icub_hil_preflight_command)
   endblock()
   target_compile_definitions(systemd_units_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              ICUB_UNITS_DIR="${CMAKE_CURRENT_BINARY_DIR}/units")
+  # Each unit's `systemd-analyze security --offline` exposure at most 2.0 (skipped without it).
+  add_test(NAME apps.unit_exposure
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/unit_exposure_test.sh
+                   ${CMAKE_CURRENT_BINARY_DIR}/units 2.0)
+  set_tests_properties(apps.unit_exposure PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+  # The units' system-call allow-lists under the programs they run: the controller's activation in
+  # the shared-memory SIL (2 s simulated, ~3 s wall), the CAN list and bring-up steps; any refused
+  # call fails it. syscall_filter_exec (libseccomp) is a test tool, never installed. Release only.
+  find_path(ICUB_SECCOMP_INCLUDE_DIR seccomp.h)
+  find_library(ICUB_SECCOMP_LIBRARY seccomp)
+  if(ICUB_SECCOMP_INCLUDE_DIR AND ICUB_SECCOMP_LIBRARY AND ICUB_BUILD_SIM_TESTS
+     AND TARGET icub-sil AND TARGET icub-controller)
+    add_executable(syscall_filter_exec syscall_filter_exec.cpp)
+    target_include_directories(syscall_filter_exec PRIVATE ${ICUB_SECCOMP_INCLUDE_DIR})
+    target_link_libraries(syscall_filter_exec PRIVATE ${ICUB_SECCOMP_LIBRARY} icub_flags)
+    add_test(NAME apps.unit_syscall_filter
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/unit_syscall_filter_test.sh
+                     ${CMAKE_CURRENT_BINARY_DIR}/units $<TARGET_FILE:syscall_filter_exec>
+                     $<TARGET_FILE:icub-sil> $<TARGET_FILE:icub-controller>
+                     ${PROJECT_SOURCE_DIR}/toolchain/can-up.sh)
+    set_tests_properties(apps.unit_syscall_filter PROPERTIES LABELS sim SKIP_RETURN_CODE 77
+                         TIMEOUT 60)
+  endif()
 endif()
 
 # can-up.sh refuses every interface name Linux's rules refuse before any ip command (--dry-run,
