@@ -18,8 +18,11 @@
 #include "hil/apps/print_config_command.hpp"
 #include "hil/apps/program_version.hpp"
 #include "hil/apps/robot_command.hpp"
+#include "hil/runtime/cli_checks.hpp"
 
 namespace {
+
+namespace cli = icub::cli;
 
 // The run options on app: the robot configuration file and the options that override it.
 void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
@@ -37,22 +40,22 @@ void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
                  "hil/runtime/robot.yaml; default: its values)");
   app.add_option("--priority", o.priority,
                  "SCHED_FIFO priority (runner.realtime.priority; default 80)")
-      ->check(CLI::Range(1, 99));
+      ->check(cli::integer_in(1, 99));
   app.add_option("--cpu", o.cpu, "Pin the control thread to this core")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer_in(0, 4095));
   app.add_flag("--require-realtime", o.require_realtime,
                "Refuse to run without SCHED_FIFO and mlockall (default: warn)");
   app.add_flag("--lenient", o.lenient,
                "Lenient overrun policy (count and skip; never on the robot)");
   app.add_option("--max-overruns", o.max_consecutive_overruns,
                  "Strict policy: consecutive overruns tolerated (default 2)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer_in(0, 1000000));
   app.add_option("--deadline-ms", o.hard_deadline_ms,
                  "Strict policy: a period's work past this is a fault (0: none; default 0.9; "
                  "below the period)")
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(cli::non_negative(1000.0, "ms"));
   app.add_option("--duration", o.duration_s, "Safe stop after this long, s")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(1e7, "s"));
   app.add_flag("--supported", o.supported,
                "The robot is on the crane: the shut-down idles the boards (otherwise they "
                "are left holding position)");
@@ -66,12 +69,12 @@ void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
                  "supervisor's")
       ->needs(supervisor)
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->check(cli::non_negative(1000.0, "ms"));
   app.add_option("--time-scale", o.time_scale,
                  "Wall-clock time per controller time, >= 1 (an emulated host slower than "
                  "real time; runner.time_scale, default 1); refused unless every bus is vcan "
                  "or shared memory")
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(cli::number_in(1.0, 1000.0));
   app.add_option("--startup", o.startup,
                  "crane: the robot on the crane, feet free: homing in position mode, F/T "
                  "offset calibration, then lower it onto its feet; torque mode from gravity "
@@ -81,10 +84,10 @@ void add_run_options(CLI::App& app, icub::hil::RobotOptions& o, bool& quiet) {
   app.add_option("--gain-ramp", o.gain_ramp_s,
                  "The controller's gains ramp from 0 over this long, s "
                  "(controller.gain_ramp_s; default 2)")
-      ->check(CLI::Range(0.0, 30.0));
+      ->check(cli::non_negative(30.0, "s"));
   app.add_option("--csv", o.csv_path, "State log (CSV, from the logger thread)");
   app.add_option("--csv-every", o.csv_every, "A state row every N periods (default 10)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(cli::integer_in(1, 1000000));
   app.add_option("--candump", o.candump_path, "Every frame sent and received (candump -l)");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
@@ -97,10 +100,10 @@ void add_preflight_options(CLI::App& app, icub::hil::PreflightCommandOptions& o,
   app.add_option("--root", o.checks.root, "Read sysfs below this directory")->capture_default_str();
   app.add_option("--min-txqueuelen", o.checks.min_txqueuelen, "Warn below this txqueuelen")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(cli::integer_in(1, 1000000));
   app.add_option("--cpu", o.checks.controller_cpu,
                  "The controller's core: check its isolation, governor and SMT sibling")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::integer_in(0, 4095));
   app.add_flag("--allow-root", o.privilege_options.allow_root, "Accept running as root");
   app.add_flag("--no-privileges", no_privileges,
                "Skip this process's user and capability checks (when run by hand)");
@@ -114,7 +117,7 @@ void add_bus_load_options(CLI::App& app, icub::hil::BusLoadOptions& o) {
                  "firmware_if/topologies/icub_1khz.yaml)");
   app.add_option("--limit", o.limit,
                  "Load limit for every bus, a fraction (default: each bus's load_limit, 0.8)")
-      ->check(CLI::Range(0.01, 1.0));
+      ->check(cli::number_in(0.01, 1.0));
   app.add_flag("--detail", o.detail, "Every stream of every bus");
   app.add_option("--json", o.json_path, "Write the report as JSON to this file");
 }

@@ -28,8 +28,10 @@
 //        [--max-duration S] [--csv FILE] [--candump FILE] [--plant-csv FILE] [--timeout S]
 //        [--quiet]
 //   sil-plant | sil-controller [the same options]       (SIL modes 2-4, hil/sil/sil_modes.hpp)
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -42,41 +44,46 @@
 #include "hil/experiments/push_sweep_command.hpp"
 #include "hil/experiments/sim_command.hpp"
 #include "hil/experiments/timing_options.hpp"
+#include "hil/runtime/cli_checks.hpp"
 #include "hil/sil/sil_modes.hpp"
 
 namespace {
+
+namespace cli = icub::cli;
 
 // The balance subcommand's options.
 void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quiet) {
   app.add_option("--duration", o.duration_s,
                  "Simulated seconds (default 8, extended to judge a push that ends later)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(3600.0, "s"));
   app.add_option("--one-foot-at", o.one_foot_at_s,
                  "Request one-foot balance at this time, s (negative: stay on two feet)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::number_in(-3600.0, 3600.0, "s"));
   auto* impulse = app.add_option("--push-impulse", o.push_impulse_Ns,
                                  "Push impulse, N s (rectangular, 0.1 s, on the chest; 0: none)")
-                      ->check(CLI::NonNegativeNumber);
+                      ->check(cli::non_negative(1000.0, "N s"));
   auto* j0 = app.add_option("--push-j0", o.push_j0_fraction,
                             "Push impulse as a fraction of J0 = m w0 r_max (m: total mass, w0 = "
                             "sqrt(g/z0), r_max = 0.02 m)")
-                 ->check(CLI::NonNegativeNumber);
+                 ->check(cli::non_negative(100.0));
   impulse->excludes(j0);
   app.add_option("--push-at", o.push_at_s,
                  "Push start, s (default: 2 s after one-foot balance is reached, or at 2 s on "
                  "two feet)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::non_negative(3600.0, "s"));
   app.add_option("--push-direction", o.push_direction_xy,
-                 "Push direction in the world's x y (default 0 -1: toward the robot's right)");
-  app.add_option("--seed", o.seed, "Sensor noise seed")->capture_default_str();
+                 "Push direction in the world's x y (default 0 -1: toward the robot's right)")
+      ->check(cli::number_in(-1000.0, 1000.0));
+  app.add_option("--seed", o.seed, "Sensor noise seed")->capture_default_str()->check(cli::seed());
   app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 (default) or 100 (the paper's)")
       ->check(CLI::IsMember({100, 1000}));
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--every", o.every, "Log every N controller periods (default 1)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(cli::integer_in(1, 1000000));
   app.add_option("--precision", o.precision,
                  "Significant digits in the CSV (default 10; 17 is bit-exact)")
-      ->check(CLI::Range(1, 17));
+      ->check(cli::integer_in(1, 17));
   app.add_option("--plot", o.plot_path, "Plot the run to this PNG (python3 with matplotlib)");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
@@ -94,19 +101,21 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   auto* j0 = app.add_option("--push-j0", o.push_j0_fraction,
                             "Push impulse as a fraction of J0 = m w0 r_max (the bound of "
                             "balancing alone)")
-                 ->check(CLI::NonNegativeNumber);
+                 ->check(cli::non_negative(100.0));
   auto* impulse = app.add_option("--push-impulse", o.push_impulse_Ns, "Push impulse, N s")
-                      ->check(CLI::NonNegativeNumber);
+                      ->check(cli::non_negative(1000.0, "N s"));
   impulse->excludes(j0);
   app.add_option("--step-time", o.step_time_s, "Step time T, s (0.2 .. 2)")
-      ->check(CLI::Range(0.2, 2.0));
-  app.add_option("--seed", o.seed, "Sensor noise seed")->check(CLI::NonNegativeNumber);
+      ->check(cli::number_in(0.2, 2.0, "s"));
+  app.add_option("--seed", o.seed, "Sensor noise seed")
+      ->check(cli::integer_in(0, std::numeric_limits<std::int64_t>::max()));
   app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 or 100 (the paper's)")
       ->check(CLI::IsMember({100, 1000}));
   app.add_option("--mass-spread", o.mass_spread,
                  "Model mismatch: every body's mass x U[1 - S, 1 + S] (seed --mass-seed)")
-      ->check(CLI::Range(0.0, 0.49));
-  app.add_option("--mass-seed", o.mass_seed, "Seed of the mass mismatch (default 42)");
+      ->check(cli::number_in(0.0, 0.49));
+  app.add_option("--mass-seed", o.mass_seed, "Seed of the mass mismatch (default 42)")
+      ->check(cli::seed());
   app.add_option("--transport", o.transport,
                  "can: over the virtual CAN buses to the simulator's virtual boards, lockstep "
                  "(SIL mode 1; default at 1000 Hz); direct: the controller on the simulator's "
@@ -132,9 +141,9 @@ void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool&
                  "Push directions: lateral forward backward diagonal (default: all)")
       ->check(CLI::IsMember({"lateral", "forward", "backward", "diagonal"}));
   app.add_option("--step-times", o.step_times_s, "Step times, s (default 0.3 0.4 0.5 0.6)")
-      ->check(CLI::Range(0.2, 2.0));
+      ->check(cli::number_in(0.2, 2.0, "s"));
   app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(100.0, "N s"));
   app.add_option("--csv", o.csv_path, "Write the table to this CSV file");
   app.add_option("--plot", o.plot_path, "Plot the table to this PNG (matplotlib)");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
@@ -146,12 +155,12 @@ void add_sim_options(CLI::App& app, icub::hil::SimCommandOptions& o, bool& quiet
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--duration", o.duration_s,
                  "Simulated seconds (default: the scenario's duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(3600.0, "s"));
   app.add_option("--every", o.every, "Log every N controller periods (default 1)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(cli::integer_in(1, 1000000));
   app.add_option("--precision", o.precision,
                  "Significant digits in the CSV (default 10; 17 is bit-exact)")
-      ->check(CLI::Range(1, 17));
+      ->check(cli::integer_in(1, 17));
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
@@ -184,20 +193,21 @@ void add_sil_options(CLI::App& a, icub::hil::SilOptions& o, std::string& mode, b
   a.add_flag("--keep-interfaces", o.keep_interfaces,
              "vcan modes: the topology's interface names instead of vcan0..vcan8");
   a.add_option("--read-at", o.read_at_ms,
-               "The host's read, ms into the plant's period (default 0.7)");
+               "The host's read, ms into the plant's period (default 0.7)")
+      ->check(cli::non_negative(1000.0, "ms"));
   a.add_option("--time-scale", o.time_scale,
                "Paced modes: wall-clock time per simulated time, >= 1 (a host slower than "
                "real time); the controller's period and logical latencies are unchanged")
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(cli::number_in(1.0, 1000.0));
   a.add_flag("--strict-latency", o.strict_latency,
              "Paced: fail if a controller cycle ended after its period (its setpoints a period "
              "late); deadline misses are reported");
   a.add_option("--start-delay", o.start_delay_s,
                "The first period this long after the plant is configured, s (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(60.0, "s"));
   a.add_option("--max-duration", o.max_duration_s,
                "Simulated seconds at most (default: the experiment's max_duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::positive(3600.0, "s"));
   a.add_option("--csv", o.csv_path,
                orchestrator ? "The controller's state CSV"
                             : "The state CSV (controller: the "
@@ -206,10 +216,12 @@ void add_sil_options(CLI::App& a, icub::hil::SilOptions& o, std::string& mode, b
   if (orchestrator) {
     a.add_option("--plant-csv", o.plant_csv_path, "The plant's truth CSV");
     a.add_option("--timeout", o.timeout_s,
-                 "Stop both after this long, s (600; SIGTERM, SIGKILL 5 s later)");
+                 "Stop both after this long, s (600; SIGTERM, SIGKILL 5 s later)")
+        ->check(cli::positive(1e6, "s"));
   } else {
     a.add_option("--lockstep-fd", o.lockstep_fd,
-                 "lockstep: the socketpair end (passed by `icub-sil sil`)");
+                 "lockstep: the socketpair end (passed by `icub-sil sil`)")
+        ->check(cli::integer_in(0, 1048576));
   }
   a.add_flag("--quiet", quiet, "No progress lines on stderr");
 }

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "hil/experiments/timing_command.hpp"
+#include "hil/runtime/cli_checks.hpp"
 
 namespace icub::hil {
 
@@ -13,8 +14,8 @@ inline void add_timing_options(CLI::App& app, TimingOptions& o) {
       "experiment", o.experiment_path,
       "Experiment file (hil/experiments/push_experiment.hpp; default: the built-in paper "
       "experiment); its rate must be 1000 Hz (over CAN)");
-  // Not checked here: timing_command refuses N < 1 with exit status 2.
-  app.add_option("--repeat", o.repeat, "Runs of the experiment (default 1)");
+  app.add_option("--repeat", o.repeat, "Runs of the experiment (default 1)")
+      ->check(cli::integer_in(1, 100000));
   app.add_option("--json", o.json_path, "Write the report as JSON to this file");
   app.add_flag("--realtime", o.realtime,
                "Real-time set-up of the measuring thread (mlockall, stack prefault, SCHED_FIFO "

@@ -1,0 +1,74 @@
+// Command-line number checks for CLI11 options: finite, inside a stated range, seeds as digits
+// only. CLI11's own NonNegativeNumber and Range let "nan" through (every comparison with it is
+// false) and an unsigned option takes "-1" as 2^64 - 1. An error names the option (CLI11 adds
+// it) and the range: "--step-time: expected a number in [0.2, 2] s, got 'nan'". Header only, so
+// that the libraries do not depend on CLI11.
+#pragma once
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "control/config_fields.hpp"
+
+namespace icub::cli {
+
+// A finite number in [lo, hi], or (lo, hi] with lo_open.
+inline CLI::Validator number_in(double lo, double hi, const std::string& unit = "",
+                                bool lo_open = false) {
+  using config::Range;
+  const std::string range = std::string(lo_open ? "(" : "[") + Range::format(lo) + ", " +
+                            Range::format(hi) + "]" + (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double x = std::strtod(text.c_str(), &end);
+        const bool ok = !text.empty() && end != nullptr && *end == '\0' && errno != ERANGE &&
+                        std::isfinite(x) && (lo_open ? x > lo : x >= lo) && x <= hi;
+        return ok ? std::string() : "expected a number in " + range + ", got '" + text + "'";
+      },
+      "in " + range);
+}
+inline CLI::Validator positive(double hi, const std::string& unit = "") {
+  return number_in(0.0, hi, unit, true);
+}
+inline CLI::Validator non_negative(double hi, const std::string& unit = "") {
+  return number_in(0.0, hi, unit);
+}
+
+// An integer in [lo, hi], written in decimal digits with an optional leading '-'.
+inline CLI::Validator integer_in(long long lo, long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const std::size_t first = !text.empty() && text[0] == '-' ? 1 : 0;
+        const bool digits = text.size() > first && text.size() <= first + 19 &&
+                            text.find_first_not_of("0123456789", first) == std::string::npos;
+        errno = 0;
+        const long long x = digits ? std::strtoll(text.c_str(), nullptr, 10) : 0;
+        const bool ok = digits && errno != ERANGE && x >= lo && x <= hi;
+        return ok ? std::string() : "expected an integer in " + range + ", got '" + text + "'";
+      },
+      "in " + range);
+}
+
+// A seed: any 64-bit unsigned integer in decimal digits (never a negative one wrapped around).
+inline CLI::Validator seed() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        errno = 0;
+        if (digits) (void)std::strtoull(text.c_str(), nullptr, 10);
+        const bool ok = digits && errno != ERANGE;
+        return ok ? std::string()
+                  : "expected an integer in [0, 18446744073709551615], got '" + text + "'";
+      },
+      "in [0, 2^64 - 1]");
+}
+
+}  // namespace icub::cli
