@@ -165,6 +165,9 @@ int main(int argc, char** argv) {
   print_config->add_option("--config", print_config_options.config_path,
                            "The robot configuration file (default: the defaults)");
 
+  for (CLI::App* sub : app.get_subcommands({})) {
+    sub->parse_complete_callback([sub] { cli::check_distinct_files(*sub); });
+  }
   CLI11_PARSE(app, argc, argv);
 
   if (robot->parsed()) {

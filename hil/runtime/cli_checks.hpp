@@ -8,7 +8,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <initializer_list>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -69,6 +73,64 @@ inline CLI::Validator seed() {
                   : "expected an integer in [0, 18446744073709551615], got '" + text + "'";
       },
       "in [0, 2^64 - 1]");
+}
+
+namespace detail {
+inline bool same_file(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // A device (/dev/null, /dev/stdout) may take several outputs.
+  if (fs::is_character_file(a, ec)) return false;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  const fs::path ca = fs::weakly_canonical(fs::absolute(a), ec),
+                 cb = fs::weakly_canonical(fs::absolute(b), ec);
+  return !ec && ca == cb;
+}
+}  // namespace detail
+
+// Refuses two of the subcommand's output options naming the same file, and an output naming one
+// of its inputs (the run would overwrite the file it reads): throws CLI::ValidationError naming
+// both options. For parse_complete_callback.
+inline void check_distinct_files(const CLI::App& app,
+                                 std::initializer_list<const char*> outputs = {"--csv", "--candump",
+                                                                               "--plot", "--json",
+                                                                               "--plant-csv"},
+                                 std::initializer_list<const char*> inputs = {
+                                     "experiment", "scenario", "scenarios", "topology",
+                                     "--experiment", "--topology", "--config"}) {
+  struct Named {
+    std::string option, path;
+    bool output;
+  };
+  std::vector<Named> files;
+  auto collect = [&](std::initializer_list<const char*> names, bool output) {
+    for (const char* name : names) {
+      const CLI::Option* opt = nullptr;
+      try {
+        opt = app.get_option(name);
+      } catch (const CLI::OptionNotFound&) {
+        continue;
+      }
+      for (const std::string& path : opt->results()) {
+        if (!path.empty()) files.push_back({name, path, output});
+      }
+    }
+  };
+  collect(outputs, true);
+  collect(inputs, false);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (!files[i].output) continue;
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      if (k == i || (files[k].output && k < i) || !detail::same_file(files[i].path, files[k].path))
+        continue;
+      throw CLI::ValidationError(
+          files[i].option, files[k].output
+                               ? "names the same file as " + files[k].option + " ('" +
+                                     files[i].path + "'): expected one file per output"
+                               : "names the input " + files[k].option + " ('" + files[k].path +
+                                     "'): expected an output that does not overwrite an input");
+    }
+  }
 }
 
 }  // namespace icub::cli

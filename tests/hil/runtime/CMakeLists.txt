@@ -58,3 +58,7 @@ icub_add_test(robot_config_test SOURCES robot_config_test.cpp DEPS icub_hil_robo
 if(TARGET robot_config_test)
   target_compile_definitions(robot_config_test PRIVATE ICUB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The command-line checks: finite numbers in their ranges, seeds as digits, distinct output files.
+find_package(CLI11 CONFIG REQUIRED)
+icub_add_test(cli_checks_test SOURCES cli_checks_test.cpp DEPS CLI11::CLI11 icub_control LABELS unit)
