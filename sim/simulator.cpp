@@ -44,6 +44,8 @@ void Simulator::reset(const model::ConfigVector& q, const model::VelocityVector&
   state_.v = v;
   f_ext_W_ = {};
   crane_.detach();
+  divergence_ = Divergence::kNone;
+  diverged_at_s_ = -1.0;
   model::forward_kinematics(model_, data_, q, v);
   data_.a = {};  // no stale accelerations from a previous run before the first step
 }
@@ -104,9 +106,42 @@ bool Simulator::add_push(const Push& push) noexcept {
   return true;
 }
 
+const char* to_string(Divergence d) noexcept {
+  switch (d) {
+    case Divergence::kNone:
+      return "none";
+    case Divergence::kNonFinite:
+      return "a non-finite state";
+    case Divergence::kSpeed:
+      return "a velocity beyond 100 m/s or rad/s";
+    case Divergence::kPenetration:
+      return "a sole corner 0.1 m in the ground";
+  }
+  return "?";
+}
+
 void Simulator::step() noexcept {
   const double dt = config_.period_s / config_.substeps;
-  for (int i = 0; i < config_.substeps; ++i) physics_step(dt);
+  for (int i = 0; i < config_.substeps && divergence_ == Divergence::kNone; ++i) {
+    physics_step(dt);
+    check_divergence();
+  }
+}
+
+void Simulator::check_divergence() noexcept {
+  Divergence d = Divergence::kNone;
+  if (!state_.q.allFinite() || !state_.v.allFinite() || !state_.vdot.allFinite()) {
+    d = Divergence::kNonFinite;
+  } else if (state_.v.cwiseAbs().maxCoeff() > kMaxSpeed) {
+    d = Divergence::kSpeed;
+  } else {
+    for (const ContactPoint& c : state_.contacts) {
+      if (c.penetration_m > kMaxPenetration_m) d = Divergence::kPenetration;
+    }
+  }
+  if (d == Divergence::kNone) return;
+  divergence_ = d;
+  diverged_at_s_ = state_.time_s;
 }
 
 void Simulator::physics_step(double dt) noexcept {

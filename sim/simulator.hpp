@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "model/aba.hpp"
 #include "model/data.hpp"
@@ -22,6 +23,15 @@ namespace icub::sim {
 
 inline constexpr int kNumContacts = 8;  // 4 corners per foot
 inline constexpr int kMaxPushes = 8;
+
+// Why a state left physics, checked after every physics sub-step: a non-finite number, a speed no
+// robot of this size reaches (kMaxSpeed: any base or joint velocity component, m/s or rad/s; the
+// kinetic energy's bound without a mass matrix per sub-step), or a sole corner deeper in the
+// ground than any contact model holds (kMaxPenetration_m: the contact has given way).
+enum class Divergence : std::uint8_t { kNone, kNonFinite, kSpeed, kPenetration };
+inline constexpr double kMaxSpeed = 100.0;
+inline constexpr double kMaxPenetration_m = 0.1;
+const char* to_string(Divergence d) noexcept;
 
 // Ground truth after a step: the simulator's exact state.
 struct SimState {
@@ -63,8 +73,12 @@ class Simulator {
   Crane& crane() noexcept { return crane_; }
   const Crane& crane() const noexcept { return crane_; }
 
-  // Advances one controller period.
+  // Advances one controller period; once the state has diverged, nothing (the state stays the
+  // first diverged one).
   void step() noexcept;
+  // kNone while the state is physical; else why it is not and since when (simulated s).
+  Divergence divergence() const noexcept { return divergence_; }
+  double diverged_at_s() const noexcept { return diverged_at_s_; }
 
   const SimState& state() const noexcept { return state_; }
   const model::Model& model() const noexcept { return model_; }
@@ -81,6 +95,7 @@ class Simulator {
 
  private:
   void physics_step(double dt) noexcept;
+  void check_divergence() noexcept;
 
   model::Model model_;
   SimConfig config_;
@@ -91,6 +106,8 @@ class Simulator {
   model::JointVector damping_Nmsprad_ = model::JointVector::Zero();
   std::array<Push, kMaxPushes> pushes_{};
   int num_pushes_ = 0;
+  Divergence divergence_ = Divergence::kNone;
+  double diverged_at_s_ = -1.0;
 };
 
 }  // namespace icub::sim

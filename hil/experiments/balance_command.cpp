@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "hil/experiments/csv_row.hpp"
 #include "hil/experiments/recovery.hpp"
 #include "hil/experiments/run_files.hpp"
@@ -225,6 +226,7 @@ BalanceSummary BalanceRun::run() {
   for (std::int64_t n = 1;; ++n) {
     if (sim_.state().time_s + 0.5 * period_ >= end_s_) break;
     if (s_.fall.fallen && sim_.state().time_s >= s_.fall_time_s + kAfterFall_s) break;
+    if (s_.diverged_s >= 0.0) break;
     if (one_foot_ && s_.one_foot_requested_s < 0.0 &&
         sim_.state().time_s + 0.5 * period_ >= o_.one_foot_at_s) {
       controller_.request_one_foot_balance();
@@ -265,8 +267,9 @@ void BalanceRun::tick(std::int64_t n) {
       s_.fall_time_s = t;
     }
   }
-  if (s_.diverged_s < 0.0 && !(sim_.state().q.allFinite() && sim_.state().v.allFinite())) {
-    s_.diverged_s = t;
+  if (s_.diverged_s < 0.0 && sim_.divergence() != sim::Divergence::kNone) {
+    s_.diverged_s = sim_.diverged_at_s();
+    s_.divergence = sim_.divergence();
   }
   s_.standing_at_end = standing_.update(sim_, truth_->data);
 
@@ -532,7 +535,9 @@ std::string format_balance_summary(const BalanceSummary& s) {
   out += "  faults: " + fault_names(s.faults) + "\n";
   out += "  at the end: " + sim::describe_standing(s.standing_at_end) + "\n";
   if (s.diverged_s >= 0.0) {
-    std::snprintf(buf, sizeof buf, "  diverged: a non-finite state at %.3f s\n", s.diverged_s);
+    std::snprintf(buf, sizeof buf,
+                  "  DIVERGED at t = %.6f s (%s): the simulation stopped, the run is not judged\n",
+                  s.diverged_s, sim::to_string(s.divergence));
     line(buf);
   }
   if (s.fall.fallen) {
@@ -598,6 +603,12 @@ int balance_command(const BalanceOptions& options, std::ostream& out, std::ostre
       } else {
         out << "  plot: skipped (see the warning)\n";
       }
+    }
+    if (summary.diverged_s >= 0.0) {
+      err << "icub-sil balance: error: the simulation diverged at t = "
+          << yaml::format_number(summary.diverged_s) << " s (" << sim::to_string(summary.divergence)
+          << ")\n";
+      return 2;
     }
     return summary.fall.fallen || summary.final_phase == Phase::kSafeStop ? 1 : 0;
   } catch (const std::exception& e) {

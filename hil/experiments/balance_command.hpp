@@ -52,6 +52,7 @@
 
 #include "control/command.hpp"
 #include "sim/fall_detector.hpp"
+#include "sim/simulator.hpp"
 #include "sim/standing.hpp"
 
 namespace icub::hil {
@@ -122,8 +123,9 @@ struct BalanceSummary {
 
   sim::FallStatus fall;  // the first fall, or not fallen
   double fall_time_s = -1.0;
-  double safe_stop_s = -1.0;            // first entry into safe stop; < 0: never
-  double diverged_s = -1.0;             // the first non-finite state; < 0: never
+  double safe_stop_s = -1.0;  // first entry into safe stop; < 0: never
+  double diverged_s = -1.0;   // when the simulator's state left physics; < 0: never
+  sim::Divergence divergence = sim::Divergence::kNone;
   sim::StandingStatus standing_at_end;  // the standing monitor at the last tick
 };
 

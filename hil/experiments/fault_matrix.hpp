@@ -41,7 +41,7 @@ struct FaultMatrixRow {
   std::vector<double> latency_all_s;           // detected - first hit per fault (-1: not)
   PushResult push;
   bool push_recovered = false;  // recovered (hil/experiments/recovery.hpp) at judged_at_s
-  std::uint32_t push_recovery_failures = 0;  // RecoveryFailure bits then
+  std::uint32_t push_recovery_failures = 0;              // RecoveryFailure bits then
   FaultReaction reaction = FaultReaction::kRideThrough;  // what happened
   double latency_s = -1.0;                               // the first fault's
   // The outcome, judged at judged_at_s (the run's last tick).

@@ -319,7 +319,10 @@ std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
     add("  not judged; at the run's end (%.3f s): %s\n", r.standing_end.time_s,
         sim::describe_standing(r.standing_end, standing).c_str());
   }
-  if (r.diverged_s >= 0.0) add("  diverged: a non-finite state at %.3f s\n", r.diverged_s);
+  if (r.diverged_s >= 0.0) {
+    add("  DIVERGED at t = %.6f s (%s): the simulation stopped, the run is not judged\n",
+        r.diverged_s, sim::to_string(r.divergence));
+  }
   if (r.fall.fallen) {
     add("  fall: YES, %s at %.3f s%s%s\n", sim::to_string(r.fall.reason), r.fall_time_s,
         r.fall.body >= 0 ? ", body " : "",

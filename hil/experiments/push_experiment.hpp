@@ -52,6 +52,7 @@
 #include "hil/experiments/recovery.hpp"
 #include "sim/fall_detector.hpp"
 #include "sim/scenario.hpp"
+#include "sim/simulator.hpp"
 #include "sim/standing.hpp"
 
 namespace icub::hil {
@@ -140,7 +141,8 @@ struct PushResult {
   bool recovered = false;         // recovered(): judged standing, no fall, safe stop, divergence
   std::uint32_t recovery_failures = 0;  // RecoveryFailure bits (0: recovered, or not yet judged)
   sim::StandingStatus standing_end;     // the standing monitor at the run's last tick
-  double diverged_s = -1.0;             // the first non-finite simulator state
+  double diverged_s = -1.0;             // when the simulator's state left physics, or -1
+  sim::Divergence divergence = sim::Divergence::kNone;  // how
 
   sim::FallStatus fall;       // the first fall (base low or tilted, or a link other than the soles
   double fall_time_s = -1.0;  // touching: the only-soles-touch criterion)

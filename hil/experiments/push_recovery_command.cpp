@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "hil/experiments/push_experiment.hpp"
 #include "hil/experiments/run_files.hpp"
 
@@ -129,6 +130,12 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
       const bool ok =
           run_plot_script(plot_script("plot_push_recovery.py"), csv_path, o.plot_path, kName, err);
       out << "  plot: " << (ok ? o.plot_path : std::string("skipped (see the warning)")) << '\n';
+    }
+    if (r.diverged_s >= 0.0) {
+      err << kName
+          << ": error: the simulation diverged at t = " << yaml::format_number(r.diverged_s)
+          << " s (" << sim::to_string(r.divergence) << ")\n";
+      return 2;
     }
     return r.recovered ? 0 : 1;
   } catch (const std::exception& ex) {

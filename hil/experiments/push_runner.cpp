@@ -127,8 +127,9 @@ void judge_tick(const sim::Simulator& sim, const Truth& truth, const PushExperim
                 double period_s, bool step_under_way, sim::StandingMonitor& standing,
                 PushResult& r) noexcept {
   record_fall(sim, truth, e, t_s, r);
-  if (r.diverged_s < 0.0 && !(sim.state().q.allFinite() && sim.state().v.allFinite())) {
-    r.diverged_s = t_s;
+  if (r.diverged_s < 0.0 && sim.divergence() != sim::Divergence::kNone) {
+    r.diverged_s = sim.diverged_at_s();
+    r.divergence = sim.divergence();
   }
   r.standing_end = standing.update(sim, truth.data);
   if (r.judged) return;  // the judgement is the push's: what comes later does not change it

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "firmware_if/yaml_reader.hpp"
 #include "hil/experiments/csv_row.hpp"
 #include "sim/sensors.hpp"
 #include "sim/standing.hpp"
@@ -160,6 +161,7 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
   std::int64_t next_progress_s = 1;
   for (std::int64_t n = 1; n <= steps; ++n) {
     runner.step();
+    if (runner.simulator().divergence() != sim::Divergence::kNone) break;
     standing.update(runner.simulator(), runner.kinematics());
     sensors.sample(runner.simulator(), readings);
     const sim::SimState& st = runner.simulator().state();
@@ -199,6 +201,8 @@ SimRunSummary run_scenario(const sim::Scenario& scenario, double duration_s, int
   summary.fall_time_s = runner.fall_time_s();
   summary.standing = standing.status();
   summary.standing_config = standing_config;
+  summary.divergence = runner.simulator().divergence();
+  summary.diverged_at_s = runner.simulator().diverged_at_s();
   return summary;
 }
 
@@ -242,6 +246,12 @@ int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostrea
     if (csv) {
       csv->close();
       if (!*csv) throw std::runtime_error(options.csv_path + ": error while writing the CSV file");
+    }
+    if (summary.divergence != sim::Divergence::kNone) {
+      if (csv) out << "CSV: " << options.csv_path << " (" << summary.rows << " rows)\n";
+      throw std::runtime_error(options.scenario_path + ": the simulation diverged at t = " +
+                               yaml::format_number(summary.diverged_at_s) + " s (" +
+                               sim::to_string(summary.divergence) + ")");
     }
     out << format_summary(options.scenario_path, summary) << '\n';
     if (csv) out << "CSV: " << options.csv_path << " (" << summary.rows << " rows)\n";

@@ -26,6 +26,7 @@
 
 #include "sim/fall_detector.hpp"
 #include "sim/scenario.hpp"
+#include "sim/simulator.hpp"
 #include "sim/standing.hpp"
 
 namespace icub::hil {
@@ -50,6 +51,8 @@ struct SimRunSummary {
   std::int64_t rows = 0;         // CSV rows written (header excluded)
   sim::StandingStatus standing;  // at the last step (sim/standing.hpp)
   sim::StandingConfig standing_config;
+  sim::Divergence divergence = sim::Divergence::kNone;  // the run stopped there
+  double diverged_at_s = -1.0;
 };
 
 // Runs a loaded scenario for duration_s (the scenario's when <= 0). Writes the CSV to csv and

@@ -48,3 +48,7 @@ endif()
 # The start-up crane (sim/crane.hpp): hanging at rest, lowering onto the feet, determinism, off by
 # default bit for bit, configuration errors.
 icub_add_test(crane_test SOURCES crane_test.cpp DEPS icub_sim LABELS unit)
+
+# A state that leaves physics stops the simulation, and the sim command says where.
+icub_add_test(divergence_test SOURCES divergence_test.cpp
+              DEPS icub_sim icub_sim_scenario icub_hil_sim_command LABELS unit)
