@@ -348,6 +348,30 @@ void read_fall(const Reader& r, const YAML::Node& n, FallThresholds& f) {
            [&](auto& x) { f.touch_margin_m = r.non_negative(x, "fall.touch_margin_m", 1.0, "m"); });
 }
 
+// Every push is applied whole: at least one physics sub-step long (the sub-step averages the force
+// over its overlap with the push: a shorter push would be a sub-step's mean, not the push) and
+// over before the run's end.
+void check_pushes_apply(const Reader& r, const YAML::Node& root, const Scenario& s) {
+  const double dt = s.sim.period_s / s.sim.substeps;
+  for (std::size_t i = 0; i < s.pushes.size(); ++i) {
+    const Push& p = s.pushes[i].push;
+    const YAML::Node n = root["pushes"][i];
+    const std::string path = "pushes[" + std::to_string(i) + "]";
+    if (p.duration_s < dt) {
+      const YAML::Node d = n["duration_s"].IsDefined() ? n["duration_s"] : n;
+      r.fail(d, path + ".duration_s", yaml::format_number(p.duration_s) + " s",
+             "at least one physics sub-step, sim.period_s / sim.substeps = " +
+                 yaml::format_number(dt) + " s");
+    }
+    if (p.start_s + p.duration_s > s.duration_s) {
+      r.fail(
+          n["start_s"], path + ".start_s",
+          "a push to " + yaml::format_number(p.start_s + p.duration_s) + " s",
+          "a push over by the run's end, duration_s = " + yaml::format_number(s.duration_s) + " s");
+    }
+  }
+}
+
 Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& source,
                     const std::vector<std::string>& foreign_sections) {
   Scenario s;
@@ -378,6 +402,7 @@ Scenario parse_root(const Reader& r, const YAML::Node& root, const std::string& 
   optional(root, "sensors", [&](auto& x) { read_sensors(r, x, s.sensors); });
   optional(root, "mismatch", [&](auto& x) { read_mismatch(r, x, s.mismatch); });
   optional(root, "fall", [&](auto& x) { read_fall(r, x, s.fall); });
+  check_pushes_apply(r, root, s);
   return s;
 }
 

@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/controller.hpp"
@@ -185,17 +186,53 @@ void read_controller(const std::string& source, const YAML::Node& root, PushExpe
   }
 }
 
+// The push is applied whole: at least one physics sub-step long, and over before max_duration_s
+// even if one-foot balance were reached the moment it is requested (after the gain ramp).
+void check_push_applies(const Reader& r, const YAML::Node& root, const PushExperiment& e) {
+  const YAML::Node x = root["experiment"];
+  const YAML::Node push = x.IsDefined() ? x["push"] : YAML::Node();
+  const double dt = e.scenario.sim.period_s / e.scenario.sim.substeps;
+  if (e.push_duration_s < dt) {
+    r.fail(push.IsDefined() && push["duration_s"].IsDefined() ? push["duration_s"] : root,
+           "experiment.push.duration_s", yaml::format_number(e.push_duration_s) + " s",
+           "at least one physics sub-step, sim.period_s / sim.substeps = " +
+               yaml::format_number(dt) + " s");
+  }
+  const double end_s =
+      std::max(e.one_foot_at_s, e.gain_ramp_s) + e.push_after_one_foot_s + e.push_duration_s;
+  if (end_s > e.max_duration_s) {
+    const bool given = x.IsDefined() && x["max_duration_s"].IsDefined();
+    r.fail(given ? x["max_duration_s"] : root, "experiment.max_duration_s",
+           yaml::format_number(e.max_duration_s) + " s",
+           "a run long enough for the push to end, > " + yaml::format_number(end_s) +
+               " s (one_foot_at_s or gain_ramp_s, + push.after_one_foot_s + push.duration_s)");
+  }
+}
+
 }  // namespace
 
 PushExperiment parse_push_experiment(const std::string& yaml_text, const std::string& source) {
   PushExperiment e;
+  const Reader r(source);
+  const YAML::Node root = yaml::load_document(yaml_text, source);
+  // The scenario sections an experiment does not use are refused, not ignored: it applies its own
+  // push, lasts max_duration_s, starts standing and is balanced by the controller.
+  const std::pair<const char*, const char*> unused[] = {
+      {"pushes", "the experiment's one push, experiment.push"},
+      {"duration_s", "the experiment's length, experiment.max_duration_s"},
+      {"initial", "no initial section (the experiment starts standing, settled)"},
+      {"posture_hold", "no posture_hold (the experiment's controller holds the robot)"}};
+  for (const auto& [key, instead] : unused) {
+    if (root[key].IsDefined()) {
+      r.fail(root[key], key, "a scenario section an experiment does not use", instead);
+    }
+  }
   e.scenario = sim::parse_scenario(yaml_text, source, {"experiment", "controller"});
   e.source = source;
   if (!e.scenario.description.empty()) e.description = e.scenario.description;
-  const Reader r(source);
-  const YAML::Node root = YAML::Load(yaml_text);  // parsed without error just above
-  if (root.IsMap() && root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
-  if (root.IsMap() && root["controller"].IsDefined()) read_controller(source, root, e);
+  if (root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
+  if (root["controller"].IsDefined()) read_controller(source, root, e);
+  check_push_applies(r, root, e);
   return e;
 }
 

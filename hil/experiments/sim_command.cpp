@@ -233,6 +233,15 @@ int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostrea
     }
     if (options.duration_s < 0.0) throw std::runtime_error("--duration: expected a number > 0");
     const sim::Scenario scenario = sim::load_scenario(options.scenario_path);
+    for (std::size_t i = 0; i < scenario.pushes.size() && options.duration_s > 0.0; ++i) {
+      const sim::Push& p = scenario.pushes[i].push;
+      if (p.start_s + p.duration_s > options.duration_s) {
+        throw std::runtime_error("--duration: expected a run to the end of every push, got " +
+                                 yaml::format_number(options.duration_s) + " s (pushes[" +
+                                 std::to_string(i) + "] of " + options.scenario_path + " ends at " +
+                                 yaml::format_number(p.start_s + p.duration_s) + " s)");
+      }
+    }
 
     std::unique_ptr<std::ofstream> csv;
     if (!options.csv_path.empty()) {

@@ -261,6 +261,23 @@ TEST(Scenario, ErrorsNameTheFileTheFieldAndTheExpectation) {
                  "sensors.imu_gyro_radps.sigma", {"unknown key 'sigma'", "noise_std"});
 }
 
+TEST(Scenario, APushThatCannotBeAppliedWholeIsRefused) {
+  // Shorter than one physics sub-step (1 ms / 4 by default).
+  expect_message("short_push",
+                 "pushes:\n  - {direction: [0, 1, 0], force_N: 1, start_s: 1, duration_s: 1e-4}\n",
+                 "pushes[0].duration_s",
+                 {"found 0.0001 s", "at least one physics sub-step", "0.00025 s"});
+  expect_message("late_push",
+                 "duration_s: 2\npushes:\n  - {direction: [0, 1, 0], force_N: 1, start_s: 1.95, "
+                 "duration_s: 0.1}\n",
+                 "pushes[0].start_s", {"a push to 2.05 s", "duration_s = 2 s"});
+  EXPECT_EQ(parse_scenario("duration_s: 2\npushes:\n  - {direction: [0, 1, 0], force_N: 1, "
+                           "start_s: 1.9, duration_s: 0.1}\n",
+                           "ok.yaml")
+                .pushes.size(),
+            1u);
+}
+
 TEST(Scenario, ErrorsGiveTheLine) {
   std::string file;
   const std::string msg = load_error("line", "duration_s: 1\nsim:\n  substeps: x\n", &file);

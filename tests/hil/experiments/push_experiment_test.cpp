@@ -320,7 +320,6 @@ TEST(PushExperiment, FileErrorsNameTheField) {
       std::string::npos);
   EXPECT_NE(message_of("experiment:\n  steping: true\n").find("unknown key 'steping'"),
             std::string::npos);
-  EXPECT_NE(message_of("pushes: 3\n").find("pushes"), std::string::npos);  // the scenario's part
   EXPECT_NE(message_of("experiment:\n  rate_hz: 500\n").find("1000 or 100"), std::string::npos);
   EXPECT_NE(message_of("experiment:\n  gain_ramp_s: -1\n").find("experiment.gain_ramp_s"),
             std::string::npos);
@@ -333,6 +332,26 @@ TEST(PushExperiment, FileErrorsNameTheField) {
   EXPECT_EQ(message_of(""),
             "e.yaml: (top level): found nothing (an empty or comment-only file), expected a map "
             "of sections");
+  // Scenario sections an experiment would not use are refused, not ignored.
+  for (const char* section : {"pushes", "duration_s", "initial", "posture_hold"}) {
+    EXPECT_EQ(message_of(std::string(section) + ": 1\n"),
+              "e.yaml:1:" + std::to_string(std::string(section).size() + 3) + ": " + section +
+                  ": found a scenario section an experiment does not use, expected " +
+                  (std::string(section) == "pushes" ? "the experiment's one push, experiment.push"
+                   : std::string(section) == "duration_s"
+                       ? "the experiment's length, experiment.max_duration_s"
+                   : std::string(section) == "initial"
+                       ? "no initial section (the experiment starts standing, settled)"
+                       : "no posture_hold (the experiment's controller holds the robot)"));
+  }
+  // A push that cannot be applied whole.
+  EXPECT_EQ(message_of("experiment:\n  push: {duration_s: 0.0001}\n"),
+            "e.yaml:2:22: experiment.push.duration_s: found 0.0001 s, expected at least one "
+            "physics sub-step, sim.period_s / sim.substeps = 0.00025 s");
+  EXPECT_EQ(message_of("experiment:\n  one_foot_at_s: 2\n  max_duration_s: 3\n"),
+            "e.yaml:3:19: experiment.max_duration_s: found 3 s, expected a run long enough for the "
+            "push to end, > 3.45 s (one_foot_at_s or gain_ramp_s, + push.after_one_foot_s + "
+            "push.duration_s)");
   // The gain ramp reaches the controller's configuration; off by default.
   EXPECT_EQ(experiment_controller_config(
                 parse_push_experiment("experiment:\n  stepping: true\n", "e.yaml"))
