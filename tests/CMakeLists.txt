@@ -1,6 +1,7 @@
 # tests/: mirrors the source folders. Labels: unit (also run under ASan/UBSan), sim (longer
 # simulator runs, release only), oracle (KDL, MuJoCo), regen (model regeneration), bench-smoke
-# (benchmarks run once), install (the installed package).
+# (benchmarks run once), install (the installed package), fuzz (the decoder and the readers under
+# libFuzzer).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -28,6 +29,7 @@ add_subdirectory(firmware_if)
 add_subdirectory(hil)
 add_subdirectory(vcan)
 add_subdirectory(architecture)
+add_subdirectory(fuzz)
 add_subdirectory(install)
 if(ICUB_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -29,8 +29,9 @@ PACKAGES=(
   g++-aarch64-linux-gnu
   # Analysis scripts, QP reference solutions
   python3 python3-numpy python3-matplotlib python3-cvxopt
-  # Sanitizers and fuzzing with clang; clang-tidy for the function-size check
-  clang-14 libclang-rt-14-dev clang-tidy-14
+  # Sanitizers and fuzzing with clang (lld: the readers' fuzz targets drop unused sections);
+  # clang-tidy for the function-size check
+  clang-14 libclang-rt-14-dev lld-14 clang-tidy-14
   # vcan virtual machine harness (tests/vcan/)
   qemu-system-x86 busybox-static can-utils
 )

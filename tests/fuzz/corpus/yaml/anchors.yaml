@@ -1,0 +1,3 @@
+description: &x {b: 1}
+description: *x
+<<: *x

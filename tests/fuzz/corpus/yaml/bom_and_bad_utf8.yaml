@@ -1,0 +1,1 @@
+ï»¿description: ÿþ

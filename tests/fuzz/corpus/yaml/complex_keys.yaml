@@ -1,0 +1,3 @@
+? [complex, key]
+: value
+{a: 1}: 2

@@ -1,0 +1,2 @@
+description: 1
+description: 2

@@ -1,0 +1,2 @@
+description:
+	b: 1

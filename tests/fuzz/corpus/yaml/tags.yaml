@@ -1,0 +1,1 @@
+!!str description: !custom 3
