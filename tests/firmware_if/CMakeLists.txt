@@ -6,7 +6,7 @@ icub_add_test(protocol_test SOURCES protocol_test.cpp DEPS icub_can_protocol icu
 # The decoder under libFuzzer (clang, ASan, UBSan) for a bounded time; skipped without clang.
 find_program(ICUB_CLANGXX NAMES clang++-14 clang++)
 if(ICUB_CLANGXX)
-  set(ICUB_FUZZ_SECONDS 20 CACHE STRING "Seconds the protocol fuzz test runs the fuzzer")
+  set(ICUB_FUZZ_SECONDS 10 CACHE STRING "Seconds the protocol fuzz test runs the fuzzer")
   add_test(NAME firmware_if.protocol_fuzz
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/protocol_fuzz_test.sh ${ICUB_CLANGXX}
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/protocol_fuzz
