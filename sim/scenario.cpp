@@ -232,6 +232,10 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
     sp.push.force_N = r.non_negative(force, p("force_N"));
   } else {
     sp.push.force_N = r.non_negative(impulse, p("impulse_Ns")) / sp.push.duration_s;
+    if (!std::isfinite(sp.push.force_N)) {  // a huge impulse over a tiny duration
+      r.fail(impulse, p("impulse_Ns"), Reader::describe(impulse),
+             "an impulse whose force over duration_s is finite");
+    }
   }
   return sp;
 }

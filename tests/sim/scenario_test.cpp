@@ -237,6 +237,10 @@ TEST(Scenario, ErrorsNameTheFileTheFieldAndTheExpectation) {
   expect_message("force_and_impulse",
                  "pushes:\n  - {direction: [0, 1, 0], force_N: 1, impulse_Ns: 1, start_s: 0}\n",
                  "pushes[0]", {"both force_N and impulse_Ns", "exactly one of"});
+  expect_message("impulse_over_duration",
+                 "pushes:\n  - {direction: [0, 1, 0], impulse_Ns: 1e308, start_s: 0,"
+                 " duration_s: 1e-10}\n",
+                 "pushes[0].impulse_Ns", {"found '1e308'", "force over duration_s is finite"});
   expect_message("unknown_link",
                  "pushes:\n  - {link: chst, direction: [0, 1, 0], force_N: 1, start_s: 0}\n",
                  "pushes[0].link", {"unknown link 'chst'", "chest", "l_sole"});
