@@ -59,7 +59,8 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   optional(n, "link", [&](const YAML::Node& x) {
     e.push_link = r.text(x, path + ".link");
     // The scenario reader resolves link names: reuse it on a one-push scenario.
-    const std::string probe = "pushes:\n  - {link: " + e.push_link +
+    // Quoted: a name holding YAML ("root_link, link: l_foot") stays one string.
+    const std::string probe = "pushes:\n  - {link: " + yaml::quoted(e.push_link) +
                               ", direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
     try {
       e.push_body = sim::parse_scenario(probe, "").pushes.at(0).push.body;
@@ -71,6 +72,12 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     }
   });
   optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m"); });
+  // The run's force, impulse over duration (1e308 N s over the default 0.1 s is not).
+  if (!std::isfinite(e.push_impulse_Ns / e.push_duration_s)) {
+    const YAML::Node x = ns ? n["impulse_Ns"] : n["duration_s"];
+    r.fail(x, path + (ns ? ".impulse_Ns" : ".duration_s"), Reader::describe(x),
+           "an impulse whose force over duration_s is finite");
+  }
 }
 
 void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {

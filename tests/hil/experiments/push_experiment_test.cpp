@@ -315,9 +315,18 @@ TEST(PushExperiment, FileErrorsNameTheField) {
       std::string::npos);
   EXPECT_NE(message_of("experiment:\n  push: {link: nose}\n").find("experiment.push.link"),
             std::string::npos);
+  // A name is a name, also when it holds YAML.
+  EXPECT_EQ(message_of("experiment:\n  push: {link: 'root_link, link: l_foot'}\n")
+                .rfind("e.yaml:2:16: experiment.push.link: found 'root_link, link: l_foot', "
+                       "expected a body",
+                       0),
+            0u);
   EXPECT_NE(
       message_of("experiment:\n  push: {j0_fraction: 1, impulse_Ns: 2}\n").find("one of them"),
       std::string::npos);
+  EXPECT_EQ(message_of("experiment:\n  push: {impulse_Ns: 1e308}\n"),
+            "e.yaml:2:22: experiment.push.impulse_Ns: found '1e308', expected an impulse whose "
+            "force over duration_s is finite");
   EXPECT_NE(message_of("experiment:\n  steping: true\n").find("unknown key 'steping'"),
             std::string::npos);
   EXPECT_NE(message_of("pushes: 3\n").find("pushes"), std::string::npos);  // the scenario's part

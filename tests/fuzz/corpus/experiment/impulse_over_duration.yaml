@@ -1,0 +1,2 @@
+experiment:
+  push: {impulse_Ns: 1e308}

@@ -1,0 +1,2 @@
+experiment:
+  push: {link: 'root_link, link: l_foot'}
