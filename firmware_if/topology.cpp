@@ -1,9 +1,11 @@
 #include "firmware_if/topology.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 #include "firmware_if/can_frame.hpp"
 #include "firmware_if/yaml_reader.hpp"
@@ -59,6 +61,20 @@ void read_joint_defaults(const Reader& r, const YAML::Node& n, double control_hz
            [&](auto& x) { d.watchdog_s = r.positive(x, "joint_defaults.watchdog_s"); });
 }
 
+// The rates a board leaves to the defaults fit the control rate too (rate() checks those given).
+void check_defaults_fit(const Reader& r, const YAML::Node& board, const std::string& path,
+                        std::initializer_list<std::pair<const char*, double>> rates,
+                        double control_hz) {
+  for (const auto& [key, hz] : rates) {
+    if (hz > control_hz) {
+      r.fail(board, path + "." + key,
+             "nothing (the default " + std::to_string(static_cast<int>(hz)) + " Hz)",
+             "a rate in (0, " + std::to_string(static_cast<int>(control_hz)) +
+                 "] Hz (at most the control rate)");
+    }
+  }
+}
+
 BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& path,
                        double control_hz, const JointBoardConfig& joint_defaults) {
   BoardConfig b;
@@ -104,6 +120,9 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
     });
     optional(n, "watchdog_s",
              [&](auto& x) { b.joint.watchdog_s = r.positive(x, path + ".watchdog_s"); });
+    check_defaults_fit(r, n, path,
+                       {{"feedback_hz", b.joint.feedback_hz}, {"status_hz", b.joint.status_hz}},
+                       control_hz);
   } else if (n["strain"].IsDefined()) {
     r.check_map(n, path,
                 {"address", "strain", "rate_hz", "force_full_scale_N", "torque_full_scale_Nm"});
@@ -125,6 +144,7 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
     optional(n, "torque_full_scale_Nm", [&](auto& x) {
       b.strain.torque_full_scale_Nm = r.positive(x, path + ".torque_full_scale_Nm");
     });
+    check_defaults_fit(r, n, path, {{"rate_hz", b.strain.rate_hz}}, control_hz);
   } else {
     r.check_map(n, path, {"address", "inertial", "quaternion_hz", "gyro_hz", "accelerometer_hz"});
     b.kind = BoardKind::kInertial;
@@ -139,6 +159,11 @@ BoardConfig read_board(const Reader& r, const YAML::Node& n, const std::string& 
     optional(n, "accelerometer_hz", [&](auto& x) {
       b.inertial.accelerometer_hz = rate(r, x, path + ".accelerometer_hz", control_hz);
     });
+    check_defaults_fit(r, n, path,
+                       {{"quaternion_hz", b.inertial.quaternion_hz},
+                        {"gyro_hz", b.inertial.gyro_hz},
+                        {"accelerometer_hz", b.inertial.accelerometer_hz}},
+                       control_hz);
   }
   return b;
 }

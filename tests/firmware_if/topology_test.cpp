@@ -180,6 +180,11 @@ TEST(TopologyErrors, SensorTwiceOrMissing) {
 TEST(TopologyErrors, RatesBitratesAndKeys) {
   expect_error(edited("feedback_hz: 1000", "feedback_hz: 2000"),
                {"joint_defaults.feedback_hz", "found '2000'", "at most the control rate"});
+  // A rate left to the defaults fits the control rate too.
+  std::string slow = edited("joint_defaults:\n  feedback_hz: 1000\n", "joint_defaults:\n");
+  slow.replace(slow.find("control_rate_hz: 1000"), 21, "control_rate_hz: 500");
+  expect_error(slow, {"buses[0].boards[0].feedback_hz", "found nothing (the default 1000 Hz)",
+                      "expected a rate in (0, 500] Hz (at most the control rate)"});
   expect_error(edited("rate_hz: 1000, force", "rate_hz: -1, force"),
                {"buses[7].boards[0].rate_hz", "a number > 0"});
   expect_error(
