@@ -1,8 +1,8 @@
 // libFuzzer targets for the configuration readers, one program with one name per reader
 // (readers_fuzz_test.sh links <reader>_fuzz to it; the name it runs under picks the reader):
-//   experiment  parse_push_experiment      scenario  sim::parse_scenario
-//   topology    firmware_if::parse_topology     fault     parse_fault_scenario, against
-//   config      parse_robot_config                   the topology file ICUB_FUZZ_TOPOLOGY
+//   experiment  hil::parse_push_experiment    scenario  sim::parse_scenario
+//   topology    firmware_if::parse_topology   fault     hil::parse_fault_scenario, against the
+//   config      hil::parse_robot_config                 topology file ICUB_FUZZ_TOPOLOGY
 // The fuzzer's bytes are the file's text, read through the reader's from-text entry point with
 // the source name kSource. Accepted outcomes: a result that keeps the invariants its header
 // documents (checked below), or a std::runtime_error whose message starts with "<source>:"

@@ -41,7 +41,8 @@ seed_files_of() {
 }
 
 build() {
-  local cxx=$1 src=$2 work=$3
+  local cxx=$1 src work=$3
+  src=$(realpath "$2")  # the fault target keeps the topology's path
   shift 3
   local libs=() l
   for l in "$@"; do
