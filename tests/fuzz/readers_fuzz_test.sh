@@ -28,7 +28,8 @@ readonly TARGETS=(experiment scenario topology fault config)
 # build made them: a second sanitized build of the Eigen-heavy model and controller would cost
 # minutes for code that is not the readers'.
 readonly SOURCES=(tests/fuzz/readers_fuzz.cpp firmware_if/topology.cpp hil/sil/fault_scenario.cpp
-                  sim/scenario.cpp hil/experiments/push_experiment.cpp hil/runtime/robot_config.cpp)
+                  sim/scenario.cpp hil/experiments/push_experiment.cpp hil/runtime/robot_config.cpp
+                  firmware_if/yaml_reader.cpp)
 # The repository's files of each kind: the seeds.
 seed_files_of() {
   case $1 in

@@ -240,7 +240,7 @@ TEST(Scenario, ErrorsNameTheFileTheFieldAndTheExpectation) {
   expect_message("impulse_over_duration",
                  "pushes:\n  - {direction: [0, 1, 0], impulse_Ns: 1e308, start_s: 0,"
                  " duration_s: 1e-10}\n",
-                 "pushes[0].impulse_Ns", {"found '1e308'", "force over duration_s is finite"});
+                 "pushes[0].impulse_Ns", {"found '1e308'", "a number in [0, 1000] N s"});
   expect_message("unknown_link",
                  "pushes:\n  - {link: chst, direction: [0, 1, 0], force_N: 1, start_s: 0}\n",
                  "pushes[0].link", {"unknown link 'chst'", "chest", "l_sole"});
