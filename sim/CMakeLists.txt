@@ -5,7 +5,7 @@ icub_add_library(icub_sim
           standing.cpp
   DEPS icub_model)
 
-icub_add_library(icub_sim_scenario SOURCES scenario.cpp DEPS icub_sim icub_config_yaml)
+icub_add_library(icub_sim_scenario SOURCES scenario.cpp scenario_dump.cpp DEPS icub_sim icub_config_yaml)
 
 icub_install_headers(EXCLUDE scenarios)
 icub_install_data(sim/scenarios PATTERN "*.yaml")

@@ -130,6 +130,9 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
       ->check(CLI::IsMember({"standing", "crane"}));
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--plot", o.plot_path, "Plot the paper's figures to this PNG (matplotlib)");
+  app.add_flag("--print-config", o.print_config,
+               "Write the effective experiment (the file, its defaults and these options) as "
+               "YAML and run nothing");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
@@ -161,6 +164,9 @@ void add_sim_options(CLI::App& app, icub::hil::SimCommandOptions& o, bool& quiet
   app.add_option("--precision", o.precision,
                  "Significant digits in the CSV (default 10; 17 is bit-exact)")
       ->check(cli::integer_in(1, 17));
+  app.add_flag("--print-config", o.print_config,
+               "Write the effective scenario (the file, its defaults and --duration) as YAML and "
+               "run nothing");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 

@@ -17,6 +17,7 @@
 #include "hil/experiments/csv_row.hpp"
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
+#include "sim/scenario_dump.hpp"
 
 namespace icub::hil {
 namespace {
@@ -247,6 +248,41 @@ PushExperiment load_push_experiment(const std::string& path) {
   return parse_push_experiment(
       yaml::read_text_file(path, "experiment file (YAML, hil/experiments/push_experiment.hpp)"),
       path);
+}
+
+std::string experiment_yaml(const PushExperiment& e) {
+  using yaml::format_number;
+  std::string out = "description: " + yaml::quoted(e.description) + "\nexperiment:\n";
+  auto line = [&out](const char* indent, const char* key, const std::string& value) {
+    out += std::string(indent) + key + ": " + value + "\n";
+  };
+  line("  ", "one_foot_at_s", format_number(e.one_foot_at_s));
+  line("  ", "rate_hz", std::to_string(e.rate_hz));
+  out += "  push:\n";
+  line("    ", "after_one_foot_s", format_number(e.push_after_one_foot_s));
+  if (e.push_j0_fraction > 0.0) {
+    line("    ", "j0_fraction", format_number(e.push_j0_fraction));
+  } else {
+    line("    ", "impulse_Ns", format_number(e.push_impulse_Ns));
+  }
+  line("    ", "duration_s", format_number(e.push_duration_s));
+  line("    ", "direction",
+       "[" + format_number(e.push_direction_xy[0]) + ", " + format_number(e.push_direction_xy[1]) +
+           "]");
+  line("    ", "link", yaml::quoted(e.push_link));
+  line("    ", "point_m",
+       "[" + format_number(e.push_point_m.x()) + ", " + format_number(e.push_point_m.y()) + ", " +
+           format_number(e.push_point_m.z()) + "]");
+  line("  ", "stepping", e.stepping ? "true" : "false");
+  line("  ", "placement_model",
+       e.placement_model == control::PlacementModel::kFlip ? "flip" : "lip");
+  line("  ", "step_time_s", format_number(e.step_time_s));
+  line("  ", "trigger_angular_momentum_gain", format_number(e.trigger_angular_momentum_gain));
+  line("  ", "gain_ramp_s", format_number(e.gain_ramp_s));
+  line("  ", "settle_s", format_number(e.settle_s));
+  line("  ", "max_duration_s", format_number(e.max_duration_s));
+  yaml::write_fields(out, "controller", experiment_controller_config(e));
+  return out + sim::plant_sections_yaml(e.scenario);
 }
 
 control::ControllerConfig experiment_controller_config(const PushExperiment& e) {

@@ -91,6 +91,12 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
 // period, stepping, model, T, the trigger's angular-momentum gain and the gain ramp.
 control::ControllerConfig experiment_controller_config(const PushExperiment& e);
 
+// The effective experiment as YAML (`--print-config`): the experiment section with every key (the
+// push's impulse as j0_fraction or impulse_Ns, whichever sets it), the controller section with
+// every field of experiment_controller_config(e), and the scenario sections the experiment uses
+// (sim, sensors, mismatch, fall; sim/scenario_dump.hpp). Numbers read back as the same double.
+std::string experiment_yaml(const PushExperiment& e);
+
 struct PushResult {
   double simulated_s = 0.0;
   double wall_s = 0.0;

@@ -66,6 +66,10 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
   constexpr const char* kName = "icub-sil push-recovery";
   try {
     const PushExperiment e = experiment_of(o);
+    if (o.print_config) {
+      out << experiment_yaml(e);
+      return 0;
+    }
     if (!o.csv_path.empty()) check_writable(o.csv_path, "CSV file");
     if (!o.plot_path.empty()) {
       check_writable(o.plot_path, "plot file");

@@ -48,6 +48,7 @@ struct PushRecoveryOptions {
   std::string startup;
   std::string csv_path;
   std::string plot_path;
+  bool print_config = false;  // write the effective experiment (YAML) and run nothing
   bool progress = true;
 };
 

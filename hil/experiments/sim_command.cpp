@@ -14,6 +14,7 @@
 
 #include "firmware_if/yaml_reader.hpp"
 #include "hil/experiments/csv_row.hpp"
+#include "sim/scenario_dump.hpp"
 #include "sim/sensors.hpp"
 #include "sim/standing.hpp"
 
@@ -232,7 +233,7 @@ int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostrea
       throw std::runtime_error("--precision: expected an integer in 1..17");
     }
     if (options.duration_s < 0.0) throw std::runtime_error("--duration: expected a number > 0");
-    const sim::Scenario scenario = sim::load_scenario(options.scenario_path);
+    sim::Scenario scenario = sim::load_scenario(options.scenario_path);
     for (std::size_t i = 0; i < scenario.pushes.size() && options.duration_s > 0.0; ++i) {
       const sim::Push& p = scenario.pushes[i].push;
       if (p.start_s + p.duration_s > options.duration_s) {
@@ -243,6 +244,11 @@ int sim_command(const SimCommandOptions& options, std::ostream& out, std::ostrea
       }
     }
 
+    if (options.print_config) {
+      if (options.duration_s > 0.0) scenario.duration_s = options.duration_s;
+      out << sim::scenario_yaml(scenario);
+      return 0;
+    }
     std::unique_ptr<std::ofstream> csv;
     if (!options.csv_path.empty()) {
       csv = std::make_unique<std::ofstream>(options.csv_path, std::ios::binary | std::ios::trunc);

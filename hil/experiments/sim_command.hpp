@@ -33,11 +33,12 @@ namespace icub::hil {
 
 struct SimCommandOptions {
   std::string scenario_path;
-  std::string csv_path;     // empty: no CSV
-  double duration_s = 0.0;  // > 0 overrides the scenario's duration_s
-  int every = 1;            // a CSV row every `every` controller periods, >= 1
-  int precision = 10;       // significant digits in the CSV, 1..17
-  bool progress = true;     // one line per simulated second on the error stream
+  std::string csv_path;       // empty: no CSV
+  double duration_s = 0.0;    // > 0 overrides the scenario's duration_s
+  int every = 1;              // a CSV row every `every` controller periods, >= 1
+  int precision = 10;         // significant digits in the CSV, 1..17
+  bool progress = true;       // one line per simulated second on the error stream
+  bool print_config = false;  // write the effective scenario (YAML) and run nothing
 };
 
 struct SimRunSummary {

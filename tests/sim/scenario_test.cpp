@@ -23,6 +23,7 @@
 #include "model/kinematics.hpp"
 #include "sim/fall_detector.hpp"
 #include "sim/model_mismatch.hpp"
+#include "sim/scenario_dump.hpp"
 
 namespace icub::sim {
 namespace {
@@ -280,6 +281,28 @@ TEST(Scenario, APushThatCannotBeAppliedWholeIsRefused) {
                            "ok.yaml")
                 .pushes.size(),
             1u);
+}
+
+// The dump (`sim --print-config`) holds every key and reads back as the same scenario: its own
+// text again, for every shipped example.
+TEST(Scenario, TheDumpReadsBackAsTheSameScenario) {
+  for (const fs::path& f : example_scenarios()) {
+    SCOPED_TRACE(f.string());
+    const std::string dump = scenario_yaml(load_scenario(f.string()));
+    EXPECT_EQ(scenario_yaml(parse_scenario(dump, "dump.yaml")), dump);
+    EXPECT_NE(dump.find("\n  substeps: "), std::string::npos);
+    EXPECT_NE(dump.find("\n    friction_coefficient: "), std::string::npos);
+  }
+  const Scenario s = parse_scenario(
+      "duration_s: 2.5\nsim: {substeps: 7}\nsensors: {seed: 18446744073709551615}\n"
+      "pushes:\n  - {direction: [0, 2, 0], impulse_Ns: 3, start_s: 1, duration_s: 0.2}\n",
+      "in.yaml");
+  const std::string dump = scenario_yaml(s);
+  for (const char* part : {"duration_s: 2.5\n", "  substeps: 7\n", "  seed: 18446744073709551615\n",
+                           "    direction: [0, 1, 0]\n", "    force_N: 15\n"}) {
+    EXPECT_NE(dump.find(part), std::string::npos) << part << " not in\n" << dump;
+  }
+  EXPECT_EQ(scenario_yaml(parse_scenario(dump, "dump.yaml")), dump);
 }
 
 TEST(Scenario, ErrorsGiveTheLine) {

@@ -372,6 +372,23 @@ TEST(PushExperiment, FileErrorsNameTheField) {
             0.75);
 }
 
+// The dump (`push-recovery --print-config`): every experiment key with its effective value, the
+// controller's fields as the experiment sets them, the plant's sections.
+TEST(PushExperiment, TheDumpShowsTheEffectiveValues) {
+  const PushExperiment e = parse_push_experiment(
+      "experiment:\n  step_time_s: 0.45\n  push: {impulse_Ns: 5.5, duration_s: 0.05}\n"
+      "  rate_hz: 100\nsim: {substeps: 6}\n",
+      "e.yaml");
+  const std::string dump = experiment_yaml(e);
+  for (const char* part :
+       {"\n  step_time_s: 0.45\n", "\n    impulse_Ns: 5.5\n", "\n    duration_s: 0.05\n",
+        "\n  rate_hz: 100\n", "\n  period_s: 0.01  #", "\n      step_time_s: 0.45  #", "\nsim:\n",
+        "\n  substeps: 6\n", "\nsensors:\n", "\nmismatch:\n", "\nfall:\n"}) {
+    EXPECT_NE(dump.find(part), std::string::npos) << part << " not in\n" << dump;
+  }
+  EXPECT_EQ(dump.find("j0_fraction"), std::string::npos) << "the impulse is given in N s";
+}
+
 // The experiment's CSV: the header from PushCsvRecord's column list, the names and order the plot
 // tools read (hil/plots/), and a row with as many values.
 TEST(PushExperiment, TheCsvColumnsAreTheRecordsOwnList) {
