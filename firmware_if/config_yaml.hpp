@@ -206,24 +206,6 @@ void read_fields(const std::string& file, const YAML::Node& node, const std::str
   r.read(node, s);
 }
 
-// A double-quoted YAML string; control characters as \xNN escapes, so that any path reads back.
-inline std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (const char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      static constexpr char kHex[] = "0123456789abcdef";
-      q += "\\x";
-      q += kHex[u >> 4];
-      q += kHex[u & 0xf];
-      continue;
-    }
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + '"';
-}
-
 // Writes the fields of one struct as a YAML block, every field, at `indent` spaces.
 class FieldWriter {
  public:

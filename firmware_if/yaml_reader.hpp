@@ -22,6 +22,24 @@ namespace icub::yaml {
 // 0.1), else %.17g.
 inline std::string format_number(double x) { return config::Range::format(x); }
 
+// A double-quoted YAML string; control characters as \xNN escapes, so that any path reads back.
+inline std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      q += "\\x";
+      q += kHex[u >> 4];
+      q += kHex[u & 0xf];
+      continue;
+    }
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + '"';
+}
+
 // "a, b, c".
 template <class Names>
 std::string join(const Names& names) {

@@ -2,7 +2,6 @@
 
 #include <numbers>
 
-#include "firmware_if/config_yaml.hpp"
 #include "firmware_if/yaml_reader.hpp"
 #include "model/generated/icub_model_data.hpp"
 

@@ -165,9 +165,7 @@ int main(int argc, char** argv) {
   print_config->add_option("--config", print_config_options.config_path,
                            "The robot configuration file (default: the defaults)");
 
-  for (CLI::App* sub : app.get_subcommands({})) {
-    sub->parse_complete_callback([sub] { cli::check_distinct_files(*sub); });
-  }
+  cli::check_files_of_every_subcommand(app);
   CLI11_PARSE(app, argc, argv);
 
   if (robot->parsed()) {

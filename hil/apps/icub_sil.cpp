@@ -317,9 +317,7 @@ int main(int argc, char** argv) {
                          "icub-controller)");
   add_sil_options(*sil_controller, sil_options, sil_mode, sil_quiet, false);
 
-  for (CLI::App* sub : app.get_subcommands({})) {
-    sub->parse_complete_callback([sub] { cli::check_distinct_files(*sub); });
-  }
+  cli::check_files_of_every_subcommand(app);
   CLI11_PARSE(app, argc, argv);
 
   if (sil_cmd->parsed() || sil_plant->parsed() || sil_controller->parsed()) {

@@ -133,4 +133,11 @@ inline void check_distinct_files(const CLI::App& app,
   }
 }
 
+// check_distinct_files on every subcommand of app, once it is parsed.
+inline void check_files_of_every_subcommand(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands({})) {
+    sub->parse_complete_callback([sub] { check_distinct_files(*sub); });
+  }
+}
+
 }  // namespace icub::cli

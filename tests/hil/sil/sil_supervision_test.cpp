@@ -294,8 +294,8 @@ TEST(SilSupervision, TheTimeoutMustBeFiniteAndPositive) {
     const int status = wait_exit(r.pid, 10.0);
     const std::string out = output(r);
     ASSERT_TRUE(WIFEXITED(status)) << out;
-    EXPECT_EQ(WEXITSTATUS(status), 2) << bad << '\n' << out;
-    EXPECT_TRUE(has(out, ": expected a finite number of seconds, > 0 and at most 1000000"))
+    EXPECT_EQ(WEXITSTATUS(status), 105) << bad << '\n' << out;  // CLI11's validation error
+    EXPECT_TRUE(has(out, "--timeout: expected a number in (0, 1000000] s, got '"))
         << bad << '\n'
         << out;
     EXPECT_EQ(segments(s), 0);
