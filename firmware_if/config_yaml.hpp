@@ -120,7 +120,7 @@ class FieldReader {
     const YAML::Node n = get(key);
     if (!n.IsDefined()) return;
     long long v = 0;
-    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v) || !r.contains(v)) {
+    if (!decode_integer(n, v) || !r.contains(v)) {
       fail_field(file_, n, child(key), r.describe(), Reader::describe(n));
     }
     x = static_cast<T>(v);

@@ -4,8 +4,10 @@
 // Configure-time only: allocates and throws std::runtime_error.
 #pragma once
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <initializer_list>
 #include <stdexcept>
 #include <string>
@@ -52,6 +54,34 @@ std::string join(const Names& names) {
 }
 inline std::string join(std::initializer_list<const char*> names) {
   return join<std::initializer_list<const char*>>(names);
+}
+
+// An integer as YAML 1.2 writes it: decimal digits with an optional sign, or 0x and hexadecimal
+// digits. yaml-cpp's own conversion reads a leading 0 as octal ("010" eight, not ten) and "08" not
+// at all. False for anything else or beyond long long.
+inline bool decode_integer(const YAML::Node& node, long long& x) {
+  if (!node.IsScalar()) return false;
+  const std::string& s = node.Scalar();
+  const bool hex = s.size() > 2 && s[0] == '0' && s[1] == 'x' &&
+                   s.find_first_not_of("0123456789abcdefABCDEF", 2) == std::string::npos;
+  const std::size_t first = !s.empty() && (s[0] == '-' || s[0] == '+') ? 1 : 0;
+  const bool decimal =
+      s.size() > first && s.find_first_not_of("0123456789", first) == std::string::npos;
+  if (!hex && !decimal) return false;
+  errno = 0;
+  char* end = nullptr;
+  x = std::strtoll(s.c_str() + (hex ? 2 : 0), &end, hex ? 16 : 10);
+  return errno != ERANGE && end != nullptr && *end == '\0';
+}
+
+// Decimal digits only, within 64 bits.
+inline bool decode_unsigned(const YAML::Node& node, std::uint64_t& x) {
+  if (!node.IsScalar()) return false;
+  const std::string& s = node.Scalar();
+  if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return false;
+  errno = 0;
+  x = std::strtoull(s.c_str(), nullptr, 10);
+  return errno != ERANGE;
 }
 
 class Reader {
@@ -133,7 +163,7 @@ class Reader {
   int integer_in(const YAML::Node& node, const std::string& path, long long lo,
                  long long hi) const {
     long long x = 0;
-    if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x) || x < lo || x > hi) {
+    if (!decode_integer(node, x) || x < lo || x > hi) {
       fail(node, path, describe(node),
            "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
@@ -142,9 +172,7 @@ class Reader {
   // Seeds: any 64-bit unsigned integer, never a negative one wrapped around.
   std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& path) const {
     std::uint64_t x = 0;
-    const bool digits = node.IsScalar() && !node.Scalar().empty() &&
-                        node.Scalar().find_first_not_of("0123456789") == std::string::npos;
-    if (!digits || !YAML::convert<std::uint64_t>::decode(node, x)) {
+    if (!decode_unsigned(node, x)) {
       fail(node, path, describe(node), "an integer in [0, 18446744073709551615]");
     }
     return x;

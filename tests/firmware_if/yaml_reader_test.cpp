@@ -128,5 +128,23 @@ TEST(YamlFile, RefusesLargeFilesNulBytesAndACutLastLine) {
                                  "line without one (cut short?)");
 }
 
+// Integers as YAML 1.2 spells them: a leading 0 is still decimal (yaml-cpp's conversion alone
+// reads "010" as octal eight), 0x is hexadecimal; seeds are decimal digits.
+TEST(YamlNumbers, IntegersAreDecimalOrHexNeverOctal) {
+  const Reader r("in.yaml");
+  EXPECT_EQ(r.integer_in(YAML::Load("010"), "n", 0, 100), 10);
+  EXPECT_EQ(r.integer_in(YAML::Load("-07"), "n", -100, 100), -7);
+  EXPECT_EQ(r.integer_in(YAML::Load("0x10"), "n", 0, 100), 16);
+  EXPECT_EQ(r.unsigned_integer(YAML::Load("010"), "seed"), 10u);
+  for (const char* bad : {"08x", "0o10", "1e3", "1.0", "", "0x", "9223372036854775808"}) {
+    EXPECT_THROW(r.integer_in(YAML::Load(std::string("n: '") + bad + "'")["n"], "n", -1000, 1000),
+                 std::runtime_error)
+        << bad;
+  }
+  long long x = 0;
+  EXPECT_TRUE(decode_integer(YAML::Load("+5"), x));
+  EXPECT_EQ(x, 5);
+}
+
 }  // namespace
 }  // namespace icub::yaml
