@@ -20,8 +20,10 @@ inline void add_timing_options(CLI::App& app, TimingOptions& o) {
   app.add_flag("--realtime", o.realtime,
                "Real-time set-up of the measuring thread (mlockall, stack prefault, SCHED_FIFO "
                "80; hil/runtime/realtime.hpp); each refused step is a warning");
-  app.add_flag(
-      "--no-clock", [&o](std::int64_t) { o.clock = false; },
+  // A callback taking no count: CLI11's counting flag function lets std::stoll's exception out
+  // on "--no-clock=abc" (std::terminate), and would take "--no-clock=0" as the flag given.
+  app.add_flag_callback(
+      "--no-clock", [&o] { o.clock = false; },
       "No clock: compute times zero, the lockstep's logical latency only "
       "(deterministic)");
   app.add_flag("--quiet", o.quiet, "No progress lines on stderr");
