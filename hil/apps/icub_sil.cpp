@@ -77,7 +77,7 @@ void add_balance_options(CLI::App& app, icub::hil::BalanceOptions& o, bool& quie
       ->check(cli::number_in(-1000.0, 1000.0));
   app.add_option("--seed", o.seed, "Sensor noise seed")->capture_default_str()->check(cli::seed());
   app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 (default) or 100 (the paper's)")
-      ->check(CLI::IsMember({100, 1000}));
+      ->check(cli::integer_of({100, 1000}, "Hz"));
   app.add_option("--csv", o.csv_path, "Write the log to this CSV file");
   app.add_option("--every", o.every, "Log every N controller periods (default 1)")
       ->check(cli::integer_in(1, 1000000));
@@ -110,7 +110,7 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   app.add_option("--seed", o.seed, "Sensor noise seed")
       ->check(cli::integer_in(0, std::numeric_limits<std::int64_t>::max()));
   app.add_option("--rate", o.rate_hz, "Controller rate, Hz: 1000 or 100 (the paper's)")
-      ->check(CLI::IsMember({100, 1000}));
+      ->check(cli::integer_of({100, 1000}, "Hz"));
   app.add_option("--mass-spread", o.mass_spread,
                  "Model mismatch: every body's mass x U[1 - S, 1 + S] (seed --mass-seed)")
       ->check(cli::number_in(0.0, 0.49));

@@ -60,6 +60,27 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
       "in " + range);
 }
 
+// One of a few integers (a rate in Hz), in decimal digits: CLI::IsMember on an integer option lets
+// an empty value through, which then reads as 0, the option's "not given".
+inline CLI::Validator integer_of(std::initializer_list<long long> values,
+                                 const std::string& unit = "") {
+  std::string list;
+  for (const long long v : values) list += (list.empty() ? "" : ", ") + std::to_string(v);
+  const std::vector<long long> allowed(values);
+  const std::string expected = "one of " + list + (unit.empty() ? "" : " " + unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 18 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        const long long x = digits ? std::strtoll(text.c_str(), nullptr, 10) : -1;
+        for (const long long v : allowed) {
+          if (x == v) return std::string();
+        }
+        return "expected " + expected + ", got '" + text + "'";
+      },
+      expected);
+}
+
 // A seed: any 64-bit unsigned integer in decimal digits (never a negative one wrapped around).
 inline CLI::Validator seed() {
   return CLI::Validator(

@@ -79,6 +79,27 @@ TEST(CliChecks, SeedsAreDigitsNeverAWrappedNegative) {
   }
 }
 
+TEST(CliChecks, ARateIsOneOfItsValuesNeverEmpty) {
+  int rate = 0;
+  auto error = [&rate](const std::string& value) {
+    CLI::App app{"test"};
+    app.add_option("--rate", rate)->check(integer_of({100, 1000}, "Hz"));
+    const char* argv[] = {"test", "--rate", value.c_str()};
+    try {
+      app.parse(3, argv);
+    } catch (const CLI::ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("100"), "");
+  EXPECT_EQ(rate, 100);
+  for (const char* bad : {"", "500", "0", "-100", "1e3", "abc"}) {
+    EXPECT_EQ(error(bad), std::string("--rate: expected one of 100, 1000 Hz, got '") + bad + "'")
+        << bad;
+  }
+}
+
 TEST(CliChecks, OutputsAreDistinctFilesAndNeverAnInput) {
   const std::string dir = ::testing::TempDir() + "/cli_checks";
   std::filesystem::create_directories(dir);
