@@ -98,6 +98,12 @@ RobotConfig robot_config_of(const RobotOptions& o) {
   if (o.hard_deadline_ms) {
     c.runner.overrun.hard_deadline_ns =
         static_cast<std::int64_t>(std::llround(*o.hard_deadline_ms * 1e6));
+    // The file's deadline is checked against the period when it is read; an override here.
+    if (!(static_cast<double>(c.runner.overrun.hard_deadline_ns) < c.controller.period_s * 1e9)) {
+      throw std::runtime_error("--deadline-ms: expected a deadline below the control period (" +
+                               config::Range::format(c.controller.period_s * 1e3) +
+                               " ms; 0: none), got " + config::Range::format(*o.hard_deadline_ms));
+    }
   }
   if (o.duration_s) c.runner.duration_s = *o.duration_s;
   if (o.supported) c.runner.supported = true;

@@ -104,6 +104,14 @@ TEST(RobotCommand, AConfigurationFileIsValidatedBeforeAnythingIsOpened) {
   EXPECT_NE(err.find("runner.time_scale (--time-scale): expected 1 to 1000, got 0.5"),
             std::string::npos)
       << err;
+  // The deadline override is below the period, as the file's is (1 ms at 1 kHz).
+  o.time_scale.reset();
+  o.hard_deadline_ms = 1.0;
+  EXPECT_EQ(run(o, out, err), 2);
+  EXPECT_NE(err.find("--deadline-ms: expected a deadline below the control period (1 ms; 0: "
+                     "none), got 1"),
+            std::string::npos)
+      << err;
 }
 
 TEST(RobotCommand, AMissingSupervisorIsNamed) {
