@@ -30,6 +30,7 @@ PACKAGES=(
   g++-aarch64-linux-gnu
   # Analysis scripts, QP reference solutions
   python3 python3-numpy python3-matplotlib python3-cvxopt
+  python3-yaml         # tests: the malformed-input corpus (tests/tools/malformed_inputs.py)
   # Sanitizers and fuzzing with clang (lld: the readers' fuzz targets drop unused sections);
   # clang-tidy for the function-size check
   clang-14 libclang-rt-14-dev lld-14 clang-tidy-14

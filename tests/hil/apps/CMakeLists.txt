@@ -71,3 +71,22 @@ if(TARGET icub-controller AND ICUB_NM)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/controller_program.cmake)
   set_tests_properties(apps.controller_program_has_no_simulation PROPERTIES LABELS unit)
 endif()
+
+# No input accepted with a wrong meaning (tests/tools/malformed_inputs.py): a corpus generated from
+# the shipped files and every subcommand's options (each field set to nan, inf, -1, 0, 1e300,
+# 1e-300, a word, a list, its range's ends; the file empty, cut short, a directory, a FIFO, a
+# device, over 1 MiB, with a NUL, an alias, a second document, a key twice; options to nan, inf,
+# words, seeds past 64 bits; two outputs on one file, an output on an input). Each case expects
+# an error naming the file and the field (or the option), or the value given read back from a
+# configuration dump (print-config, interfaces, bus-load --json, faults --list, --print-config);
+# a crash, a hang (2 s a case) or an input accepted with a wrong meaning fails it. Skipped without
+# PyYAML.
+find_package(Python3 COMPONENTS Interpreter)
+if(TARGET icub-sil AND TARGET icub-controller AND Python3_Interpreter_FOUND)
+  add_test(NAME apps.malformed_inputs
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/tools/malformed_inputs.py
+                   --sil $<TARGET_FILE:icub-sil> --controller $<TARGET_FILE:icub-controller>
+                   --source ${PROJECT_SOURCE_DIR} --workers 2 --timeout 2)
+  set_tests_properties(apps.malformed_inputs PROPERTIES LABELS unit SKIP_RETURN_CODE 77
+                       PROCESSORS 2 TIMEOUT 300)
+endif()
