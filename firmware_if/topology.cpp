@@ -1,6 +1,7 @@
 #include "firmware_if/topology.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <initializer_list>
 #include <map>
 #include <set>
@@ -240,6 +241,11 @@ BusConfig read_bus(const Reader& r, const YAML::Node& n, const std::string& path
   optional(n, "bitrate_bps", [&](auto& x) {
     bus.bitrate_bps =
         r.number(x, path + ".bitrate_bps", 10000.0, kMaxBitrate_bps, "bit/s (classical CAN)");
+    // The interface is brought up at a whole bit rate (icub-controller interfaces, can-up.sh):
+    // 500000.5 would be 500000 on the wire and the pre-flight check's mismatch.
+    if (bus.bitrate_bps != std::floor(bus.bitrate_bps)) {
+      r.fail(x, path + ".bitrate_bps", Reader::describe(x), "a whole number of bit/s");
+    }
   });
   optional(n, "load_limit", [&](auto& x) {
     bus.load_limit = r.positive(x, path + ".load_limit", 1.0, "(a fraction of the bitrate)");

@@ -191,6 +191,11 @@ TEST(TopologyErrors, RatesBitratesAndKeys) {
       edited("bitrate_bps: 1000000\n    boards:\n      - {address: 1, joint: torso_pitch}",
              "bitrate_bps: 2000000\n    boards:\n      - {address: 1, joint: torso_pitch}"),
       {"buses[0].bitrate_bps", "a number in [10000, 1000000] bit/s"});
+  // The interface runs at a whole bit rate: a fraction would be truncated on the way to it.
+  expect_error(
+      edited("bitrate_bps: 1000000\n    boards:\n      - {address: 1, joint: torso_pitch}",
+             "bitrate_bps: 500000.5\n    boards:\n      - {address: 1, joint: torso_pitch}"),
+      {"buses[0].bitrate_bps", "found '500000.5', expected a whole number of bit/s"});
   expect_error(edited("interface: can1", "interface: can1\n    bitrate: 500000"),
                {"buses[1].bitrate", "unknown key 'bitrate'", "bitrate_bps"});
   // A bus name or interface twice: refused at the second, naming the field.
