@@ -64,6 +64,10 @@ MIB = 1 << 20
 # --transport, --startup and --candump (hil/experiments/push_recovery_command.cpp): a command line
 # the run refuses passes its dump.
 KNOWN_FAILURES = {f"cli icub-sil push-recovery/cross-{i}" for i in (1, 2, 3, 4)}
+# sim --print-config writes a push on a frame of interest (imu_frame, l_sole) with the point in
+# its body's frame under the frame's name (sim/scenario_dump.cpp): read back, the push moves.
+KNOWN_FAILURES |= {f"scenario/{b}/shape:push-on-a-frame/sim"
+                   for b in ("standing", "drop_5cm", "push_lateral")}
 
 # ------------------------------------------------------------------------------------------------
 # YAML in and out. Files are read with PyYAML's BaseLoader (every scalar its text) and written
@@ -180,10 +184,11 @@ class Num:
     hi: float = INF
     lo_open: bool = False
     hi_open: bool = False
-    integer: bool = False
+    integer: bool = False  # written as an integer
+    whole: bool = False    # any number spelling, of a whole value
 
     def contains(self, x):
-        if not math.isfinite(x):
+        if not math.isfinite(x) or (self.whole and x != math.floor(x)):
             return False
         if (x <= self.lo) if self.lo_open else (x < self.lo):
             return False
@@ -298,6 +303,8 @@ def number_mutations(rule):
             if math.isfinite(end):
                 out += [(f"end-{int(end)}", str(int(end))), (f"past-{int(end)}", str(int(end) + step))]
     else:
+        if rule.whole:
+            out += [("fraction", fmt(rule.lo + 0.5)), ("exponent", "1e5")]
         for end, toward in ((rule.lo, -INF), (rule.hi, INF)):
             if math.isfinite(end) and end != 0.0:
                 out.append((f"end-{fmt(float(end))}", fmt(float(end))))
@@ -729,7 +736,7 @@ class Scenario(FileType):
         extended["pushes"] = [
             {"link": "chest", "point_m": ["0", "0", "0.1"], "direction": ["0", "1", "0"],
              "impulse_Ns": "4", "start_s": "2", "duration_s": "0.1"},
-            {"link": "l_sole", "point_m": ["0", "0", "0"], "direction": ["1", "0", "0"],
+            {"link": "l_ankle_2", "point_m": ["0", "0", "0"], "direction": ["1", "0", "0"],
              "force_N": "10", "start_s": "1", "duration_s": "0.05"}]
         extended["sensors"] = {"seed": "1", "ft_measure_direction": "child_to_parent",
                                "imu_heading_deg": "0",
@@ -770,7 +777,6 @@ class Scenario(FileType):
         if dump != "yaml":
             return []
         out = []
-        body_links = set(self.ctx.model.bodies)
         for path in paths:
             d = dotted(path[:-1]) if isinstance(path[-1], int) else dotted(path)
             value = flat[d]
@@ -782,10 +788,8 @@ class Scenario(FileType):
                     n = math.sqrt(sum(x * x for x in value))
                     out += [yaml_check(at + ("direction", k), x / n, UNIT_TOL)
                             for k, x in enumerate(value)]
-                elif key == "point_m":
-                    if flat.v(f"pushes[{i}].link", "chest") in body_links:
-                        out += [yaml_check(at + ("point_m", k), float(x))
-                                for k, x in enumerate(value)]
+                elif key == "point_m":  # in the link's frame, a body's or a frame's
+                    out += [yaml_check(at + ("point_m", k), float(x)) for k, x in enumerate(value)]
                 elif key in ("impulse_Ns", "duration_s", "force_N"):
                     if key != "impulse_Ns":
                         out.append(yaml_check(at + (key,), float(value)))
@@ -842,7 +846,7 @@ class Topology(FileType):
             (r"buses\[\d+\]\.name", Text()),
             (r"buses\[\d+\]\.interface", Text()),
             (r"buses\[\d+\]\.transport", Choice(("socketcan", "shared_memory"))),
-            (r"buses\[\d+\]\.bitrate_bps", Num(1e4, 1e6)),
+            (r"buses\[\d+\]\.bitrate_bps", Num(1e4, 1e6, whole=True)),
             (r"buses\[\d+\]\.load_limit", Num(0, 1, lo_open=True)),
             (r"buses\[\d+\]\.polling_hz", Num(0, 1e4)),
             (board + "address", Num(1, 1000, integer=True)),
@@ -922,12 +926,17 @@ class Topology(FileType):
         if dump == "interfaces":
             out = []
             for path in paths:
-                m = re.fullmatch(r"buses\[(\d+)\]\.interface", dotted(path))
-                if m:
+                m = re.fullmatch(r"buses\[(\d+)\]\.(interface|bitrate_bps)", dotted(path))
+                if m and m[2] == "interface":
                     i = int(m[1])
                     out.append(Check(f"interfaces line {i + 1}",
                                      lambda lines, i=i: lines[i].rsplit(" ", 1)[0],
                                      node["buses"][i]["interface"]))
+                elif m:
+                    i = int(m[1])
+                    out.append(Check(f"interfaces line {i + 1} bitrate",
+                                     lambda lines, i=i: lines[i].rsplit(" ", 1)[1],
+                                     int(flat[dotted(path)])))
             return out
         if dump != "busload":
             return []
@@ -1339,7 +1348,8 @@ def file_cases(ctx, ft):
                         exp.sentinel = c.sentinel
                         if c.accept in ("interfaces",) and not exp.checks:
                             continue  # nothing of it in that dump
-                    elif c.accept == "interfaces" and not dotted(mpath).endswith("interface"):
+                    elif c.accept == "interfaces" and not dotted(mpath).endswith(
+                            ("interface", "bitrate_bps")):
                         continue
                     cases.append(Case(ft.name, f"{ft.name}/{label}/{dotted(mpath)}={name}/{c.label}",
                                       c.argv, exp, emit(mutated).encode(), stem, c.needs))
@@ -1451,6 +1461,12 @@ def shape_mutations(ft, node):
         out.append(("controller-period-not-the-rate",
                     replaced(node, ("controller", "period_s"), "0.002"),
                     Error(["{F}"], ["controller.period_s"])))
+    if ft.name == "scenario":
+        # A push on a frame of interest: its point is in the frame, and so in the dump.
+        frame_push = {"link": "imu_frame", "point_m": ["0.01", "0.02", "0.03"],
+                      "direction": ["0", "1", "0"], "force_N": "10", "start_s": "1",
+                      "duration_s": "0.05"}
+        out.append(("push-on-a-frame", replaced(node, ("pushes",), [frame_push]), Accept("")))
     if ft.name == "fault":
         out.append(("name-not-the-stem", replaced(node, ("name",), "another_name"),
                     Error(["{F}"], ["name"])))
