@@ -68,6 +68,15 @@ KNOWN_FAILURES = {f"cli icub-sil push-recovery/cross-{i}" for i in (1, 2, 3, 4)}
 # its body's frame under the frame's name (sim/scenario_dump.cpp): read back, the push moves.
 KNOWN_FAILURES |= {f"scenario/{b}/shape:push-on-a-frame/sim"
                    for b in ("standing", "drop_5cm", "push_lateral")}
+# An experiment's plant steps once a controller period, but the reader takes any sim.period_s
+# (over CAN the run refuses it, in process it runs the physics at that rate), and at 100 Hz the
+# runner replaces sim.period_s and sim.substeps by 0.01 s and 40 while --print-config writes the
+# file's (hil/experiments/push_experiment.cpp, push_runner.cpp).
+KNOWN_FAILURES |= {"cli icub-sil push-recovery/--rate=100",
+                   "experiment/impulse_100hz/base/push-recovery",
+                   "experiment/paper_push_recovery/experiment.rate_hz=value-100/push-recovery"}
+KNOWN_FAILURES |= {f"experiment/paper_push_recovery/shape:sim-period-not-the-controllers/{c}"
+                   for c in ("push-recovery", "faults")}
 
 # ------------------------------------------------------------------------------------------------
 # YAML in and out. Files are read with PyYAML's BaseLoader (every scalar its text) and written
@@ -626,6 +635,14 @@ class Experiment(FileType):
                 "controller.step.trigger_angular_momentum_gain"),
                ("experiment.gain_ramp_s", "controller.gain_ramp_s")]
 
+    @staticmethod
+    def sim_checks(flat):
+        """The plant the run steps: at 100 Hz the loop's 0.01 s in 40 sub-steps (0.25 ms, the
+        1000 Hz profile's; hil/experiments/push_runner.cpp), whatever the file says."""
+        if flat.v("experiment.rate_hz", 1000) == 100:
+            return [yaml_check(("sim", "period_s"), 0.01), yaml_check(("sim", "substeps"), 40)]
+        return [yaml_check(("sim", "period_s"), 0.001)]
+
     def relations(self, node, flat):
         bad = []
         if "experiment.push.j0_fraction" in flat and "experiment.push.impulse_Ns" in flat:
@@ -640,6 +657,11 @@ class Experiment(FileType):
                 if p in flat and flat[p] != c[p]:
                     bad.append(p)
             bad += controller_relations(c)
+        # The plant steps once a controller period (hil/sil/can_loop.cpp refuses another period at
+        # the run; in process it would run the physics at another rate).
+        period = 0.01 if flat.v("experiment.rate_hz", 1000) == 100 else 0.001
+        if flat.v("sim.period_s", period) != period:
+            bad.append("sim.period_s")
         dt = flat.v("sim.period_s", 0.001) / flat.v("sim.substeps", 4)
         duration = flat.v("experiment.push.duration_s", 0.1)
         if duration < dt:
@@ -673,7 +695,7 @@ class Experiment(FileType):
                 out += [yaml_check(("experiment", "push", "point_m", i), float(x))
                         for i, x in enumerate(value)]
             elif d == "experiment.rate_hz":
-                out += [yaml_check(("experiment", "rate_hz"), value),
+                out += self.sim_checks(flat) + [yaml_check(("experiment", "rate_hz"), value),
                         yaml_check(("controller", "period_s"), c["controller.period_s"]),
                         yaml_check(("controller", "estimator", "period_s"),
                                    c["controller.estimator.period_s"])]
@@ -1458,6 +1480,8 @@ def shape_mutations(ft, node):
             m = replaced(node, tuple(own.split(".")), value)
             m = replaced(m, tuple(mirrored.split(".")), value)
             out.append((f"both-{own}-and-{mirrored}", m, Error(["{F}"], [mirrored])))
+        out.append(("sim-period-not-the-controllers", replaced(node, ("sim", "period_s"), "0.002"),
+                    Error(["{F}"], ["sim.period_s"])))
         out.append(("controller-period-not-the-rate",
                     replaced(node, ("controller", "period_s"), "0.002"),
                     Error(["{F}"], ["controller.period_s"])))
@@ -1626,7 +1650,8 @@ def commands(ctx):
                                              ("controller", "step", "swing", "step_time_s"))),
         Opt("--seed", integer(0, 2**63 - 1), y("sensors", "seed")),
         Opt("--rate", OneOf((100, 1000)), lambda v: y("experiment", "rate_hz")(v) + y(
-            "controller", "period_s")(1.0 / v)),
+            "controller", "period_s")(1.0 / v) + Experiment.sim_checks(
+                Flat({"experiment.rate_hz": v}))),
         Opt("--mass-spread", num(0, 0.49), spread),
         Opt("--mass-seed", U64()),
         Opt("--transport", Choice(("can", "direct"))),
