@@ -2,7 +2,7 @@
 // serialises its configurations): a function template
 //
 //   template <class V> void visit(V& v, SomeConfig& c) {
-//     v.number("period_s", c.period_s, "s, the tick period", config::positive());
+//     v.number("period_s", c.period_s, "s, the tick period", config::open_closed(0.0, 1.0));
 //     v.section("trigger", c.trigger);   // a nested struct: v calls visit(v, c.trigger)
 //   }
 //

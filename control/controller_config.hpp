@@ -19,8 +19,8 @@ namespace icub::control {
 // momentum fixed nothing else holds the base's orientation; without it the pelvis rolls on one
 // foot until the stance hip roll is within 1.3 deg of its stop (simulation).
 struct MomentumGains {
-  double com_kp_1ps2 = 50.0;                 // 1/s^2 (times the mass)
-  double com_kd_1ps = 14.0;                  // 1/s
+  double com_kp_1ps2 = 50.0;  // 1/s^2 (times the mass)
+  double com_kd_1ps = 14.0;   // 1/s
   // Without the IMU (EstimatedState::base_from_feet) the CoM velocity comes from the joints
   // alone and misses the feet's rocking on the ground; at full damping that error pumps a
   // lateral sway (docs/decisions.md). 1/s.
@@ -260,10 +260,11 @@ template <class V>
 void visit(V& v, SequenceConfig& c) {
   using namespace config;
   v.number("shift_duration_s", c.shift_duration_s, "s, the CoM moves over the left foot",
-           positive());
+           open_closed(0.0, 3600.0));
   v.number("unload_duration_s", c.unload_duration_s, "s, the right foot's load ramps to zero",
-           positive());
-  v.number("lift_duration_s", c.lift_duration_s, "s, the right foot rises", positive());
+           open_closed(0.0, 3600.0));
+  v.number("lift_duration_s", c.lift_duration_s, "s, the right foot rises",
+           open_closed(0.0, 3600.0));
   v.number("lift_height_m", c.lift_height_m, "m, how high", closed_open(0.0, 0.3));
   v.number("com_target_x_m", c.com_target_x_m,
            "m, the CoM's target in the left sole frame, x (inside contact.cop_rectangle)",
@@ -295,27 +296,28 @@ void visit(V& v, StepConfig& c) {
          "the CoP on the outer edge while the no-crossing line clamps the target");
   v.number("capture_lead_s", c.capture_lead_s,
            "s, the capture point is predicted this long after the planned touchdown",
-           non_negative());
+           closed(0.0, 3600.0));
   v.number("trigger_angular_momentum_gain", c.trigger_angular_momentum_gain,
            "the trigger watches the ICP plus this times the angular momentum's equivalent "
            "(0: the ICP alone)",
            non_negative());
-  v.number("max_late_s", c.max_late_s, "s, no touchdown by T + this: safe stop", non_negative());
+  v.number("max_late_s", c.max_late_s, "s, no touchdown by T + this: safe stop",
+           closed(0.0, 3600.0));
   v.number("kinematic_touchdown_height_m", c.kinematic_touchdown_height_m,
            "m, touchdown from kinematics (the swing F/T unusable) at this sole height",
            closed_open(0.0, 0.05));
   v.number("load_duration_s", c.load_duration_s, "s, the landed foot's load bound ramps up",
-           positive());
+           open_closed(0.0, 3600.0));
   v.number("recentre_duration_s", c.recentre_duration_s,
-           "s, the CoM goes to the middle of the feet over this", positive());
+           "s, the CoM goes to the middle of the feet over this", open_closed(0.0, 3600.0));
   v.number("touchdown_capture_s", c.touchdown_capture_s,
            "s, the CoM comes to rest over the touchdown ICP first (< recentre_duration_s)",
-           non_negative());
+           closed(0.0, 3600.0));
   v.flag("posture_from_ik", c.posture_from_ik, "the legs' postural references from IK");
   v.flag("com_from_ik_filter", c.com_from_ik_filter,
          "at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM");
   v.number("com_filter_duration_s", c.com_filter_duration_s, "s, that filter's 90% time",
-           positive());
+           open_closed(0.0, 3600.0));
 }
 
 template <class V>
@@ -341,7 +343,8 @@ void visit(V& v, SafetyConfig& c) {
 template <class V>
 void visit(V& v, ControllerConfig& c) {
   using namespace config;
-  v.number("period_s", c.period_s, "s, the control period (the topology's rate)", positive());
+  v.number("period_s", c.period_s, "s, the control period (the topology's rate)",
+           open_closed(0.0, 1.0));
   v.number("gain_ramp_s", c.gain_ramp_s,
            "s, the feedback gains ramp from 0 over this from activation (0: off)",
            closed(0.0, 600.0));

@@ -113,14 +113,17 @@ struct EstimatorConfig {
 template <class V>
 void visit(V& v, EstimatorConfig& c) {
   using namespace config;
-  v.number("period_s", c.period_s, "s, the tick period (the controller's period_s)", positive());
+  v.number("period_s", c.period_s, "s, the tick period (the controller's period_s)",
+           open_closed(0.0, 1.0));
   v.number("joint_velocity_cutoff_hz", c.joint_velocity_cutoff_hz,
-           "Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s)", positive());
+           "Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s)",
+           open_closed(0.0, 100000.0));
   v.number("gyro_bias_window_s", c.gyro_bias_window_s,
            "s, standing-still averaging of the gyro bias and heading at start (>= period_s)",
-           positive());
+           open_closed(0.0, 3600.0));
   v.number("orientation_time_constant_s", c.orientation_time_constant_s,
-           "s, the complementary filter's pull of the base orientation to the IMU", positive());
+           "s, the complementary filter's pull of the base orientation to the IMU",
+           open_closed(0.0, 3600.0));
   v.number("contact_on_N", c.contact_on_N,
            "N, a foot's normal force above this turns its contact on (> contact_off_N)",
            positive());
@@ -133,7 +136,8 @@ void visit(V& v, EstimatorConfig& c) {
   v.number("initial_yaw_rad", c.initial_yaw_rad, "rad, that sole's heading at start", finite());
   v.flag("angular_velocity_from_contacts", c.angular_velocity_from_contacts,
          "base angular velocity from the contacts (true) or the gyro (false)");
-  v.number("max_stale_s", c.max_stale_s, "s, sources older than this are stale", positive());
+  v.number("max_stale_s", c.max_stale_s, "s, sources older than this are stale",
+           open_closed(0.0, 3600.0));
   v.number("joint_limit_margin_rad", c.joint_limit_margin_rad,
            "rad, joint positions beyond the model's limits by more are invalid", non_negative());
   v.number("max_joint_speed_radps", c.max_joint_speed_radps,

@@ -98,7 +98,7 @@ void visit(V& v, FtCalibrationConfig& c) {
   using namespace config;
   v.integer("samples", c.samples, "ticks averaged", at_least(10));
   v.number("max_stale_s", c.max_stale_s, "s, a source older than this in any sample refuses",
-           positive());
+           open_closed(0.0, 3600.0));
   v.number("quaternion_norm_tolerance", c.quaternion_norm_tolerance,
            "| |q| - 1 | above this: the IMU sample is invalid", open(0.0, 0.5));
   v.number("max_force_std_N", c.max_force_std_N,

@@ -35,7 +35,8 @@ void visit(V& v, SwingConfig& c) {
   v.number("swing_height_m", c.swing_height_m, "m, apex above the line start -> target",
            closed_open(0.0, 0.2));
   v.number("freeze_before_landing_s", c.freeze_before_landing_s,
-           "s, the target is held over the last part of the swing (< step_time_s)", non_negative());
+           "s, the target is held over the last part of the swing (< step_time_s)",
+           closed(0.0, 3600.0));
   v.number("late_descent_mps", c.late_descent_mps, "m/s, downward speed after T until touchdown",
            non_negative());
 }

@@ -2,13 +2,15 @@
 // pushes, sensor settings, model mismatch, the posture hold's gains, fall thresholds), read from
 // YAML at configure time, and ScenarioRunner, which runs one with the posture hold.
 //
-// Format (every key optional, unknown keys are errors; units are in the key names):
+// Format (every key optional, unknown keys are errors; units are in the key names; every number
+// has a stated range, docs/design.md "Inputs"):
 //
 //   description: "free text"
-//   duration_s: 10.0                 # > 0
+//   duration_s: 10.0                 # (0, 3600]
 //   sim:                             # SimConfig; defaults are its embedded defaults
-//     period_s: 0.001                # controller period, > 0
-//     substeps: 4                    # integer >= 1
+//     period_s: 0.001                # controller period, [0.0001, 0.1]
+//     substeps: 4                    # integer in [1, 1000]; period_s / substeps is the
+//                                    # physics sub-step
 //     gravity: true
 //     contact_enabled: true
 //     contact: {normal_stiffness_Npm: 1.0e5, normal_damping_Nspm: 1.0e3,
@@ -35,10 +37,10 @@
 //       direction: [0, 1, 0]         # world, normalised, non-zero
 //       force_N: 40.0                # either force_N (>= 0) ...
 //       impulse_Ns: 4.0              # ... or impulse_Ns (>= 0, force = impulse / duration)
-//       start_s: 1.0                 # >= 0
-//       duration_s: 0.1              # > 0
+//       start_s: 1.0                 # >= 0; the push ends by duration_s
+//       duration_s: 0.1              # (0, 10], at least one physics sub-step
 //   sensors:                         # SensorConfig
-//     seed: 1                        # integer >= 0
+//     seed: 1                        # integer in [0, 2^64 - 1]
 //     ft_measure_direction: child_to_parent   # or parent_to_child
 //     imu_heading_deg: 0.0
 //     encoder_rad: {noise_std: 0.0, bias: 0.0, quantum: 9.5874e-5}   # each channel: these keys

@@ -7,7 +7,9 @@
 // the tests. Configure-time code allocates and throws; the loop's ticks do not allocate.
 //
 // Experiment file: a simulator scenario file (sim/scenario.hpp: sim, sensors, mismatch, fall;
-// its pushes are not used, the push is the experiment's) with one more section:
+// its pushes, duration_s, initial and posture_hold are refused: the push, the length, the start
+// and the balance are the experiment's) with one more section. Every number has a stated range
+// (docs/design.md "Inputs"):
 //
 //   experiment:
 //     one_foot_at_s: 0.5            # request one-foot balance at this time, s (>= 0)
@@ -16,7 +18,7 @@
 //       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
 //       j0_fraction: 1.8            # impulse as a fraction of J0 = m w0 r_max, or ...
 //       impulse_Ns: 4.4             # ... an impulse in N s (give one of them)
-//       duration_s: 0.1             # rectangular force profile, s (> 0)
+//       duration_s: 0.1             # rectangular force profile, s (0, 10], >= a sub-step
 //       direction: [0, -1]          # world xy, normalised, non-zero
 //       link: chest                 # a body or frame name (as in scenario pushes)
 //       point_m: [0, 0, 0]          # in that link's URDF frame, m
@@ -29,7 +31,8 @@
 //     settle_s: 3.0                 # standing is judged this long after the last touchdown
 //                                   # (or the push's end without a step), s (>= 3: "recovered",
 //                                   # hil/experiments/recovery.hpp)
-//     max_duration_s: 30            # the run never goes longer, s
+//     max_duration_s: 30            # the run never goes longer, s (0, 3600]; the push must
+//                                   # end within it
 //   controller:                     # any control::ControllerConfig field, as in the robot
 //     momentum:                     # configuration file (hil/runtime/robot_config.hpp,
 //       com_kp_1ps2: 50             # docs/DEPLOYMENT.md); absent keys keep the defaults

@@ -99,17 +99,18 @@ void visit(V& v, CraneStartupConfig& c) {
   v.number("homing_tolerance_rad", c.homing_tolerance_rad, "rad, every joint within this of home",
            positive());
   v.number("still_radps", c.still_radps, "rad/s, and slower than this", positive());
-  v.number("homing_settle_s", c.homing_settle_s, "s, for this long", non_negative());
+  v.number("homing_settle_s", c.homing_settle_s, "s, for this long", closed(0.0, 3600.0));
   v.number("homing_timeout_s", c.homing_timeout_s,
-           "s, from the start of homing (> homing_settle_s)", positive());
+           "s, from the start of homing (> homing_settle_s)", open_closed(0.0, 3600.0));
   v.section("calibration", c.calibration);
   v.number("ground_load_fraction", c.ground_load_fraction,
            "the feet carry this fraction of the weight: on the ground", open_closed(0.0, 1.0));
   v.number("still_gyro_radps", c.still_gyro_radps, "rad/s, the IMU's angular speed below this",
            positive());
-  v.number("ground_settle_s", c.ground_settle_s, "s, for this long", non_negative());
+  v.number("ground_settle_s", c.ground_settle_s, "s, for this long", closed(0.0, 3600.0));
   v.number("ground_timeout_s", c.ground_timeout_s,
-           "s, the operator has this long to lower the crane (> ground_settle_s)", positive());
+           "s, the operator has this long to lower the crane (> ground_settle_s)",
+           open_closed(0.0, 3600.0));
 }
 
 struct ControllerNodeConfig {
@@ -140,7 +141,7 @@ void visit(V& v, ControllerNodeConfig& c) {
   v.section("crane", c.crane);
   v.number("safe_stop_switch_delay_s", c.safe_stop_switch_delay_s,
            "s, the controller's torque hold alone before the boards are switched to position hold",
-           non_negative());
+           closed(0.0, 3600.0));
   v.number("safe_stop_hold_speed_radps", c.safe_stop_hold_speed_radps,
            "rad/s, POSITION_MOVE's reference speed to the hold posture", open_closed(0.0, 2.0));
 }

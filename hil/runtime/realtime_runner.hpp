@@ -78,14 +78,14 @@ void visit(V& v, RunnerConfig& c) {
   v.section("realtime", c.realtime);
   v.section("overrun", c.overrun);
   v.number("duration_s", c.duration_s, "s, > 0: safe stop after this long (0: until stopped)",
-           non_negative());
+           closed(0.0, 1.0e7));
   v.number("time_scale", c.time_scale,
            "wall-clock time per controller time (above 1 only with every bus vcan or shared "
            "memory: a time-dilated SIL run)",
            closed(1.0, 1000.0));
   v.flag("supported", c.supported, "the robot is held: the shut-down may idle the boards");
   v.number("exit_holding_after_s", c.exit_holding_after_s,
-           "s, in position hold without support this long, then return", non_negative());
+           "s, in position hold without support this long, then return", closed(0.0, 3600.0));
   v.text("csv_path", c.csv_path, "the state log (CSV; \"\": none)");
   v.integer("csv_every", c.csv_every, "a state record every this many periods", at_least(1));
   v.text("candump_path", c.candump_path,

@@ -325,7 +325,10 @@ TEST(PushExperiment, FileErrorsNameTheField) {
       message_of("experiment:\n  push: {j0_fraction: 1, impulse_Ns: 2}\n").find("one of them"),
       std::string::npos);
   EXPECT_EQ(message_of("experiment:\n  push: {impulse_Ns: 1e308}\n"),
-            "e.yaml:2:22: experiment.push.impulse_Ns: found '1e308', expected an impulse whose "
+            "e.yaml:2:22: experiment.push.impulse_Ns: found '1e308', expected a number in [0, "
+            "1000] N s");
+  EXPECT_EQ(message_of("experiment:\n  push: {impulse_Ns: 1000, duration_s: 1e-320}\n"),
+            "e.yaml:2:22: experiment.push.impulse_Ns: found '1000', expected an impulse whose "
             "force over duration_s is finite");
   EXPECT_NE(message_of("experiment:\n  steping: true\n").find("unknown key 'steping'"),
             std::string::npos);
