@@ -40,7 +40,7 @@ double rate(const Reader& r, const YAML::Node& n, const std::string& path, doubl
   const double x = r.positive(n, path, 1e6, "Hz");
   if (x > control_hz) {
     r.fail(n, path, Reader::describe(n),
-           "a rate in (0, " + std::to_string(static_cast<int>(control_hz)) +
+           "a rate in (0, " + yaml::format_number(control_hz) +
                "] Hz (at most the control rate)");
   }
   return x;
@@ -69,8 +69,8 @@ void check_defaults_fit(const Reader& r, const YAML::Node& board, const std::str
   for (const auto& [key, hz] : rates) {
     if (hz > control_hz) {
       r.fail(board, path + "." + key,
-             "nothing (the default " + std::to_string(static_cast<int>(hz)) + " Hz)",
-             "a rate in (0, " + std::to_string(static_cast<int>(control_hz)) +
+             "nothing (the default " + yaml::format_number(hz) + " Hz)",
+             "a rate in (0, " + yaml::format_number(control_hz) +
                  "] Hz (at most the control rate)");
     }
   }
