@@ -301,6 +301,7 @@ void judge_outcome(FaultMatrixRow& r, const std::function<void(const std::string
       r.outcome_ok = r.outcome == SeenOutcome::kStanding || !r.capture.capturable;
       break;
   }
+  if (r.outcome == SeenOutcome::kDiverged) r.outcome_ok = false;
   if (r.outcome_ok) return;
   char b[320];
   std::snprintf(b, sizeof b, "outcome %s at %.3f s, expected %s (%s %s: %s beyond, at %.3f s)",
@@ -373,7 +374,10 @@ CaptureBound analyse(const FaultMatrixRow& row, const MatrixHook& hook,
 
 void classify(FaultMatrixRow& row) {
   const PushResult& r = row.push;
-  if (row.standing.standing) {
+  if (r.diverged_s >= 0.0) {  // a frozen state may look still: it is no outcome of the robot's
+    row.outcome = SeenOutcome::kDiverged;
+    row.outcome_s = r.diverged_s;
+  } else if (row.standing.standing) {
     row.outcome = SeenOutcome::kStanding;
     row.outcome_s = row.standing.standing_since_s;
   } else if (row.capture.valid && !row.capture.capturable) {
@@ -400,6 +404,8 @@ const char* seen_outcome_name(SeenOutcome o) noexcept {
       return "fell";
     case SeenOutcome::kNotStanding:
       return "not_standing";
+    case SeenOutcome::kDiverged:
+      return "diverged";
   }
   return "?";
 }

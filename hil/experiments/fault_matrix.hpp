@@ -31,7 +31,8 @@
 namespace icub::hil {
 
 // What the row ended in (FaultMatrixRow::outcome).
-enum class SeenOutcome : std::uint8_t { kStanding, kNotCapturable, kFell, kNotStanding };
+// kDiverged: the simulation left physics (sim::Divergence); never an expected outcome.
+enum class SeenOutcome : std::uint8_t { kStanding, kNotCapturable, kFell, kNotStanding, kDiverged };
 const char* seen_outcome_name(SeenOutcome o) noexcept;  // "standing", "not_capturable", ...
 
 struct FaultMatrixRow {
