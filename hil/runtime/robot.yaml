@@ -1,26 +1,26 @@
 # The robot configuration (hil/runtime/robot_config.hpp, docs/DEPLOYMENT.md): the defaults, as
 # `icub-controller print-config` writes them. Keys left out keep these values.
 controller:
-  period_s: 0.001  # s, the control period (the topology's rate); a finite number > 0
+  period_s: 0.001  # s, the control period (the topology's rate); a finite number in (0, 1]
   gain_ramp_s: 2  # s, the feedback gains ramp from 0 over this from activation (0: off); a finite number in [0, 600]
   estimator:
-    period_s: 0.001  # s, the tick period (the controller's period_s); a finite number > 0
-    joint_velocity_cutoff_hz: 20  # Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s); a finite number > 0
-    gyro_bias_window_s: 0.2  # s, standing-still averaging of the gyro bias and heading at start (>= period_s); a finite number > 0
-    orientation_time_constant_s: 0.1  # s, the complementary filter's pull of the base orientation to the IMU; a finite number > 0
+    period_s: 0.001  # s, the tick period (the controller's period_s); a finite number in (0, 1]
+    joint_velocity_cutoff_hz: 20  # Hz, -3 dB frequency of the joint-velocity low-pass (below 0.5 / period_s); a finite number in (0, 100000]
+    gyro_bias_window_s: 0.2  # s, standing-still averaging of the gyro bias and heading at start (>= period_s); a finite number in (0, 3600]
+    orientation_time_constant_s: 0.1  # s, the complementary filter's pull of the base orientation to the IMU; a finite number in (0, 3600]
     contact_on_N: 15  # N, a foot's normal force above this turns its contact on (> contact_off_N); a finite number > 0
     contact_off_N: 5  # N, below this the contact turns off; a finite number > 0
     initial_heading_foot: left  # the sole whose heading is initial_yaw_rad at start; left or right
     initial_xy_m: [0, 0]  # m, world x, y of the midpoint of the two sole origins at start; each a finite number
     initial_yaw_rad: 0  # rad, that sole's heading at start; a finite number
     angular_velocity_from_contacts: false  # base angular velocity from the contacts (true) or the gyro (false)
-    max_stale_s: 0.02  # s, sources older than this are stale; a finite number > 0
+    max_stale_s: 0.02  # s, sources older than this are stale; a finite number in (0, 3600]
     joint_limit_margin_rad: 0.1  # rad, joint positions beyond the model's limits by more are invalid; a finite number >= 0
     max_joint_speed_radps: 20  # rad/s, joint speeds above this are invalid; a finite number > 0
     quaternion_norm_tolerance: 0.01  # | |q| - 1 | above this: the IMU sample is invalid; a finite number in (0, 0.5)
     min_com_height_m: 0.05  # m, z0 floor for omega0; a finite number > 0
   contact:
-    friction_coefficient: 0.3333333333333333  # the contacts' Coulomb friction; a finite number > 0
+    friction_coefficient: 0.33333333333333331  # the contacts' Coulomb friction; a finite number > 0
     torsional_coefficient: 0.013333333333333334  # m, |tau_z| <= this * f_z; a finite number > 0
     min_normal_force_N: 10  # N, a loaded foot's least normal force; a finite number >= 0
     cop_rectangle:
@@ -30,7 +30,7 @@ controller:
       y_max: 0.02  # m, left side; a finite number > 0
     weight_linear: 1  # 1/N^2, the momentum-rate error's linear weight; a finite number > 0
     weight_angular: 1  # 1/(N m)^2, the momentum-rate error's angular weight; a finite number > 0
-    regularisation_force: 1e-04  # the regulariser on each foot's force components; a finite number > 0
+    regularisation_force: 0.0001  # the regulariser on each foot's force components; a finite number > 0
     regularisation_moment: 0.001  # the regulariser on each foot's moment components; a finite number > 0
   momentum:
     com_kp_1ps2: 50  # 1/s^2 (times the mass), the CoM's stiffness; a finite number >= 0
@@ -55,9 +55,9 @@ controller:
   friction:
     viscous_fraction: 0  # the fraction of the legs' viscous friction fed forward; a finite number in [0, 1]
   sequence:
-    shift_duration_s: 2  # s, the CoM moves over the left foot; a finite number > 0
-    unload_duration_s: 1  # s, the right foot's load ramps to zero; a finite number > 0
-    lift_duration_s: 1  # s, the right foot rises; a finite number > 0
+    shift_duration_s: 2  # s, the CoM moves over the left foot; a finite number in (0, 3600]
+    unload_duration_s: 1  # s, the right foot's load ramps to zero; a finite number in (0, 3600]
+    lift_duration_s: 1  # s, the right foot rises; a finite number in (0, 3600]
     lift_height_m: 0.05  # m, how high; a finite number in [0, 0.3)
     com_target_x_m: 0.025  # m, the CoM's target in the left sole frame, x (inside contact.cop_rectangle); a finite number
     com_target_y_m: 0  # m, y (inside contact.cop_rectangle); a finite number
@@ -80,23 +80,23 @@ controller:
     swing:
       step_time_s: 0.55  # s, T: lift-off to planned touchdown; a finite number in [0.1, 2]
       swing_height_m: 0.04  # m, apex above the line start -> target; a finite number in [0, 0.2)
-      freeze_before_landing_s: 0.08  # s, the target is held over the last part of the swing (< step_time_s); a finite number >= 0
+      freeze_before_landing_s: 0.08  # s, the target is held over the last part of the swing (< step_time_s); a finite number in [0, 3600]
       late_descent_mps: 0.05  # m/s, downward speed after T until touchdown; a finite number >= 0
     min_swing_fraction: 0.4  # contact before this fraction of the step time is a stumble; a finite number in (0, 1)
     cop_margin_m: 0.01  # m, the stance CoP this far inside the control rectangle during the swing; a finite number >= 0
     stance_toe_inset_m: 0.01  # m, the stance sole's toe bound this far further in during the swing; a finite number >= 0
     stance_outer_widen_m: 0.02  # m, its outer bound this far further out; a finite number >= 0
     steer_icp_to_swing_side: true  # the CoP on the outer edge while the no-crossing line clamps the target
-    capture_lead_s: 0.1  # s, the capture point is predicted this long after the planned touchdown; a finite number >= 0
+    capture_lead_s: 0.1  # s, the capture point is predicted this long after the planned touchdown; a finite number in [0, 3600]
     trigger_angular_momentum_gain: 1  # the trigger watches the ICP plus this times the angular momentum's equivalent (0: the ICP alone); a finite number >= 0
-    max_late_s: 0.3  # s, no touchdown by T + this: safe stop; a finite number >= 0
+    max_late_s: 0.3  # s, no touchdown by T + this: safe stop; a finite number in [0, 3600]
     kinematic_touchdown_height_m: 0.01  # m, touchdown from kinematics (the swing F/T unusable) at this sole height; a finite number in [0, 0.05)
-    load_duration_s: 0.05  # s, the landed foot's load bound ramps up; a finite number > 0
-    recentre_duration_s: 1.5  # s, the CoM goes to the middle of the feet over this; a finite number > 0
-    touchdown_capture_s: 0.4  # s, the CoM comes to rest over the touchdown ICP first (< recentre_duration_s); a finite number >= 0
+    load_duration_s: 0.05  # s, the landed foot's load bound ramps up; a finite number in (0, 3600]
+    recentre_duration_s: 1.5  # s, the CoM goes to the middle of the feet over this; a finite number in (0, 3600]
+    touchdown_capture_s: 0.4  # s, the CoM comes to rest over the touchdown ICP first (< recentre_duration_s); a finite number in [0, 3600]
     posture_from_ik: true  # the legs' postural references from IK
     com_from_ik_filter: true  # at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM
-    com_filter_duration_s: 1  # s, that filter's 90% time; a finite number > 0
+    com_filter_duration_s: 1  # s, that filter's 90% time; a finite number in (0, 3600]
   safety:
     hold_kp_legs_torso_Nmprad: 400  # N m/rad, the safe stop's position hold of the legs and the torso; a finite number >= 0
     hold_kd_legs_torso_Nmsprad: 10  # N m s/rad, its damping; a finite number >= 0
@@ -115,15 +115,15 @@ startup:
     min_protocol_minor: 0  # the lowest protocol minor version every board must speak (the crane start-up: 1); an integer in [0, 255]
   crane:
     enabled: true  # the crane start-up (homing, F/T calibration, lowering); false: straight to torque mode
-    home_rad: [-0.05235987755982988, 0, 0, -0.6277949319423602, 0.5230751768227005, 0.0010471975511965976, 0.8726646259971648, -0.6277949319423602, 0.5230751768227005, 0.0010471975511965976, 0.8726646259971648, 0.20943951023931953, 0.08726646259971647, 0, -0.17453292519943295, -0.027925268031909273, -0.08726646259971647, 0.20943951023931953, 0.08726646259971647, 0, -0.17453292519943295, -0.027925268031909273, -0.08726646259971647]  # rad, the homing target in the model's joint order; each a finite number
+    home_rad: [-0.052359877559829883, 0, 0, -0.62779493194236025, 0.52307517682270055, 0.0010471975511965976, 0.87266462599716477, -0.62779493194236025, 0.52307517682270055, 0.0010471975511965976, 0.87266462599716477, 0.20943951023931953, 0.087266462599716474, 0, -0.17453292519943295, -0.027925268031909273, -0.087266462599716474, 0.20943951023931953, 0.087266462599716474, 0, -0.17453292519943295, -0.027925268031909273, -0.087266462599716474]  # rad, the homing target in the model's joint order; each a finite number
     homing_speed_radps: 0.2  # rad/s, POSITION_MOVE's reference speed; a finite number in (0, 2]
     homing_tolerance_rad: 0.01  # rad, every joint within this of home; a finite number > 0
     still_radps: 0.05  # rad/s, and slower than this; a finite number > 0
-    homing_settle_s: 0.3  # s, for this long; a finite number >= 0
-    homing_timeout_s: 20  # s, from the start of homing (> homing_settle_s); a finite number > 0
+    homing_settle_s: 0.3  # s, for this long; a finite number in [0, 3600]
+    homing_timeout_s: 20  # s, from the start of homing (> homing_settle_s); a finite number in (0, 3600]
     calibration:
       samples: 1000  # ticks averaged; an integer in [10, 1000000000]
-      max_stale_s: 0.02  # s, a source older than this in any sample refuses; a finite number > 0
+      max_stale_s: 0.02  # s, a source older than this in any sample refuses; a finite number in (0, 3600]
       quaternion_norm_tolerance: 0.01  # | |q| - 1 | above this: the IMU sample is invalid; a finite number in (0, 0.5)
       max_force_std_N: 2  # N, standard deviation per axis of each foot's force; a finite number > 0
       max_torque_std_Nm: 0.1  # N m, standard deviation per axis of each foot's torque; a finite number > 0
@@ -135,9 +135,9 @@ startup:
       max_offset_torque_Nm: 5  # N m, |offset torque| of a free foot; a finite number > 0
     ground_load_fraction: 0.9  # the feet carry this fraction of the weight: on the ground; a finite number in (0, 1]
     still_gyro_radps: 0.05  # rad/s, the IMU's angular speed below this; a finite number > 0
-    ground_settle_s: 0.3  # s, for this long; a finite number >= 0
-    ground_timeout_s: 300  # s, the operator has this long to lower the crane (> ground_settle_s); a finite number > 0
-  safe_stop_switch_delay_s: 0  # s, the controller's torque hold alone before the boards are switched to position hold; a finite number >= 0
+    ground_settle_s: 0.3  # s, for this long; a finite number in [0, 3600]
+    ground_timeout_s: 300  # s, the operator has this long to lower the crane (> ground_settle_s); a finite number in (0, 3600]
+  safe_stop_switch_delay_s: 0  # s, the controller's torque hold alone before the boards are switched to position hold; a finite number in [0, 3600]
   safe_stop_hold_speed_radps: 0.2  # rad/s, POSITION_MOVE's reference speed to the hold posture; a finite number in (0, 2]
 runner:
   realtime:
@@ -151,10 +151,10 @@ runner:
     policy: strict  # strict: overruns past the limits are a fault (the robot); lenient: count and skip; lenient or strict
     max_consecutive_overruns: 2  # strict: this many overruns in a row are tolerated; an integer in [0, 1000000000]
     hard_deadline_ns: 900000  # ns, a tick ending later than this after its release is a deadline miss (0: none); an integer in [0, 1000000000]
-  duration_s: 0  # s, > 0: safe stop after this long (0: until stopped); a finite number >= 0
+  duration_s: 0  # s, > 0: safe stop after this long (0: until stopped); a finite number in [0, 10000000]
   time_scale: 1  # wall-clock time per controller time (above 1 only with every bus vcan or shared memory: a time-dilated SIL run); a finite number in [1, 1000]
   supported: false  # the robot is held: the shut-down may idle the boards
-  exit_holding_after_s: 5  # s, in position hold without support this long, then return; a finite number >= 0
+  exit_holding_after_s: 5  # s, in position hold without support this long, then return; a finite number in [0, 3600]
   csv_path: ""  # the state log (CSV; "": none)
   csv_every: 10  # a state record every this many periods; an integer in [1, 1000000000]
   candump_path: ""  # the frames the host sent and received (candump -l; "": none)
