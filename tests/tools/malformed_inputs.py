@@ -1990,6 +1990,8 @@ def run_case(case, folder, timeout):
             dump = json.load(open(os.path.join(folder, "load.json")))
         elif exp.dump in ("interfaces", "faultlist"):
             dump = out.decode().splitlines()
+        elif exp.dump == "text":
+            dump = out.decode()
         else:
             dump = None
     except (OSError, ValueError, yaml.YAMLError) as e:
@@ -2002,8 +2004,9 @@ def run_case(case, folder, timeout):
             r.verdict, r.detail = "wrong", f"{chk.what}: missing in the dump"
             return r
         if not same(actual, chk.want, chk.tol):
-            want = chk.want.__doc__ or "the documented range" if callable(chk.want) else chk.want
+            want = "what the case requires" if callable(chk.want) else chk.want
             shown = actual if not isinstance(actual, (dict, list)) else "(a section)"
+            shown = str(shown) if len(str(shown)) < 80 else str(shown)[:77].replace("\n", " ") + "..."
             r.verdict, r.detail = "wrong", f"{chk.what}: dumped {shown}, given {want}"
             return r
     r.verdict = "ok"
@@ -2053,6 +2056,13 @@ def main():
     for ft in (Experiment, Scenario, Topology, Fault, RobotConfig):
         cases += file_cases(ctx, ft(ctx))
     cases += cli_cases(ctx)
+    # The robot configuration's rules come from the shipped robot.yaml's comments: it must be what
+    # print-config writes (its first two lines aside), or the rules here are stale.
+    shipped = open(ctx.path("hil/runtime/robot.yaml")).read().split("\n", 2)[2]
+    cases.append(Case("robot-config", "robot-config/shipped-robot.yaml-is-print-config",
+                      [ctx.controller, "print-config"],
+                      Accept("text", [Check("robot.yaml", lambda t: t.split("\n", 1)[1],
+                                            lambda t: t == shipped)]), ("none",)))
     names = [c.name for c in cases]
     dups = {n for n in names if names.count(n) > 1} if len(set(names)) != len(names) else set()
     if dups:
