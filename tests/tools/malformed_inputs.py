@@ -310,7 +310,8 @@ def number_mutations(rule):
         out += [("fraction", "2.5"), ("leading-zero", "010")]
         for end, step in ((rule.lo, -1), (rule.hi, 1)):
             if math.isfinite(end):
-                out += [(f"end-{int(end)}", str(int(end))), (f"past-{int(end)}", str(int(end) + step))]
+                out += [(f"end-{int(end)}", str(int(end))),
+                        (f"past-{int(end)}", str(int(end) + step))]
     else:
         if rule.whole:
             out += [("fraction", fmt(rule.lo + 0.5)), ("exponent", "1e5")]
@@ -332,7 +333,7 @@ def other_mutations(rule, current):
         return [("flip", "false" if current == "true" else "true"), ("maybe", "maybe"),
                 ("number", "2"), ("list", "[true]")]
     if isinstance(rule, Choice):
-        alts = [(f"choice-{o}", o) for o in rule.options if o != current] if rule.alternatives else []
+        alts = [(f"choice-{o}", o) for o in rule.options if o != current and rule.alternatives]
         return alts + [("bogus", "bogus_value"), ("list", f"[{current}]")]
     if isinstance(rule, Text):
         return ([("bogus", "bogus_name")] if rule.names else []) + [("list", "[a, b]")]
@@ -359,9 +360,9 @@ class Error:
 
 @dataclass
 class Accept:
-    dump: str                                  # yaml | busload | interfaces | faultlist | exit0 | rc01
+    dump: str  # yaml | busload | interfaces | faultlist | text | exit0 | rc01 | sentinel
     checks: List[Check] = field(default_factory=list)
-    sentinel: str = ""                         # a later refusal the run must reach instead of exit 0
+    sentinel: str = ""  # a later refusal the run must reach instead of exit 0
 
 
 def same(actual, want, tol):
@@ -685,8 +686,9 @@ class Experiment(FileType):
                 if value > 0:
                     out.append(yaml_check(tuple(d.split(".")), float(value)))
                 else:  # no push: written as either key
-                    out.append(Check("experiment.push impulse", lambda x: x["experiment"]["push"].get(
-                        "j0_fraction", x["experiment"]["push"].get("impulse_Ns")), 0.0))
+                    push = lambda x: x["experiment"]["push"]
+                    out.append(Check("experiment.push impulse", lambda x: push(x).get(
+                        "j0_fraction", push(x).get("impulse_Ns")), 0.0))
             elif d == "experiment.push.direction":
                 n = math.hypot(*value)
                 out += [yaml_check(("experiment", "push", "direction", i), x / n, UNIT_TOL)
@@ -1297,8 +1299,9 @@ def field_mutations(ft, node, path, rule, value):
     """(name, mutated node, mutated path, element rule) of one field."""
     out = []
     if isinstance(rule, Vec):
-        for name, text in (("word", "abc"), ("short", "[" + ", ".join(["1"] * (rule.size - 1)) + "]"),
-                           ("long", "[" + ", ".join(["1"] * (rule.size + 1)) + "]"),
+        ones = lambda n: "[" + ", ".join(["1"] * n) + "]"
+        for name, text in (("word", "abc"), ("short", ones(rule.size - 1)),
+                           ("long", ones(rule.size + 1)),
                            ("map", "{a: 1}")):
             out.append((name, replaced(node, path, Raw(text)), path, None))
         if rule.nonzero:
@@ -1373,7 +1376,8 @@ def file_cases(ctx, ft):
                     elif c.accept == "interfaces" and not dotted(mpath).endswith(
                             ("interface", "bitrate_bps")):
                         continue
-                    cases.append(Case(ft.name, f"{ft.name}/{label}/{dotted(mpath)}={name}/{c.label}",
+                    cases.append(Case(ft.name,
+                                      f"{ft.name}/{label}/{dotted(mpath)}={name}/{c.label}",
                                       c.argv, exp, emit(mutated).encode(), stem, c.needs))
         if not shipped:
             continue
@@ -1515,7 +1519,8 @@ def shape_mutations(ft, node):
             out.append((f"interface-{name}", m, exp))
         out.append(("bus-name-twice", replaced(node, ("buses", 1, "name"), "torso"),
                     Error(["{F}"], ["buses[1].name"])))
-        out.append(("joint-twice", replaced(node, ("buses", 1, "boards", 0, "joint"), "torso_pitch"),
+        out.append(("joint-twice",
+                    replaced(node, ("buses", 1, "boards", 0, "joint"), "torso_pitch"),
                     Error(["{F}"], ["buses[1].boards[0].joint"])))
         out.append(("joint-missing", replaced(node, ("buses", 0, "boards"),
                                               node["buses"][0]["boards"][:2]),
@@ -1661,7 +1666,8 @@ def commands(ctx):
     balance = [
         Opt("--duration", sec(3600)), Opt("--one-foot-at", num(-3600, 3600)),
         Opt("--push-impulse", num(0, 1000)), Opt("--push-j0", num(0, 100)),
-        Opt("--push-at", num(0, 3600)), Opt("--push-direction", num(-1000, 1000), nargs=2, refuse=nonzero),
+        Opt("--push-at", num(0, 3600)),
+        Opt("--push-direction", num(-1000, 1000), nargs=2, refuse=nonzero),
         Opt("--seed", U64()), Opt("--rate", OneOf((100, 1000))),
         Opt("--every", integer(1, 1000000)), Opt("--precision", integer(1, 17)), Opt("--quiet"),
     ]
@@ -2006,7 +2012,8 @@ def run_case(case, folder, timeout):
         if not same(actual, chk.want, chk.tol):
             want = "what the case requires" if callable(chk.want) else chk.want
             shown = actual if not isinstance(actual, (dict, list)) else "(a section)"
-            shown = str(shown) if len(str(shown)) < 80 else str(shown)[:77].replace("\n", " ") + "..."
+            shown = str(shown)
+            shown = shown if len(shown) < 80 else shown[:77].replace("\n", " ") + "..."
             r.verdict, r.detail = "wrong", f"{chk.what}: dumped {shown}, given {want}"
             return r
     r.verdict = "ok"
