@@ -196,6 +196,7 @@ ScenarioPush read_push(const Reader& r, const YAML::Node& n, const std::string& 
   optional(n, "point_m", [&](auto& x) { point = r.vec3(x, p("point_m"), 10.0); });
 
   // Link: a body (point in its URDF frame) or a frame of interest (point in that frame).
+  sp.point_m = point;
   int body = -1;
   for (int b = 0; b < model::kNumBodies; ++b) {
     if (sp.link == model::generated::kBodies[b].name) body = b;

@@ -106,8 +106,9 @@ struct PostureHoldSettings {
 };
 
 struct ScenarioPush {
-  std::string link;  // as written in the file (body or frame name)
-  Push push;         // body resolved; p_BPoint in the body's URDF frame; direction unit
+  std::string link;                           // as written in the file (body or frame name)
+  model::Vec3 point_m = model::Vec3::Zero();  // as written: in that body's or frame's URDF frame
+  Push push;  // body resolved; p_BPoint in the body's URDF frame; direction unit
 };
 
 struct Scenario {

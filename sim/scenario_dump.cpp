@@ -151,7 +151,7 @@ std::string scenario_yaml(const Scenario& s) {
   }
   for (const ScenarioPush& p : s.pushes) {
     l.value(2, "- link", yaml::quoted(p.link.empty() ? "chest" : p.link));
-    l.vec(4, "point_m", p.push.p_BPoint);
+    l.vec(4, "point_m", p.point_m);
     l.vec(4, "direction", p.push.direction_W);
     l.number(4, "force_N", p.push.force_N);
     l.number(4, "start_s", p.push.start_s);

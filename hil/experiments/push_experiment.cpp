@@ -58,22 +58,26 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     if (!(len > 1e-9)) r.fail(x, path + ".direction", Reader::describe(x), expected);
     e.push_direction_xy = {dx / len, dy / len};
   });
-  optional(n, "link", [&](const YAML::Node& x) {
-    e.push_link = r.text(x, path + ".link");
-    // The scenario reader resolves link names: reuse it on a one-push scenario.
-    // Quoted: a name holding YAML ("root_link, link: l_foot") stays one string.
-    const std::string probe = "pushes:\n  - {link: " + yaml::quoted(e.push_link) +
-                              ", direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
-    try {
-      e.push_body = sim::parse_scenario(probe, "").pushes.at(0).push.body;
-    } catch (const std::runtime_error& err) {
-      const std::string m = err.what();
-      const auto k = m.find("expected ");
-      r.fail(x, path + ".link", "'" + e.push_link + "'",
-             k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
-    }
-  });
+  optional(n, "link", [&](const YAML::Node& x) { e.push_link = r.text(x, path + ".link"); });
   optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m", 10.0); });
+  // The scenario reader resolves link names and moves a frame's point to its body: reuse it on a
+  // one-push scenario. Quoted: a name holding YAML ("root_link, link: l_foot") stays one string.
+  const std::string probe = "pushes:\n  - {link: " + yaml::quoted(e.push_link) + ", point_m: [" +
+                            yaml::format_number(e.push_point_m.x()) + ", " +
+                            yaml::format_number(e.push_point_m.y()) + ", " +
+                            yaml::format_number(e.push_point_m.z()) +
+                            "], direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
+  try {
+    const sim::Push p = sim::parse_scenario(probe, "").pushes.at(0).push;
+    e.push_body = p.body;
+    e.push_point_B_m = p.p_BPoint;
+  } catch (const std::runtime_error& err) {
+    const std::string m = err.what();
+    const auto k = m.find("expected ");
+    const YAML::Node x = n["link"];
+    r.fail(x.IsDefined() ? x : n, path + ".link", "'" + e.push_link + "'",
+           k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
+  }
   // The run's force, impulse over duration (1e308 N s over the default 0.1 s is not).
   if (!std::isfinite(e.push_impulse_Ns / e.push_duration_s)) {
     const YAML::Node x = ns ? n["impulse_Ns"] : n["duration_s"];
@@ -194,6 +198,36 @@ void read_controller(const std::string& source, const YAML::Node& root, PushExpe
   }
 }
 
+// The plant steps once a controller period: sim.period_s is 1 / experiment.rate_hz (refused if the
+// file says otherwise); sim.substeps as given, else the default physics sub-step's count.
+void plant_period(const Reader& r, const YAML::Node& root, PushExperiment& e) {
+  const double period_s = 1.0 / e.rate_hz;
+  const YAML::Node sim = root["sim"];
+  const bool section = sim.IsDefined() && sim.IsMap();
+  if (section && sim["period_s"].IsDefined() && e.scenario.sim.period_s != period_s) {
+    r.fail(sim["period_s"], "sim.period_s", Reader::describe(sim["period_s"]),
+           yaml::format_number(period_s) + " (experiment.rate_hz " + std::to_string(e.rate_hz) +
+               ": the plant steps once a controller period)");
+  }
+  if (!(section && sim["substeps"].IsDefined())) {
+    const sim::SimConfig d;
+    e.scenario.sim.substeps = static_cast<int>(std::lround(period_s * d.substeps / d.period_s));
+  }
+  e.scenario.sim.period_s = period_s;
+}
+
+}  // namespace
+
+void set_rate(PushExperiment& e, int rate_hz) {
+  const double period_s = 1.0 / rate_hz;
+  const double substep_s = e.scenario.sim.period_s / e.scenario.sim.substeps;
+  e.rate_hz = rate_hz;
+  e.scenario.sim.period_s = period_s;
+  e.scenario.sim.substeps = static_cast<int>(std::max(1L, std::lround(period_s / substep_s)));
+}
+
+namespace {
+
 // The push is applied whole: at least one physics sub-step long, and over before max_duration_s
 // even if one-foot balance were reached the moment it is requested (after the gain ramp).
 void check_push_applies(const Reader& r, const YAML::Node& root, const PushExperiment& e) {
@@ -240,6 +274,7 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
   if (!e.scenario.description.empty()) e.description = e.scenario.description;
   if (root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
   if (root["controller"].IsDefined()) read_controller(source, root, e);
+  plant_period(r, root, e);
   check_push_applies(r, root, e);
   return e;
 }

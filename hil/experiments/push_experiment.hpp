@@ -72,7 +72,8 @@ struct PushExperiment {
   std::array<double, 2> push_direction_xy{0.0, -1.0};  // unit
   int push_body = -1;                                  // -1: the chest frame's body
   std::string push_link = "chest";
-  model::Vec3 push_point_m = model::Vec3::Zero();  // in the link's URDF frame
+  model::Vec3 push_point_m = model::Vec3::Zero();    // in the link's URDF frame (the file's)
+  model::Vec3 push_point_B_m = model::Vec3::Zero();  // the same point in its body's frame
   bool stepping = true;
   control::PlacementModel placement_model = control::PlacementModel::kFlip;
   double step_time_s = 0.55;
@@ -93,6 +94,10 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
 // The controller configuration the experiment runs: the controller: section with the rate's
 // period, stepping, model, T, the trigger's angular-momentum gain and the gain ramp.
 control::ControllerConfig experiment_controller_config(const PushExperiment& e);
+
+// The controller's rate (100 or 1000 Hz) and with it the plant's period, its physics sub-step kept
+// (a command line's --rate over a file's rate_hz).
+void set_rate(PushExperiment& e, int rate_hz);
 
 // The effective experiment as YAML (`--print-config`): the experiment section with every key (the
 // push's impulse as j0_fraction or impulse_Ns, whichever sets it), the controller section with

@@ -47,7 +47,7 @@ PushExperiment experiment_of(const PushRecoveryOptions& o) {
   if (o.rate_hz != 0) {
     if (o.rate_hz != 1000 && o.rate_hz != 100)
       throw std::invalid_argument("--rate: expected 1000 or 100 (Hz)");
-    e.rate_hz = o.rate_hz;
+    set_rate(e, o.rate_hz);
   }
   if (o.seed >= 0) e.scenario.sensors.seed = static_cast<std::uint64_t>(o.seed);
   if (o.mass_spread >= 0.0) {
@@ -66,7 +66,24 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
   constexpr const char* kName = "icub-sil push-recovery";
   try {
     const PushExperiment e = experiment_of(o);
-    if (o.print_config) {
+    PushRunOptions run;
+    if (o.transport == "can" || (o.transport.empty() && e.rate_hz == 1000)) {
+      run.transport = PushTransport::kCan;
+    } else if (!o.transport.empty() && o.transport != "direct") {
+      throw std::invalid_argument("--transport: expected can or direct, got '" + o.transport + "'");
+    }
+    if (o.startup == "crane") {
+      if (run.transport != PushTransport::kCan) {
+        throw std::invalid_argument("--startup crane needs the run over CAN (--transport can)");
+      }
+      run.crane_startup = true;
+    } else if (!o.startup.empty() && o.startup != "standing") {
+      throw std::invalid_argument("--startup: expected standing or crane, got '" + o.startup + "'");
+    }
+    if (!o.candump_path.empty() && run.transport != PushTransport::kCan) {
+      throw std::invalid_argument("--candump needs the run over CAN (--transport can)");
+    }
+    if (o.print_config) {  // after every check of the options: what a run would be given
       out << experiment_yaml(e);
       return 0;
     }
@@ -85,23 +102,6 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
     if (!csv_path.empty()) {
       csv = std::make_unique<std::ofstream>(csv_path, std::ios::binary | std::ios::trunc);
       if (!*csv) throw std::runtime_error(csv_path + ": cannot open the CSV file for writing");
-    }
-    PushRunOptions run;
-    if (o.transport == "can" || (o.transport.empty() && e.rate_hz == 1000)) {
-      run.transport = PushTransport::kCan;
-    } else if (!o.transport.empty() && o.transport != "direct") {
-      throw std::invalid_argument("--transport: expected can or direct, got '" + o.transport + "'");
-    }
-    if (o.startup == "crane") {
-      if (run.transport != PushTransport::kCan) {
-        throw std::invalid_argument("--startup crane needs the run over CAN (--transport can)");
-      }
-      run.crane_startup = true;
-    } else if (!o.startup.empty() && o.startup != "standing") {
-      throw std::invalid_argument("--startup: expected standing or crane, got '" + o.startup + "'");
-    }
-    if (!o.candump_path.empty() && run.transport != PushTransport::kCan) {
-      throw std::invalid_argument("--candump needs the run over CAN (--transport can)");
     }
     std::unique_ptr<std::ofstream> candump;
     if (!o.candump_path.empty()) {

@@ -26,12 +26,7 @@ InProcessLoopConfig loop_config(const PushExperiment& e) {
   InProcessLoopConfig c;
   c.sim = e.scenario.sim;
   c.sensors = e.scenario.sensors;
-  c.controller = experiment_controller_config(e);
-  if (e.rate_hz == 100) {
-    // The paper's rate: the plant on the same 0.25 ms physics step.
-    c.sim.period_s = 0.01;
-    c.sim.substeps = 40;
-  }
+  c.controller = experiment_controller_config(e);  // sim.period_s is its period (the reader)
   return c;
 }
 
@@ -352,7 +347,7 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
   if (ready && impulse_Ns > 0.0) {
     sim::Push push;
     push.body = e_.push_body;
-    push.p_BPoint = e_.push_point_m;
+    push.p_BPoint = e_.push_point_B_m;
     push.direction_W = model::Vec3(d[0], d[1], 0.0);
     push.duration_s = e_.push_duration_s;
     push.force_N = impulse_Ns / e_.push_duration_s;

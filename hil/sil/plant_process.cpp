@@ -91,7 +91,7 @@ class PlantJudge {
       if (r_.impulse_Ns > 0.0) {
         sim::Push push;
         push.body = e_.push_body;
-        push.p_BPoint = e_.push_point_m;
+        push.p_BPoint = e_.push_point_B_m;
         push.direction_W = model::Vec3(d[0], d[1], 0.0);
         push.duration_s = e_.push_duration_s;
         push.force_N = r_.impulse_Ns / e_.push_duration_s;

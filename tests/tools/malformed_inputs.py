@@ -59,24 +59,8 @@ except ImportError:
 INF = math.inf
 MIB = 1 << 20
 
-# Cases that fail for a decision still open; listed and reported, not failing the test.
-# --print-config on push-recovery prints the experiment and exits 0 before the run's own checks of
-# --transport, --startup and --candump (hil/experiments/push_recovery_command.cpp): a command line
-# the run refuses passes its dump.
-KNOWN_FAILURES = {f"cli icub-sil push-recovery/cross-{i}" for i in (1, 2, 3, 4)}
-# sim --print-config writes a push on a frame of interest (imu_frame, l_sole) with the point in
-# its body's frame under the frame's name (sim/scenario_dump.cpp): read back, the push moves.
-KNOWN_FAILURES |= {f"scenario/{b}/shape:push-on-a-frame/sim"
-                   for b in ("standing", "drop_5cm", "push_lateral")}
-# An experiment's plant steps once a controller period, but the reader takes any sim.period_s
-# (over CAN the run refuses it, in process it runs the physics at that rate), and at 100 Hz the
-# runner replaces sim.period_s and sim.substeps by 0.01 s and 40 while --print-config writes the
-# file's (hil/experiments/push_experiment.cpp, push_runner.cpp).
-KNOWN_FAILURES |= {"cli icub-sil push-recovery/--rate=100",
-                   "experiment/impulse_100hz/base/push-recovery",
-                   "experiment/paper_push_recovery/experiment.rate_hz=value-100/push-recovery"}
-KNOWN_FAILURES |= {f"experiment/paper_push_recovery/shape:sim-period-not-the-controllers/{c}"
-                   for c in ("push-recovery", "faults")}
+# Cases that fail for a decision still open: listed and reported, not failing the test (none).
+KNOWN_FAILURES: set = set()
 
 # ------------------------------------------------------------------------------------------------
 # YAML in and out. Files are read with PyYAML's BaseLoader (every scalar its text) and written

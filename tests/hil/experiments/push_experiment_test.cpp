@@ -77,7 +77,7 @@ TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
 
 TEST(PushExperiment, ThePaperExperimentRecoversAtThePapers100Hz) {
   PushExperiment e = paper();
-  e.rate_hz = 100;
+  set_rate(e, 100);  // the plant's period with it
   expect_recovered_by_a_step(e, run_push_experiment(e, nullptr, nullptr));
 }
 
