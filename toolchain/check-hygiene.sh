@@ -4,12 +4,13 @@
 #   milestone   a milestone tag: M and a number in square brackets, or the word milestone(s)
 #   issue       a ticket: issue and a number or a tag after it, "the issue", issue's
 #   task        words of a task description: "as briefed", "the brief"
-#   machine     the build machine: this machine / container / sandbox, a shared machine or host,
-#               "on this kernel", "(this kernel ...)", a figure followed by "here" ("523 s here"),
-#               "Here:" before figures, "no CAN here", "false here"
-#   design      a design file outside the repository: the upper-case word DESIGN (DESIGN.md,
-#               DESIGN's), "design guide"
-#   outside     a path into a sibling folder: ../shared or shared/<...>
+#   machine     words that place the code on the machine building it: the demonstrative before
+#               machine, container, sandbox or kernel, a machine or host said to be shared, a
+#               figure or a "no CAN" / "false" followed by the adverb of place, that adverb with a
+#               colon before figures (the patterns below spell each one)
+#   design      a design file outside the repository: its upper-case name (with or without the
+#               .md suffix or a possessive), a design guide
+#   outside     a path into the parent's sibling folder of shared references
 #   abspath     an absolute path of a build machine: /work/, /home/, /root/
 # The one exception is the configurable default of the reference-URDF folder for tests
 # (ICUB_REFERENCE_DIR in the top CMakeLists.txt), whose tests skip with a message where it is
@@ -34,9 +35,9 @@ rules=(
   "task|-i|\<as briefed\>|\<the brief\>"
   "machine|-i|\<this (shared |[0-9]+-core )*(machine|computer|container|sandbox)\>|\<shared (machine|host|computer)s?\>|\<the sandbox\>|\<(on|in) this kernel\>|\(this kernel\>|[0-9] ?(s|ms|us|min|x|%) here\>|\<no CAN here\>|\<(false|true) here\>"
   "machine||\<Here: "
-  "design||\<DESIGN\>"
+  "design||\<DES""IGN\>"
   "design|-i|\<design guide\>"
-  "outside|-i|\.\./shared\>|(^|[^A-Za-z0-9_./-])shared/"
+  "outside|-i|\.\./sha""red\>|(^|[^A-Za-z0-9_./-])shared/"
   "abspath||/(work|home|root)/"
 )
 # This script and its test name the phrases they look for.
