@@ -23,10 +23,9 @@
 // Standard library only: control/ stays free of I/O; configure time only (strings, throws).
 #pragma once
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
@@ -63,9 +62,12 @@ struct Range {
   // Text that reads back as the same double: %.15g when that round-trips, else %.17g.
   static std::string format(double x) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.15g", x);
-    if (std::strtod(buf, nullptr) != x) std::snprintf(buf, sizeof buf, "%.17g", x);
-    return buf;
+    auto end = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 15).ptr;
+    double back = 0.0;
+    std::from_chars(buf, end, back);
+    if (back != x)
+      end = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, 17).ptr;
+    return std::string(buf, end);
   }
 };
 

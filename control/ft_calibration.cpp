@@ -1,9 +1,8 @@
 #include "control/ft_calibration.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -101,15 +100,6 @@ void FtCalibrator::reset() noexcept {
   result_ = FtCalibrationResult{};
 }
 
-void FtCalibrator::refuse(FtCalibrationStatus status, const char* format, ...) noexcept {
-  result_.status = status;
-  result_.samples = n_;
-  std::va_list args;
-  va_start(args, format);
-  std::vsnprintf(result_.message.data(), result_.message.size(), format, args);
-  va_end(args);
-}
-
 void FtCalibrator::add(const SensorState& s) noexcept {
   if (done()) return;
   const double max_age = config_.max_stale_s;
@@ -118,8 +108,8 @@ void FtCalibrator::add(const SensorState& s) noexcept {
   for (int j = 0; j < model::kNumJoints; ++j) {
     if (!fresh(s.joint_status[j], max_age) || !std::isfinite(s.joint_position_rad[j]) ||
         !std::isfinite(s.joint_velocity_radps[j])) {
-      refuse(FtCalibrationStatus::kInvalidSource, "joint %s invalid or stale at sample %d",
-             model::kJointNames[j], n_ + 1);
+      refuse(FtCalibrationStatus::kInvalidSource, "joint ", model::kJointNames[j],
+             " invalid or stale at sample ", n_ + 1);
       return;
     }
   }
@@ -127,8 +117,8 @@ void FtCalibrator::add(const SensorState& s) noexcept {
   for (int f = 0; f < 2; ++f) {
     const FtMeasurement& m = s.foot_ft[f];
     if (!fresh(m.status, max_age) || !m.force_N.allFinite() || !m.torque_Nm.allFinite()) {
-      refuse(FtCalibrationStatus::kInvalidSource, "%s foot F/T invalid or stale at sample %d",
-             kFootNames[f], n_ + 1);
+      refuse(FtCalibrationStatus::kInvalidSource, kFootNames[f],
+             " foot F/T invalid or stale at sample ", n_ + 1);
       return;
     }
     ft.segment<3>(6 * f) = m.force_N;
@@ -138,7 +128,7 @@ void FtCalibrator::add(const SensorState& s) noexcept {
   if (!fresh(imu.status, max_age) || !imu.orientation_xyzw.allFinite() ||
       !imu.angular_velocity_radps.allFinite() ||
       !(std::abs(imu.orientation_xyzw.norm() - 1.0) <= config_.quaternion_norm_tolerance)) {
-    refuse(FtCalibrationStatus::kInvalidSource, "IMU invalid or stale at sample %d", n_ + 1);
+    refuse(FtCalibrationStatus::kInvalidSource, "IMU invalid or stale at sample ", n_ + 1);
     return;
   }
 
@@ -194,50 +184,49 @@ void FtCalibrator::finish() noexcept {
   for (int f = 0; f < 2; ++f) {
     const FtFootCalibration& foot = r.feet[f];
     if (foot.std_dev.force_N.maxCoeff() > c.max_force_std_N) {
-      refuse(FtCalibrationStatus::kNotStill, "%s foot force std %.3g N > max_force_std_N %.3g",
-             kFootNames[f], foot.std_dev.force_N.maxCoeff(), c.max_force_std_N);
+      refuse(FtCalibrationStatus::kNotStill, kFootNames[f], " foot force std ",
+             foot.std_dev.force_N.maxCoeff(), " N > max_force_std_N ", c.max_force_std_N);
       return;
     }
     if (foot.std_dev.torque_Nm.maxCoeff() > c.max_torque_std_Nm) {
-      refuse(FtCalibrationStatus::kNotStill, "%s foot torque std %.3g N m > max_torque_std_Nm %.3g",
-             kFootNames[f], foot.std_dev.torque_Nm.maxCoeff(), c.max_torque_std_Nm);
+      refuse(FtCalibrationStatus::kNotStill, kFootNames[f], " foot torque std ",
+             foot.std_dev.torque_Nm.maxCoeff(), " N m > max_torque_std_Nm ", c.max_torque_std_Nm);
       return;
     }
   }
   if (r.tilt_std_rad > c.max_tilt_std_rad) {
-    refuse(FtCalibrationStatus::kNotStill, "IMU tilt std %.3g rad > max_tilt_std_rad %.3g",
-           r.tilt_std_rad, c.max_tilt_std_rad);
+    refuse(FtCalibrationStatus::kNotStill, "IMU tilt std ", r.tilt_std_rad,
+           " rad > max_tilt_std_rad ", c.max_tilt_std_rad);
     return;
   }
   if (r.gyro_rms_radps > c.max_gyro_rms_radps) {
-    refuse(FtCalibrationStatus::kNotStill, "gyro RMS %.3g rad/s > max_gyro_rms_radps %.3g",
-           r.gyro_rms_radps, c.max_gyro_rms_radps);
+    refuse(FtCalibrationStatus::kNotStill, "gyro RMS ", r.gyro_rms_radps,
+           " rad/s > max_gyro_rms_radps ", c.max_gyro_rms_radps);
     return;
   }
   if (r.joint_velocity_rms_radps > c.max_joint_velocity_rms_radps) {
-    refuse(FtCalibrationStatus::kNotStill,
-           "joint %s velocity RMS %.3g rad/s > max_joint_velocity_rms_radps %.3g",
-           model::kJointNames[worst_joint], r.joint_velocity_rms_radps,
+    refuse(FtCalibrationStatus::kNotStill, "joint ", model::kJointNames[worst_joint],
+           " velocity RMS ", r.joint_velocity_rms_radps, " rad/s > max_joint_velocity_rms_radps ",
            c.max_joint_velocity_rms_radps);
     return;
   }
   if (r.joint_range_rad > c.max_joint_range_rad) {
-    refuse(FtCalibrationStatus::kNotStill, "joint %s moved %.3g rad > max_joint_range_rad %.3g",
-           model::kJointNames[widest_joint], r.joint_range_rad, c.max_joint_range_rad);
+    refuse(FtCalibrationStatus::kNotStill, "joint ", model::kJointNames[widest_joint], " moved ",
+           r.joint_range_rad, " rad > max_joint_range_rad ", c.max_joint_range_rad);
     return;
   }
   for (int f = 0; f < 2; ++f) {
     const FtWrench& o = r.feet[f].offset;
     if (o.force_N.norm() > c.max_offset_force_N) {
-      refuse(FtCalibrationStatus::kFootNotFree,
-             "%s foot offset force %.3g N > max_offset_force_N %.3g (foot not free?)",
-             kFootNames[f], o.force_N.norm(), c.max_offset_force_N);
+      refuse(FtCalibrationStatus::kFootNotFree, kFootNames[f], " foot offset force ",
+             o.force_N.norm(), " N > max_offset_force_N ", c.max_offset_force_N,
+             " (foot not free?)");
       return;
     }
     if (o.torque_Nm.norm() > c.max_offset_torque_Nm) {
-      refuse(FtCalibrationStatus::kFootNotFree,
-             "%s foot offset torque %.3g N m > max_offset_torque_Nm %.3g (foot not free?)",
-             kFootNames[f], o.torque_Nm.norm(), c.max_offset_torque_Nm);
+      refuse(FtCalibrationStatus::kFootNotFree, kFootNames[f], " foot offset torque ",
+             o.torque_Nm.norm(), " N m > max_offset_torque_Nm ", c.max_offset_torque_Nm,
+             " (foot not free?)");
       return;
     }
   }

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <charconv>
 
 #include "control/config_fields.hpp"
 #include "control/sensor_state.hpp"
@@ -176,10 +177,27 @@ class FtCalibrator {
     void add(const Eigen::Matrix<double, N, 1>& x, int n) noexcept;  // n: count after this one
   };
 
-  // Formats the reason into result_.message, a fixed buffer: no heap, no I/O (the start-up calls
-  // it per period; tests/control/ft_calibration_test.cpp, NoHeapAllocationInAdd).
-  void refuse(FtCalibrationStatus status, const char* format, ...) noexcept
-      __attribute__((format(printf, 3, 4)));
+  // Writes the reason into result_.message, a fixed buffer, from its pieces: text as it is, an
+  // int in decimal, a double as %.3g would (std::to_chars: no heap, no locale, no I/O; the
+  // start-up calls it per period; tests/control/ft_calibration_test.cpp, NoHeapAllocationInAdd).
+  template <class... Pieces>
+  void refuse(FtCalibrationStatus status, const Pieces&... pieces) noexcept {
+    result_.status = status;
+    result_.samples = n_;
+    char* out = result_.message.data();
+    char* const end = out + result_.message.size() - 1;  // room for the NUL
+    (append(out, end, pieces), ...);
+    *out = '\0';
+  }
+  static void append(char*& out, char* end, const char* text) noexcept {
+    while (out < end && *text != '\0') *out++ = *text++;
+  }
+  static void append(char*& out, char* end, int x) noexcept {
+    out = std::to_chars(out, end, x).ptr;  // ptr == end when it does not fit
+  }
+  static void append(char*& out, char* end, double x) noexcept {
+    out = std::to_chars(out, end, x, std::chars_format::general, 3).ptr;
+  }
   void finish() noexcept;
 
   const model::Model& model_;
