@@ -140,6 +140,16 @@ Children children(pid_t parent) {
 
 bool gone(pid_t pid) { return ::kill(pid, 0) != 0 && errno == ESRCH; }
 
+// The parent exited with `code`, both children are gone and no segment of session s is left.
+void expect_all_stopped(int status, int code, const Children& c, const std::string& s,
+                        const std::string& out) {
+  ASSERT_TRUE(WIFEXITED(status)) << out;
+  EXPECT_EQ(WEXITSTATUS(status), code) << out;
+  EXPECT_TRUE(gone(c.plant));
+  EXPECT_TRUE(gone(c.controller));
+  EXPECT_EQ(segments(s), 0);
+}
+
 // A run under way: both processes started, the controller attached and cycling.
 Children under_way(const SilRun& r, const std::string& s) {
   EXPECT_TRUE(wait_for([&] { return controller_attached(s); }, 30.0)) << output(r);
@@ -164,11 +174,7 @@ TEST(SilSupervision, SigtermToTheParentStopsAndReapsBoth) {
   const int status = wait_exit(r.pid, 20.0);
   const double took_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const std::string out = output(r);
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << out;
-  EXPECT_TRUE(gone(c.plant));
-  EXPECT_TRUE(gone(c.controller));
-  EXPECT_EQ(segments(s), 0);
+  ASSERT_NO_FATAL_FAILURE(expect_all_stopped(status, 128 + SIGTERM, c, s, out));
   EXPECT_TRUE(has(out, "icub-sil sil: SIGTERM: stopping the controller")) << out;
   EXPECT_TRUE(has(out, "stop cause requested (signal 15)")) << "the controller's safe stop\n"
                                                             << out;
@@ -200,11 +206,7 @@ TEST(SilSupervision, AKilledChildStopsTheOther) {
     ASSERT_EQ(::kill(victim, SIGKILL), 0);
     const int status = wait_exit(r.pid, 20.0);
     const std::string out = output(r);
-    ASSERT_TRUE(WIFEXITED(status)) << out;
-    EXPECT_EQ(WEXITSTATUS(status), 3) << out;
-    EXPECT_TRUE(gone(c.plant));
-    EXPECT_TRUE(gone(c.controller));
-    EXPECT_EQ(segments(s), 0);
+    ASSERT_NO_FATAL_FAILURE(expect_all_stopped(status, 3, c, s, out));
     const std::string died = std::string(kill_plant ? "the plant" : "the controller") + " (pid " +
                              std::to_string(victim) + ") was killed by SIGKILL";
     EXPECT_TRUE(has(out, "icub-sil sil: " + died + ": stopping")) << out;
@@ -230,11 +232,7 @@ TEST(SilSupervision, ARingHeadWrittenFromOutsideEndsTheRun) {
   const int status = wait_exit(r.pid, 20.0);
   const double took_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const std::string out = output(r);
-  ASSERT_TRUE(WIFEXITED(status)) << out;
-  EXPECT_EQ(WEXITSTATUS(status), 3) << out;
-  EXPECT_TRUE(gone(c.plant));
-  EXPECT_TRUE(gone(c.controller));
-  EXPECT_EQ(segments(s), 0);
+  ASSERT_NO_FATAL_FAILURE(expect_all_stopped(status, 3, c, s, out));
   EXPECT_TRUE(has(out, "[sil-plant] error: a shared bus is corrupt, the run stops: /" + s +
                            "-torso: the ring from remote node 'host': the other side's index " +
                            std::to_string(head)))
@@ -295,9 +293,8 @@ TEST(SilSupervision, TheTimeoutMustBeFiniteAndPositive) {
     const std::string out = output(r);
     ASSERT_TRUE(WIFEXITED(status)) << out;
     EXPECT_EQ(WEXITSTATUS(status), 105) << bad << '\n' << out;  // CLI11's validation error
-    EXPECT_TRUE(has(out, "--timeout: expected a number in (0, 1000000] s, got '"))
-        << bad << '\n'
-        << out;
+    EXPECT_TRUE(has(out, "--timeout: expected a number in (0, 1000000] s, got '")) << bad << '\n'
+                                                                                   << out;
     EXPECT_EQ(segments(s), 0);
   }
 }
