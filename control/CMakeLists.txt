@@ -7,7 +7,9 @@ icub_add_library(icub_control
     foot_placement.cpp
     ft_calibration.cpp
     leg_ik.cpp
+    step_plan.cpp
     step_trigger.cpp
+    support_polygon.cpp
     swing_trajectory.cpp
     whole_body_torques.cpp
   DEPS icub_model)

@@ -11,12 +11,12 @@ namespace icub::control {
 enum class Phase : std::uint8_t {
   kStartup,  // waiting for the estimator (IMU heading, gyro bias)
   kTwoFeetBalance,
-  kShiftComToLeft,  // CoM reference moves over the left foot
-  kUnloadRight,     // right foot's normal force ramps to zero
-  kLiftRight,       // right foot rises
-  kOneFootBalance,  // on the left foot
-  kStep,            // the right foot swings to the capture-point target
-  kTouchdown,       // the right foot loads, the CoM goes to the middle of the feet
+  kShiftCom,        // CoM reference moves over the stance foot (Controller::stance())
+  kUnloadSwing,     // the swing foot's normal force ramps to zero
+  kLiftSwing,       // the swing foot rises
+  kOneFootBalance,  // on the stance foot
+  kStep,            // the swing foot swings to the capture-point target
+  kTouchdown,       // the swing foot loads, the CoM goes to the middle of the feet
   kSafeStop,        // position hold with the hold posture's static torques; never zero torque
 };
 inline constexpr int kNumPhases = 9;

@@ -5,12 +5,12 @@
 
 namespace icub::control {
 
-void foot_wrench_constraints(const ContactParameters& params, double f_min_N, double f_max_N,
-                             Eigen::Matrix<double, 12, 6>& C,
+void foot_wrench_constraints(const ContactParameters& params, model::Foot foot, double f_min_N,
+                             double f_max_N, Eigen::Matrix<double, 12, 6>& C,
                              Eigen::Matrix<double, 12, 1>& b) noexcept {
   const double mu = params.friction_coefficient;
   const double mu_t = params.torsional_coefficient;
-  const model::FootRectangle& r = params.cop_rectangle;
+  const model::FootRectangle r = model::for_foot(params.cop_rectangle, foot);
   // w = (fx, fy, fz, tx, ty, tz); every row is homogeneous in w except the normal-force bounds.
   C.setZero();
   b.setZero();
@@ -103,7 +103,8 @@ const ContactWrenchSolution& ContactWrenchProblem::solve(const std::array<FootCo
     least_squares_terms<6>(A, r, w_ref, params_, H, g);
     Eigen::Matrix<double, 12, 6> C;
     Eigen::Matrix<double, 12, 1> b;
-    foot_wrench_constraints(params_, feet[i].f_min_N, feet[i].f_max_N, C, b);
+    foot_wrench_constraints(params_, static_cast<model::Foot>(i), feet[i].f_min_N, feet[i].f_max_N,
+                            C, b);
     s.status = single_.solve(H, g, C, b);
     s.iterations = single_.iterations();
     s.w_C[i] = single_.x();
@@ -114,10 +115,12 @@ const ContactWrenchSolution& ContactWrenchProblem::solve(const std::array<FootCo
     Eigen::Matrix<double, 12, 12> H;
     Eigen::Matrix<double, 12, 1> g;
     // The weight shared by the CoM's place between the control rectangles' centres.
-    const model::FootRectangle& rect = params_.cop_rectangle;
-    const model::Vec3 centre(0.5 * (rect.x_min + rect.x_max), 0.5 * (rect.y_min + rect.y_max), 0.0);
-    const model::Vec3 c_L = feet[0].p_WC + feet[0].R_WC * centre;
-    const model::Vec3 c_R = feet[1].p_WC + feet[1].R_WC * centre;
+    const auto centre = [&](model::Foot foot) {
+      const model::FootRectangle rect = model::for_foot(params_.cop_rectangle, foot);
+      return model::Vec3(0.5 * (rect.x_min + rect.x_max), 0.5 * (rect.y_min + rect.y_max), 0.0);
+    };
+    const model::Vec3 c_L = feet[0].p_WC + feet[0].R_WC * centre(model::Foot::kLeft);
+    const model::Vec3 c_R = feet[1].p_WC + feet[1].R_WC * centre(model::Foot::kRight);
     model::Vec3 d = c_L - c_R;
     d.z() = 0.0;
     model::Vec3 e = p_WCom - c_R;
@@ -135,7 +138,8 @@ const ContactWrenchSolution& ContactWrenchProblem::solve(const std::array<FootCo
     Eigen::Matrix<double, 12, 6> Ci;
     Eigen::Matrix<double, 12, 1> bi;
     for (int i = 0; i < 2; ++i) {
-      foot_wrench_constraints(params_, feet[i].f_min_N, feet[i].f_max_N, Ci, bi);
+      foot_wrench_constraints(params_, static_cast<model::Foot>(i), feet[i].f_min_N,
+                              feet[i].f_max_N, Ci, bi);
       C.block<12, 6>(12 * i, 6 * i) = Ci;
       b.segment<12>(12 * i) = bi;
     }

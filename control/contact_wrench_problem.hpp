@@ -27,7 +27,8 @@ struct ContactParameters {
   double friction_coefficient = 1.0 / 3.0;
   double torsional_coefficient = 1.0 / 75.0;  // |tau_z| <= this * f_z, m
   double min_normal_force_N = 10.0;
-  // CoP bounds in the sole frame (x forward, y left), m: smaller than the physical box.
+  // CoP bounds in the left sole frame (x forward, y left), m: smaller than the physical box; the
+  // right foot's are their mirror image in y (model::for_foot).
   model::FootRectangle cop_rectangle{-0.05, 0.10, -0.02, 0.02};
   // Weights: momentum-rate error (linear N^-2, angular (N m)^-2) and regulariser on each foot's
   // force and moment components.
@@ -70,8 +71,9 @@ void visit(V& v, FootRectangle& r) {
   using namespace config;
   v.number("x_min", r.x_min, "m, heel side", negative());
   v.number("x_max", r.x_max, "m, toe side", positive());
-  v.number("y_min", r.y_min, "m, right side", negative());
-  v.number("y_max", r.y_max, "m, left side", positive());
+  v.number("y_min", r.y_min, "m, right side (the left foot's inner side)", negative());
+  v.number("y_max", r.y_max, "m, left side (its outer side; mirrored for the right foot)",
+           positive());
 }
 
 }  // namespace icub::model
@@ -100,9 +102,10 @@ struct ContactWrenchSolution {
   std::array<double, 2> reference_normal_force_N{0.0, 0.0};  // the regulariser's w_ref
 };
 
-// Rows of one foot's constraints C w <= b, w in the contact frame; f_max = +inf drops that row.
-void foot_wrench_constraints(const ContactParameters& params, double f_min_N, double f_max_N,
-                             Eigen::Matrix<double, 12, 6>& C,
+// Rows of one foot's constraints C w <= b, w in the contact frame (the foot's CoP rectangle:
+// model::for_foot); f_max = +inf drops that row.
+void foot_wrench_constraints(const ContactParameters& params, model::Foot foot, double f_min_N,
+                             double f_max_N, Eigen::Matrix<double, 12, 6>& C,
                              Eigen::Matrix<double, 12, 1>& b) noexcept;
 
 // The 6 x 6 map from a contact-frame wrench to its contribution to the centroidal momentum rate

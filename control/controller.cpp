@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/support_polygon.hpp"
 #include "model/centroidal.hpp"
 #include "model/crba.hpp"
 #include "model/foot_geometry.hpp"
@@ -20,12 +21,12 @@ const char* phase_name(Phase phase) noexcept {
       return "startup";
     case Phase::kTwoFeetBalance:
       return "two_feet_balance";
-    case Phase::kShiftComToLeft:
-      return "shift_com_to_left";
-    case Phase::kUnloadRight:
-      return "unload_right";
-    case Phase::kLiftRight:
-      return "lift_right";
+    case Phase::kShiftCom:
+      return "shift_com";
+    case Phase::kUnloadSwing:
+      return "unload_swing";
+    case Phase::kLiftSwing:
+      return "lift_swing";
     case Phase::kOneFootBalance:
       return "one_foot_balance";
     case Phase::kStep:
@@ -146,6 +147,7 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
       wrench_problem_(config.contact),
       torques_(posture_weights(config.postural)),
       trigger_(config.step.trigger),
+      support_trigger_(config.step.trigger),
       step_swing_(config.step.swing),
       leg_ik_(model),
       com_filter_(config.step.com_filter_duration_s, config.period_s) {
@@ -167,6 +169,7 @@ bool Controller::set_step_config(const StepConfig& step) {
   validate(c);
   config_ = c;
   trigger_ = StepTrigger(step.trigger);
+  support_trigger_ = StepTrigger(step.trigger);
   step_swing_ = SwingTrajectory(step.swing);
   com_filter_ = MinJerkFilter<Eigen::Vector2d>(step.com_filter_duration_s, config_.period_s);
   return true;
@@ -182,6 +185,8 @@ void Controller::activate() noexcept {
   gain_scale_ = gain_ramp_ticks_ > 0 ? 0.0 : 1.0;
   phase_start_tick_ = 0;
   one_foot_requested_ = false;
+  requested_stance_ = model::Foot::kLeft;
+  stance_ = model::Foot::kLeft;
   safe_stop_requested_ = false;
   initialised_ = false;
   com_offset_p_.setZero();
@@ -195,6 +200,8 @@ void Controller::activate() noexcept {
   two_feet_only_ = false;
   load_from_ = 0.0;
   trigger_.reset();
+  support_trigger_.reset();
+  reactive_ = false;
 }
 
 void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
@@ -206,6 +213,7 @@ void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
 
 void Controller::enter(Phase phase) noexcept {
   // The stance sole's CoP bounds of the swing (StepConfig::stance_toe_inset_m, _outer_widen_m).
+  // The rectangle is the left sole's (model::for_foot): its y_max is either foot's outer side.
   if (phase == Phase::kStep && command_.phase != Phase::kStep) {
     contact_before_step_ = wrench_problem_.parameters();
     ContactParameters p = contact_before_step_;
@@ -227,23 +235,31 @@ void Controller::saturate(model::JointVector& tau) const noexcept {
   }
 }
 
-// The CoM target over the left foot: the configured point of its sole frame, com_lowering_m
-// below the initial CoM.
-model::Vec3 Controller::com_over_left_foot() const noexcept {
+// The CoM target over the stance foot: the configured point of its sole frame (y toward its outer
+// side), com_lowering_m below the initial CoM.
+model::Vec3 Controller::com_over_stance_foot() const noexcept {
   const SequenceConfig& seq = config_.sequence;
-  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
-  model::Vec3 p = X_WL.p + X_WL.R * model::Vec3(seq.com_target_x_m, seq.com_target_y_m, 0.0);
+  const model::Se3& X_WS = model::frame_pose(data_, model::sole_frame(stance_));
+  model::Vec3 p =
+      X_WS.p + X_WS.R * model::Vec3(seq.com_target_x_m,
+                                    model::outer_side(stance_) * seq.com_target_y_m, 0.0);
   p.z() = com_initial_W_.z() - seq.com_lowering_m;
   return p;
 }
 
-// The trigger fired on one foot: plan the step from the right sole's current position.
+// The trigger fired on one foot: plan the step from the swing sole's current position.
 void Controller::start_step() noexcept {
-  const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
-  diag_.step_trigger_time_s = static_cast<double>(tick_) * config_.period_s;
+  const model::Se3& X_WSw = model::frame_pose(data_, model::sole_frame(model::other(stance_)));
+  if (!reactive_) {  // from two feet the trigger was the shift's start
+    diag_.step_trigger_time_s = static_cast<double>(tick_) * config_.period_s;
+    ++diag_.step_index;
+  }
+  reactive_ = false;
+  trigger_.reset();
+  support_trigger_.reset();
   enter(Phase::kStep);
   update_step_target(-1.0);  // the prediction at the trigger (t = 0), before the swing starts
-  step_swing_.start(X_WR.p, step_target3_W_);
+  step_swing_.start(X_WSw.p, step_target3_W_);
 }
 
 // The capture point at touchdown, the clamped target and (t >= 0) the swing reference's next
@@ -251,7 +267,7 @@ void Controller::start_step() noexcept {
 void Controller::update_step_target(double t) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
-  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  const model::Se3& X_WS = model::frame_pose(data_, model::sole_frame(stance_));
   // Held once the swing reference has frozen its target: the diagnostics then report the
   // target the foot lands on.
   const bool frozen = t >= 0.0 && step_swing_.target_frozen();
@@ -268,12 +284,12 @@ void Controller::update_step_target(double t) noexcept {
     in.omega0 = est.omega0;
     in.elapsed_s = std::max(t, 0.0);
     in.step_time_s = sc.swing.step_time_s + sc.capture_lead_s;
-    const StepPlacement p =
-        predicted_step_target(placement_model, in, config_.contact.cop_rectangle,
-                              planar_pose_of(X_WL), model::Foot::kLeft, sc.limits);
+    const StepPlacement p = predicted_step_target(
+        placement_model, in, model::for_foot(config_.contact.cop_rectangle, stance_),
+        planar_pose_of(X_WS), stance_, sc.limits);
     if (p.target.valid) {
       placement_ = p;
-      step_target3_W_ = model::Vec3(p.swing_sole_W.x(), p.swing_sole_W.y(), X_WL.p.z());
+      step_target3_W_ = model::Vec3(p.swing_sole_W.x(), p.swing_sole_W.y(), X_WS.p.z());
     }
   }
   diag_.capture_point_at_touchdown_W = placement_.capture_point_W;
@@ -283,16 +299,16 @@ void Controller::update_step_target(double t) noexcept {
 }
 
 // At touchdown: the resting posture for the CoM recentred between the feet (the base placed by
-// IK for that CoM, the pelvis upright, the landed sole flat where it is) and the CoM reference's
-// filter, started from the CoM's own state and aimed at that posture's CoM (forward kinematics
-// of the joint references).
-void Controller::rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept {
+// IK for that CoM, the pelvis upright; X_WSole the soles, the landed one flat where it is) and the
+// CoM reference's filter, started from the CoM's own state and aimed at that posture's CoM
+// (forward kinematics of the joint references).
+void Controller::rest_posture(const std::array<model::Se3, 2>& X_WSole) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
   const model::Se3 X_WRoot_guess{base_orientation_ref_, est.q.head<3>()};
   model::JointVector q_rest = q_posture_ref_;
-  diag_.rest_posture = leg_ik_.solve_base_for_com(com_shift_.to, X_WRoot_guess, X_WL, X_WR_flat,
-                                                  q_posture_ref_, q_rest);
+  diag_.rest_posture = leg_ik_.solve_base_for_com(com_shift_.to, X_WRoot_guess, X_WSole[kLeft],
+                                                  X_WSole[kRight], q_posture_ref_, q_rest);
   const bool usable = diag_.rest_posture.valid && diag_.rest_posture.com_residual_W.norm() < 0.01;
   if (sc.posture_from_ik && usable) q_posture_ref_ = q_rest;
   com_filter_target_ = usable ? Eigen::Vector2d(diag_.rest_posture.p_WCom.head<2>())
@@ -335,6 +351,7 @@ void Controller::update_references() noexcept {
   advance_phase(static_cast<double>(tick_ - phase_start_tick_) * config_.period_s);
   const double t = static_cast<double>(tick_ - phase_start_tick_) * config_.period_s;
   diag_.phase_time_s = t;
+  diag_.stance = stance_;
   update_com_reference(t);
 }
 
@@ -348,35 +365,49 @@ void Controller::advance_phase(double t) noexcept {
       break;
     case Phase::kTwoFeetBalance:
       if (two_feet_only_) one_foot_requested_ = false;
+      watch_support_trigger();
+      if (reactive_) break;
       if (one_foot_requested_ && !ramping()) {
         one_foot_requested_ = false;
         com_shift_.from = diag_.p_WCom_ref;
-        com_shift_.to = com_over_left_foot();
+        stance_ = requested_stance_;
+        com_shift_.to = com_over_stance_foot();
         com_shift_.duration_s = seq.shift_duration_s;
-        enter(Phase::kShiftComToLeft);
+        enter(Phase::kShiftCom);
       }
       break;
-    case Phase::kShiftComToLeft:
-      if (two_feet_only_) {
+    case Phase::kShiftCom:
+      if (reactive_) {
+        if (weight_shifted() || t >= config_.step.two_feet.max_shift_s) {
+          unload_start_force_N_ = std::max(diag_.wrenches.w_C[swing()](2), 0.0);
+          enter(Phase::kUnloadSwing);
+        }
+      } else if (two_feet_only_) {
         return_to_two_feet();
       } else if (t >= seq.shift_duration_s) {
-        unload_start_force_N_ = std::max(diag_.wrenches.w_C[kRight](2), 0.0);
-        enter(Phase::kUnloadRight);
+        unload_start_force_N_ = std::max(diag_.wrenches.w_C[swing()](2), 0.0);
+        enter(Phase::kUnloadSwing);
+      } else {
+        watch_support_trigger();
       }
       break;
-    case Phase::kUnloadRight:
-      if (two_feet_only_) {
+    case Phase::kUnloadSwing:
+      if (reactive_) {
+        if (t >= config_.step.two_feet.unload_s) start_step();
+      } else if (two_feet_only_) {
         return_to_two_feet();
       } else if (t >= seq.unload_duration_s) {
-        swing_start_W_ = model::frame_pose(data_, model::Frame::kRightSole);
-        enter(Phase::kLiftRight);
+        swing_start_W_ = model::frame_pose(data_, model::sole_frame(model::other(stance_)));
+        enter(Phase::kLiftSwing);
       }
       break;
-    case Phase::kLiftRight:
+    case Phase::kLiftSwing:
       if (two_feet_only_) {
         start_step();  // put the foot down
       } else if (t >= seq.lift_duration_s) {
         enter(Phase::kOneFootBalance);
+      } else if (config_.step.enabled) {
+        watch_step_trigger();
       }
       break;
     case Phase::kOneFootBalance:
@@ -390,6 +421,10 @@ void Controller::advance_phase(double t) noexcept {
       watch_touchdown(t);
       break;
     case Phase::kTouchdown:
+      if (t >= config_.step.two_feet.min_double_support_s) {
+        watch_support_trigger();
+        if (reactive_) break;
+      }
       if (t >= config_.step.recentre_duration_s) {
         com_initial_W_ = com_shift_.to;
         if (config_.step.com_from_ik_filter) com_initial_W_.head<2>() = com_filter_target_;
@@ -405,39 +440,123 @@ void Controller::advance_phase(double t) noexcept {
   }
 }
 
-// One foot, stepping on: the trigger watches the ICP and starts the step when it fires.
-void Controller::watch_step_trigger() noexcept {
+// What the triggers watch: the ICP with the centroidal angular momentum L as an equivalent CoM
+// velocity, x_cp + k (L x e_z) / (m z0 w0): balancing turns part of a push into trunk rotation,
+// which the ICP alone does not see (forward pushes pitched the pelvis past the fall limit with
+// the ICP still inside the foot).
+void Controller::trigger_icp() noexcept {
   const EstimatedState& est = estimator_.state();
-  // The ICP with the centroidal angular momentum L as an equivalent CoM velocity,
-  // x_cp + k (L x e_z) / (m z0 w0): balancing turns part of a push into trunk rotation,
-  // which the ICP alone does not see (forward pushes pitched the pelvis past the fall limit
-  // with the ICP still inside the foot).
   const model::Vec3 L = data_.h_G.tail<3>();
   const double scale =
       config_.step.trigger_angular_momentum_gain / (data_.mass_kg * est.com_height_m * est.omega0);
   diag_.trigger_icp_W = est.icp_W + scale * Eigen::Vector2d(L.y(), -L.x());
-  trigger_.update(config_.contact.cop_rectangle,
-                  planar_pose_of(model::frame_pose(data_, model::Frame::kLeftSole)),
-                  diag_.trigger_icp_W);
-  diag_.support = trigger_.geometry();
-  if (trigger_.fired()) start_step();
 }
 
-// The swing, t its time so far (s): touchdown once the right foot is in contact, the safe stop
+StepPlanInputs Controller::plan_inputs(const std::array<bool, 2>& on_ground) const noexcept {
+  const StepConfig& sc = config_.step;
+  StepPlanInputs in;
+  in.icp_W = diag_.trigger_icp_W;
+  in.omega0 = estimator_.state().omega0;
+  in.rectangle_left_sole = config_.contact.cop_rectangle;
+  for (int i = 0; i < 2; ++i) {
+    in.soles[static_cast<std::size_t>(i)] =
+        planar_pose_of(model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(i))));
+  }
+  in.on_ground = on_ground;
+  in.limits = sc.limits;
+  in.step_time_s = sc.swing.step_time_s + sc.capture_lead_s;
+  in.unload_s = sc.two_feet.unload_s;
+  in.max_shift_s = sc.two_feet.max_shift_s;
+  in.cop_margin_m = sc.cop_margin_m;
+  in.min_gain_m = sc.two_feet.min_gain_m;
+  return in;
+}
+
+void Controller::record_plan(const StepPlan& plan) noexcept {
+  diag_.plan_step = plan.step;
+  diag_.plan_excess_step_m = plan.excess_step_m;
+  diag_.plan_excess_balance_m = plan.excess_balance_m;
+}
+
+// No new step without its sources (an arm joint or the IMU lost) or while the gains ramp.
+bool Controller::may_step() const noexcept {
+  return config_.step.enabled && !two_feet_only_ && !ramping();
+}
+
+// One foot, stepping on: the trigger watches the ICP; while it is up the step starts once it
+// would help (control/step_plan.hpp: not toward the stance foot's outer side, where the other
+// foot cannot go).
+void Controller::watch_step_trigger() noexcept {
+  trigger_icp();
+  trigger_.update(model::for_foot(config_.contact.cop_rectangle, stance_),
+                  planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_))),
+                  diag_.trigger_icp_W);
+  diag_.support = trigger_.geometry();
+  if (!trigger_.stepping()) return;
+  std::array<bool, 2> on_ground{};
+  on_ground[static_cast<std::size_t>(stance_)] = true;
+  const StepPlan plan = plan_step(plan_inputs(on_ground));
+  record_plan(plan);
+  if (plan.step) start_step();
+}
+
+// Two feet (balancing, the operator's shift and unload, after a touchdown): the ICP outside the
+// feet's support polygon, and a step that helps: the weight shift onto the plan's stance foot.
+void Controller::watch_support_trigger() noexcept {
+  if (!may_step() || !config_.step.two_feet.enabled) return;
+  trigger_icp();
+  const StepPlanInputs in = plan_inputs({true, true});
+  const SupportPolygon feet = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
+  support_trigger_.update(outside_distance(feet, in.icp_W));
+  if (!support_trigger_.stepping()) return;
+  const StepPlan plan = plan_step(in);
+  record_plan(plan);
+  if (plan.step) start_reactive_step(plan);
+}
+
+void Controller::start_reactive_step(const StepPlan& plan) noexcept {
+  // From a touchdown's recentring: its target is the standing CoM, as at its end.
+  if (command_.phase == Phase::kTouchdown) {
+    com_initial_W_ = com_shift_.to;
+    if (config_.step.com_from_ik_filter) com_initial_W_.head<2>() = com_filter_target_;
+  }
+  stance_ = plan.stance;
+  shift_cop_W_ = plan.shift_cop_W;
+  reactive_ = true;
+  diag_.step_trigger_time_s = static_cast<double>(tick_) * config_.period_s;
+  ++diag_.step_index;
+  trigger_.reset();
+  enter(Phase::kShiftCom);
+}
+
+// The weight shift's end: the ICP over the stance foot (its lateral coordinate in the stance
+// sole frame past the control rectangle's inner edge).
+bool Controller::weight_shifted() const noexcept {
+  const model::FootRectangle r = model::for_foot(config_.contact.cop_rectangle, stance_);
+  const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
+  const double side = model::outer_side(stance_);
+  return side * X_WS.to_sole(estimator_.state().icp_W).y() >=
+         std::min(side * r.y_min, side * r.y_max);
+}
+
+// The swing, t its time so far (s): touchdown once the swing foot is in contact, the safe stop
 // when it is later than max_late_s.
 void Controller::watch_touchdown(double t) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
   const double T = sc.swing.step_time_s;
-  // Contact from the estimator's F/T hysteresis; with the right F/T unusable (its contact
+  // Contact from the estimator's F/T hysteresis; with the swing foot's F/T unusable (its contact
   // state frozen at the last good reading) from kinematics: the swing sole's estimated
   // height over the stance sole within kinematic_touchdown_height_m, from the planned step
   // time on (flat ground).
-  const bool kinematic_contact = (command_.degraded & kDegradedRightFt) != 0 && t >= T &&
-                                 model::frame_pose(data_, model::Frame::kRightSole).p.z() -
-                                         model::frame_pose(data_, model::Frame::kLeftSole).p.z() <=
-                                     sc.kinematic_touchdown_height_m;
-  if ((est.feet[kRight].in_contact || kinematic_contact) && t >= sc.min_swing_fraction * T) {
+  const model::Foot sw = model::other(stance_);
+  const std::uint32_t swing_ft = sw == model::Foot::kLeft ? kDegradedLeftFt : kDegradedRightFt;
+  const bool kinematic_contact =
+      (command_.degraded & swing_ft) != 0 && t >= T &&
+      model::frame_pose(data_, model::sole_frame(sw)).p.z() -
+              model::frame_pose(data_, model::sole_frame(stance_)).p.z() <=
+          sc.kinematic_touchdown_height_m;
+  if ((est.feet[swing()].in_contact || kinematic_contact) && t >= sc.min_swing_fraction * T) {
     touch_down();
   } else if (t > T + sc.max_late_s) {
     command_.faults |= kFaultStepTimeout;
@@ -445,26 +564,34 @@ void Controller::watch_touchdown(double t) noexcept {
   }
 }
 
-// Touchdown: load the right foot, CoM to the middle of the feet's rectangle centres.
+// Touchdown: load the swing foot, CoM to the middle of the feet's rectangle centres.
 void Controller::touch_down() noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
-  const model::FootRectangle& r = config_.contact.cop_rectangle;
-  const model::Vec3 centre(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max),
-                           -model::kSoleAboveContactPlane_m);
-  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
-  const model::Se3& X_WR = model::frame_pose(data_, model::Frame::kRightSole);
-  contact_orientation_ref_[kRight] = flat(X_WR.R);
+  std::array<model::Se3, 2> X_WSole;
+  std::array<model::Vec3, 2> centre_W;
+  for (int i = 0; i < 2; ++i) {
+    const auto foot = static_cast<model::Foot>(i);
+    const model::FootRectangle r = model::for_foot(config_.contact.cop_rectangle, foot);
+    X_WSole[i] = model::frame_pose(data_, model::sole_frame(foot));
+    centre_W[i] = X_WSole[i].act(model::Vec3(0.5 * (r.x_min + r.x_max), 0.5 * (r.y_min + r.y_max),
+                                             -model::kSoleAboveContactPlane_m));
+  }
+  const int sw = swing();
+  contact_orientation_ref_[sw] = flat(X_WSole[sw].R);
   // The CoM reference starts from the CoM's own state (it still moves) and comes to rest
   // at the middle of the feet (the min-jerk filter toward the resting posture's CoM, or a
   // quintic), so the PD does not brake against the motion.
   recentre_p0_ = est.p_WCom.head<2>();
   recentre_v0_ = est.v_WCom.head<2>();
   com_shift_.from = diag_.p_WCom_ref;
-  com_shift_.to = 0.5 * (X_WL.act(centre) + X_WR.act(centre));
+  com_shift_.to = 0.5 * (centre_W[kLeft] + centre_W[kRight]);
   com_shift_.to.z() = diag_.p_WCom_ref.z();
   com_shift_.duration_s = sc.recentre_duration_s;
-  if (sc.posture_from_ik || sc.com_from_ik_filter) rest_posture(X_WL, {flat(X_WR.R), X_WR.p});
+  if (sc.posture_from_ik || sc.com_from_ik_filter) {
+    X_WSole[sw].R = flat(X_WSole[sw].R);
+    rest_posture(X_WSole);
+  }
   capture_W_ = est.icp_W;
   recentre_started_ = false;
   diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
@@ -472,11 +599,11 @@ void Controller::touch_down() noexcept {
   enter(Phase::kTouchdown);
 }
 
-// A source lost while the CoM shifts or the right foot unloads (both feet still on the ground):
-// the touchdown's recentring, the right foot's load ramping back from what it carries now.
+// A source lost while the CoM shifts or the swing foot unloads (both feet still on the ground):
+// the touchdown's recentring, the swing foot's load ramping back from what it carries now.
 void Controller::return_to_two_feet() noexcept {
   const double weight_N = data_.mass_kg * -model_.gravity_W.z();
-  const double fz = std::clamp(diag_.wrenches.w_C[kRight](2), 0.0, weight_N);
+  const double fz = std::clamp(diag_.wrenches.w_C[swing()](2), 0.0, weight_N);
   touch_down();
   load_from_ = fz / weight_N;
 }
@@ -490,10 +617,23 @@ void Controller::update_com_reference(double t) noexcept {
       diag_.v_WCom_ref = com_offset_v_;
       diag_.a_WCom_ref = com_offset_a_;
       break;
-    case Phase::kShiftComToLeft:
+    case Phase::kShiftCom:
+      if (reactive_) {
+        lip_com_reference(shift_cop_W_);
+        break;
+      }
       // The target follows the stance foot's estimate: odometry drift moves both alike.
-      com_shift_.to = com_over_left_foot();
+      com_shift_.to = com_over_stance_foot();
       com_shift_.sample(t, diag_.p_WCom_ref, diag_.v_WCom_ref, diag_.a_WCom_ref);
+      break;
+    case Phase::kUnloadSwing:
+      if (reactive_) {
+        lip_com_reference(stance_cop_nearest_icp(false));
+        break;
+      }
+      diag_.p_WCom_ref = com_over_stance_foot();
+      diag_.v_WCom_ref.setZero();
+      diag_.a_WCom_ref.setZero();
       break;
     case Phase::kStep:
       step_com_reference(t);
@@ -502,7 +642,7 @@ void Controller::update_com_reference(double t) noexcept {
       touchdown_com_reference(t);
       break;
     default:
-      diag_.p_WCom_ref = com_over_left_foot();
+      diag_.p_WCom_ref = com_over_stance_foot();
       diag_.v_WCom_ref.setZero();
       diag_.a_WCom_ref.setZero();
       break;
@@ -517,27 +657,42 @@ void Controller::step_com_reference(double t) noexcept {
   // give without a moment about the CoM. A zero horizontal force (the CoM as its own
   // reference) would need a CoP outside the foot; the QP's compromise rolls the robot.
   update_step_target(t);
-  const model::Se3& X_WL = model::frame_pose(data_, model::Frame::kLeftSole);
+  const model::Se3& X_WS = model::frame_pose(data_, model::sole_frame(stance_));
   if (config_.step.posture_from_ik) {
     // The legs' posture for the stance sole and the swing reference with the pelvis upright.
     const model::Se3 X_WRoot{base_orientation_ref_, est.q.head<3>()};
-    const model::Se3 X_WR{flat(X_WL.R), step_swing_.sample().p};
-    diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WL, X_WR, q_posture_ref_, q_posture_ref_);
+    std::array<model::Se3, 2> X_WSole;
+    X_WSole[static_cast<int>(stance_)] = X_WS;
+    X_WSole[swing()] = model::Se3{flat(X_WS.R), step_swing_.sample().p};
+    diag_.leg_ik = leg_ik_.solve_legs(X_WRoot, X_WSole[kLeft], X_WSole[kRight], q_posture_ref_,
+                                      q_posture_ref_);
   }
-  const model::FootRectangle& r = wrench_problem_.parameters().cop_rectangle;
+  lip_com_reference(stance_cop_nearest_icp(config_.step.steer_icp_to_swing_side &&
+                                           placement_.target.crossing_active));
+}
+
+// The stance CoP nearest the ICP, cop_margin_m inside the QP's present rectangle; steer: on the
+// stance sole's outer edge, away from the swing foot.
+Eigen::Vector2d Controller::stance_cop_nearest_icp(bool steer) const noexcept {
+  const model::FootRectangle r =
+      model::for_foot(wrench_problem_.parameters().cop_rectangle, stance_);
   const double m = config_.step.cop_margin_m;
-  const PlanarPose stance = planar_pose_of(X_WL);
-  const Eigen::Vector2d icp_L = stance.to_sole(est.icp_W);
-  // The left sole's outer edge is +y: the swing foot is on its -y side.
-  const bool steer = config_.step.steer_icp_to_swing_side && placement_.target.crossing_active;
-  const Eigen::Vector2d cop =
-      stance.to_world({std::clamp(icp_L.x(), r.x_min + m, r.x_max - m),
-                       steer ? r.y_max - m : std::clamp(icp_L.y(), r.y_min + m, r.y_max - m)});
+  const PlanarPose stance = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
+  const Eigen::Vector2d icp_S = stance.to_sole(estimator_.state().icp_W);
+  const double outer_y = stance_ == model::Foot::kLeft ? r.y_max - m : r.y_min + m;
+  return stance.to_world({std::clamp(icp_S.x(), r.x_min + m, r.x_max - m),
+                          steer ? outer_y : std::clamp(icp_S.y(), r.y_min + m, r.y_max - m)});
+}
+
+// The CoM falls as a LIP about cop_W from its own state: the horizontal force points from that
+// CoP through the CoM, a wrench the feet give without a moment about the CoM.
+void Controller::lip_com_reference(const Eigen::Vector2d& cop_W) noexcept {
+  const EstimatedState& est = estimator_.state();
   diag_.p_WCom_ref.head<2>() = est.p_WCom.head<2>();
   diag_.v_WCom_ref.head<2>() = est.v_WCom.head<2>();
   diag_.v_WCom_ref.z() = 0.0;
   diag_.a_WCom_ref.setZero();
-  diag_.a_WCom_ref.head<2>() = est.omega0 * est.omega0 * (est.p_WCom.head<2>() - cop);
+  diag_.a_WCom_ref.head<2>() = est.omega0 * est.omega0 * (est.p_WCom.head<2>() - cop_W);
 }
 
 // After touchdown: the LIP about the touchdown's ICP for touchdown_capture_s, then the
@@ -624,8 +779,10 @@ void Controller::desired_momentum_rate(double mass, double t) noexcept {
   double k_orientation = mg.base_orientation_kp_Nmprad;
   if (command_.phase == Phase::kStartup || command_.phase == Phase::kTwoFeetBalance) {
     k_orientation = mg.base_orientation_kp_two_feet_Nmprad;
-  } else if (command_.phase == Phase::kShiftComToLeft) {
-    const double s = min_jerk(t, config_.sequence.shift_duration_s).s;
+  } else if (command_.phase == Phase::kShiftCom) {
+    const double s = min_jerk(t, reactive_ ? config_.step.two_feet.max_shift_s
+                                           : config_.sequence.shift_duration_s)
+                         .s;
     k_orientation = (1.0 - s) * mg.base_orientation_kp_two_feet_Nmprad + s * k_orientation;
   }
   diag_.hdot_desired_W.tail<3>() = -mg.angular_kd_1ps * h_ang -
@@ -633,29 +790,31 @@ void Controller::desired_momentum_rate(double mass, double t) noexcept {
                                    k_orientation * rotation_error(base_orientation_ref_, R_WB);
 }
 
-// The contacts of this phase (diag_.contacts); true while the right foot is off the ground.
+// The contacts of this phase (diag_.contacts); true while the swing foot is off the ground.
 bool Controller::phase_contacts(double mass, double t,
                                 const std::array<model::Se3, 2>& X_WSole) noexcept {
   std::array<FootContact, 2>& feet = diag_.contacts;
   for (int i = 0; i < 2; ++i) {
     feet[i] = sole_contact(X_WSole[i], config_.contact.min_normal_force_N);
   }
-  const bool swinging = command_.phase == Phase::kLiftRight ||
+  const bool swinging = command_.phase == Phase::kLiftSwing ||
                         command_.phase == Phase::kOneFootBalance || command_.phase == Phase::kStep;
-  if (command_.phase == Phase::kUnloadRight) {
-    const MinJerkProfile s = min_jerk(t, config_.sequence.unload_duration_s);
-    feet[kRight].f_max_N = unload_start_force_N_ * (1.0 - s.s);
-    feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
+  FootContact& swing_foot = feet[static_cast<std::size_t>(swing())];
+  if (command_.phase == Phase::kUnloadSwing) {
+    const MinJerkProfile s = min_jerk(
+        t, reactive_ ? config_.step.two_feet.unload_s : config_.sequence.unload_duration_s);
+    swing_foot.f_max_N = unload_start_force_N_ * (1.0 - s.s);
+    swing_foot.f_min_N = std::min(config_.contact.min_normal_force_N, swing_foot.f_max_N);
   }
   if (command_.phase == Phase::kTouchdown) {
     // The landed foot takes load progressively: its normal-force bound ramps from zero.
     const double s = load_from_ + (1.0 - load_from_) * min_jerk(t, config_.step.load_duration_s).s;
     if (s < 1.0) {
-      feet[kRight].f_max_N = s * mass * -model_.gravity_W.z();
-      feet[kRight].f_min_N = std::min(config_.contact.min_normal_force_N, feet[kRight].f_max_N);
+      swing_foot.f_max_N = s * mass * -model_.gravity_W.z();
+      swing_foot.f_min_N = std::min(config_.contact.min_normal_force_N, swing_foot.f_max_N);
     }
   }
-  if (swinging) feet[kRight].active = false;
+  if (swinging) swing_foot.active = false;
   return swinging;
 }
 
@@ -682,7 +841,7 @@ void Controller::sole_wrenches(const ContactWrenchSolution& sol, SoleVector& f_W
 
 // Sole accelerations into a_des (zero on entry): in contact, zero plus a damping of the sole's
 // estimated motion (the constraint alone has no feedback, and a lightly loaded foot rolls on an
-// edge when the torques miss); the swing task for a lifted right sole.
+// edge when the torques miss); the swing task for a lifted swing sole.
 void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
                                     const std::array<model::Vec6, 2>& v_Sole, bool swinging,
                                     SoleVector& a_des) noexcept {
@@ -704,9 +863,9 @@ void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X
     p_ref = sw.p;
     v_ref = sw.v;
     a_ref = sw.a;
-    R_ref = flat(X_WSole[kLeft].R);
+    R_ref = flat(X_WSole[static_cast<std::size_t>(stance_)].R);
   } else {
-    const MinJerkProfile s = command_.phase == Phase::kLiftRight
+    const MinJerkProfile s = command_.phase == Phase::kLiftSwing
                                  ? min_jerk(t, config_.sequence.lift_duration_s)
                                  : MinJerkProfile{1.0, 0.0, 0.0};
     const model::Vec3 lift(0.0, 0.0, config_.sequence.lift_height_m);
@@ -717,10 +876,12 @@ void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X
   }
   diag_.p_WSwing_ref = p_ref;
   const SwingGains& sg = config_.swing;
-  a_des.segment<3>(6) = a_ref + sg.kd_1ps * (v_ref - v_Sole[kRight].head<3>()) +
-                        sg.kp_1ps2 * (p_ref - X_WSole[kRight].p);
-  a_des.segment<3>(9) =
-      sg.kp_1ps2 * rotation_error(R_ref, X_WSole[kRight].R) - sg.kd_1ps * v_Sole[kRight].tail<3>();
+  const int sw = swing();
+  const auto swi = static_cast<std::size_t>(sw);
+  a_des.segment<3>(6 * sw) =
+      a_ref + sg.kd_1ps * (v_ref - v_Sole[swi].head<3>()) + sg.kp_1ps2 * (p_ref - X_WSole[swi].p);
+  a_des.segment<3>(6 * sw + 3) =
+      sg.kp_1ps2 * rotation_error(R_ref, X_WSole[swi].R) - sg.kd_1ps * v_Sole[swi].tail<3>();
 }
 
 bool Controller::balance() noexcept {

@@ -1,7 +1,8 @@
 // The balancing and stepping controller: one tick (docs/design.md: estimation, momentum
 // control with the contact-wrench QP, whole-body torques, the set-up state machine, the step on
 // one foot when the ICP leaves the stance foot: trigger, capture-point target, swing, touchdown,
-// recentring; safety).
+// recentring; safety). Either foot can be the stance foot (stance()): every piece is the same
+// code, the side a runtime value.
 //
 // Lifecycle (ros2_control's words): the constructor configures (validates, may allocate);
 // activate() starts from the first tick; update() runs every period and is noexcept, allocation-
@@ -16,6 +17,7 @@
 #include "control/min_jerk.hpp"
 #include "control/min_jerk_filter.hpp"
 #include "control/sensor_state.hpp"
+#include "control/step_plan.hpp"
 #include "control/tick_phases.hpp"
 #include "control/whole_body_torques.hpp"
 #include "model/data.hpp"
@@ -37,16 +39,23 @@ struct ControllerDiagnostics {
       model::Vec3::Zero(),
       model::Vec3::Zero()};  // per foot, on the contact plane (valid when active)
   model::Vec3 cop_qp_global_W = model::Vec3::Zero();
-  model::Vec3 p_WSwing_ref = model::Vec3::Zero();  // right sole reference while it swings
+  model::Vec3 p_WSwing_ref = model::Vec3::Zero();  // the swing sole's reference while it swings
   // Stepping: the trigger's geometry, the predicted capture point at touchdown and the target
-  // (the right sole origin), world xy, m.
+  // (the swing sole origin), world xy, m.
   SupportGeometry support;
   Eigen::Vector2d trigger_icp_W = Eigen::Vector2d::Zero();  // what the trigger watches, world xy
   Eigen::Vector2d capture_point_at_touchdown_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d step_target_W = Eigen::Vector2d::Zero();
   bool step_clamped = false;
-  double step_trigger_time_s = -1.0;
-  double touchdown_time_s = -1.0;
+  double step_trigger_time_s = -1.0;  // the last step's trigger (from two feet: its shift's start)
+  double touchdown_time_s = -1.0;     // the last step's touchdown
+  int step_index = 0;                 // steps triggered since activate()
+  model::Foot stance = model::Foot::kLeft;  // Controller::stance()
+  // The last stepping decision (control/step_plan.hpp): worth stepping, the capture point's
+  // excess outside the support at touchdown with the step and balancing alone, m.
+  bool plan_step = false;
+  double plan_excess_step_m = 0.0;
+  double plan_excess_balance_m = 0.0;
   // The legs' IK for the postural references (StepConfig::posture_from_ik): the last solve's
   // statuses (swing: every tick of kStep; touchdown: the resting posture).
   LegsIkResult leg_ik;
@@ -69,9 +78,13 @@ class Controller {
   void activate() noexcept;
   const Command& update(const SensorState& sensors) noexcept;
 
-  // Two-feet balance -> CoM over the left foot -> unload -> lift -> one-foot balance. Taken once
-  // the gain ramp (ControllerConfig::gain_ramp_s) has ended.
-  void request_one_foot_balance() noexcept { one_foot_requested_ = true; }
+  // Two-feet balance -> CoM over the stance foot -> unload -> lift the other -> one-foot
+  // balance. Taken once the gain ramp (ControllerConfig::gain_ramp_s) has ended, in two-feet
+  // balance.
+  void request_one_foot_balance(model::Foot stance = model::Foot::kLeft) noexcept {
+    one_foot_requested_ = true;
+    requested_stance_ = stance;
+  }
   void request_safe_stop() noexcept { safe_stop_requested_ = true; }
   // In two-feet balance, the CoM reference is the initial CoM plus this offset (world, m, m/s,
   // m/s^2): for tracking tests and operators.
@@ -99,6 +112,9 @@ class Controller {
   double gain_scale() const noexcept { return gain_scale_; }
   bool ramping() const noexcept { return gain_scale_ < 1.0; }
   Phase phase() const noexcept { return command_.phase; }
+  // The foot the robot stands on in one-foot phases (kShiftCom to kTouchdown), the last one's
+  // otherwise; the other one swings.
+  model::Foot stance() const noexcept { return stance_; }
   const Command& command() const noexcept { return command_; }
   const EstimatedState& estimate() const noexcept { return estimator_.state(); }
   const ControllerDiagnostics& diagnostics() const noexcept { return diag_; }
@@ -118,6 +134,15 @@ class Controller {
   void update_references() noexcept;
   void advance_phase(double t) noexcept;
   void watch_step_trigger() noexcept;
+  void watch_support_trigger() noexcept;
+  bool may_step() const noexcept;
+  void trigger_icp() noexcept;
+  void record_plan(const StepPlan& plan) noexcept;
+  StepPlanInputs plan_inputs(const std::array<bool, 2>& on_ground) const noexcept;
+  void start_reactive_step(const StepPlan& plan) noexcept;
+  bool weight_shifted() const noexcept;
+  void lip_com_reference(const Eigen::Vector2d& cop_W) noexcept;
+  Eigen::Vector2d stance_cop_nearest_icp(bool steer) const noexcept;
   void watch_touchdown(double t) noexcept;
   void touch_down() noexcept;
   void update_com_reference(double t) noexcept;
@@ -125,9 +150,10 @@ class Controller {
   void touchdown_com_reference(double t) noexcept;
   void start_step() noexcept;
   void update_step_target(double t) noexcept;
-  // X_WR_flat: the landed right sole, lying flat where it is.
-  void rest_posture(const model::Se3& X_WL, const model::Se3& X_WR_flat) noexcept;
-  model::Vec3 com_over_left_foot() const noexcept;
+  // X_WSole: the soles (left, right), the landed one lying flat where it is.
+  void rest_posture(const std::array<model::Se3, 2>& X_WSole) noexcept;
+  model::Vec3 com_over_stance_foot() const noexcept;
+  int swing() const noexcept { return static_cast<int>(model::other(stance_)); }
   [[nodiscard]] bool balance() noexcept;
   void desired_momentum_rate(double mass, double t) noexcept;
   bool phase_contacts(double mass, double t, const std::array<model::Se3, 2>& X_WSole) noexcept;
@@ -159,6 +185,8 @@ class Controller {
   double gain_scale_ = 1.0;
   long phase_start_tick_ = 0;
   bool one_foot_requested_ = false;
+  model::Foot requested_stance_ = model::Foot::kLeft;
+  model::Foot stance_ = model::Foot::kLeft;
   bool safe_stop_requested_ = false;
   bool initialised_ = false;
   model::Vec3 com_initial_W_ = model::Vec3::Zero();
@@ -167,7 +195,12 @@ class Controller {
   MinJerkSegment<model::Vec3> com_shift_;
   double unload_start_force_N_ = 0.0;
   model::Se3 swing_start_W_;
-  StepTrigger trigger_;
+  StepTrigger trigger_;          // one foot: the ICP outside the stance foot's rectangle
+  StepTrigger support_trigger_;  // two feet: outside the feet's support polygon
+  // The step from two feet under way (kShiftCom, kUnloadSwing of a step, not the operator's
+  // sequence) and its weight shift's CoP, world xy.
+  bool reactive_ = false;
+  Eigen::Vector2d shift_cop_W_ = Eigen::Vector2d::Zero();
   SwingTrajectory step_swing_;
   LegIk leg_ik_;
   MinJerkFilter<Eigen::Vector2d> com_filter_;

@@ -72,22 +72,55 @@ struct SwingGains {
   double kd_1ps = 80.0;
 };
 
-// The paper's set-up sequence: two feet -> CoM over the left foot -> unload -> lift -> one foot.
+// The paper's set-up sequence: two feet -> CoM over the stance foot -> unload -> lift -> one foot.
 struct SequenceConfig {
-  double shift_duration_s = 2.0;   // CoM moves over the left foot (minimum jerk)
-  double unload_duration_s = 1.0;  // right foot's normal force ramps to zero
-  double lift_duration_s = 1.0;    // right foot rises (minimum jerk)
+  double shift_duration_s = 2.0;   // CoM moves over the stance foot (minimum jerk)
+  double unload_duration_s = 1.0;  // the swing foot's normal force ramps to zero
+  double lift_duration_s = 1.0;    // the swing foot rises (minimum jerk)
   double lift_height_m = 0.05;
-  // Where the CoM goes, in the left sole frame (x, y): the centre of the control rectangle.
+  // Where the CoM goes, in the stance sole frame (x forward, y toward its outer side: the left
+  // sole's +y, the right sole's -y): the centre of the control rectangle.
   double com_target_x_m = 0.025;
   double com_target_y_m = 0.0;
-  // The CoM goes down by this much on the way: moving the pelvis over the left foot stretches
-  // the right leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
-  // allows (iCub's knee extends to 4 deg only); without it the right knee hits its stop.
-  double com_lowering_m = 0.02;
+  // The CoM goes down by this much on the way: moving the pelvis over the stance foot stretches
+  // the other leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
+  // allows (iCub's knee extends 4 deg past straight); the swing leg must start its lift with the
+  // knee clearly bent (docs/decisions.md).
+  double com_lowering_m = 0.03;
 };
 
-// The stepping strategy on one foot (paper III): the trigger on the ICP leaving the left
+// Stepping from two feet and after a touchdown (control/step_plan.hpp): when the ICP leaves the
+// feet's support polygon and a step would help, a weight shift onto the stance foot, a short
+// unload of the swing foot, then the step.
+struct TwoFeetStepConfig {
+  bool enabled = true;
+  // The weight shift (the CoP on the swing foot's outer edge) ends when the ICP is over the
+  // stance foot, at the latest after this, s (the plan counts it).
+  double max_shift_s = 0.25;
+  double unload_s = 0.05;  // the swing foot's load ramps to zero over this, s
+  // After a touchdown the next step waits this long: the landed foot takes its load, s.
+  double min_double_support_s = 0.1;
+  // A step is taken only when its support at touchdown leaves the capture point this much
+  // nearer than balancing alone would, m (from one foot too).
+  double min_gain_m = 0.01;
+};
+
+template <class V>
+void visit(V& v, TwoFeetStepConfig& c) {
+  using namespace config;
+  v.flag("enabled", c.enabled, "step from two feet and after a touchdown (false: one foot only)");
+  v.number("max_shift_s", c.max_shift_s, "s, the weight shift onto the stance foot's longest time",
+           closed(0.0, 2.0));
+  v.number("unload_s", c.unload_s, "s, the swing foot's load ramps to zero over this",
+           open_closed(0.0, 1.0));
+  v.number("min_double_support_s", c.min_double_support_s,
+           "s, after a touchdown the next step waits this long", closed(0.0, 3600.0));
+  v.number("min_gain_m", c.min_gain_m,
+           "m, a step must leave the capture point this much nearer than balancing alone",
+           closed(0.0, 1.0));
+}
+
+// The stepping strategy on one foot (paper III): the trigger on the ICP leaving the stance
 // foot's control rectangle (the CoP's reach), the target from eq. 7 (LIP, at the trigger) or eq. 8
 // (FLIP, every tick) clamped to the reachable set, the swing reference, touchdown and recentring.
 struct StepConfig {
@@ -102,16 +135,16 @@ struct StepConfig {
   // During the swing the CoM falls about the stance CoP nearest the ICP, this far inside the
   // control rectangle (the QP's CoP bound), m.
   double cop_margin_m = 0.01;
-  // The stance (left) sole's CoP bounds during the swing, m: the toe bound this far further in
+  // The stance sole's CoP bounds during the swing, m: the toe bound this far further in
   // (with the QP's CoP at contact.cop_rectangle's x_max, 6.5 mm from the physical toe, the heel
   // unloaded within 0.1 s of a forward push and the foot rolled onto its toe: the swing sole then
-  // hung 1 cm above the ground), the outer side (+y, away from the swing foot; the physical box
+  // hung 1 cm above the ground), the outer side (away from the swing foot; the physical box
   // reaches 0.041 m there) this far further out. 0.02 leaves 1 mm to the simulator's box edge:
   // on a real sole leave several (at 0.015, forward at T 0.3 s falls from 14.8 to 14.2 N s).
   double stance_toe_inset_m = 0.01;
   double stance_outer_widen_m = 0.02;
   // While the target is clamped by the no-crossing line (a forward push: the capture point lies
-  // in front of the stance foot, where the right foot cannot land) the CoM falls about the stance
+  // in front of the stance foot, where the swing foot cannot land) the CoM falls about the stance
   // CoP on the outer edge, which moves the ICP toward the swing foot's side during the swing.
   bool steer_icp_to_swing_side = true;
   // The capture point is predicted this long after the planned touchdown: the ICP diverges
@@ -123,7 +156,7 @@ struct StepConfig {
   // are never stepped (the trunk pitches past the fall limit with the ICP still in the foot).
   double trigger_angular_momentum_gain = 1.0;
   double max_late_s = 0.3;  // no touchdown by T + this: safe stop (kFaultStepTimeout)
-  // With the right (swing) foot's F/T unusable (Command::degraded), touchdown is taken from
+  // With the swing foot's F/T unusable (Command::degraded), touchdown is taken from
   // kinematics: from the step time T on, once the swing sole's estimated height over the stance
   // sole is at most this, m (flat ground). In simulation the soles differ by 5-7 mm at the first
   // true contact (the loaded stance foot sinks into the contact): at 3 mm the touchdown came
@@ -149,6 +182,7 @@ struct StepConfig {
   // feet. The filter reaches 90% at this time, s.
   bool com_from_ik_filter = true;
   double com_filter_duration_s = 1.0;
+  TwoFeetStepConfig two_feet;
 };
 
 // Safe stop: a joint position hold around the posture at entry, its feed-forward the static
@@ -259,17 +293,18 @@ void visit(V& v, SwingGains& c) {
 template <class V>
 void visit(V& v, SequenceConfig& c) {
   using namespace config;
-  v.number("shift_duration_s", c.shift_duration_s, "s, the CoM moves over the left foot",
+  v.number("shift_duration_s", c.shift_duration_s, "s, the CoM moves over the stance foot",
            open_closed(0.0, 3600.0));
-  v.number("unload_duration_s", c.unload_duration_s, "s, the right foot's load ramps to zero",
+  v.number("unload_duration_s", c.unload_duration_s, "s, the swing foot's load ramps to zero",
            open_closed(0.0, 3600.0));
-  v.number("lift_duration_s", c.lift_duration_s, "s, the right foot rises",
+  v.number("lift_duration_s", c.lift_duration_s, "s, the swing foot rises",
            open_closed(0.0, 3600.0));
   v.number("lift_height_m", c.lift_height_m, "m, how high", closed_open(0.0, 0.3));
   v.number("com_target_x_m", c.com_target_x_m,
-           "m, the CoM's target in the left sole frame, x (inside contact.cop_rectangle)",
+           "m, the CoM's target in the stance sole frame, x (inside contact.cop_rectangle)",
            finite());
-  v.number("com_target_y_m", c.com_target_y_m, "m, y (inside contact.cop_rectangle)", finite());
+  v.number("com_target_y_m", c.com_target_y_m,
+           "m, y toward the stance foot's outer side (inside contact.cop_rectangle)", finite());
   v.number("com_lowering_m", c.com_lowering_m, "m, the CoM goes down by this on the way",
            closed_open(0.0, 0.15));
 }
@@ -318,6 +353,7 @@ void visit(V& v, StepConfig& c) {
          "at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM");
   v.number("com_filter_duration_s", c.com_filter_duration_s, "s, that filter's 90% time",
            open_closed(0.0, 3600.0));
+  v.section("two_feet", c.two_feet);
 }
 
 template <class V>

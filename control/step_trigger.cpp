@@ -65,6 +65,17 @@ void StepTrigger::reset() noexcept {
 bool StepTrigger::update(const model::FootRectangle& rectangle_sole, const PlanarPose& X_WSole,
                          const Eigen::Vector2d& icp_W) noexcept {
   geometry_ = support_geometry(rectangle_sole, X_WSole, icp_W);
+  return debounce();
+}
+
+bool StepTrigger::update(double excess_m) noexcept {
+  geometry_ = SupportGeometry{};
+  geometry_.valid = std::isfinite(excess_m);
+  geometry_.excess_m = excess_m;
+  return debounce();
+}
+
+bool StepTrigger::debounce() noexcept {
   fired_ = false;
   if (!geometry_.valid) {
     stepping_ = false;

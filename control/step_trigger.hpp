@@ -82,6 +82,11 @@ class StepTrigger {
   bool update(const model::FootRectangle& rectangle_sole, const PlanarPose& X_WSole,
               const Eigen::Vector2d& icp_W) noexcept;
 
+  // The same debounce and hysteresis on an excess computed elsewhere (m, > 0 outside: the ICP
+  // outside the feet's support polygon, control/support_polygon.hpp); non-finite: invalid.
+  // geometry() then holds only valid and excess_m.
+  bool update(double excess_m) noexcept;
+
   // Back to the state after construction: no request, debounce count zero.
   void reset() noexcept;
 
@@ -98,6 +103,8 @@ class StepTrigger {
   const StepTriggerConfig& config() const noexcept { return config_; }
 
  private:
+  bool debounce() noexcept;
+
   StepTriggerConfig config_;
   SupportGeometry geometry_;
   bool stepping_ = false;

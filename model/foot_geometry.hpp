@@ -36,4 +36,17 @@ inline constexpr Frame sole_frame(Foot foot) {
   return foot == Foot::kLeft ? Frame::kLeftSole : Frame::kRightSole;
 }
 
+inline constexpr Foot other(Foot foot) { return foot == Foot::kLeft ? Foot::kRight : Foot::kLeft; }
+
+// The sole frame's y toward the foot's outer side: +1 for the left foot, -1 for the right.
+inline constexpr double outer_side(Foot foot) { return foot == Foot::kLeft ? 1.0 : -1.0; }
+
+// A rectangle given in the left sole frame, for foot: the right foot's is its mirror image in y
+// (as the feet are). Exact: a symmetric rectangle is the same for both.
+inline constexpr FootRectangle for_foot(const FootRectangle& r_left, Foot foot) {
+  return foot == Foot::kLeft
+             ? r_left
+             : FootRectangle{r_left.x_min, r_left.x_max, -r_left.y_max, -r_left.y_min};
+}
+
 }  // namespace icub::model

@@ -286,7 +286,7 @@ void BalanceRun::tick(std::int64_t n) {
 }
 
 bool BalanceRun::support_margin(Phase phase, double& margin) noexcept {
-  if (phase == Phase::kLiftRight || phase == Phase::kOneFootBalance) {
+  if (phase == Phase::kLiftSwing || phase == Phase::kOneFootBalance) {
     std::array<Eigen::Vector2d, 4> pts;
     foot_corners_xy(*truth_, model::Foot::kLeft, pts.data());
     margin = hull_margin(pts, truth_->icp);
@@ -294,8 +294,8 @@ bool BalanceRun::support_margin(Phase phase, double& margin) noexcept {
     ++s_.single_support_ticks;
     return true;
   }
-  if (phase == Phase::kTwoFeetBalance || phase == Phase::kShiftComToLeft ||
-      phase == Phase::kUnloadRight) {
+  if (phase == Phase::kTwoFeetBalance || phase == Phase::kShiftCom ||
+      phase == Phase::kUnloadSwing) {
     std::array<Eigen::Vector2d, 8> pts;
     foot_corners_xy(*truth_, model::Foot::kLeft, pts.data());
     foot_corners_xy(*truth_, model::Foot::kRight, pts.data() + 4);

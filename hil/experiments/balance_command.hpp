@@ -33,8 +33,8 @@
 //
 // CSV: a header row, then one row per logged tick from t = one period on; world frame, SI.
 // "true" values come from the simulator, "est" from the controller's estimator.
-//   time_s; phase (0 startup, 1 two_feet_balance, 2 shift_com_to_left, 3 unload_right,
-//   4 lift_right, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop); faults (control::FaultBit
+//   time_s; phase (0 startup, 1 two_feet_balance, 2 shift_com, 3 unload_swing,
+//   4 lift_swing, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop); faults (control::FaultBit
 //   mask, sticky); com_{x,y,z}_m (true), com_est_{x,y,z}_m, com_ref_{x,y,z}_m; icp_{x,y}_m (true),
 //   icp_est_{x,y}_m; cop_est_{x,y}_m (global CoP from the F/T sensors), cop_qp_{x,y}_m (the
 //   contact-wrench QP's global CoP); {l,r}_fn_est_N (estimated normal forces), {l,r}_fz_N (true:
@@ -94,8 +94,8 @@ struct BalanceSummary {
   double one_foot_hold_s = 0.0;        // time spent in one-foot balance
   double min_right_clearance_m = 0.0;  // in one-foot balance (valid when one_foot_hold_s > 0)
   // Minimum ICP margin inside the support (true ICP, true foot poses; negative: outside), m.
-  // Single: the left foot in lift_right and one_foot_balance; double: the convex hull of both
-  // feet in two_feet_balance, shift_com_to_left, unload_right. Valid when *_ticks > 0.
+  // Single: the left foot in lift_swing and one_foot_balance; double: the convex hull of both
+  // feet in two_feet_balance, shift_com, unload_swing. Valid when *_ticks > 0.
   double min_icp_margin_single_m = 0.0;
   std::int64_t single_support_ticks = 0;
   double min_icp_margin_double_m = 0.0;

@@ -88,11 +88,22 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
 
 void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   const std::string path = "experiment";
-  r.check_map(n, path,
-              {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
-               "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
+  r.check_map(
+      n, path,
+      {"one_foot_at_s", "stance", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
+       "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
   optional(n, "one_foot_at_s", [&](auto& x) {
     e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s", 60.0, "s");
+  });
+  optional(n, "stance", [&](const YAML::Node& x) {
+    const std::string s = r.text(x, path + ".stance");
+    if (s == "left") {
+      e.stance = model::Foot::kLeft;
+    } else if (s == "right") {
+      e.stance = model::Foot::kRight;
+    } else {
+      r.fail(x, path + ".stance", Reader::describe(x), "left or right");
+    }
   });
   optional(n, "rate_hz", [&](const YAML::Node& x) {
     e.rate_hz = r.integer_in(x, path + ".rate_hz", 1, 1000000);
@@ -292,6 +303,7 @@ std::string experiment_yaml(const PushExperiment& e) {
     out += std::string(indent) + key + ": " + value + "\n";
   };
   line("  ", "one_foot_at_s", format_number(e.one_foot_at_s));
+  line("  ", "stance", e.stance == model::Foot::kLeft ? "left" : "right");
   line("  ", "rate_hz", std::to_string(e.rate_hz));
   out += "  push:\n";
   line("    ", "after_one_foot_s", format_number(e.push_after_one_foot_s));

@@ -13,6 +13,7 @@
 //
 //   experiment:
 //     one_foot_at_s: 0.5            # request one-foot balance at this time, s (>= 0)
+//     stance: left                  # the foot it stands on, left or right (the other steps)
 //     rate_hz: 1000                 # the controller's profile, 1000 or 100
 //     push:
 //       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
@@ -64,6 +65,7 @@ struct PushExperiment {
   std::string source;  // the file read ("" for the built-in defaults)
   std::string description = "the paper's push experiment";
   double one_foot_at_s = 0.5;
+  model::Foot stance = model::Foot::kLeft;
   int rate_hz = 1000;
   double push_after_one_foot_s = 1.35;
   double push_j0_fraction = 1.8;  // > 0: the impulse is this times J0 (push_impulse_Ns unused)
@@ -126,8 +128,8 @@ struct PushResult {
   double trigger_s = -1.0;
   bool touched_down = false;
   double touchdown_s = -1.0;
-  Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // right sole origin at the trigger
-  Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // right sole origin at touchdown
+  Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // swing sole origin at the trigger
+  Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // swing sole origin at touchdown
   Eigen::Vector2d final_target_W = Eigen::Vector2d::Zero();  // the target when it froze
   double step_length_m = 0.0;    // |landed - left sole origin| (the stance foot), xy
   double step_travel_m = 0.0;    // |landed - swing_start|, xy

@@ -9,14 +9,15 @@
 // option or file and field).
 //
 // CSV columns (world frame, SI; "est" from the controller, the rest from the simulator's truth):
-//   time_s, phase (control::Phase: 0 startup, 1 two_feet_balance, 2 shift_com_to_left,
-//   3 unload_right, 4 lift_right, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop), faults,
+//   time_s, phase (control::Phase: 0 startup, 1 two_feet_balance, 2 shift_com,
+//   3 unload_swing, 4 lift_swing, 5 one_foot_balance, 6 step, 7 touchdown, 8 safe_stop), faults,
 //   com_{x,y,z}_m, com_ref_{x,y,z}_m, icp_{x,y}_m, icp_est_{x,y}_m, cop_est_{x,y}_m,
 //   cp_pred_{x,y}_m (the capture point predicted for touchdown, in the step phase; else nan),
-//   target_{x,y}_m (the right sole's target while stepping; else nan), l_sole_{x,y}_m,
+//   target_{x,y}_m (the swing sole's target while stepping; else nan), l_sole_{x,y}_m,
 //   r_sole_{x,y,z}_m, swing_ref_{x,y,z}_m (in the step phase; else nan),
 //   {l,r}_foot_{x,y}_{min,max}_m (the foot boxes' extent), {l,r}_fz_N (the feet's contact normal
-//   forces), push_f{x,y}_N, max_abs_tau_Nm.
+//   forces), push_f{x,y}_N, max_abs_tau_Nm, stance (the controller's stance foot: 0 left,
+//   1 right; the other swings), step_index (steps triggered so far, from 1 with the first).
 #pragma once
 
 #include <cstdint>

@@ -74,16 +74,16 @@ auto config_for<CanLoop>(const PushExperiment& e, const PushLoopOptions& o) {
 
 }  // namespace
 
-void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept {
-  const model::Se3& X_WL = model::frame_pose(truth.data, model::Frame::kLeftSole);
-  const model::Se3& X_WR = model::frame_pose(truth.data, model::Frame::kRightSole);
+void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushResult& r) noexcept {
+  const model::Se3& X_WS = model::frame_pose(truth.data, model::sole_frame(stance));
+  const model::Se3& X_WSw = model::frame_pose(truth.data, model::sole_frame(model::other(stance)));
   r.touched_down = true;
   r.touchdown_s = t_s;
   r.last_touchdown_s = t_s;
-  r.landed_W = xy(X_WR);
+  r.landed_W = xy(X_WSw);
   r.icp_at_touchdown_W = truth.icp;
   r.icp_margin_at_touchdown_m = icp_margin_two_feet(truth);
-  r.step_length_m = (r.landed_W - xy(X_WL)).norm();
+  r.step_length_m = (r.landed_W - xy(X_WS)).norm();
   r.step_travel_m = (r.landed_W - r.swing_start_W).norm();
   r.landing_error_m = (r.landed_W - r.final_target_W).norm();
 }
@@ -140,24 +140,25 @@ void judge_tick(const sim::Simulator& sim, const Truth& truth, const PushExperim
   r.settle_speed_mps = truth.data.v_WCom.head<2>().norm();
   r.base_tilt_deg = sim::detect_fall(sim.model(), truth.data, e.scenario.fall).tilt_deg;
   const Eigen::Vector2d com = truth.data.p_WCom.head<2>();
-  r.com_margin_m = r.touched_down ? margin_two_feet(truth, com)
-                                  : margin_one_foot(truth, model::Foot::kLeft, com);
+  r.com_margin_m =
+      r.touched_down ? margin_two_feet(truth, com) : margin_one_foot(truth, e.stance, com);
   ev.judged_at_s = t_s;
   ev.standing = r.standing.standing;
   r.recovery_failures = recovery_failures(ev, e.settle_s);
   r.recovered = r.recovery_failures == 0;
 }
 
-void push_bounds(const control::ControllerConfig& c, const Truth& truth, double mass_kg,
-                 double omega0, std::array<double, 2> d, double& r_max_m, double& j0_Ns,
-                 double& j1_Ns) noexcept {
-  const model::FootRectangle& rect = c.contact.cop_rectangle;
-  // The CoP's reach from the one-foot CoM target along d, in the left sole's frame.
-  const model::Se3& X_WL = model::frame_pose(truth.data, model::Frame::kLeftSole);
+void push_bounds(const control::ControllerConfig& c, const Truth& truth, model::Foot stance,
+                 double mass_kg, double omega0, std::array<double, 2> d, double& r_max_m,
+                 double& j0_Ns, double& j1_Ns) noexcept {
+  const model::FootRectangle rect = model::for_foot(c.contact.cop_rectangle, stance);
+  // The CoP's reach from the one-foot CoM target along d, in the stance sole's frame.
+  const model::Se3& X_WS = model::frame_pose(truth.data, model::sole_frame(stance));
   const double n = std::hypot(d[0], d[1]);
   const Eigen::Vector2d d_L =
-      (X_WL.R.transpose() * model::Vec3(d[0] / n, d[1] / n, 0.0)).head<2>().normalized();
-  const Eigen::Vector2d o(c.sequence.com_target_x_m, c.sequence.com_target_y_m);
+      (X_WS.R.transpose() * model::Vec3(d[0] / n, d[1] / n, 0.0)).head<2>().normalized();
+  const Eigen::Vector2d o(c.sequence.com_target_x_m,
+                          model::outer_side(stance) * c.sequence.com_target_y_m);
   double s = std::numeric_limits<double>::infinity();
   if (d_L.x() > 1e-12) s = std::min(s, (rect.x_max - o.x()) / d_L.x());
   if (d_L.x() < -1e-12) s = std::min(s, (rect.x_min - o.x()) / d_L.x());
@@ -208,8 +209,8 @@ void BasicPushRunner<Loop>::set_stepping(bool enabled, control::PlacementModel m
 template <class Loop>
 void BasicPushRunner<Loop>::bounds(std::array<double, 2> d, double& r_max_m, double& j0_Ns,
                                    double& j1_Ns) const noexcept {
-  push_bounds(loop_.controller().config(), truth_, loop_.sim().model().total_mass_kg, omega0_start_,
-              d, r_max_m, j0_Ns, j1_Ns);
+  push_bounds(loop_.controller().config(), truth_, e_.stance, loop_.sim().model().total_mass_kg,
+              omega0_start_, d, r_max_m, j0_Ns, j1_Ns);
 }
 
 template <class Loop>
@@ -250,7 +251,7 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
     if (!r_.triggered) {
       r_.triggered = true;
       r_.trigger_s = t;
-      r_.swing_start_W = xy(X_WR);
+      r_.swing_start_W = xy(controller.stance() == model::Foot::kLeft ? X_WR : X_WL);
       r_.predicted_cp_at_trigger_W = diag.capture_point_at_touchdown_W;
     }
     r_.predicted_cp_last_W = diag.capture_point_at_touchdown_W;
@@ -259,7 +260,7 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   }
   if (cmd.phase == Phase::kTouchdown && last_phase_ != Phase::kTouchdown) {
     if (!r_.touched_down) {
-      record_touchdown(truth_, t, r_);
+      record_touchdown(truth_, controller.stance(), t, r_);
     } else {
       r_.last_touchdown_s = t;  // a later step
     }
@@ -297,6 +298,8 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
     rec.push_fx_N = sim.state().push_force_W.x();
     rec.push_fy_N = sim.state().push_force_W.y();
     rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
+    rec.stance = static_cast<double>(static_cast<int>(controller.stance()));
+    rec.step_index = static_cast<double>(diag.step_index);
     CsvRow& row = row_;
     row.clear();
     visit_columns(row, rec);
@@ -321,7 +324,7 @@ bool BasicPushRunner<Loop>::run_setup(std::ostream* csv, std::ostream* progress)
   const double period = loop_.controller().config().period_s;
   while (time_s() + 0.5 * period < e_.max_duration_s) {
     if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
-      loop_.controller().request_one_foot_balance();
+      loop_.controller().request_one_foot_balance(e_.stance);
       one_foot_requested_s_ = time_s();
     }
     if (r_.fall.fallen || r_.safe_stop_s >= 0.0) return false;

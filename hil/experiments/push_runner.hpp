@@ -29,7 +29,7 @@ namespace icub::hil {
 // the ICP's margin, the step; every tick (judge_tick): the first fall, the first non-finite state,
 // the standing monitor (sim/standing.hpp), and once it is due (hil/experiments/recovery.hpp: the
 // last touchdown or, without a step, the push's end, + e.settle_s) the judgement: recovered().
-void record_touchdown(const Truth& truth, double t_s, PushResult& r) noexcept;
+void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushResult& r) noexcept;
 void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
                  PushResult& r) noexcept;
 // step_under_way: a step triggered and not landed (the judgement waits for its touchdown).
@@ -54,11 +54,11 @@ struct PushLoopOptions {
 };
 
 // J0 and J1 toward a direction (docs/design.md, targets): the CoP's reach r_max in the control
-// rectangle from the one-foot CoM target (the left sole's pose from truth), the largest step
+// rectangle from the one-foot CoM target (the stance sole's pose from truth), the largest step
 // toward d, omega0 at the start of the run.
-void push_bounds(const control::ControllerConfig& config, const Truth& truth, double mass_kg,
-                 double omega0, std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
-                 double& j1_Ns) noexcept;
+void push_bounds(const control::ControllerConfig& config, const Truth& truth, model::Foot stance,
+                 double mass_kg, double omega0, std::array<double, 2> direction_xy, double& r_max_m,
+                 double& j0_Ns, double& j1_Ns) noexcept;
 
 // One row of the push experiment's CSV (NaN where a value does not apply in the phase).
 struct PushCsvRecord {
@@ -80,6 +80,8 @@ struct PushCsvRecord {
   double l_fz_N = 0.0, r_fz_N = 0.0;  // contact normal forces, true
   double push_fx_N = 0.0, push_fy_N = 0.0;
   double max_abs_tau_Nm = 0.0;  // the command's largest |torque|
+  double stance = 0.0;          // the controller's stance foot: 0 left, 1 right
+  double step_index = 0.0;      // steps triggered so far (the step under way: this one)
 };
 
 template <class V>
@@ -110,6 +112,8 @@ void visit_columns(V& v, const PushCsvRecord& r) {
   v.column("push_fx_N", r.push_fx_N);
   v.column("push_fy_N", r.push_fy_N);
   v.column("max_abs_tau_Nm", r.max_abs_tau_Nm);
+  v.column("stance", r.stance);
+  v.column("step_index", r.step_index);
 }
 
 template <class Loop>

@@ -26,8 +26,8 @@ controller:
     cop_rectangle:
       x_min: -0.05  # m, heel side; a finite number < 0
       x_max: 0.1  # m, toe side; a finite number > 0
-      y_min: -0.02  # m, right side; a finite number < 0
-      y_max: 0.02  # m, left side; a finite number > 0
+      y_min: -0.02  # m, right side (the left foot's inner side); a finite number < 0
+      y_max: 0.02  # m, left side (its outer side; mirrored for the right foot); a finite number > 0
     weight_linear: 1  # 1/N^2, the momentum-rate error's linear weight; a finite number > 0
     weight_angular: 1  # 1/(N m)^2, the momentum-rate error's angular weight; a finite number > 0
     regularisation_force: 0.0001  # the regulariser on each foot's force components; a finite number > 0
@@ -55,13 +55,13 @@ controller:
   friction:
     viscous_fraction: 0  # the fraction of the legs' viscous friction fed forward; a finite number in [0, 1]
   sequence:
-    shift_duration_s: 2  # s, the CoM moves over the left foot; a finite number in (0, 3600]
-    unload_duration_s: 1  # s, the right foot's load ramps to zero; a finite number in (0, 3600]
-    lift_duration_s: 1  # s, the right foot rises; a finite number in (0, 3600]
+    shift_duration_s: 2  # s, the CoM moves over the stance foot; a finite number in (0, 3600]
+    unload_duration_s: 1  # s, the swing foot's load ramps to zero; a finite number in (0, 3600]
+    lift_duration_s: 1  # s, the swing foot rises; a finite number in (0, 3600]
     lift_height_m: 0.05  # m, how high; a finite number in [0, 0.3)
-    com_target_x_m: 0.025  # m, the CoM's target in the left sole frame, x (inside contact.cop_rectangle); a finite number
-    com_target_y_m: 0  # m, y (inside contact.cop_rectangle); a finite number
-    com_lowering_m: 0.02  # m, the CoM goes down by this on the way; a finite number in [0, 0.15)
+    com_target_x_m: 0.025  # m, the CoM's target in the stance sole frame, x (inside contact.cop_rectangle); a finite number
+    com_target_y_m: 0  # m, y toward the stance foot's outer side (inside contact.cop_rectangle); a finite number
+    com_lowering_m: 0.03  # m, the CoM goes down by this on the way; a finite number in [0, 0.15)
   step:
     enabled: true  # step when the ICP leaves the foot (false: balance alone)
     model: flip  # the placement model: lip (eq. 7, at the trigger) or flip (eq. 8, every tick); lip or flip
@@ -97,6 +97,12 @@ controller:
     posture_from_ik: true  # the legs' postural references from IK
     com_from_ik_filter: true  # at touchdown the CoM reference from the minimum-jerk filter to the IK posture's CoM
     com_filter_duration_s: 1  # s, that filter's 90% time; a finite number in (0, 3600]
+    two_feet:
+      enabled: true  # step from two feet and after a touchdown (false: one foot only)
+      max_shift_s: 0.25  # s, the weight shift onto the stance foot's longest time; a finite number in [0, 2]
+      unload_s: 0.05  # s, the swing foot's load ramps to zero over this; a finite number in (0, 1]
+      min_double_support_s: 0.1  # s, after a touchdown the next step waits this long; a finite number in [0, 3600]
+      min_gain_m: 0.01  # m, a step must leave the capture point this much nearer than balancing alone; a finite number in [0, 1]
   safety:
     hold_kp_legs_torso_Nmprad: 400  # N m/rad, the safe stop's position hold of the legs and the torso; a finite number >= 0
     hold_kd_legs_torso_Nmsprad: 10  # N m s/rad, its damping; a finite number >= 0

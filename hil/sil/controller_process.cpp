@@ -28,12 +28,13 @@ class ControllerLink {
  public:
   ControllerLink(const PushExperiment& e, double t0_s)
       : one_foot_at_s_(e.one_foot_at_s),
+        stance_(e.stance),
         t0_s_(t0_s),
         half_period_s_(0.5 * e.scenario.sim.period_s) {}
 
   void before_cycle(ControllerNode& node, double now_s, PlantVerdict verdict) noexcept {
     if (!one_foot_requested_ && now_s + t0_s_ + half_period_s_ >= one_foot_at_s_) {
-      node.controller().request_one_foot_balance();
+      node.controller().request_one_foot_balance(stance_);
       one_foot_requested_ = true;
     }
     if (verdict != PlantVerdict::kRunning && !stop_sent_) {
@@ -50,7 +51,9 @@ class ControllerLink {
   const ControllerStatus& status() const noexcept { return status_; }
 
  private:
-  double one_foot_at_s_, t0_s_, half_period_s_;
+  double one_foot_at_s_;
+  model::Foot stance_;
+  double t0_s_, half_period_s_;
   bool one_foot_requested_ = false, stop_sent_ = false;
   ControllerStatus status_;
 };

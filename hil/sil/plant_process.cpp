@@ -70,7 +70,8 @@ class PlantJudge {
       if (!r_.triggered) {
         r_.triggered = true;
         r_.trigger_s = t;
-        r_.swing_start_W = model::frame_pose(truth_.data, model::Frame::kRightSole).p.head<2>();
+        r_.swing_start_W =
+            model::frame_pose(truth_.data, model::sole_frame(model::other(e_.stance))).p.head<2>();
         r_.predicted_cp_at_trigger_W = cp;
       }
       r_.predicted_cp_last_W = cp;
@@ -83,8 +84,8 @@ class PlantJudge {
       push_start_s_ = t;
       const double n = std::hypot(e_.push_direction_xy[0], e_.push_direction_xy[1]);
       const std::array<double, 2> d = {e_.push_direction_xy[0] / n, e_.push_direction_xy[1] / n};
-      push_bounds(config_, truth_, plant_->model().total_mass_kg, omega0_start_, d, r_.r_max_m,
-                  r_.j0_Ns, r_.j1_Ns);
+      push_bounds(config_, truth_, e_.stance, plant_->model().total_mass_kg, omega0_start_, d,
+                  r_.r_max_m, r_.j0_Ns, r_.j1_Ns);
       r_.omega0 = omega0_start_;
       r_.impulse_Ns =
           e_.push_j0_fraction > 0.0 ? e_.push_j0_fraction * r_.j0_Ns : e_.push_impulse_Ns;
@@ -112,8 +113,8 @@ class PlantJudge {
     fz_[0] = fz_[1] = 0.0;
     for (int k = 0; k < sim::kNumContacts; ++k) fz_[k / 4] += sim.state().contacts[k].force_W.z();
     if (r_.push_applied && !r_.touched_down && r_.triggered &&
-        fz_[1] > kTouchdownWeightFraction * weight_N_) {
-      record_touchdown(truth_, t, r_);
+        fz_[static_cast<int>(model::other(e_.stance))] > kTouchdownWeightFraction * weight_N_) {
+      record_touchdown(truth_, e_.stance, t, r_);
     }
     const bool step_under_way = phase_ == Phase::kStep || (r_.triggered && !r_.touched_down);
     judge_tick(sim, truth_, e_, t, period_s_, step_under_way, standing_, r_);

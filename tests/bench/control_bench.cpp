@@ -346,8 +346,8 @@ Recording record() {
     if (b == e) recording_failed("a phase is missing", b);
     return std::pair{b, e};
   };
-  const auto unload = run_of(Phase::kUnloadRight);
-  const auto lift = run_of(Phase::kLiftRight);
+  const auto unload = run_of(Phase::kUnloadSwing);
+  const auto lift = run_of(Phase::kLiftSwing);
   const auto one_foot = run_of(Phase::kOneFootBalance);
   const auto step = run_of(Phase::kStep);
   const auto touchdown = run_of(Phase::kTouchdown);

@@ -38,6 +38,10 @@ icub_add_test(ft_calibration_test SOURCES ft_calibration_test.cpp DEPS icub_cont
 icub_add_test(balance_test SOURCES balance_test.cpp DEPS icub_control icub_sim icub_sim_scenario
               LABELS sim)
 
+# Stepping from two feet in closed loop (label sim).
+icub_add_test(two_feet_step_test SOURCES two_feet_step_test.cpp DEPS icub_control icub_sim
+              icub_sim_scenario LABELS sim)
+
 # The Controller's real-time and safety contract: no heap, faults, config errors (label unit).
 icub_add_test(controller_test SOURCES controller_test.cpp DEPS icub_control icub_sim
               icub_sim_scenario LABELS unit)
@@ -51,6 +55,7 @@ icub_add_test(tick_observer_test SOURCES tick_observer_test.cpp DEPS icub_contro
 icub_add_test(capture_point_test SOURCES capture_point_test.cpp DEPS icub_control LABELS unit)
 icub_add_test(step_trigger_test SOURCES step_trigger_test.cpp DEPS icub_control LABELS unit)
 icub_add_test(foot_placement_test SOURCES foot_placement_test.cpp DEPS icub_control LABELS unit)
+icub_add_test(step_plan_test SOURCES step_plan_test.cpp DEPS icub_control LABELS unit)
 
 # The swing-foot reference of a step.
 icub_add_test(swing_trajectory_test SOURCES swing_trajectory_test.cpp DEPS icub_control LABELS unit)

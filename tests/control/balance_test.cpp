@@ -150,8 +150,8 @@ TEST(Balance, MovesToOneFootAndHoldsItTenSeconds) {
     ASSERT_NE(c.phase, Phase::kSafeStop) << "at " << k * kPeriod << " s, faults " << c.faults;
     // The contact switch: from the start of the unloading to 0.5 s into the lift.
     const bool switching =
-        c.phase == Phase::kUnloadRight ||
-        (c.phase == Phase::kLiftRight && loop.controller().diagnostics().phase_time_s < 0.5);
+        c.phase == Phase::kUnloadSwing ||
+        (c.phase == Phase::kLiftSwing && loop.controller().diagnostics().phase_time_s < 0.5);
     if (have_prev && switching) {
       max_dtau = std::max(max_dtau, (c.tau_Nm - tau_prev).cwiseAbs().maxCoeff());
     }
@@ -159,7 +159,7 @@ TEST(Balance, MovesToOneFootAndHoldsItTenSeconds) {
     have_prev = k > 10;
     truth_of(loop.sim(), t);
     const Eigen::Vector2d icp = true_icp(t);
-    if (c.phase == Phase::kLiftRight || c.phase == Phase::kOneFootBalance) {
+    if (c.phase == Phase::kLiftSwing || c.phase == Phase::kOneFootBalance) {
       min_icp_margin = std::min(min_icp_margin, inside_foot_margin(t, model::Foot::kLeft, icp));
     }
     if (c.phase == Phase::kOneFootBalance) {

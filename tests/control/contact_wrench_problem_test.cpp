@@ -28,7 +28,7 @@ TEST(ContactWrenchProblem, ConstraintRowsAreTheContactConditions) {
   const ContactParameters p;
   Eigen::Matrix<double, 12, 6> C;
   Eigen::Matrix<double, 12, 1> b;
-  foot_wrench_constraints(p, 10.0, 200.0, C, b);
+  foot_wrench_constraints(p, model::Foot::kLeft, 10.0, 200.0, C, b);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int inside = 0;

@@ -382,7 +382,7 @@ TEST(ControllerGainRamp, OneFootBalanceAndSteppingWaitForTheRampEnd) {
     ASSERT_EQ(loop.step().phase, Phase::kTwoFeetBalance) << "tick " << k;
     ASSERT_TRUE(loop.controller().ramping());
   }
-  EXPECT_EQ(loop.step().phase, Phase::kShiftComToLeft) << "tick " << k;
+  EXPECT_EQ(loop.step().phase, Phase::kShiftCom) << "tick " << k;
   EXPECT_EQ(loop.controller().gain_scale(), 1.0);
 }
 

@@ -69,6 +69,29 @@ TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
   EXPECT_GT(r.impulse_Ns, 1.5 * r.j0_Ns);  // beyond what balancing alone takes
 }
 
+// Mirrored: standing on the right foot, the push toward the left: the left foot steps, and the
+// figures are the paper experiment's mirror image (sensor noise and the plant's small asymmetries
+// aside).
+TEST(PushExperiment, TheMirroredExperimentGivesTheSameFigures) {
+  const PushExperiment e = paper();
+  PushExperiment m = e;
+  m.stance = model::Foot::kRight;
+  m.push_direction_xy = {e.push_direction_xy[0], -e.push_direction_xy[1]};
+  const PushResult a = run_push_experiment(e, nullptr, nullptr);
+  const PushResult b = run_push_experiment(m, nullptr, nullptr);
+  expect_recovered_by_a_step(e, a);
+  expect_recovered_by_a_step(m, b);
+  EXPECT_GT(b.landed_W.y(), 0.0);  // the left foot stepped to the left
+  EXPECT_NEAR(b.trigger_s - b.push_start_s, a.trigger_s - a.push_start_s, 0.005);
+  EXPECT_NEAR(b.step_length_m, a.step_length_m, 0.005);
+  EXPECT_LE(b.landing_error_m, 0.003);
+  EXPECT_LE(a.landing_error_m, 0.003);
+  const Eigen::Vector2d icp_a(a.icp_at_touchdown_W.x(), -a.icp_at_touchdown_W.y());
+  EXPECT_LT((b.icp_at_touchdown_W - icp_a).norm(), 0.005);
+  EXPECT_NEAR(b.j0_Ns, a.j0_Ns, 1e-3 * a.j0_Ns);
+  EXPECT_LT(b.settle_speed_mps, 0.003);
+}
+
 TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
   PushExperiment e = paper();
   e.placement_model = control::PlacementModel::kLip;
@@ -313,6 +336,9 @@ TEST(PushExperiment, FileErrorsNameTheField) {
   EXPECT_NE(
       message_of("experiment:\n  push: {direction: [0, 0]}\n").find("experiment.push.direction"),
       std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  stance: middle\n")
+                .find("e.yaml:2:11: experiment.stance: found 'middle', expected left or right"),
+            std::string::npos);
   EXPECT_NE(message_of("experiment:\n  push: {link: nose}\n").find("experiment.push.link"),
             std::string::npos);
   // A name is a name, also when it holds YAML.

@@ -1,0 +1,56 @@
+// Whether a step is worth taking, and with which foot: the decision behind the trigger in every
+// balancing phase (docs/design.md, stepping from any stance). A step is taken only where the
+// support it makes would leave the capture point at touchdown nearer than balancing alone on
+// the present support would: no step where none can help (a push toward the stance foot's outer
+// side, a lateral push from two feet, where the other foot cannot cross).
+//
+// The prediction is the LIP's (control/capture_point.hpp). From two feet, before the swing foot
+// can lift, a weight shift with the CoP on the swing foot's outer edge moves the ICP over the
+// stance foot (t_shift, at most max_shift_s), then the swing foot unloads (unload_s); the step's
+// capture point is predicted over unload_s + T + lead with the CoP at the stance CoP nearest the
+// ICP (where the controller holds it). Balancing alone: the ICP's distance outside the present
+// support grows as e^{omega0 t} over the same time.
+//
+// Frames and units: world W, z up; ground-plane points world xy, m. Pure, noexcept, no heap.
+#pragma once
+
+#include <array>
+
+#include "control/capture_point.hpp"
+#include "control/foot_placement.hpp"
+#include "control/support_polygon.hpp"
+
+namespace icub::control {
+
+struct StepPlanInputs {
+  Eigen::Vector2d icp_W = Eigen::Vector2d::Zero();  // the ICP the trigger watches, world xy, m
+  double omega0 = 0.0;                              // 1/s (> 0)
+  model::FootRectangle rectangle_left_sole{};       // the control rectangle (model::for_foot)
+  std::array<PlanarPose, 2> soles{};                // left, right
+  std::array<bool, 2> on_ground{true, true};        // the feet carrying the robot now
+  StepLimits limits;
+  double step_time_s = 0.55;   // T plus the capture lead, s
+  double unload_s = 0.05;      // from two feet: the swing foot's unload, s
+  double max_shift_s = 0.25;   // from two feet: the weight shift's longest time, s
+  double cop_margin_m = 0.01;  // the shift's CoP this far inside the swing foot's edge, m
+  double min_gain_m = 0.01;    // a step must leave the capture point this much nearer, m
+};
+
+struct StepPlan {
+  bool step = false;  // worth stepping (a feasible choice with the gain); else balance alone
+  model::Foot stance = model::Foot::kLeft;  // the foot to stand on; the other swings
+  double shift_s = 0.0;                     // the weight shift's predicted time, s (two feet)
+  Eigen::Vector2d shift_cop_W = Eigen::Vector2d::Zero();  // the shift's CoP, world xy, m
+  StepPlacement placement;  // the capture point at touchdown and the clamped target
+  // The capture point's distance outside the support at touchdown, m (<= 0: captured): with
+  // the step, and balancing alone on the present support.
+  double excess_step_m = 0.0;
+  double excess_balance_m = 0.0;
+  double excess_now_m = 0.0;  // the ICP's outside the present support now, m
+};
+
+// The best step from the present support: one foot on the ground (on_ground one true) steps with
+// the other; two feet try both feet as stance and keep the smaller excess at touchdown.
+StepPlan plan_step(const StepPlanInputs& in) noexcept;
+
+}  // namespace icub::control
