@@ -22,10 +22,11 @@ icub_add_library(icub_hil_recovery SOURCES recovery.cpp)
 icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
                  DEPS icub_hil_inprocess icub_hil_run_files icub_hil_recovery)
 
+# The sweep's cells run on a pool of threads (work_pool.hpp).
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
-                 push_recovery_command.cpp push_sweep_command.cpp
+                 push_recovery_command.cpp push_sweep_command.cpp work_pool.cpp
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
-                      icub_hil_recovery)
+                      icub_hil_recovery Threads::Threads)
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN, judged
 # after the stop (standing, fell, or not capturable: capturability.hpp).
