@@ -11,8 +11,9 @@
 //        [--mass-spread S] [--mass-seed N] [--transport can|direct] [--startup standing|crane]
 //        [--candump FILE] [--csv FILE] [--plot FILE.png] [--quiet]
 //                                                        (hil/experiments/push_recovery_command.hpp)
-//   push-sweep [EXPERIMENT.yaml] [--directions ...] [--step-times ...] [--resolution NS]
-//        [--csv FILE] [--plot FILE.png] [--quiet]        (hil/experiments/push_sweep_command.hpp)
+//   push-sweep [EXPERIMENT.yaml] [--directions ...|all] [--step-times ...] [--resolution NS]
+//        [--jobs N] [--csv FILE] [--plot FILE.png] [--quiet]
+//                                                        (hil/experiments/push_sweep_command.hpp)
 //   balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F] [--push-at S]
 //        [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE] [--every N]
 //        [--precision D] [--plot FILE.png] [--quiet]     (hil/experiments/balance_command.hpp)
@@ -30,9 +31,12 @@
 //   sil-plant | sil-controller [the same options]       (SIL modes 2-4, hil/sil/sil_modes.hpp)
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <limits>
 #include <string>
+#include <unistd.h>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -140,16 +144,34 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
 void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool& quiet) {
   app.add_option("experiment", o.experiment_path,
                  "Experiment file for the set-up (default: the built-in paper experiment)");
+  std::vector<std::string> names = icub::hil::push_sweep_direction_names();
+  std::string listed;
+  for (const std::string& n : names) listed += n + " ";
+  names.emplace_back("all");
   app.add_option("--directions", o.directions,
-                 "Push directions: lateral forward backward diagonal (default: all)")
-      ->check(CLI::IsMember({"lateral", "forward", "backward", "diagonal"}));
-  app.add_option("--step-times", o.step_times_s, "Step times, s (default 0.3 0.4 0.5 0.6)")
+                 "Push directions, each once: " + listed +
+                     "(on the left foot: lateral toward the swing foot, -y; inward toward the "
+                     "stance foot, +y; diagonal forward and lateral), or all (the eight); "
+                     "default: lateral forward backward diagonal")
+      ->check(CLI::IsMember(names));
+  app.add_option("--step-times", o.step_times_s,
+                 "Step times, s, distinct (default 0.3 0.4 0.5 0.6)")
       ->check(cli::number_in(0.2, 2.0, "s"));
   app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
       ->check(cli::positive(100.0, "N s"));
+  app.add_option("--jobs", o.jobs,
+                 "Cells run at once, on as many threads (default: one per core; 1: serial); the "
+                 "output is the same for any value")
+      ->check(cli::integer_in(1, 1024));
   app.add_option("--csv", o.csv_path, "Write the table to this CSV file");
   app.add_option("--plot", o.plot_path, "Plot the table to this PNG (matplotlib)");
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
+}
+
+// Progress lines kept short in a CI log: CI=true and stderr not a terminal.
+bool short_progress_lines() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true" && isatty(STDERR_FILENO) == 0;
 }
 
 // The sim options on app.
@@ -340,6 +362,7 @@ int main(int argc, char** argv) {
   }
   if (sweep->parsed()) {
     sweep_options.progress = !sweep_quiet;
+    sweep_options.short_progress = short_progress_lines();
     return icub::hil::push_sweep_command(sweep_options, std::cout, std::cerr);
   }
   if (push->parsed()) {

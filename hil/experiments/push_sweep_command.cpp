@@ -1,30 +1,98 @@
 #include "hil/experiments/push_sweep_command.hpp"
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <memory>
 #include <ostream>
+#include <set>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
+#include "hil/experiments/work_pool.hpp"
 #include "hil/runtime/csv_columns.hpp"
 
 namespace icub::hil {
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMaxJobs = 1024;
+
+// The directions of the header, as signs of world x and y (a diagonal is scaled to unit length).
+struct NamedDirection {
+  const char* name;
+  double x, y;
+};
+constexpr NamedDirection kDirections[] = {
+    {"lateral", 0.0, -1.0},       {"forward", 1.0, 0.0},          {"backward", -1.0, 0.0},
+    {"diagonal", 1.0, -1.0},      {"inward", 0.0, 1.0},           {"backward-lateral", -1.0, -1.0},
+    {"forward-inward", 1.0, 1.0}, {"backward-inward", -1.0, 1.0},
+};
+
 std::array<double, 2> direction_of(const std::string& name) {
-  const double s = std::sqrt(0.5);
-  if (name == "lateral") return {0.0, -1.0};
-  if (name == "forward") return {1.0, 0.0};
-  if (name == "backward") return {-1.0, 0.0};
-  if (name == "diagonal") return {s, -s};
-  throw std::invalid_argument("--directions: unknown direction '" + name +
-                              "', expected lateral, forward, backward or diagonal");
+  for (const NamedDirection& d : kDirections) {
+    if (name != d.name) continue;
+    const double k = d.x != 0.0 && d.y != 0.0 ? std::sqrt(0.5) : 1.0;
+    return {d.x * k, d.y * k};
+  }
+  std::string known;
+  for (const NamedDirection& d : kDirections) known += std::string(d.name) + ", ";
+  throw std::invalid_argument("--directions: unknown direction '" + name + "', expected " + known +
+                              "or all");
+}
+
+// The directions asked for, `all` expanded; each once.
+std::vector<std::string> expand_directions(const std::vector<std::string>& given) {
+  std::vector<std::string> names;
+  for (const std::string& n : given) {
+    if (n == "all") {
+      for (const NamedDirection& d : kDirections) names.emplace_back(d.name);
+    } else {
+      (void)direction_of(n);
+      names.push_back(n);
+    }
+  }
+  if (names.empty()) throw std::invalid_argument("--directions: expected at least one direction");
+  std::set<std::string> seen;
+  for (const std::string& n : names) {
+    if (!seen.insert(n).second) {
+      throw std::invalid_argument("--directions: '" + n +
+                                  "' is given twice (`all` includes every direction)");
+    }
+  }
+  return names;
+}
+
+// In [0.2, 2] s and distinct at the CSV's millisecond.
+void check_step_times(const std::vector<double>& step_times_s) {
+  if (step_times_s.empty()) throw std::invalid_argument("--step-times: expected at least one");
+  std::set<long> seen;
+  for (double T : step_times_s) {
+    if (!(T >= 0.2 && T <= 2.0))
+      throw std::invalid_argument("--step-times: expected values in [0.2, 2] s");
+    if (!seen.insert(std::lround(T * 1000.0)).second) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf,
+                    "--step-times: %.3f s is given twice (expected distinct "
+                    "values, to the millisecond)",
+                    T);
+      throw std::invalid_argument(buf);
+    }
+  }
+}
+
+unsigned resolve_jobs(int jobs) {
+  if (jobs < 0 || jobs > kMaxJobs) {
+    throw std::invalid_argument("--jobs: expected an integer in [1, 1024] (0: one per core)");
+  }
+  return jobs == 0 ? default_jobs() : static_cast<unsigned>(jobs);
 }
 
 struct Limit {
@@ -33,7 +101,8 @@ struct Limit {
   int trials = 0;
 };
 
-// Bisection on [0, hi]: recovered(lo) holds (0: no push), recovered(hi) is tested first.
+// Bisection on [0, hi]: recovered(lo) holds (0: no push), recovered(hi) is tested first. Every
+// trial runs on a copy of snapshot, which is only read.
 Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std::array<double, 2> d,
              double hi, double resolution) {
   auto recovered = [&](double impulse) {
@@ -46,7 +115,7 @@ Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std:
   ++l.trials;
   if (recovered(hi)) {
     l.recovered_Ns = hi;
-    l.failed_Ns = std::numeric_limits<double>::quiet_NaN();
+    l.failed_Ns = kNaN;
     return l;
   }
   while (hi - lo > resolution) {
@@ -57,6 +126,74 @@ Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std:
   l.recovered_Ns = lo;
   l.failed_Ns = hi;
   return l;
+}
+
+// What every cell reads; nothing in it is written once the cells start.
+struct SweepPlan {
+  const PushRunner* snapshot = nullptr;
+  std::vector<std::string> names;
+  std::vector<std::array<double, 2>> dirs;
+  std::vector<double> j0_Ns, hi_Ns;  // per direction, from the snapshot
+  std::vector<double> step_times_s;
+  double off_step_time_s = 0.0;  // the experiment's: the stepping-off cells' rows
+  double resolution_Ns = 0.0;
+
+  // Per direction: stepping off, then stepping on at each step time.
+  std::size_t per_direction() const noexcept { return 1 + step_times_s.size(); }
+  std::size_t cells() const noexcept { return names.size() * per_direction(); }
+  std::size_t direction(std::size_t cell) const noexcept { return cell / per_direction(); }
+  // -1: stepping off; else the index of the step time.
+  long step_time(std::size_t cell) const noexcept {
+    return static_cast<long>(cell % per_direction()) - 1;
+  }
+};
+
+SweepPlan make_plan(const PushRunner& snapshot, const PushSweepOptions& o,
+                    std::vector<std::string> names, double off_step_time_s) {
+  SweepPlan p;
+  p.snapshot = &snapshot;
+  p.names = std::move(names);
+  p.step_times_s = o.step_times_s;
+  p.off_step_time_s = off_step_time_s;
+  p.resolution_Ns = o.resolution_Ns;
+  for (const std::string& n : p.names) {
+    const std::array<double, 2> d = direction_of(n);
+    double r_max = 0.0, j0 = 0.0, j1 = 0.0;
+    snapshot.bounds(d, r_max, j0, j1);
+    p.dirs.push_back(d);
+    p.j0_Ns.push_back(j0);
+    // The bisection's upper end: J1 for an instantaneous step, above anything one step takes.
+    p.hi_Ns.push_back(
+        j0 / r_max * (r_max + snapshot.loop().controller().config().step.limits.max_step_length_m));
+  }
+  return p;
+}
+
+struct CellResult {
+  Limit limit;
+  double j0_Ns = 0.0, j1_Ns = kNaN;  // the bounds (J1 NaN without stepping)
+  double seconds = 0.0;              // wall time
+};
+
+// One cell, on copies of the snapshot of its own.
+CellResult run_cell(const SweepPlan& p, std::size_t cell) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t k = p.direction(cell);
+  const long t = p.step_time(cell);
+  CellResult r;
+  if (t < 0) {
+    r.limit = bisect(*p.snapshot, false, p.off_step_time_s, p.dirs[k], p.hi_Ns[k], p.resolution_Ns);
+    r.j0_Ns = p.j0_Ns[k];
+  } else {
+    const double T = p.step_times_s[static_cast<std::size_t>(t)];
+    auto at_T = std::make_unique<PushRunner>(*p.snapshot);
+    at_T->set_stepping(true, control::PlacementModel::kFlip, T);
+    double r_max = 0.0;
+    at_T->bounds(p.dirs[k], r_max, r.j0_Ns, r.j1_Ns);
+    r.limit = bisect(*at_T, true, T, p.dirs[k], p.hi_Ns[k], p.resolution_Ns);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
 }
 
 // One row of the sweep's CSV: a direction and step time, stepping off (balancing alone) or on.
@@ -89,18 +226,117 @@ void write_row(std::ostream& csv, const SweepCsvRecord& r) {
   csv << '\n';
 }
 
+// The table and the CSV, a cell at a time in the cells' order.
+class SweepWriter {
+ public:
+  SweepWriter(const SweepPlan& p, const std::vector<CellResult>& results, std::ostream& out,
+              std::ofstream& csv)
+      : p_(p), results_(results), out_(out), csv_(csv) {
+    for (const std::string& n : p.names) width_ = std::max(width_, static_cast<int>(n.size()));
+  }
+
+  void header(double resolution_Ns) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%-*s", width_, "direction");
+    out_ << "push sweep from one-foot balance (FLIP, bisection to " << resolution_Ns
+         << " N s; J0, J1: docs/design.md, targets)\n";
+    out_ << buf
+         << "  T (s)  balancing alone (N s)  stepping (N s)    J0     J1   step/alone  step/J1\n";
+  }
+
+  void cell(std::size_t c) {
+    const std::size_t k = p_.direction(c);
+    const long t = p_.step_time(c);
+    const CellResult& r = results_[c];
+    const std::string& name = p_.names[k];
+    const std::array<double, 2> d = p_.dirs[k];
+    if (t < 0) {
+      if (csv_) write_row(csv_, {name, d[0], d[1], p_.off_step_time_s, 0, r.limit, r.j0_Ns, kNaN});
+      return;
+    }
+    const double T = p_.step_times_s[static_cast<std::size_t>(t)];
+    const Limit& off = results_[k * p_.per_direction()].limit;
+    const Limit& on = r.limit;
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%-*s  %5.2f  %21.2f  %14.2f  %5.2f  %5.2f  %10.2f  %7.2f\n",
+                  width_, name.c_str(), T, off.recovered_Ns, on.recovered_Ns, r.j0_Ns, r.j1_Ns,
+                  off.recovered_Ns > 0.0 ? on.recovered_Ns / off.recovered_Ns : kNaN,
+                  on.recovered_Ns / r.j1_Ns);
+    out_ << buf << std::flush;
+    if (csv_) write_row(csv_, {name, d[0], d[1], T, 1, on, r.j0_Ns, r.j1_Ns});
+  }
+
+ private:
+  const SweepPlan& p_;
+  const std::vector<CellResult>& results_;
+  std::ostream& out_;
+  std::ofstream& csv_;
+  int width_ = 9;  // "direction"'s width at least
+};
+
+// "cell k/n done: ..." as a cell ends, with the time since the command started.
+void progress_line(std::ostream& err, const SweepPlan& p, const CellResult& r, std::size_t c,
+                   std::size_t done, double elapsed_s, bool short_line) {
+  char buf[256];
+  const long t = p.step_time(c);
+  if (short_line) {
+    std::snprintf(buf, sizeof buf, "[push-sweep] cell %zu/%zu done: %.1f s\n", done, p.cells(),
+                  elapsed_s);
+  } else {
+    char what[64] = "stepping off";
+    if (t >= 0) {
+      std::snprintf(what, sizeof what, "stepping on, T %.2f s",
+                    p.step_times_s[static_cast<std::size_t>(t)]);
+    }
+    std::snprintf(buf, sizeof buf,
+                  "[push-sweep] cell %zu/%zu done: %s, %s: %.2f N s recovered, %d trials in "
+                  "%.1f s (%.1f s elapsed)\n",
+                  done, p.cells(), p.names[p.direction(c)].c_str(), what, r.limit.recovered_Ns,
+                  r.limit.trials, r.seconds, elapsed_s);
+  }
+  err << buf << std::flush;
+}
+
+// The cells on `jobs` threads; the table and CSV rows in the cells' order.
+void run_sweep(const SweepPlan& p, unsigned jobs, const PushSweepOptions& o, std::ostream& out,
+               std::ofstream& csv, std::ostream& err, std::chrono::steady_clock::time_point start) {
+  std::vector<CellResult> results(p.cells());
+  SweepWriter writer(p, results, out, csv);
+  writer.header(p.resolution_Ns);
+  auto elapsed = [start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const std::size_t threads = std::min<std::size_t>(jobs, p.cells());
+  if (o.progress) {
+    err << "[push-sweep] set-up done: " << p.cells() << " cells on " << threads
+        << (threads == 1 ? " thread\n" : " threads\n") << std::flush;
+  }
+  std::size_t done = 0;
+  run_ordered(
+      p.cells(), jobs, [&](std::size_t c) { results[c] = run_cell(p, c); },
+      [&](std::size_t c) {
+        ++done;
+        if (o.progress) progress_line(err, p, results[c], c, done, elapsed(), o.short_progress);
+      },
+      [&](std::size_t c) { writer.cell(c); });
+}
+
 }  // namespace
+
+std::vector<std::string> push_sweep_direction_names() {
+  std::vector<std::string> names;
+  for (const NamedDirection& d : kDirections) names.emplace_back(d.name);
+  return names;
+}
 
 int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostream& err) {
   constexpr const char* kName = "icub-sil push-sweep";
+  const auto start = std::chrono::steady_clock::now();
   try {
     if (!(o.resolution_Ns > 0.0)) throw std::invalid_argument("--resolution: expected > 0 N s");
-    for (double T : o.step_times_s) {
-      if (!(T >= 0.2 && T <= 2.0))
-        throw std::invalid_argument("--step-times: expected values in [0.2, 2] s");
-    }
-    std::vector<std::array<double, 2>> dirs;
-    for (const std::string& n : o.directions) dirs.push_back(direction_of(n));
+    check_step_times(o.step_times_s);
+    std::vector<std::string> names = expand_directions(o.directions);
+    const unsigned jobs = resolve_jobs(o.jobs);
     if (!o.csv_path.empty()) check_writable(o.csv_path, "CSV file");
     if (!o.plot_path.empty()) {
       check_writable(o.plot_path, "plot file");
@@ -113,6 +349,7 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
     if (!snapshot->run_setup(nullptr, nullptr)) {
       throw std::runtime_error("the set-up did not reach one-foot balance: nothing to sweep");
     }
+    const SweepPlan plan = make_plan(*snapshot, o, std::move(names), e.step_time_s);
     std::unique_ptr<TempCsv> temp;
     std::string csv_path = o.csv_path;
     if (csv_path.empty() && !o.plot_path.empty()) {
@@ -125,42 +362,7 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
       if (!csv) throw std::runtime_error(csv_path + ": cannot open the CSV file for writing");
       csv << csv_header<SweepCsvRecord>() << '\n';
     }
-    char buf[256];
-    out << "push sweep from one-foot balance (FLIP, bisection to " << o.resolution_Ns
-        << " N s; J0, J1: docs/design.md, targets)\n";
-    out << "direction  T (s)  balancing alone (N s)  stepping (N s)    J0     J1   step/alone  "
-           "step/J1\n";
-    for (std::size_t k = 0; k < dirs.size(); ++k) {
-      const std::array<double, 2> d = dirs[k];
-      double r_max = 0.0, j0 = 0.0, j1 = 0.0;
-      snapshot->bounds(d, r_max, j0, j1);
-      // The bisection's upper end: J1 for an instantaneous step, above anything one step takes.
-      const double hi =
-          j0 / r_max *
-          (r_max + snapshot->loop().controller().config().step.limits.max_step_length_m);
-      const Limit off = bisect(*snapshot, false, e.step_time_s, d, hi, o.resolution_Ns);
-      if (csv) {
-        write_row(csv, {o.directions[k], d[0], d[1], e.step_time_s, 0, off, j0,
-                        std::numeric_limits<double>::quiet_NaN()});
-      }
-      for (double T : o.step_times_s) {
-        auto at_T = std::make_unique<PushRunner>(*snapshot);
-        at_T->set_stepping(true, control::PlacementModel::kFlip, T);
-        at_T->bounds(d, r_max, j0, j1);
-        const Limit on = bisect(*at_T, true, T, d, hi, o.resolution_Ns);
-        std::snprintf(buf, sizeof buf, "%-9s  %5.2f  %21.2f  %14.2f  %5.2f  %5.2f  %10.2f  %7.2f\n",
-                      o.directions[k].c_str(), T, off.recovered_Ns, on.recovered_Ns, j0, j1,
-                      off.recovered_Ns > 0.0 ? on.recovered_Ns / off.recovered_Ns
-                                             : std::numeric_limits<double>::quiet_NaN(),
-                      on.recovered_Ns / j1);
-        out << buf << std::flush;
-        if (o.progress) {
-          err << "[push-sweep] " << o.directions[k] << " T " << T
-              << " s: " << on.trials + off.trials << " trials\n";
-        }
-        if (csv) write_row(csv, {o.directions[k], d[0], d[1], T, 1, on, j0, j1});
-      }
-    }
+    run_sweep(plan, jobs, o, out, csv, err, start);
     if (csv) {
       csv.close();
       if (!csv) throw std::runtime_error(csv_path + ": error while writing the CSV file");
