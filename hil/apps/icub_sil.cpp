@@ -145,14 +145,12 @@ void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool&
   app.add_option("experiment", o.experiment_path,
                  "Experiment file for the set-up (default: the built-in paper experiment)");
   std::vector<std::string> names = icub::hil::push_sweep_direction_names();
-  std::string listed;
-  for (const std::string& n : names) listed += n + " ";
   names.emplace_back("all");
   app.add_option("--directions", o.directions,
-                 "Push directions, each once: " + listed +
-                     "(on the left foot: lateral toward the swing foot, -y; inward toward the "
-                     "stance foot, +y; diagonal forward and lateral), or all (the eight); "
-                     "default: lateral forward backward diagonal")
+                 "Push directions, each once, or all (the eight). On the left foot: lateral "
+                 "toward the swing foot (-y), inward toward the stance foot (+y), diagonal "
+                 "forward-lateral (hil/experiments/push_sweep_command.hpp). Default: lateral "
+                 "forward backward diagonal")
       ->check(CLI::IsMember(names));
   app.add_option("--step-times", o.step_times_s,
                  "Step times, s, distinct (default 0.3 0.4 0.5 0.6)")

@@ -280,8 +280,8 @@ void progress_line(std::ostream& err, const SweepPlan& p, const CellResult& r, s
   char buf[256];
   const long t = p.step_time(c);
   if (short_line) {
-    std::snprintf(buf, sizeof buf, "[push-sweep] cell %zu/%zu done: %.1f s\n", done, p.cells(),
-                  elapsed_s);
+    std::snprintf(buf, sizeof buf, "[push-sweep] cell %zu/%zu done: %.1f s elapsed\n", done,
+                  p.cells(), elapsed_s);
   } else {
     char what[64] = "stepping off";
     if (t >= 0) {
