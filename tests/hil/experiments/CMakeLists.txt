@@ -18,6 +18,11 @@ if(TARGET push_experiment_test)
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
 
+# `icub-sil push-sweep` through its library function: a four-cell sweep serial and on two threads
+# gives byte-identical CSVs and sane limits (about 5 s); option errors.
+icub_add_test(push_sweep_test SOURCES push_sweep_test.cpp DEPS icub_hil_push_experiment
+              LABELS sim)
+
 # The controller's reactions to a step that goes wrong: early, late and missing touchdown
 # (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
 icub_add_test(step_reactions_test SOURCES step_reactions_test.cpp
