@@ -1681,8 +1681,11 @@ def commands(ctx):
             needs="push-print-config", sentinel=csv_sentinel, sentinel_text=missing + ".csv",
             outputs=("--csv", "--candump", "--plot"), inputs=(("experiment", ("{EXP}",)),)),
         Cmd(sil, "push-sweep", [
-            Opt("--directions", Choice(("lateral", "forward", "backward", "diagonal"))),
-            Opt("--step-times", num(0.2, 2)), Opt("--resolution", sec(100)), Opt("--quiet")],
+            Opt("--directions", Choice(("lateral", "forward", "backward", "diagonal", "inward",
+                                        "backward-lateral", "forward-inward", "backward-inward",
+                                        "all"))),
+            Opt("--step-times", num(0.2, 2)), Opt("--resolution", sec(100)),
+            Opt("--jobs", integer(1, 1024)), Opt("--quiet")],
             sentinel=csv_sentinel, sentinel_text=missing + ".csv", outputs=("--csv", "--plot"),
             inputs=(("experiment", ("{EXP}",)),)),
         Cmd(sil, "balance", balance, sentinel=csv_sentinel, sentinel_text=missing + ".csv",
