@@ -25,7 +25,8 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxJobs = 1024;
 
-// The directions of the header, as signs of world x and y (a diagonal is scaled to unit length).
+// The directions of push_sweep_command.hpp, as signs of world x and y (a diagonal is scaled to
+// unit length).
 struct NamedDirection {
   const char* name;
   double x, y;
@@ -80,8 +81,8 @@ void check_step_times(const std::vector<double>& step_times_s) {
     if (!seen.insert(std::lround(T * 1000.0)).second) {
       char buf[96];
       std::snprintf(buf, sizeof buf,
-                    "--step-times: %.3f s is given twice (expected distinct "
-                    "values, to the millisecond)",
+                    "--step-times: %.3f s is given twice (expected distinct values, to the "
+                    "millisecond)",
                     T);
       throw std::invalid_argument(buf);
     }
