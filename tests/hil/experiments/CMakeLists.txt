@@ -5,6 +5,10 @@
 icub_add_test(balance_command_test SOURCES balance_command_test.cpp
               DEPS icub_hil_balance_command LABELS sim)
 
+# The sweeps' worker pool: results in index order whatever the order items end in, exceptions
+# stop it and reach the caller, its threads joined.
+icub_add_test(work_pool_test SOURCES work_pool_test.cpp DEPS icub_hil_push_experiment LABELS unit)
+
 # The paper's push experiment: FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
 # allocations, file errors; the experiment file is read from the source tree.
 icub_add_test(push_experiment_test SOURCES push_experiment_test.cpp
@@ -13,6 +17,11 @@ if(TARGET push_experiment_test)
   target_compile_definitions(push_experiment_test PRIVATE
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
+
+# `icub-sil push-sweep` through its library function: a four-cell sweep serial and on two threads
+# gives byte-identical CSVs and sane limits (about 5 s); option errors.
+icub_add_test(push_sweep_test SOURCES push_sweep_test.cpp DEPS icub_hil_push_experiment
+              LABELS sim)
 
 # The controller's reactions to a step that goes wrong: early, late and missing touchdown
 # (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
