@@ -22,7 +22,7 @@
 namespace icub::sim {
 
 inline constexpr int kNumContacts = 8;  // 4 corners per foot
-inline constexpr int kMaxPushes = 8;
+inline constexpr int kMaxPushes = 16;
 
 // Why a state left physics, checked after every physics sub-step: a non-finite number, a speed no
 // robot of this size reaches (kMaxSpeed: any base or joint velocity component, m/s or rad/s; the

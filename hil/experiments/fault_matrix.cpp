@@ -143,7 +143,8 @@ struct ScenarioRun {
   // The set-up and the push, to the push's judgement (or a fall or safe stop, plus 0.5 s).
   const PushResult& set_up_and_push(const PushExperiment& e) {
     (void)runner->run_setup(nullptr, nullptr);  // a failed set-up: no push, run_push says so
-    (void)runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, nullptr, nullptr);
+    (void)runner->run_push(runner->default_impulse_Ns(), e.pushes[0].direction_xy, nullptr,
+                           nullptr);
     return runner->result();
   }
 };
@@ -342,8 +343,8 @@ void judge(FaultMatrixRow& r, const control::ControllerConfig& c, double settle_
 CaptureBound analyse(const FaultMatrixRow& row, const MatrixHook& hook,
                      const control::ControllerConfig& c, const PushExperiment& e) {
   const PushResult& r = row.push;
-  const double n = std::hypot(e.push_direction_xy[0], e.push_direction_xy[1]);
-  const Eigen::Vector2d d(e.push_direction_xy[0] / n, e.push_direction_xy[1] / n);
+  const double n = std::hypot(e.pushes[0].direction_xy[0], e.pushes[0].direction_xy[1]);
+  const Eigen::Vector2d d(e.pushes[0].direction_xy[0] / n, e.pushes[0].direction_xy[1] / n);
   auto pending = [&](double t) {
     if (!r.push_applied || t >= r.push_end_s) return 0.0;
     const double left = std::min(r.push_end_s - t, r.push_end_s - r.push_start_s);
@@ -424,7 +425,7 @@ FaultAnchors fault_free_anchors(const PushExperiment& e) {
     throw std::runtime_error("fault matrix: the experiment's set-up fails without faults");
   }
   return anchors_of(
-      runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, nullptr, nullptr));
+      runner->run_push(runner->default_impulse_Ns(), e.pushes[0].direction_xy, nullptr, nullptr));
 }
 
 FaultMatrixRow run_fault_scenario(const FaultScenario& s, const PushExperiment& e,

@@ -26,28 +26,77 @@ using control::Phase;
 using yaml::optional;
 using yaml::Reader;
 
-void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
-  const std::string path = "experiment.push";
-  r.check_map(n, path,
-              {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
-               "point_m"});
-  optional(n, "after_one_foot_s", [&](auto& x) {
-    e.push_after_one_foot_s = r.non_negative(x, path + ".after_one_foot_s", 60.0, "s");
-  });
+// The timing of a pushes: entry: exactly one of at_s, after_one_foot_s, after_trigger_s (with
+// trigger: n), after_touchdown_s (with touchdown: n).
+void read_timing(const Reader& r, const YAML::Node& n, const std::string& path, ExperimentPush& p) {
+  struct Timing {
+    const char* key;
+    PushTiming timing;
+    const char* count;  // the event's number key, or nullptr
+  };
+  static constexpr Timing kTimings[] = {
+      {"at_s", PushTiming::kAt, nullptr},
+      {"after_one_foot_s", PushTiming::kAfterOneFoot, nullptr},
+      {"after_trigger_s", PushTiming::kAfterTrigger, "trigger"},
+      {"after_touchdown_s", PushTiming::kAfterTouchdown, "touchdown"}};
+  const Timing* given = nullptr;
+  for (const Timing& t : kTimings) {
+    const YAML::Node x = n[t.key];
+    if (!x.IsDefined()) continue;
+    if (given != nullptr) {
+      r.fail(x, path + "." + t.key, std::string("both ") + given->key + " and " + t.key,
+             "one timing: at_s, after_one_foot_s, after_trigger_s or after_touchdown_s");
+    }
+    given = &t;
+    p.timing = t.timing;
+    p.delay_s = r.non_negative(x, path + "." + t.key, 3600.0, "s");
+  }
+  if (given == nullptr) {
+    r.fail(n, path, "a push without a timing",
+           "one of at_s, after_one_foot_s, after_trigger_s or after_touchdown_s");
+  }
+  for (const Timing& t : kTimings) {
+    if (t.count == nullptr || !n[t.count].IsDefined()) continue;
+    const YAML::Node x = n[t.count];
+    if (given != &t) {
+      r.fail(x, path + "." + t.count, std::string(t.count) + " with " + given->key,
+             std::string(t.count) + " only with " + t.key);
+    }
+    p.event = r.integer_in(x, path + "." + t.count, 1, 100);
+  }
+}
+
+// push: (single) or one entry of pushes: (list_entry), at `path`.
+void read_push(const Reader& r, const YAML::Node& n, const std::string& path, bool list_entry,
+               ExperimentPush& p) {
+  if (list_entry) {
+    r.check_map(
+        n, path,
+        {"at_s", "after_one_foot_s", "after_trigger_s", "trigger", "after_touchdown_s", "touchdown",
+         "j0_fraction", "impulse_Ns", "duration_s", "direction", "link", "point_m"});
+    read_timing(r, n, path, p);
+  } else {
+    r.check_map(n, path,
+                {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
+                 "point_m"});
+    optional(n, "after_one_foot_s", [&](auto& x) {
+      p.delay_s = r.non_negative(x, path + ".after_one_foot_s", 60.0, "s");
+    });
+  }
   const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
   if (j0 && ns) {
     r.fail(n["impulse_Ns"], path, "both j0_fraction and impulse_Ns", "one of them");
   }
   optional(n, "j0_fraction", [&](auto& x) {
-    e.push_j0_fraction = r.non_negative(x, path + ".j0_fraction", 100.0);
-    e.push_impulse_Ns = 0.0;
+    p.j0_fraction = r.non_negative(x, path + ".j0_fraction", 100.0);
+    p.impulse_Ns = 0.0;
   });
   optional(n, "impulse_Ns", [&](auto& x) {
-    e.push_impulse_Ns = r.non_negative(x, path + ".impulse_Ns", 1e3, "N s");
-    e.push_j0_fraction = 0.0;
+    p.impulse_Ns = r.non_negative(x, path + ".impulse_Ns", 1e3, "N s");
+    p.j0_fraction = 0.0;
   });
   optional(n, "duration_s",
-           [&](auto& x) { e.push_duration_s = r.positive(x, path + ".duration_s", 10.0, "s"); });
+           [&](auto& x) { p.duration_s = r.positive(x, path + ".duration_s", 10.0, "s"); });
   optional(n, "direction", [&](const YAML::Node& x) {
     const char* expected = "a non-zero list of 2 numbers (world x, y)";
     if (!x.IsSequence() || x.size() != 2)
@@ -56,41 +105,59 @@ void read_push(const Reader& r, const YAML::Node& n, PushExperiment& e) {
                  dy = r.number(x[1], path + ".direction[1]", -1e3, 1e3);
     const double len = std::hypot(dx, dy);
     if (!(len > 1e-9)) r.fail(x, path + ".direction", Reader::describe(x), expected);
-    e.push_direction_xy = {dx / len, dy / len};
+    p.direction_xy = {dx / len, dy / len};
   });
-  optional(n, "link", [&](const YAML::Node& x) { e.push_link = r.text(x, path + ".link"); });
-  optional(n, "point_m", [&](auto& x) { e.push_point_m = r.vec3(x, path + ".point_m", 10.0); });
+  optional(n, "link", [&](const YAML::Node& x) { p.link = r.text(x, path + ".link"); });
+  optional(n, "point_m", [&](auto& x) { p.point_m = r.vec3(x, path + ".point_m", 10.0); });
   // The scenario reader resolves link names and moves a frame's point to its body: reuse it on a
   // one-push scenario. Quoted: a name holding YAML ("root_link, link: l_foot") stays one string.
-  const std::string probe = "pushes:\n  - {link: " + yaml::quoted(e.push_link) + ", point_m: [" +
-                            yaml::format_number(e.push_point_m.x()) + ", " +
-                            yaml::format_number(e.push_point_m.y()) + ", " +
-                            yaml::format_number(e.push_point_m.z()) +
+  const std::string probe = "pushes:\n  - {link: " + yaml::quoted(p.link) + ", point_m: [" +
+                            yaml::format_number(p.point_m.x()) + ", " +
+                            yaml::format_number(p.point_m.y()) + ", " +
+                            yaml::format_number(p.point_m.z()) +
                             "], direction: [0, 1, 0], force_N: 0, start_s: 0, duration_s: 0.1}\n";
   try {
-    const sim::Push p = sim::parse_scenario(probe, "").pushes.at(0).push;
-    e.push_body = p.body;
-    e.push_point_B_m = p.p_BPoint;
+    const sim::Push q = sim::parse_scenario(probe, "").pushes.at(0).push;
+    p.body = q.body;
+    p.point_B_m = q.p_BPoint;
   } catch (const std::runtime_error& err) {
     const std::string m = err.what();
     const auto k = m.find("expected ");
     const YAML::Node x = n["link"];
-    r.fail(x.IsDefined() ? x : n, path + ".link", "'" + e.push_link + "'",
+    r.fail(x.IsDefined() ? x : n, path + ".link", "'" + p.link + "'",
            k == std::string::npos ? "a body or frame name" : m.substr(k + 9));
   }
   // The run's force, impulse over duration (1e308 N s over the default 0.1 s is not).
-  if (!std::isfinite(e.push_impulse_Ns / e.push_duration_s)) {
+  if (!std::isfinite(p.impulse_Ns / p.duration_s)) {
     const YAML::Node x = ns ? n["impulse_Ns"] : n["duration_s"];
     r.fail(x, path + (ns ? ".impulse_Ns" : ".duration_s"), Reader::describe(x),
            "an impulse whose force over duration_s is finite");
   }
 }
 
+void read_pushes(const Reader& r, const YAML::Node& n, PushExperiment& e) {
+  const std::string path = "experiment.pushes";
+  const std::string expected =
+      "a list of 1 to " + std::to_string(kMaxExperimentPushes) + " push maps";
+  if (!n.IsSequence() || n.size() == 0 || n.size() > kMaxExperimentPushes) {
+    r.fail(
+        n, path,
+        n.IsSequence() ? "a list of " + std::to_string(n.size()) + " items" : Reader::describe(n),
+        expected);
+  }
+  e.pushes.assign(n.size(), ExperimentPush{});
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    read_push(r, n[i], path + "[" + std::to_string(i) + "]", true, e.pushes[i]);
+  }
+  e.push_list = true;
+}
+
 void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   const std::string path = "experiment";
-  r.check_map(n, path,
-              {"one_foot_at_s", "rate_hz", "push", "stepping", "placement_model", "step_time_s",
-               "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
+  r.check_map(
+      n, path,
+      {"one_foot_at_s", "rate_hz", "push", "pushes", "stepping", "placement_model", "step_time_s",
+       "trigger_angular_momentum_gain", "gain_ramp_s", "settle_s", "max_duration_s"});
   optional(n, "one_foot_at_s", [&](auto& x) {
     e.one_foot_at_s = r.non_negative(x, path + ".one_foot_at_s", 60.0, "s");
   });
@@ -99,7 +166,11 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
     if (e.rate_hz != 1000 && e.rate_hz != 100)
       r.fail(x, path + ".rate_hz", Reader::describe(x), "1000 or 100");
   });
-  optional(n, "push", [&](auto& x) { read_push(r, x, e); });
+  if (n["push"].IsDefined() && n["pushes"].IsDefined()) {
+    r.fail(n["pushes"], path + ".pushes", "both push and pushes", "one of them");
+  }
+  optional(n, "push", [&](auto& x) { read_push(r, x, path + ".push", false, e.pushes.at(0)); });
+  optional(n, "pushes", [&](auto& x) { read_pushes(r, x, e); });
   optional(n, "stepping", [&](auto& x) { e.stepping = r.boolean(x, path + ".stepping"); });
   optional(n, "placement_model", [&](const YAML::Node& x) {
     const std::string m = r.text(x, path + ".placement_model");
@@ -228,26 +299,44 @@ void set_rate(PushExperiment& e, int rate_hz) {
 
 namespace {
 
-// The push is applied whole: at least one physics sub-step long, and over before max_duration_s
-// even if one-foot balance were reached the moment it is requested (after the gain ramp).
+// Each push is applied whole: at least one physics sub-step long, and over before max_duration_s
+// at its earliest: one-foot balance reached the moment it is requested (after the gain ramp), an
+// event at the run's start.
 void check_push_applies(const Reader& r, const YAML::Node& root, const PushExperiment& e) {
   const YAML::Node x = root["experiment"];
-  const YAML::Node push = x.IsDefined() ? x["push"] : YAML::Node();
   const double dt = e.scenario.sim.period_s / e.scenario.sim.substeps;
-  if (e.push_duration_s < dt) {
-    r.fail(push.IsDefined() && push["duration_s"].IsDefined() ? push["duration_s"] : root,
-           "experiment.push.duration_s", yaml::format_number(e.push_duration_s) + " s",
-           "at least one physics sub-step, sim.period_s / sim.substeps = " +
-               yaml::format_number(dt) + " s");
-  }
-  const double end_s =
-      std::max(e.one_foot_at_s, e.gain_ramp_s) + e.push_after_one_foot_s + e.push_duration_s;
-  if (end_s > e.max_duration_s) {
-    const bool given = x.IsDefined() && x["max_duration_s"].IsDefined();
-    r.fail(given ? x["max_duration_s"] : root, "experiment.max_duration_s",
-           yaml::format_number(e.max_duration_s) + " s",
-           "a run long enough for the push to end, > " + yaml::format_number(end_s) +
-               " s (one_foot_at_s or gain_ramp_s, + push.after_one_foot_s + push.duration_s)");
+  for (std::size_t i = 0; i < e.pushes.size(); ++i) {
+    const ExperimentPush& p = e.pushes[i];
+    const std::string path =
+        e.push_list ? "experiment.pushes[" + std::to_string(i) + "]" : "experiment.push";
+    // Copied, not assigned: assigning a missing key's node throws.
+    const YAML::Node node = !x.IsDefined() ? YAML::Node()
+                            : e.push_list  ? YAML::Node(x["pushes"][i])
+                                           : YAML::Node(x["push"]);
+    if (p.duration_s < dt) {
+      r.fail(node.IsDefined() && node["duration_s"].IsDefined() ? node["duration_s"] : root,
+             path + ".duration_s", yaml::format_number(p.duration_s) + " s",
+             "at least one physics sub-step, sim.period_s / sim.substeps = " +
+                 yaml::format_number(dt) + " s");
+    }
+    const bool one_foot = p.timing == PushTiming::kAfterOneFoot;
+    const double from_s = one_foot ? std::max(e.one_foot_at_s, e.gain_ramp_s) : 0.0;
+    const double end_s = from_s + p.delay_s + p.duration_s;
+    if (end_s > e.max_duration_s) {
+      const bool given = x.IsDefined() && x["max_duration_s"].IsDefined();
+      const char* timing = p.timing == PushTiming::kAt               ? "at_s"
+                           : p.timing == PushTiming::kAfterTrigger   ? "after_trigger_s"
+                           : p.timing == PushTiming::kAfterTouchdown ? "after_touchdown_s"
+                                                                     : "after_one_foot_s";
+      const std::string short_path = e.push_list ? path.substr(11) : std::string("push");
+      r.fail(given ? x["max_duration_s"] : root, "experiment.max_duration_s",
+             yaml::format_number(e.max_duration_s) + " s",
+             "a run long enough for " +
+                 (e.push_list ? "push " + std::to_string(i + 1) : std::string("the push")) +
+                 " to end, > " + yaml::format_number(end_s) + " s (" +
+                 (one_foot ? "one_foot_at_s or gain_ramp_s, + " : "") + short_path + "." + timing +
+                 " + " + short_path + ".duration_s)");
+    }
   }
 }
 
@@ -260,7 +349,7 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
   // The scenario sections an experiment does not use are refused, not ignored: it applies its own
   // push, lasts max_duration_s, starts standing and is balanced by the controller.
   const std::pair<const char*, const char*> unused[] = {
-      {"pushes", "the experiment's one push, experiment.push"},
+      {"pushes", "the experiment's pushes, experiment.push or experiment.pushes"},
       {"duration_s", "the experiment's length, experiment.max_duration_s"},
       {"initial", "no initial section (the experiment starts standing, settled)"},
       {"posture_hold", "no posture_hold (the experiment's controller holds the robot)"}};
@@ -293,21 +382,47 @@ std::string experiment_yaml(const PushExperiment& e) {
   };
   line("  ", "one_foot_at_s", format_number(e.one_foot_at_s));
   line("  ", "rate_hz", std::to_string(e.rate_hz));
-  out += "  push:\n";
-  line("    ", "after_one_foot_s", format_number(e.push_after_one_foot_s));
-  if (e.push_j0_fraction > 0.0) {
-    line("    ", "j0_fraction", format_number(e.push_j0_fraction));
+  // A push's keys, one per line below `indent`; a list entry's first line after "- ".
+  auto push = [&](const ExperimentPush& p, const char* first, const char* indent) {
+    const char* key = "after_one_foot_s";
+    std::string event;
+    switch (p.timing) {
+      case PushTiming::kAfterOneFoot:
+        break;
+      case PushTiming::kAt:
+        key = "at_s";
+        break;
+      case PushTiming::kAfterTrigger:
+        key = "after_trigger_s";
+        event = "trigger";
+        break;
+      case PushTiming::kAfterTouchdown:
+        key = "after_touchdown_s";
+        event = "touchdown";
+        break;
+    }
+    line(first, key, format_number(p.delay_s));
+    if (!event.empty()) line(indent, event.c_str(), std::to_string(p.event));
+    if (p.j0_fraction > 0.0) {
+      line(indent, "j0_fraction", format_number(p.j0_fraction));
+    } else {
+      line(indent, "impulse_Ns", format_number(p.impulse_Ns));
+    }
+    line(indent, "duration_s", format_number(p.duration_s));
+    line(indent, "direction",
+         "[" + format_number(p.direction_xy[0]) + ", " + format_number(p.direction_xy[1]) + "]");
+    line(indent, "link", yaml::quoted(p.link));
+    line(indent, "point_m",
+         "[" + format_number(p.point_m.x()) + ", " + format_number(p.point_m.y()) + ", " +
+             format_number(p.point_m.z()) + "]");
+  };
+  if (e.push_list) {
+    out += "  pushes:\n";
+    for (const ExperimentPush& p : e.pushes) push(p, "    - ", "      ");
   } else {
-    line("    ", "impulse_Ns", format_number(e.push_impulse_Ns));
+    out += "  push:\n";
+    push(e.pushes.at(0), "    ", "    ");
   }
-  line("    ", "duration_s", format_number(e.push_duration_s));
-  line("    ", "direction",
-       "[" + format_number(e.push_direction_xy[0]) + ", " + format_number(e.push_direction_xy[1]) +
-           "]");
-  line("    ", "link", yaml::quoted(e.push_link));
-  line("    ", "point_m",
-       "[" + format_number(e.push_point_m.x()) + ", " + format_number(e.push_point_m.y()) + ", " +
-           format_number(e.push_point_m.z()) + "]");
   line("  ", "stepping", e.stepping ? "true" : "false");
   line("  ", "placement_model",
        e.placement_model == control::PlacementModel::kFlip ? "flip" : "lip");
@@ -342,7 +457,7 @@ PushResult run_with(Runner& runner, const PushExperiment& e, std::ostream* csv,
   if (csv != nullptr) runner.write_csv_header(*csv);
   // A failed set-up is run_push()'s to report (no push, the reason in the result).
   (void)runner.run_setup(csv, progress);
-  return runner.run_push(runner.default_impulse_Ns(), e.push_direction_xy, csv, progress);
+  return runner.run_push(runner.default_impulse_Ns(), e.pushes.at(0).direction_xy, csv, progress);
 }
 
 void can_statistics(CanLoop& loop, PushResult& r) {
@@ -411,6 +526,117 @@ PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::
 
 namespace {
 
+std::string event_name(PushTiming timing, int event) {
+  switch (timing) {
+    case PushTiming::kAfterOneFoot:
+      return "one-foot balance";
+    case PushTiming::kAt:
+      return "t = 0";
+    case PushTiming::kAfterTrigger:
+      return "trigger " + std::to_string(event);
+    case PushTiming::kAfterTouchdown:
+      return "touchdown " + std::to_string(event);
+  }
+  return "";
+}
+
+// "1.35 s after one-foot balance", "at 2 s", "1 s after touchdown 1".
+std::string when(PushTiming timing, double delay_s, int event) {
+  char buf[64];
+  if (timing == PushTiming::kAt) {
+    std::snprintf(buf, sizeof buf, "at %.3f s", delay_s);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.3f s after ", delay_s);
+  return buf + event_name(timing, event);
+}
+
+}  // namespace
+
+std::string push_event_name(const ExperimentPush& p) { return event_name(p.timing, p.event); }
+
+int push_missed(const PushExperiment& e, const PushResult& r, std::string* why) {
+  if (!e.push_list || r.fall.fallen || r.safe_stop_s >= 0.0 || r.diverged_s >= 0.0) return -1;
+  for (int i = 0; i < r.num_pushes; ++i) {
+    const AppliedPush& p = r.pushes[static_cast<std::size_t>(i)];
+    if (p.applied || (p.start_s >= 0.0 && !p.too_late)) continue;  // applied, or no impulse
+    if (why != nullptr) {
+      char buf[256];
+      const std::string event = event_name(p.timing, p.event);
+      if (p.too_late) {
+        std::snprintf(buf, sizeof buf,
+                      "push %d never applied: it was due at %.3f s (%s), too late to end by the "
+                      "run's end (experiment.max_duration_s)",
+                      i + 1, p.start_s, when(p.timing, p.delay_s, p.event).c_str());
+      } else if (p.timing == PushTiming::kAt) {
+        std::snprintf(buf, sizeof buf, "push %d never applied: the run ended at %.3f s, before it",
+                      i + 1, r.simulated_s);
+      } else if (p.event_s >= 0.0) {
+        std::snprintf(buf, sizeof buf,
+                      "push %d never applied: its event (%s) came at %.3f s, the run ended at "
+                      "%.3f s, before its start",
+                      i + 1, event.c_str(), p.event_s, r.simulated_s);
+      } else {
+        std::snprintf(buf, sizeof buf, "push %d never applied: its event (%s) did not happen",
+                      i + 1, event.c_str());
+      }
+      *why = buf;
+    }
+    return i;
+  }
+  return -1;
+}
+
+namespace {
+
+// A pushes list: one-foot balance, then a line per push (push 1 with the bounds J0 and J1 toward
+// it; the later ones with the ICP's margin in the support at their start).
+std::string push_lines(const PushResult& r) {
+  std::string out;
+  char buf[512];
+  if (r.one_foot_reached_s < 0.0) {
+    out += "  one-foot balance never reached\n";
+  } else {
+    std::snprintf(buf, sizeof buf, "  one-foot balance at %.3f s\n", r.one_foot_reached_s);
+    out += buf;
+  }
+  for (int i = 0; i < r.num_pushes; ++i) {
+    const AppliedPush& p = r.pushes[static_cast<std::size_t>(i)];
+    const std::string timing = when(p.timing, p.delay_s, p.event);
+    if (!p.applied) {
+      const char* why = p.too_late         ? "too late to end by the run's end"
+                        : p.start_s >= 0.0 ? "no impulse"
+                        : p.event_s >= 0.0 ? "the run ended before its start"
+                                           : "its event did not happen";
+      std::snprintf(buf, sizeof buf, "  push %d (%s): not applied, %s\n", i + 1, timing.c_str(),
+                    why);
+      out += buf;
+      continue;
+    }
+    int n = std::snprintf(buf, sizeof buf, "  push %d: %.3f N s", i + 1, p.impulse_Ns);
+    if (i == 0) {
+      n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
+                         " (%.2f J0; J0 %.3f, J1 %.3f N s)", p.impulse_Ns / r.j0_Ns, r.j0_Ns,
+                         r.j1_Ns);
+    }
+    n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
+                       " toward (%+.2f, %+.2f) at %.3f s for %.2f s (%s)", p.direction_xy[0],
+                       p.direction_xy[1], p.start_s, p.end_s - p.start_s, timing.c_str());
+    if (i > 0 && p.feet == 0) {
+      std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "; no foot on the ground");
+    } else if (i > 0) {
+      std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "; ICP %.1f mm %s %s",
+                    1e3 * std::abs(p.icp_margin_m), p.icp_margin_m >= 0.0 ? "inside" : "outside",
+                    p.feet == 3   ? "both feet"
+                    : p.feet == 1 ? "the left foot"
+                                  : "the right foot");
+    }
+    out += buf;
+    out += '\n';
+  }
+  return out;
+}
+
 // The summary's end: standing and the judgement, the fall, the faults, recovered and why not.
 std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
   std::string out;
@@ -424,10 +650,14 @@ std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
     }
   };
   const sim::StandingConfig standing = standing_config(e);
+  // Judged from the later of the last touchdown and the last push's end.
+  const bool after_push = !r.touched_down || r.pushes_end_s > r.last_touchdown_s;
+  const char* from = !after_push   ? "last touchdown"
+                     : e.push_list ? "last push's end"
+                                   : "push's end";
   if (r.judged) {
     add("  at %.3f s (%.1f s after the %s): %s; CoM %.1f mm %s the support, base tilt %.1f deg\n",
-        r.judged_at_s, r.judged_at_s - (r.touched_down ? r.last_touchdown_s : r.push_end_s),
-        r.touched_down ? "last touchdown" : "push's end",
+        r.judged_at_s, r.judged_at_s - (after_push ? r.pushes_end_s : r.last_touchdown_s), from,
         sim::describe_standing(r.standing, standing).c_str(), 1e3 * std::abs(r.com_margin_m),
         r.com_margin_m >= 0.0 ? "inside" : "outside", r.base_tilt_deg);
   } else if (r.standing_end.time_s >= 0.0) {
@@ -448,8 +678,7 @@ std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
   add("  faults: %s; final phase: %s\n", fault_names(r.faults).c_str(),
       control::phase_name(r.final_phase));
   if (r.recovered) {
-    add("  recovered: yes (standing %.1f s after the %s)\n", e.settle_s,
-        r.touched_down ? "last touchdown" : "push's end");
+    add("  recovered: yes (standing %.1f s after the %s)\n", e.settle_s, from);
   } else {
     add("  recovered: NO (%s)\n", recovery_failure_names(r.recovery_failures).c_str());
   }
@@ -504,13 +733,16 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
   } else {
     add("  in process (no CAN): the controller reads the simulator's sensor models directly\n");
   }
-  if (r.one_foot_reached_s < 0.0) {
+  if (e.push_list) {
+    out += push_lines(r);
+  } else if (r.one_foot_reached_s < 0.0) {
     add("  one-foot balance never reached: no push\n");
   } else {
     add("  one-foot balance at %.3f s; push %.3f N s (%.2f J0; J0 %.3f, J1 %.3f N s) toward "
         "(%+.2f, %+.2f) at %.3f s for %.2f s\n",
         r.one_foot_reached_s, r.impulse_Ns, r.impulse_Ns / r.j0_Ns, r.j0_Ns, r.j1_Ns,
-        e.push_direction_xy[0], e.push_direction_xy[1], r.push_start_s, e.push_duration_s);
+        e.pushes[0].direction_xy[0], e.pushes[0].direction_xy[1], r.push_start_s,
+        e.pushes[0].duration_s);
   }
   if (r.triggered) {
     add("  trigger: %.3f s (%.3f s after the push started)\n", r.trigger_s,

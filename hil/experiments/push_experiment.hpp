@@ -14,7 +14,7 @@
 //   experiment:
 //     one_foot_at_s: 0.5            # request one-foot balance at this time, s (>= 0)
 //     rate_hz: 1000                 # the controller's profile, 1000 or 100
-//     push:
+//     push:                         # one push, or a pushes: list (not both)
 //       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
 //       j0_fraction: 1.8            # impulse as a fraction of J0 = m w0 r_max, or ...
 //       impulse_Ns: 4.4             # ... an impulse in N s (give one of them)
@@ -22,6 +22,12 @@
 //       direction: [0, -1]          # world xy, normalised, non-zero
 //       link: chest                 # a body or frame name (as in scenario pushes)
 //       point_m: [0, 0, 0]          # in that link's URDF frame, m
+//     pushes:                       # 1 to 16 pushes, each with push:'s keys, its timing
+//       - {after_one_foot_s: 1.35, j0_fraction: 1.8}   # exactly one of (delays in [0, 3600] s):
+//       - {after_touchdown_s: 1, impulse_Ns: 3}       #   at_s: run time; after_one_foot_s;
+//                                     #   after_trigger_s + trigger: n (the n-th step trigger,
+//                                     #   default 1); after_touchdown_s + touchdown: n (the
+//                                     #   n-th touchdown, default 1); n in [1, 100]
 //     stepping: true                # false: balancing alone
 //     placement_model: flip         # flip (eq. 8, every tick) or lip (eq. 7, at the trigger)
 //     step_time_s: 0.55             # T, s
@@ -29,9 +35,9 @@
 //     gain_ramp_s: 0                # control::ControllerConfig's activation gain ramp, s
 //                                   # (finite, >= 0; 0: off; one_foot_at_s waits for its end)
 //     settle_s: 3.0                 # standing is judged this long after the last touchdown
-//                                   # (or the push's end without a step), s (>= 3: "recovered",
-//                                   # hil/experiments/recovery.hpp)
-//     max_duration_s: 30            # the run never goes longer, s (0, 3600]; the push must
+//                                   # or the last push's end, whichever is later, s (>= 3:
+//                                   # "recovered", hil/experiments/recovery.hpp)
+//     max_duration_s: 30            # the run never goes longer, s (0, 3600]; every push must
 //                                   # end within it
 //   controller:                     # any control::ControllerConfig field, as in the robot
 //     momentum:                     # configuration file (hil/runtime/robot_config.hpp,
@@ -41,6 +47,10 @@
 // gain_ramp_s set controller.step.enabled, .step.model, .step.swing.step_time_s,
 // .step.trigger_angular_momentum_gain and .gain_ramp_s (a file gives one or the other); the
 // controller's period_s is experiment.rate_hz's.
+// Pushes may overlap (their forces add); push n is the list's n-th entry. A push whose event does
+// not come before the run ends (judged, fallen, out of time) is never applied, and the run is not
+// a recovery (push_missed()). A pushes-list push's j0_fraction is of J0 toward its own direction
+// at its start.
 // Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 
@@ -48,6 +58,7 @@
 #include <cstdint>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "control/capture_point.hpp"
 #include "control/command.hpp"
@@ -60,20 +71,41 @@
 
 namespace icub::hil {
 
+inline constexpr int kMaxExperimentPushes = 16;
+
+// When a push starts: delay_s after its event.
+enum class PushTiming : std::uint8_t {
+  kAfterOneFoot,   // one-foot balance reached
+  kAt,             // the run's start (absolute time)
+  kAfterTrigger,   // the event-th step trigger
+  kAfterTouchdown  // the event-th touchdown
+};
+
+struct ExperimentPush {
+  PushTiming timing = PushTiming::kAfterOneFoot;
+  double delay_s = 1.35;
+  int event = 1;             // kAfterTrigger, kAfterTouchdown: which one, from 1
+  double j0_fraction = 1.8;  // > 0: the impulse is this times J0 (impulse_Ns unused)
+  double impulse_Ns = 0.0;
+  double duration_s = 0.1;
+  std::array<double, 2> direction_xy{0.0, -1.0};  // unit
+  int body = -1;                                  // -1: the chest frame's body
+  std::string link = "chest";
+  model::Vec3 point_m = model::Vec3::Zero();    // in the link's URDF frame (the file's)
+  model::Vec3 point_B_m = model::Vec3::Zero();  // the same point in its body's frame
+};
+
+// "one-foot balance", "trigger 2", "touchdown 1", "t = 0" (a push's event, for messages).
+std::string push_event_name(const ExperimentPush& p);
+
 struct PushExperiment {
   std::string source;  // the file read ("" for the built-in defaults)
   std::string description = "the paper's push experiment";
   double one_foot_at_s = 0.5;
   int rate_hz = 1000;
-  double push_after_one_foot_s = 1.35;
-  double push_j0_fraction = 1.8;  // > 0: the impulse is this times J0 (push_impulse_Ns unused)
-  double push_impulse_Ns = 0.0;
-  double push_duration_s = 0.1;
-  std::array<double, 2> push_direction_xy{0.0, -1.0};  // unit
-  int push_body = -1;                                  // -1: the chest frame's body
-  std::string push_link = "chest";
-  model::Vec3 push_point_m = model::Vec3::Zero();    // in the link's URDF frame (the file's)
-  model::Vec3 push_point_B_m = model::Vec3::Zero();  // the same point in its body's frame
+  // push: is pushes[0]; a pushes: list, every entry (1 to kMaxExperimentPushes).
+  std::vector<ExperimentPush> pushes{ExperimentPush{}};
+  bool push_list = false;  // the file gave pushes: (the dump writes the list back)
   bool stepping = true;
   control::PlacementModel placement_model = control::PlacementModel::kFlip;
   double step_time_s = 0.55;
@@ -105,6 +137,25 @@ void set_rate(PushExperiment& e, int rate_hz);
 // (sim, sensors, mismatch, fall; sim/scenario_dump.hpp). Numbers read back as the same double.
 std::string experiment_yaml(const PushExperiment& e);
 
+// One push of the run, as applied (or not).
+struct AppliedPush {
+  PushTiming timing = PushTiming::kAfterOneFoot;  // what it waited for, and how long after
+  double delay_s = 0.0;
+  int event = 1;
+  double event_s = -1.0;  // when its event happened (< 0: never)
+  bool applied = false;
+  bool too_late = false;  // due, but it would not have ended by max_duration_s: not applied
+  double start_s = -1.0;
+  double end_s = -1.0;
+  double impulse_Ns = 0.0;
+  std::array<double, 2> direction_xy{0.0, 0.0};
+  // The feet on the ground at the start (bit 0 the left, bit 1 the right: a contact force above
+  // 1% of the weight) and the true ICP's margin inside their support (one foot's box or the hull
+  // of both), m; negative: outside.
+  std::uint8_t feet = 0;
+  double icp_margin_m = 0.0;
+};
+
 struct PushResult {
   double simulated_s = 0.0;
   double wall_s = 0.0;
@@ -119,8 +170,14 @@ struct PushResult {
   double impulse_Ns = 0.0;
 
   double one_foot_reached_s = -1.0;  // < 0: never (then no push)
+  // push_start_s, push_applied, impulse_Ns above and push_end_s below: push 1's (pushes[0]).
   double push_start_s = -1.0;
   bool push_applied = false;
+  // Every push (experiment.pushes order): num_pushes of them.
+  std::array<AppliedPush, kMaxExperimentPushes> pushes{};
+  int num_pushes = 0;
+  int pushes_applied = 0;
+  double pushes_end_s = -1.0;  // the latest end of an applied push (< 0: none)
 
   bool triggered = false;
   double trigger_s = -1.0;
@@ -144,8 +201,8 @@ struct PushResult {
   double push_end_s = -1.0;        // the push's end (< 0: no push)
   double last_touchdown_s = -1.0;  // the last step's touchdown (touchdown_s for a single step)
 
-  // Recovered (hil/experiments/recovery.hpp): standing judged at the last touchdown + settle_s
-  // (stepping) or the push's end + settle_s (no step taken).
+  // Recovered (hil/experiments/recovery.hpp): standing judged settle_s after the last touchdown
+  // or the last push's end, whichever is later; never with a push not applied (push_missed()).
   bool judged = false;
   double judged_at_s = -1.0;
   sim::StandingStatus standing;   // then (sim/standing.hpp)
@@ -205,5 +262,11 @@ PushResult run_push_experiment(const PushExperiment& e, std::ostream* csv, std::
 
 // Multi-line summary (trigger time, step length, touchdown time, recovered yes/no, ...).
 std::string format_push_result(const PushExperiment& e, const PushResult& r);
+
+// A pushes list's first push not applied although the run did not end in a fall, a safe stop or a
+// divergence (its event did not happen, or came too late; a push with no impulse aside), or -1;
+// with the message saying why ("push 2 never
+// applied: its event (touchdown 2) did not happen"). Such a run is an error, never a recovery.
+int push_missed(const PushExperiment& e, const PushResult& r, std::string* why = nullptr);
 
 }  // namespace icub::hil

@@ -31,13 +31,19 @@ PushExperiment experiment_of(const PushRecoveryOptions& o) {
   if (o.push_j0_fraction >= 0.0 && o.push_impulse_Ns >= 0.0) {
     throw std::invalid_argument("--push-j0 and --push-impulse: give one of them");
   }
+  if ((o.push_j0_fraction >= 0.0 || o.push_impulse_Ns >= 0.0) && e.pushes.size() > 1) {
+    throw std::invalid_argument(
+        std::string(o.push_j0_fraction >= 0.0 ? "--push-j0" : "--push-impulse") +
+        ": the experiment has " + std::to_string(e.pushes.size()) +
+        " pushes (experiment.pushes): give each one's impulse in the file");
+  }
   if (o.push_j0_fraction >= 0.0) {
-    e.push_j0_fraction = o.push_j0_fraction;
-    e.push_impulse_Ns = 0.0;
+    e.pushes[0].j0_fraction = o.push_j0_fraction;
+    e.pushes[0].impulse_Ns = 0.0;
   }
   if (o.push_impulse_Ns >= 0.0) {
-    e.push_impulse_Ns = o.push_impulse_Ns;
-    e.push_j0_fraction = 0.0;
+    e.pushes[0].impulse_Ns = o.push_impulse_Ns;
+    e.pushes[0].j0_fraction = 0.0;
   }
   if (o.step_time_s > 0.0) {
     if (o.step_time_s < 0.2 || o.step_time_s > 2.0)
@@ -134,6 +140,11 @@ int push_recovery_command(const PushRecoveryOptions& o, std::ostream& out, std::
       const bool ok =
           run_plot_script(plot_script("plot_push_recovery.py"), csv_path, o.plot_path, kName, err);
       out << "  plot: " << (ok ? o.plot_path : std::string("skipped (see the warning)")) << '\n';
+    }
+    std::string missed;
+    if (e.push_list && push_missed(e, r, &missed) >= 0) {
+      err << kName << ": error: " << missed << '\n';
+      return 2;
     }
     if (r.diverged_s >= 0.0) {
       err << kName

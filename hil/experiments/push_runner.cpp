@@ -100,8 +100,8 @@ void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperi
 
 RecoveryEvidence recovery_evidence(const PushResult& r, bool step_under_way) noexcept {
   RecoveryEvidence e;
-  e.push_applied = r.push_applied;
-  e.push_end_s = r.push_end_s;
+  e.push_applied = r.pushes_applied > 0;
+  e.push_end_s = r.pushes_end_s;
   e.last_touchdown_s = r.last_touchdown_s;
   e.step_under_way = step_under_way;
   e.fall_s = r.fall.fallen ? r.fall_time_s : -1.0;
@@ -188,6 +188,19 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
   update_truth(loop_.sim(), truth_);
   omega0_start_ = truth_.omega0;
   com_height_start_m_ = truth_.data.p_WCom.z();
+  const control::ControllerDiagnostics& diag = loop_.controller().diagnostics();
+  trigger_time_s_ = diag.step_trigger_time_s;
+  touchdown_time_s_ = diag.touchdown_time_s;
+  const double t0 = e_.one_foot_at_s - e.one_foot_at_s;  // the experiment's start
+  r_.num_pushes = static_cast<int>(std::min<std::size_t>(e_.pushes.size(), kMaxExperimentPushes));
+  for (int i = 0; i < r_.num_pushes; ++i) {
+    const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(i)];
+    AppliedPush& a = r_.pushes[static_cast<std::size_t>(i)];
+    a.timing = p.timing;
+    a.delay_s = p.delay_s;
+    a.event = p.event;
+    if (p.timing == PushTiming::kAt) a.event_s = t0;
+  }
 }
 
 template <class Loop>
@@ -213,13 +226,113 @@ void BasicPushRunner<Loop>::bounds(std::array<double, 2> d, double& r_max_m, dou
 }
 
 template <class Loop>
-double BasicPushRunner<Loop>::default_impulse_Ns() const noexcept {
-  if (e_.push_j0_fraction > 0.0) {
+double BasicPushRunner<Loop>::impulse_Ns(int push) const noexcept {
+  const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(push)];
+  if (p.j0_fraction > 0.0) {
     double r = 0.0, j0 = 0.0, j1 = 0.0;
-    bounds(e_.push_direction_xy, r, j0, j1);
-    return e_.push_j0_fraction * j0;
+    bounds(p.direction_xy, r, j0, j1);
+    return p.j0_fraction * j0;
   }
-  return e_.push_impulse_Ns;
+  return p.impulse_Ns;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::request_one_foot() noexcept {
+  const double period = loop_.controller().config().period_s;
+  if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
+    loop_.controller().request_one_foot_balance();
+    one_foot_requested_s_ = time_s();
+  }
+}
+
+template <class Loop>
+bool BasicPushRunner<Loop>::due(int push) const noexcept {
+  const AppliedPush& a = r_.pushes[static_cast<std::size_t>(push)];
+  const double period = loop_.controller().config().period_s;
+  return a.start_s < 0.0 && a.event_s >= 0.0 && time_s() + 0.5 * period >= a.event_s + a.delay_s;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::apply_due_pushes(int skip) noexcept {
+  if (r_.fall.fallen || r_.safe_stop_s >= 0.0) return;
+  for (int i = 0; i < r_.num_pushes; ++i) {
+    if (i == skip || !due(i)) continue;
+    apply_push(i, impulse_Ns(i), e_.pushes[static_cast<std::size_t>(i)].direction_xy);
+  }
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::apply_push(int i, double impulse, std::array<double, 2> d) noexcept {
+  const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(i)];
+  AppliedPush& a = r_.pushes[static_cast<std::size_t>(i)];
+  const double t = time_s();
+  a.start_s = t;
+  a.impulse_Ns = impulse;
+  a.direction_xy = d;
+  if (i == 0) {
+    r_.impulse_Ns = impulse;
+    r_.push_start_s = t;
+  }
+  if (!(impulse > 0.0)) return;  // no push (a sweep's zero, a file's 0 J0)
+  // Whole or not at all: a push the run's end would cut is not applied.
+  if (t + p.duration_s > e_.max_duration_s + 1e-9) {
+    a.too_late = true;
+    return;
+  }
+  sim::Push push;
+  push.body = p.body;
+  push.p_BPoint = p.point_B_m;
+  push.direction_W = model::Vec3(d[0], d[1], 0.0);
+  push.duration_s = p.duration_s;
+  push.force_N = impulse / p.duration_s;
+  push.start_s = t;
+  a.applied = loop_.sim().add_push(push);
+  if (!a.applied) return;
+  a.end_s = t + p.duration_s;
+  ++r_.pushes_applied;
+  r_.pushes_end_s = std::max(r_.pushes_end_s, a.end_s);
+  if (i == 0) {
+    r_.push_applied = true;
+    r_.push_end_s = a.end_s;
+  }
+  // The support at the start: the feet carrying more than 1% of the weight.
+  const sim::Simulator& sim = loop_.sim();
+  const double weight_N = sim.model().total_mass_kg * -sim.model().gravity_W.z();
+  double fz[2] = {0.0, 0.0};
+  for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
+  a.feet = static_cast<std::uint8_t>((fz[0] > 0.01 * weight_N ? 1 : 0) |
+                                     (fz[1] > 0.01 * weight_N ? 2 : 0));
+  a.icp_margin_m = a.feet == 3   ? icp_margin_two_feet(truth_)
+                   : a.feet == 1 ? icp_margin_one_foot(truth_, model::Foot::kLeft)
+                   : a.feet == 2 ? icp_margin_one_foot(truth_, model::Foot::kRight)
+                                 : 0.0;
+}
+
+template <class Loop>
+bool BasicPushRunner<Loop>::push_under_way() const noexcept {
+  const double t = time_s();
+  for (int i = 0; i < r_.num_pushes; ++i) {
+    const AppliedPush& a = r_.pushes[static_cast<std::size_t>(i)];
+    if (a.applied && t < a.end_s) return true;
+    if (a.start_s >= 0.0) continue;  // over, or not applied
+    if (a.event_s >= 0.0) return true;
+    // One-foot balance is always requested: its pushes are awaited.
+    if (a.timing == PushTiming::kAfterOneFoot && !r_.fall.fallen && r_.safe_stop_s < 0.0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::event(PushTiming timing, int count, double t_s) noexcept {
+  for (int i = 0; i < r_.num_pushes; ++i) {
+    AppliedPush& a = r_.pushes[static_cast<std::size_t>(i)];
+    if (a.timing == timing && a.event_s < 0.0 &&
+        (timing == PushTiming::kAfterOneFoot || a.event == count)) {
+      a.event_s = t_s;
+    }
+  }
 }
 
 template <class Loop>
@@ -241,6 +354,16 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   if (cmd.phase == Phase::kSafeStop && r_.safe_stop_s < 0.0) r_.safe_stop_s = t;
   if (cmd.phase == Phase::kOneFootBalance && r_.one_foot_reached_s < 0.0) {
     r_.one_foot_reached_s = t;
+    event(PushTiming::kAfterOneFoot, 1, t);
+  }
+  // Triggers and touchdowns, counted as the controller stamps them (a step may follow a step).
+  if (diag.step_trigger_time_s != trigger_time_s_) {
+    trigger_time_s_ = diag.step_trigger_time_s;
+    event(PushTiming::kAfterTrigger, ++triggers_, t);
+  }
+  if (diag.touchdown_time_s != touchdown_time_s_) {
+    touchdown_time_s_ = diag.touchdown_time_s;
+    event(PushTiming::kAfterTouchdown, ++touchdowns_, t);
   }
   const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
   const model::Se3& X_WR = model::frame_pose(truth_.data, model::Frame::kRightSole);
@@ -266,7 +389,8 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   }
   last_phase_ = cmd.phase;
   const bool step_under_way = cmd.phase == Phase::kStep || (r_.triggered && !r_.touched_down);
-  judge_tick(sim, truth_, e_, t, controller.config().period_s, step_under_way, standing_, r_);
+  judge_tick(sim, truth_, e_, t, controller.config().period_s, step_under_way || push_under_way(),
+             standing_, r_);
 
   if (csv != nullptr) {
     const control::EstimatedState& est = controller.estimate();
@@ -320,15 +444,11 @@ template <class Loop>
 bool BasicPushRunner<Loop>::run_setup(std::ostream* csv, std::ostream* progress) {
   const double period = loop_.controller().config().period_s;
   while (time_s() + 0.5 * period < e_.max_duration_s) {
-    if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
-      loop_.controller().request_one_foot_balance();
-      one_foot_requested_s_ = time_s();
-    }
+    request_one_foot();
     if (r_.fall.fallen || r_.safe_stop_s >= 0.0) return false;
-    if (r_.one_foot_reached_s >= 0.0 &&
-        time_s() + 0.5 * period >= r_.one_foot_reached_s + e_.push_after_one_foot_s) {
-      return true;
-    }
+    if (r_.judged || r_.diverged_s >= 0.0) return false;
+    apply_due_pushes(0);
+    if (due(0)) return true;
     tick(csv, progress);
   }
   return false;
@@ -343,25 +463,34 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
   r_.omega0 = omega0_start_;
   r_.impulse_Ns = impulse_Ns;
   const double period = loop_.controller().config().period_s;
-  const bool ready = r_.one_foot_reached_s >= 0.0 && !r_.fall.fallen && r_.safe_stop_s < 0.0;
-  if (ready && impulse_Ns > 0.0) {
-    sim::Push push;
-    push.body = e_.push_body;
-    push.p_BPoint = e_.push_point_B_m;
-    push.direction_W = model::Vec3(d[0], d[1], 0.0);
-    push.duration_s = e_.push_duration_s;
-    push.force_N = impulse_Ns / e_.push_duration_s;
-    push.start_s = time_s();
-    r_.push_applied = loop_.sim().add_push(push);
-    r_.push_start_s = push.start_s;
-    if (r_.push_applied) r_.push_end_s = push.start_s + push.duration_s;
-  }
-  while (ready && r_.push_applied && time_s() + 0.5 * period < e_.max_duration_s) {
+  const bool ready = due(0) && !r_.fall.fallen && r_.safe_stop_s < 0.0;
+  if (ready) apply_push(0, impulse_Ns, d);
+  // Runs while a push was applied or one may still come (push 1 alone with no impulse: none).
+  auto pending = [this] {
+    for (int i = 0; i < r_.num_pushes; ++i) {
+      if (r_.pushes[static_cast<std::size_t>(i)].start_s < 0.0) return true;
+    }
+    return false;
+  };
+  const bool run = ready && (r_.pushes_applied > 0 || pending());
+  while (run && time_s() + 0.5 * period < e_.max_duration_s) {
     if (r_.judged || r_.diverged_s >= 0.0) break;
     if (r_.fall.fallen && time_s() >= r_.fall_time_s + kAfterFall_s) break;
     // A step that ended in the safe stop is over: nothing more to judge.
     if (r_.safe_stop_s >= 0.0 && time_s() >= r_.safe_stop_s + kAfterFall_s) break;
+    request_one_foot();
+    apply_due_pushes(-1);
     tick(csv, progress);
+  }
+  // A pushes list's push that never came: never a recovery.
+  if (e_.push_list) {
+    for (int i = 0; i < r_.num_pushes; ++i) {
+      const AppliedPush& a = r_.pushes[static_cast<std::size_t>(i)];
+      if (!a.applied && (a.start_s < 0.0 || a.too_late)) {
+        r_.recovery_failures |= kRecoveryPushMissed;
+        r_.recovered = false;
+      }
+    }
   }
   if (csv != nullptr) csv->flush();
   return r_;

@@ -119,17 +119,20 @@ class BasicPushRunner {
   BasicPushRunner(const BasicPushRunner&) =
       default;  // a snapshot: the copy runs on from the same state
 
-  // Runs until one-foot balance has lasted e.push_after_one_foot_s (true), or the set-up failed
-  // (false: fall, safe stop or max_duration_s; run_push() then reports it without a push).
+  // Runs until push 1 (e.pushes[0]) is due (true: one-foot balance has lasted its
+  // after_one_foot_s, or its time or event came), applying the other pushes that come first, or
+  // until the set-up failed (false: fall, safe stop, judged, diverged or max_duration_s;
+  // run_push() then reports it without push 1).
   [[nodiscard]] bool run_setup(std::ostream* csv, std::ostream* progress);
 
   // Changes the stepping parameters before run_push() (sweeps): on/off, placement model, T.
   // Throws std::logic_error during a step (the controller refuses the change).
   void set_stepping(bool enabled, control::PlacementModel model, double step_time_s);
 
-  // Pushes now (impulse, N s, over e.push_duration_s, world xy direction, normalised here) and
-  // runs until the result is judged, the robot has fallen or stopped safely (plus 0.5 s for the
-  // log), its state diverged, or max_duration_s.
+  // Applies push 1 now (impulse, N s, over its duration_s, world xy direction, normalised here)
+  // and runs, applying the other pushes as they come due, until the result is judged, the robot
+  // has fallen or stopped safely (plus 0.5 s for the log), its state diverged, or
+  // max_duration_s; a pushes list's push not applied by then is a kRecoveryPushMissed failure.
   PushResult run_push(double impulse_Ns, std::array<double, 2> direction_xy, std::ostream* csv,
                       std::ostream* progress);
   // After run_push(): runs on until t_end_s (max_duration_s does not apply), 0.5 s after a fall,
@@ -138,8 +141,9 @@ class BasicPushRunner {
   const PushResult& result() const noexcept { return r_; }
   const sim::StandingMonitor& standing() const noexcept { return standing_; }
 
-  // The experiment's own impulse: j0_fraction x J0 toward its direction, or impulse_Ns.
-  double default_impulse_Ns() const noexcept;
+  // The experiment's own impulse for push 1: j0_fraction x J0 toward its direction, or
+  // impulse_Ns.
+  double default_impulse_Ns() const noexcept { return impulse_Ns(0); }
   // J0 and J1 toward a direction (docs/design.md, targets) with the current step time.
   void bounds(std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
               double& j1_Ns) const noexcept;
@@ -151,6 +155,18 @@ class BasicPushRunner {
  private:
   void tick(std::ostream* csv, std::ostream* progress) noexcept;
   double time_s() const noexcept { return loop_.sim().state().time_s; }
+  double impulse_Ns(int push) const noexcept;
+  // The one-foot request when its time has come.
+  void request_one_foot() noexcept;
+  // Push i's start has come (its event happened, delay_s ago).
+  bool due(int push) const noexcept;
+  // Applies every due push but `skip` (not after a fall or a safe stop).
+  void apply_due_pushes(int skip) noexcept;
+  void apply_push(int push, double impulse_Ns, std::array<double, 2> direction_xy) noexcept;
+  // A push under way, or one whose start is known or follows one-foot balance (no judgement).
+  bool push_under_way() const noexcept;
+  // An event: each push waiting for it learns its time.
+  void event(PushTiming timing, int count, double t_s) noexcept;
 
   PushExperiment e_;
   Loop loop_;
@@ -161,6 +177,10 @@ class BasicPushRunner {
   sim::StandingMonitor standing_;
   control::Phase last_phase_ = control::Phase::kStartup;
   double one_foot_requested_s_ = -1.0;
+  int triggers_ = 0;  // seen as changes of the controller's step_trigger_time_s
+  int touchdowns_ = 0;
+  double trigger_time_s_ = -1.0;  // the controller's diagnostics, last seen
+  double touchdown_time_s_ = -1.0;
   double next_progress_s_ = 1.0;
   PushCsvRecord record_;
   CsvRow row_{10};  // reserved once: filling it does not allocate

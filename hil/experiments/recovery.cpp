@@ -9,7 +9,7 @@ constexpr double kTolerance_s = 1e-6;  // the judgement's tick against its due t
 
 double recovery_judgement_s(const RecoveryEvidence& e, double settle_s) noexcept {
   if (!e.push_applied || e.step_under_way) return -1.0;
-  const double from = e.last_touchdown_s >= 0.0 ? e.last_touchdown_s : e.push_end_s;
+  const double from = e.last_touchdown_s > e.push_end_s ? e.last_touchdown_s : e.push_end_s;
   return from < 0.0 ? -1.0 : from + settle_s;
 }
 
@@ -29,10 +29,11 @@ std::uint32_t recovery_failures(const RecoveryEvidence& e, double settle_s) noex
 }
 
 std::string recovery_failure_names(std::uint32_t failures) {
-  static constexpr const char* kNames[] = {"no push",  "fell",           "safe stop",
-                                           "diverged", "not judged yet", "not standing"};
+  static constexpr const char* kNames[] = {"no push",           "fell",           "safe stop",
+                                           "diverged",          "not judged yet", "not standing",
+                                           "a push not applied"};
   std::string out;
-  for (int b = 0; b < 6; ++b) {
+  for (int b = 0; b < 7; ++b) {
     if ((failures & (1u << b)) == 0) continue;
     if (!out.empty()) out += ", ";
     out += kNames[b];

@@ -1,8 +1,8 @@
 // "Recovered", the one definition of a push recovered that every command judges by (push-recovery,
 // push-sweep, balance, timing, the fault matrix, the two-process plant's verdict): the push was
 // applied, the robot never fell, never entered the safe stop, its state stayed finite, and it was
-// standing (sim/standing.hpp) at least settle_s (>= kMinSettle_s = 3 s) after the last touchdown,
-// or after the push's end where no step was taken. Pure, noexcept, no heap.
+// standing (sim/standing.hpp) at least settle_s (>= kMinSettle_s = 3 s) after the last touchdown
+// or the last push's end, whichever is later. Pure, noexcept, no heap.
 #pragma once
 
 #include <cstdint>
@@ -15,10 +15,11 @@ inline constexpr double kMinSettle_s = 3.0;
 
 // What a run saw, up to its judgement (times in simulated s; < 0: never).
 struct RecoveryEvidence {
-  bool push_applied = false;
-  double push_end_s = -1.0;
+  bool push_applied = false;       // a push applied
+  double push_end_s = -1.0;        // the last applied push's end
   double last_touchdown_s = -1.0;  // < 0: no step landed
-  bool step_under_way = false;     // a step triggered and not landed (no judgement meanwhile)
+  // A step triggered and not landed, or a push under way or due (no judgement meanwhile).
+  bool step_under_way = false;
   double fall_s = -1.0;
   double safe_stop_s = -1.0;
   double diverged_s = -1.0;
@@ -34,10 +35,11 @@ enum RecoveryFailure : std::uint32_t {
   kRecoveryDiverged = 1u << 3,
   kRecoveryNotJudged = 1u << 4,  // not judged, or judged before settle_s had passed
   kRecoveryNotStanding = 1u << 5,
+  kRecoveryPushMissed = 1u << 6,  // a push of the experiment never applied (hil::push_missed())
 };
 
-// When standing is to be judged: settle_s after the last touchdown, or after the push's end
-// where no step landed; < 0 while there is nothing to judge yet (no push, a step under way).
+// When standing is to be judged: settle_s after the last touchdown or the push's end, whichever is
+// later; < 0 while there is nothing to judge yet (no push, a step or push under way).
 double recovery_judgement_s(const RecoveryEvidence& e, double settle_s) noexcept;
 
 // The failures (0: recovered).

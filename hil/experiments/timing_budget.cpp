@@ -196,7 +196,7 @@ TimingRun run_timing(const PushExperiment& e, const TimingRunOptions& options) {
                             options.clock ? &monotonic_now_ns : TimingRecorder::Clock{nullptr});
     // A failed set-up is run_push()'s to report (no push, the reason in the result).
     (void)runner->run_setup(nullptr, options.progress);
-    run.result = runner->run_push(runner->default_impulse_Ns(), e.push_direction_xy, nullptr,
+    run.result = runner->run_push(runner->default_impulse_Ns(), e.pushes[0].direction_xy, nullptr,
                                   options.progress);
     recorder.finish();
     run.ticks = recorder.ticks();

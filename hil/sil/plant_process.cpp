@@ -78,27 +78,31 @@ class PlantJudge {
       r_.target_clamped = s.step_clamped != 0;
     }
     const bool ready = r_.one_foot_reached_s >= 0.0 && !r_.fall.fallen && r_.safe_stop_s < 0.0;
+    const ExperimentPush& p = e_.pushes[0];
     if (ready && !r_.push_applied && push_start_s_ < 0.0 &&
-        t + 0.5 * period_s_ >= r_.one_foot_reached_s + e_.push_after_one_foot_s) {
+        t + 0.5 * period_s_ >= r_.one_foot_reached_s + p.delay_s) {
       push_start_s_ = t;
-      const double n = std::hypot(e_.push_direction_xy[0], e_.push_direction_xy[1]);
-      const std::array<double, 2> d = {e_.push_direction_xy[0] / n, e_.push_direction_xy[1] / n};
+      const double n = std::hypot(p.direction_xy[0], p.direction_xy[1]);
+      const std::array<double, 2> d = {p.direction_xy[0] / n, p.direction_xy[1] / n};
       push_bounds(config_, truth_, plant_->model().total_mass_kg, omega0_start_, d, r_.r_max_m,
                   r_.j0_Ns, r_.j1_Ns);
       r_.omega0 = omega0_start_;
-      r_.impulse_Ns =
-          e_.push_j0_fraction > 0.0 ? e_.push_j0_fraction * r_.j0_Ns : e_.push_impulse_Ns;
+      r_.impulse_Ns = p.j0_fraction > 0.0 ? p.j0_fraction * r_.j0_Ns : p.impulse_Ns;
       if (r_.impulse_Ns > 0.0) {
         sim::Push push;
-        push.body = e_.push_body;
-        push.p_BPoint = e_.push_point_B_m;
+        push.body = p.body;
+        push.p_BPoint = p.point_B_m;
         push.direction_W = model::Vec3(d[0], d[1], 0.0);
-        push.duration_s = e_.push_duration_s;
-        push.force_N = r_.impulse_Ns / e_.push_duration_s;
+        push.duration_s = p.duration_s;
+        push.force_N = r_.impulse_Ns / p.duration_s;
         push.start_s = t;
         r_.push_applied = plant_->sim().add_push(push);
         r_.push_start_s = t;
-        if (r_.push_applied) r_.push_end_s = t + push.duration_s;
+        if (r_.push_applied) {
+          r_.push_end_s = t + push.duration_s;
+          r_.pushes_applied = 1;
+          r_.pushes_end_s = r_.push_end_s;
+        }
       }
     }
   }

@@ -23,6 +23,13 @@ inline PushExperiment experiment(const SilOptions& o) {
         ": experiment.rate_hz: found " + std::to_string(e.rate_hz) +
         ", expected 1000 (the topology's rates are for a 1 kHz controller over CAN)");
   }
+  // The plant applies one push, after one-foot balance (hil/sil/plant_process.cpp).
+  if (e.push_list && (e.pushes.size() != 1 || e.pushes[0].timing != PushTiming::kAfterOneFoot)) {
+    throw std::runtime_error(o.experiment_path +
+                             ": experiment.pushes: found a pushes list, expected one push after "
+                             "one-foot balance for the SIL processes (several pushes run in "
+                             "icub-sil push-recovery)");
+  }
   if (o.max_duration_s > 0.0) e.max_duration_s = o.max_duration_s;
   return e;
 }

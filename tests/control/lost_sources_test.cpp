@@ -71,13 +71,13 @@ class LostSources : public ::testing::Test {
     const model::Model& model = model::icub_model();
     const double t0 = loop->sim().state().time_s;
     if (push) {
-      const model::Vec3 d(e.push_direction_xy[0], e.push_direction_xy[1], 0.0);
-      const sim::Push p{.body = e.push_body,
-                        .p_BPoint = e.push_point_m,
+      const model::Vec3 d(e.pushes[0].direction_xy[0], e.pushes[0].direction_xy[1], 0.0);
+      const sim::Push p{.body = e.pushes[0].body,
+                        .p_BPoint = e.pushes[0].point_m,
                         .direction_W = d.normalized(),
-                        .force_N = from.default_impulse_Ns() / e.push_duration_s,
+                        .force_N = from.default_impulse_Ns() / e.pushes[0].duration_s,
                         .start_s = t0,
-                        .duration_s = e.push_duration_s};
+                        .duration_s = e.pushes[0].duration_s};
       EXPECT_TRUE(loop->sim().add_push(p));
     }
     Outcome o;

@@ -172,25 +172,32 @@ void check_experiment(const PushExperiment& e) {
   require(e.source == kSource, "the experiment's source is the name passed in");
   require(e.rate_hz == 1000 || e.rate_hz == 100, "rate_hz 1000 or 100");
   require(finite(e.one_foot_at_s) && e.one_foot_at_s >= 0.0, "one_foot_at_s finite and >= 0");
-  require(finite(e.push_after_one_foot_s) && e.push_after_one_foot_s >= 0.0,
-          "push.after_one_foot_s finite and >= 0");
-  require(finite(e.push_j0_fraction) && e.push_j0_fraction >= 0.0 && finite(e.push_impulse_Ns) &&
-              e.push_impulse_Ns >= 0.0,
-          "push.j0_fraction and impulse_Ns finite and >= 0");
-  require(e.push_j0_fraction == 0.0 || e.push_impulse_Ns == 0.0,
-          "push: j0_fraction or impulse_Ns, not both");
-  require(finite(e.push_duration_s) && e.push_duration_s > 0.0, "push.duration_s finite and > 0");
-  require(finite(e.push_impulse_Ns / e.push_duration_s),
-          "the push's force (impulse_Ns over duration_s) finite");
-  const double len = std::hypot(e.push_direction_xy[0], e.push_direction_xy[1]);
-  require(all_finite(e.push_direction_xy) && std::abs(len - 1.0) < 1e-9,
-          "push.direction a unit vector");
-  const int body = named_body(e.push_link);
-  require(body != -2, "push.link a body or a frame name");
-  require(e.push_body >= -1 && e.push_body < model::kNumBodies, "push body -1 or a body");
-  if (e.push_body == -1) require(e.push_link == "chest", "push body -1 (default) with link chest");
-  if (e.push_body != -1 && body >= 0) require(e.push_body == body, "push body the link's");
-  require(all_finite(e.push_point_m), "push.point_m finite");
+  require(!e.pushes.empty() && e.pushes.size() <= static_cast<std::size_t>(kMaxExperimentPushes),
+          "1 to kMaxExperimentPushes pushes");
+  require(e.push_list || e.pushes.size() == 1, "push: one push");
+  for (const ExperimentPush& p : e.pushes) {
+    require(finite(p.delay_s) && p.delay_s >= 0.0 && p.delay_s <= 3600.0,
+            "a push's delay finite and in [0, 3600]");
+    require(e.push_list || p.timing == PushTiming::kAfterOneFoot, "push: after one-foot balance");
+    require(p.event >= 1 && p.event <= 100, "a push's event in [1, 100]");
+    require(finite(p.j0_fraction) && p.j0_fraction >= 0.0 && finite(p.impulse_Ns) &&
+                p.impulse_Ns >= 0.0,
+            "push.j0_fraction and impulse_Ns finite and >= 0");
+    require(p.j0_fraction == 0.0 || p.impulse_Ns == 0.0,
+            "push: j0_fraction or impulse_Ns, not both");
+    require(finite(p.duration_s) && p.duration_s > 0.0, "push.duration_s finite and > 0");
+    require(finite(p.impulse_Ns / p.duration_s),
+            "the push's force (impulse_Ns over duration_s) finite");
+    const double len = std::hypot(p.direction_xy[0], p.direction_xy[1]);
+    require(all_finite(p.direction_xy) && std::abs(len - 1.0) < 1e-9,
+            "push.direction a unit vector");
+    const int body = named_body(p.link);
+    require(body != -2, "push.link a body or a frame name");
+    require(p.body >= -1 && p.body < model::kNumBodies, "push body -1 or a body");
+    if (p.body == -1) require(p.link == "chest", "push body -1 (default) with link chest");
+    if (p.body != -1 && body >= 0) require(p.body == body, "push body the link's");
+    require(all_finite(p.point_m) && all_finite(p.point_B_m), "push.point_m finite");
+  }
   require(finite(e.step_time_s) && e.step_time_s >= 0.2 && e.step_time_s <= 2.0,
           "step_time_s in [0.2, 2]");
   require(finite(e.trigger_angular_momentum_gain) && e.trigger_angular_momentum_gain >= 0.0,

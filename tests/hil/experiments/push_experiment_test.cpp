@@ -62,7 +62,7 @@ PushExperiment with_mass_mismatch(PushExperiment e, std::uint64_t seed) {
 TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
   const PushExperiment e = paper();
   EXPECT_EQ(e.placement_model, control::PlacementModel::kFlip);
-  EXPECT_DOUBLE_EQ(e.push_after_one_foot_s, 1.35);
+  EXPECT_DOUBLE_EQ(e.pushes[0].delay_s, 1.35);
   const PushResult r = run_push_experiment(e, nullptr, nullptr);
   expect_recovered_by_a_step(e, r);
   EXPECT_NEAR(r.push_start_s, r.one_foot_reached_s + 1.35, 2e-3);
@@ -114,12 +114,13 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   auto setup = std::make_unique<PushRunner>(e);
   ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
   double r_max = 0.0, j0 = 0.0, j1 = 0.0;
-  setup->bounds(e.push_direction_xy, r_max, j0, j1);
+  setup->bounds(e.pushes[0].direction_xy, r_max, j0, j1);
   EXPECT_NEAR(r_max, 0.02, 1e-9);
   auto trial = [&](double j0_fraction, bool stepping, double step_time_s) {
     auto run = std::make_unique<PushRunner>(*setup);
     run->set_stepping(stepping, e.placement_model, step_time_s);
-    const PushResult r = run->run_push(j0_fraction * j0, e.push_direction_xy, nullptr, nullptr);
+    const PushResult r =
+        run->run_push(j0_fraction * j0, e.pushes[0].direction_xy, nullptr, nullptr);
     std::printf("%.2f J0, stepping %s (T %.2f s): %s; %s\n", j0_fraction, stepping ? "on" : "off",
                 step_time_s, r.recovered ? "recovered" : (r.fall.fallen ? "fell" : "not recovered"),
                 sim::describe_standing(r.judged ? r.standing : r.standing_end).c_str());
@@ -146,9 +147,9 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
 // step comes 0.1 s after the push and recovers; with the ICP alone (0) it does not.
 TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
   PushExperiment e = paper();
-  e.push_direction_xy = {1.0, 0.0};
-  e.push_j0_fraction = 0.0;
-  e.push_impulse_Ns = 11.0;  // beyond balancing alone's 10.5 N s forward
+  e.pushes[0].direction_xy = {1.0, 0.0};
+  e.pushes[0].j0_fraction = 0.0;
+  e.pushes[0].impulse_Ns = 11.0;  // beyond balancing alone's 10.5 N s forward
   e.trigger_angular_momentum_gain = 0.0;
   const PushResult icp_only = run_push_experiment(e, nullptr, nullptr);
   std::printf("%s", format_push_result(e, icp_only).c_str());
@@ -172,19 +173,19 @@ TEST(PushExperiment, AngularMomentumInTheTriggerStepsForward) {
 // (docs/results.md); balancing alone falls.
 TEST(PushExperiment, ForwardStepRecoversThreeQuartersOfJ1AndCapturesEightyPercent) {
   PushExperiment e = paper();
-  e.push_direction_xy = {1.0, 0.0};
-  e.push_j0_fraction = 0.0;
+  e.pushes[0].direction_xy = {1.0, 0.0};
+  e.pushes[0].j0_fraction = 0.0;
   e.step_time_s = 0.4;
   PushRunner probe(e);
   double r_max = 0.0, j0 = 0.0, j1 = 0.0;
-  probe.bounds(e.push_direction_xy, r_max, j0, j1);
+  probe.bounds(e.pushes[0].direction_xy, r_max, j0, j1);
   EXPECT_NEAR(j1, 15.56, 0.01);
-  e.push_impulse_Ns = 0.75 * j1;
+  e.pushes[0].impulse_Ns = 0.75 * j1;
   const PushResult three_quarters = run_push_experiment(e, nullptr, nullptr);
   std::printf("%s", format_push_result(e, three_quarters).c_str());
   EXPECT_TRUE(three_quarters.triggered);
   EXPECT_TRUE(three_quarters.recovered);
-  e.push_impulse_Ns = 0.8 * j1;
+  e.pushes[0].impulse_Ns = 0.8 * j1;
   e.settle_s = 4.0;
   const PushResult eighty = run_push_experiment(e, nullptr, nullptr);
   std::printf("%s", format_push_result(e, eighty).c_str());
@@ -219,7 +220,7 @@ TEST(PushExperiment, AFallOrAStumbleAfterTheOldJudgementIsSeen) {
   ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
   const double impulse = setup->default_impulse_Ns();
   auto first = std::make_unique<PushRunner>(*setup);
-  const PushResult clean = first->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+  const PushResult clean = first->run_push(impulse, e.pushes[0].direction_xy, nullptr, nullptr);
   ASSERT_TRUE(clean.recovered);
   auto late = std::make_unique<PushRunner>(*setup);
   sim::Push second;
@@ -229,7 +230,7 @@ TEST(PushExperiment, AFallOrAStumbleAfterTheOldJudgementIsSeen) {
   second.force_N = 300.0;  // 30 N s toward the left
   second.start_s = clean.touchdown_s + 2.5;
   ASSERT_TRUE(late->loop().sim().add_push(second));
-  const PushResult r = late->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+  const PushResult r = late->run_push(impulse, e.pushes[0].direction_xy, nullptr, nullptr);
   std::printf("%s", format_push_result(e, r).c_str());
   EXPECT_NEAR(r.touchdown_s, clean.touchdown_s, 1e-9) << "the same run up to the second push";
   EXPECT_FALSE(r.recovered);
@@ -289,7 +290,7 @@ TEST(PushExperiment, NoHeapAllocationOverAWholeRecoveryRun) {
   {
     const testing::AllocationGuard guard;
     set_up = runner->run_setup(nullptr, nullptr);
-    r = runner->run_push(impulse, e.push_direction_xy, nullptr, nullptr);
+    r = runner->run_push(impulse, e.pushes[0].direction_xy, nullptr, nullptr);
     allocations = guard.count();
   }
   EXPECT_TRUE(set_up);
@@ -349,7 +350,8 @@ TEST(PushExperiment, FileErrorsNameTheField) {
     EXPECT_EQ(message_of(std::string(section) + ": 1\n"),
               "e.yaml:1:" + std::to_string(std::string(section).size() + 3) + ": " + section +
                   ": found a scenario section an experiment does not use, expected " +
-                  (std::string(section) == "pushes" ? "the experiment's one push, experiment.push"
+                  (std::string(section) == "pushes"
+                       ? "the experiment's pushes, experiment.push or experiment.pushes"
                    : std::string(section) == "duration_s"
                        ? "the experiment's length, experiment.max_duration_s"
                    : std::string(section) == "initial"

@@ -120,7 +120,7 @@ class StepReactions : public ::testing::Test {
   }
   static double j0_Ns() {
     double r = 0.0, j0 = 0.0, j1 = 0.0;
-    setup_->bounds(experiment_->push_direction_xy, r, j0, j1);
+    setup_->bounds(experiment_->pushes[0].direction_xy, r, j0, j1);
     return j0;
   }
 
@@ -133,13 +133,13 @@ class StepReactions : public ::testing::Test {
     auto truth = std::make_unique<Truth>();
     const model::Model& model = model::icub_model();
     const double dt = loop->controller().config().period_s;
-    const model::Vec3 d(e.push_direction_xy[0], e.push_direction_xy[1], 0.0);
-    const sim::Push push{.body = e.push_body,
-                         .p_BPoint = e.push_point_m,
+    const model::Vec3 d(e.pushes[0].direction_xy[0], e.pushes[0].direction_xy[1], 0.0);
+    const sim::Push push{.body = e.pushes[0].body,
+                         .p_BPoint = e.pushes[0].point_m,
                          .direction_W = d.normalized(),
-                         .force_N = impulse_Ns / e.push_duration_s,
+                         .force_N = impulse_Ns / e.pushes[0].duration_s,
                          .start_s = loop->sim().state().time_s,
-                         .duration_s = e.push_duration_s};
+                         .duration_s = e.pushes[0].duration_s};
     EXPECT_TRUE(loop->sim().add_push(push));
     Outcome o;
     Phase last = loop->controller().phase();

@@ -37,11 +37,12 @@ int main(int argc, char** argv) {
   icub::hil::CanLoop& loop = runner->loop();
   // The experiment's push (hil/experiments/push_runner.cpp's run_push), without its judgement.
   icub::sim::Push push;
-  push.body = e.push_body;
-  push.p_BPoint = e.push_point_m;
-  push.direction_W = icub::model::Vec3(e.push_direction_xy[0], e.push_direction_xy[1], 0.0);
-  push.duration_s = e.push_duration_s;
-  push.force_N = runner->default_impulse_Ns() / e.push_duration_s;
+  push.body = e.pushes[0].body;
+  push.p_BPoint = e.pushes[0].point_m;
+  push.direction_W =
+      icub::model::Vec3(e.pushes[0].direction_xy[0], e.pushes[0].direction_xy[1], 0.0);
+  push.duration_s = e.pushes[0].duration_s;
+  push.force_N = runner->default_impulse_Ns() / e.pushes[0].duration_s;
   push.start_s = loop.sim().state().time_s;
   if (!loop.sim().add_push(push)) {
     std::fprintf(stderr, "tick_instructions: the push was refused\n");
