@@ -14,6 +14,15 @@ if(TARGET push_experiment_test)
     ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
 endif()
 
+# Several pushes in one experiment file: each timing, errors, the dump, closed-loop runs (a push
+# in the swing and after the touchdown, an event that never comes, overlap, a push on a frame).
+icub_add_test(push_list_test SOURCES push_list_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET push_list_test)
+  target_compile_definitions(push_list_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()
+
 # The controller's reactions to a step that goes wrong: early, late and missing touchdown
 # (the right F/T reading tampered with), an unreachable target; from one set-up snapshot.
 icub_add_test(step_reactions_test SOURCES step_reactions_test.cpp
