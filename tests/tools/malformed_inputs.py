@@ -541,6 +541,17 @@ def plant_checks(model, flat, dpath, value):
     return [yaml_check(parts, value if isinstance(value, (bool, int, str)) else float(value))]
 
 
+PUSHES = r"experiment\.pushes\[\d+\]\."  # an entry of experiment.pushes
+TIMINGS = ("at_s", "after_one_foot_s", "after_trigger_s", "after_touchdown_s")
+
+
+def with_pushes(node, entries):
+    """The experiment with a pushes: list instead of its push:."""
+    experiment = {k: v for k, v in node["experiment"].items() if k not in ("push", "pushes")}
+    experiment["pushes"] = entries
+    return dict(node, experiment=experiment)
+
+
 class Experiment(FileType):
     name = "experiment"
     covered = r"(sim|sensors|mismatch|fall|controller)\..*"  # the scenario's, robot.yaml's readers
@@ -559,6 +570,15 @@ class Experiment(FileType):
             (r"experiment\.push\.link", Text(tuple(ctx.model.bodies) + ("l_sole", "r_sole",
                                                                           "imu_frame"))),
             (r"experiment\.push\.point_m", Vec(3, Num(-10, 10))),
+            (PUSHES + r"(at_s|after_one_foot_s|after_trigger_s|after_touchdown_s)",
+             Num(0, 3600)),
+            (PUSHES + r"(trigger|touchdown)", Num(1, 100, integer=True)),
+            (PUSHES + r"j0_fraction", Num(0, 100)),
+            (PUSHES + r"impulse_Ns", Num(0, 1e3)),
+            (PUSHES + r"duration_s", Num(0, 10, lo_open=True)),
+            (PUSHES + r"direction", Vec(2, Num(-1e3, 1e3), nonzero=True)),
+            (PUSHES + r"link", Text(tuple(ctx.model.bodies) + ("l_sole", "r_sole", "imu_frame"))),
+            (PUSHES + r"point_m", Vec(3, Num(-10, 10))),
             (r"experiment\.stepping", Bool()),
             (r"experiment\.placement_model", Choice(("flip", "lip"))),
             (r"experiment\.step_time_s", Num(0.2, 2)),
@@ -596,8 +616,16 @@ class Experiment(FileType):
         del impulse["experiment"]["push"]["j0_fraction"]
         impulse["experiment"]["push"]["impulse_Ns"] = "4.4"
         impulse["experiment"]["rate_hz"] = "100"
+        # Several pushes, one of each timing (hil/experiments/push_experiment.hpp).
+        pushes = with_pushes(paper, [
+            {"after_one_foot_s": "1.35", "j0_fraction": "1.8", "duration_s": "0.1",
+             "direction": ["0.0", "-1.0"], "link": "chest", "point_m": ["0.0", "0.0", "0.0"]},
+            {"at_s": "0.25", "impulse_Ns": "2", "duration_s": "0.2", "direction": ["1", "0"],
+             "link": "imu_frame", "point_m": ["0.01", "0.02", "0.03"]},
+            {"after_trigger_s": "0.2", "trigger": "1", "impulse_Ns": "1"},
+            {"after_touchdown_s": "1", "touchdown": "1", "impulse_Ns": "3"}])
         self.bases = [("paper_push_recovery", paper, True), ("extended", extended, False),
-                      ("impulse_100hz", impulse, False)]
+                      ("impulse_100hz", impulse, False), ("pushes", pushes, False)]
 
     def controller_values(self, flat):
         """The controller the experiment runs: robot.yaml's fields, the controller: section's,
@@ -648,14 +676,27 @@ class Experiment(FileType):
         if flat.v("sim.period_s", period) != period:
             bad.append("sim.period_s")
         dt = flat.v("sim.period_s", 0.001) / flat.v("sim.substeps", 4)
-        duration = flat.v("experiment.push.duration_s", 0.1)
-        if duration < dt:
-            bad.append("experiment.push.duration_s")
         ramp = flat.v("experiment.gain_ramp_s", flat.v("controller.gain_ramp_s", 0.0))
-        end = (max(flat.v("experiment.one_foot_at_s", 0.5), ramp) +
-               flat.v("experiment.push.after_one_foot_s", 1.35) + duration)
-        if end > flat.v("experiment.max_duration_s", 30.0):
-            bad.append("experiment.max_duration_s")
+        start = max(flat.v("experiment.one_foot_at_s", 0.5), ramp)  # one-foot at the earliest
+        # Each push applied whole: a sub-step long, over by the run's end at its earliest (an
+        # event-relative one's event at the start).
+        entries = [("experiment.push", "after_one_foot_s")]
+        if "pushes" in node.get("experiment", {}):
+            entries = []
+            for i, entry in enumerate(node["experiment"]["pushes"]):
+                timing = next(k for k in TIMINGS if k in entry)
+                entries.append((f"experiment.pushes[{i}]", timing))
+        for push, timing in entries:
+            if f"{push}.j0_fraction" in flat and f"{push}.impulse_Ns" in flat and push != (
+                    "experiment.push"):
+                bad.append(push)  # "found both j0_fraction and impulse_Ns"
+            duration = flat.v(f"{push}.duration_s", 0.1)
+            if duration < dt:
+                bad.append(f"{push}.duration_s")
+            delay = flat.v(f"{push}.{timing}", 1.35)
+            end = (start if timing == "after_one_foot_s" else 0.0) + delay + duration
+            if end > flat.v("experiment.max_duration_s", 30.0):
+                bad.append("experiment.max_duration_s")
         return bad
 
     def checks(self, node, flat, paths, dump):
@@ -680,6 +721,21 @@ class Experiment(FileType):
             elif d == "experiment.push.point_m":
                 out += [yaml_check(("experiment", "push", "point_m", i), float(x))
                         for i, x in enumerate(value)]
+            elif re.fullmatch(PUSHES + r"\w+", d):
+                i, key = re.fullmatch(r"experiment\.pushes\[(\d+)\]\.(\w+)", d).groups()
+                at = ("experiment", "pushes", int(i))
+                if key in ("j0_fraction", "impulse_Ns") and value == 0:  # no push: either key
+                    out.append(Check(f"{dotted(at)} impulse", lambda x, at=at: get(x, at).get(
+                        "j0_fraction", get(x, at).get("impulse_Ns")), 0.0))
+                elif key == "direction":
+                    n = math.hypot(*value)
+                    out += [yaml_check(at + (key, k), x / n, UNIT_TOL)
+                            for k, x in enumerate(value)]
+                elif key == "point_m":
+                    out += [yaml_check(at + (key, k), float(x)) for k, x in enumerate(value)]
+                else:
+                    out.append(yaml_check(at + (key,), value if isinstance(value, (int, str))
+                                          else float(value)))
             elif d == "experiment.rate_hz":
                 out += self.sim_checks(flat) + [yaml_check(("experiment", "rate_hz"), value),
                         yaml_check(("controller", "period_s"), c["controller.period_s"]),
@@ -1459,9 +1515,40 @@ def shape_mutations(ft, node):
                  "duration_s": "5", "initial": {"standing": "true"},
                  "posture_hold": {"kp_Nmprad": "100"}}[key]
         out.append((f"scenario-section-{key}", dict(node, **{key: extra}), Error(["{F}"], [key])))
-    if ft.name == "experiment":
+    if ft.name == "experiment" and "push" in node["experiment"]:
         both = replaced(node, ("experiment", "push", "impulse_Ns"), "4")
         out.append(("push-j0-and-impulse", both, Error(["{F}"], ["experiment.push"])))
+    if ft.name == "experiment":
+        # A pushes list: one timing per push, 1 to 16 of them, never beside push:.
+        at = lambda t: {"at_s": t, "impulse_Ns": "1"}
+        p0 = "experiment.pushes[0]"
+        both_lists = replaced(with_pushes(node, [at("1")]), ("experiment", "push"),
+                              {"after_one_foot_s": "1"})
+        for name, mutated, exp in [
+                ("push-and-pushes", both_lists, Error(["{F}"], ["experiment.pushes"])),
+                ("pushes-empty", with_pushes(node, []), Error(["{F}"], ["experiment.pushes"])),
+                ("pushes-17", with_pushes(node, [at(str(i)) for i in range(17)]),
+                 Error(["{F}"], ["experiment.pushes"])),
+                ("pushes-16", with_pushes(node, [at(str(i)) for i in range(16)]), Accept("")),
+                ("pushes-a-map", with_pushes(node, {"at_s": "1"}),
+                 Error(["{F}"], ["experiment.pushes"])),
+                ("pushes-two-timings", with_pushes(node, [dict(at("1"), after_touchdown_s="1")]),
+                 Error(["{F}"], [p0 + ".after_touchdown_s"])),
+                ("pushes-no-timing", with_pushes(node, [{"impulse_Ns": "1"}]),
+                 Error(["{F}"], [p0])),
+                ("pushes-unknown-key", with_pushes(node, [dict(at("1"), force_N="1")]),
+                 Error(["{F}"], [p0 + ".force_N"])),
+                ("pushes-negative-delay", with_pushes(node, [{"after_touchdown_s": "-1"}]),
+                 Error(["{F}"], [p0 + ".after_touchdown_s"])),
+                ("pushes-touchdown-0",
+                 with_pushes(node, [{"after_touchdown_s": "1", "touchdown": "0"}]),
+                 Error(["{F}"], [p0 + ".touchdown"])),
+                ("pushes-trigger-with-touchdown-timing",
+                 with_pushes(node, [{"after_touchdown_s": "1", "trigger": "2"}]),
+                 Error(["{F}"], [p0 + ".trigger"])),
+                ("pushes-j0-and-impulse", with_pushes(node, [dict(at("1"), j0_fraction="1")]),
+                 Error(["{F}"], [p0]))]:
+            out.append((name, mutated, exp))
         for own, mirrored in Experiment.MIRRORS:
             value = {"experiment.stepping": "true", "experiment.placement_model": "flip",
                      "experiment.step_time_s": "0.55"}.get(own, "1" if "gain" in own else "0")
