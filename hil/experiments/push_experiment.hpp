@@ -22,12 +22,13 @@
 //       direction: [0, -1]          # world xy, normalised, non-zero
 //       link: chest                 # a body or frame name (as in scenario pushes)
 //       point_m: [0, 0, 0]          # in that link's URDF frame, m
-//     pushes:                       # 1 to 16 pushes, each with push:'s keys, its timing
-//       - {after_one_foot_s: 1.35, j0_fraction: 1.8}   # exactly one of (delays in [0, 3600] s):
-//       - {after_touchdown_s: 1, impulse_Ns: 3}       #   at_s: run time; after_one_foot_s;
-//                                     #   after_trigger_s + trigger: n (the n-th step trigger,
-//                                     #   default 1); after_touchdown_s + touchdown: n (the
-//                                     #   n-th touchdown, default 1); n in [1, 100]
+//     pushes:                       # instead of push: 1 to 16 pushes, push:'s keys each
+//       - {after_one_foot_s: 1.35, j0_fraction: 1.8}
+//       - {after_touchdown_s: 1, impulse_Ns: 3, direction: [1, 0]}
+//                                   # and exactly one timing, a delay in [0, 3600] s: at_s (the
+//                                   # run's time), after_one_foot_s, after_trigger_s (+ trigger:
+//                                   # n, the n-th step trigger), after_touchdown_s (+ touchdown:
+//                                   # n, the n-th touchdown); n in [1, 100], default 1
 //     stepping: true                # false: balancing alone
 //     placement_model: flip         # flip (eq. 8, every tick) or lip (eq. 7, at the trigger)
 //     step_time_s: 0.55             # T, s
@@ -47,10 +48,13 @@
 // gain_ramp_s set controller.step.enabled, .step.model, .step.swing.step_time_s,
 // .step.trigger_angular_momentum_gain and .gain_ramp_s (a file gives one or the other); the
 // controller's period_s is experiment.rate_hz's.
-// Pushes may overlap (their forces add); push n is the list's n-th entry. A push whose event does
-// not come before the run ends (judged, fallen, out of time) is never applied, and the run is not
-// a recovery (push_missed()). A pushes-list push's j0_fraction is of J0 toward its own direction
-// at its start.
+// Push n is the list's n-th entry; pushes may overlap in time (their forces add). The judgement
+// waits for every push under way or due (an after_one_foot_s push from the start), not for an
+// event that has not happened: a push whose event does not come before the run ends (judged,
+// fallen, out of time), or comes too late for the push to end by max_duration_s, is never applied
+// and the run is an error, never a recovery (push_missed()). A list push's j0_fraction is of J0
+// toward its own direction at its start. push-sweep varies push 1; the SIL processes (icub-sil
+// sil) take one push after one-foot balance.
 // Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 
