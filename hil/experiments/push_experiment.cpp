@@ -745,8 +745,8 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
         e.pushes[0].duration_s);
   }
   if (r.triggered) {
-    add("  trigger: %.3f s (%.3f s after the push started)\n", r.trigger_s,
-        r.trigger_s - r.push_start_s);
+    add("  trigger: %.3f s (%.3f s after %s started)\n", r.trigger_s, r.trigger_s - r.push_start_s,
+        e.push_list ? "push 1" : "the push");
   } else {
     add("  trigger: never\n");
   }

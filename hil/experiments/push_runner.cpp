@@ -178,9 +178,10 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
     : e_(e),
       loop_(config_for<Loop>(e, o), sim::perturbed_model(model::icub_model(), e.scenario.mismatch)),
       standing_(standing_config(e)) {
+  double t0 = 0.0;  // the experiment's start (its at_s count from it)
   if constexpr (std::is_same_v<Loop, CanLoop>) {
     if (o.crane_startup) {  // the experiment starts when the gains are up
-      const double t0 = time_s() + loop_.controller().config().gain_ramp_s;
+      t0 = time_s() + loop_.controller().config().gain_ramp_s;
       e_.one_foot_at_s += t0;
       e_.max_duration_s += t0;
     }
@@ -191,7 +192,6 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
   const control::ControllerDiagnostics& diag = loop_.controller().diagnostics();
   trigger_time_s_ = diag.step_trigger_time_s;
   touchdown_time_s_ = diag.touchdown_time_s;
-  const double t0 = e_.one_foot_at_s - e.one_foot_at_s;  // the experiment's start
   r_.num_pushes = static_cast<int>(std::min<std::size_t>(e_.pushes.size(), kMaxExperimentPushes));
   for (int i = 0; i < r_.num_pushes; ++i) {
     const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(i)];
