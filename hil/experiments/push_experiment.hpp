@@ -53,8 +53,8 @@
 // event that has not happened: a push whose event does not come before the run ends (judged,
 // fallen, out of time), or comes too late for the push to end by max_duration_s, is never applied
 // and the run is an error, never a recovery (push_missed()). A list push's j0_fraction is of J0
-// toward its own direction at its start. push-sweep varies push 1; the SIL processes (icub-sil
-// sil) take one push after one-foot balance.
+// toward its own direction at its start. push-sweep and the SIL processes (icub-sil sil) take
+// one push after one-foot balance; push-recovery's --push-j0 and --push-impulse one push.
 // Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 

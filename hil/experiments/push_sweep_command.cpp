@@ -109,6 +109,13 @@ int push_sweep_command(const PushSweepOptions& o, std::ostream& out, std::ostrea
 
     const PushExperiment e =
         o.experiment_path.empty() ? PushExperiment{} : load_push_experiment(o.experiment_path);
+    // The bisection is on one push from one-foot balance: later pushes would judge it too.
+    if (e.push_list && (e.pushes.size() != 1 || e.pushes[0].timing != PushTiming::kAfterOneFoot)) {
+      throw std::invalid_argument(o.experiment_path +
+                                  ": experiment.pushes: found a pushes list, expected one push "
+                                  "after one-foot balance for the sweep (several pushes run in "
+                                  "icub-sil push-recovery)");
+    }
     auto snapshot = std::make_unique<PushRunner>(e);
     if (!snapshot->run_setup(nullptr, nullptr)) {
       throw std::runtime_error("the set-up did not reach one-foot balance: nothing to sweep");

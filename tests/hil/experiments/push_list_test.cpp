@@ -258,6 +258,14 @@ TEST(PushList, APushWhoseEventNeverComesIsAnError) {
   EXPECT_EQ(err.str(),
             "icub-sil push-recovery: error: push 2 never applied: its event "
             "(touchdown 2) did not happen\n");
+  // The command line's impulse is for one push.
+  o.push_j0_fraction = 1.0;
+  o.print_config = true;
+  err.str("");
+  EXPECT_EQ(push_recovery_command(o, out, err), 2);
+  EXPECT_EQ(err.str(),
+            "icub-sil push-recovery: error: --push-j0: the experiment has 2 pushes "
+            "(experiment.pushes): give each one's impulse in the file\n");
 }
 
 // Pushes overlapping in time add their forces: two halves at once are the whole, to the bit.
