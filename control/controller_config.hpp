@@ -84,9 +84,9 @@ struct SequenceConfig {
   double com_target_y_m = 0.0;
   // The CoM goes down by this much on the way: moving the pelvis over the stance foot stretches
   // the other leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
-  // allows (iCub's knee extends 4 deg past straight); the swing leg must start its lift with the
-  // knee clearly bent (docs/decisions.md).
-  double com_lowering_m = 0.03;
+  // allows (iCub's knee extends 4 deg past straight); without it the swing knee hits its stop.
+  // 0.02 leaves the swing knee within 0.02 rad of straight at lift-off (docs/decisions.md).
+  double com_lowering_m = 0.02;
 };
 
 // Stepping from two feet and after a touchdown (control/step_plan.hpp): when the ICP leaves the

@@ -61,7 +61,7 @@ controller:
     lift_height_m: 0.05  # m, how high; a finite number in [0, 0.3)
     com_target_x_m: 0.025  # m, the CoM's target in the stance sole frame, x (inside contact.cop_rectangle); a finite number
     com_target_y_m: 0  # m, y toward the stance foot's outer side (inside contact.cop_rectangle); a finite number
-    com_lowering_m: 0.03  # m, the CoM goes down by this on the way; a finite number in [0, 0.15)
+    com_lowering_m: 0.02  # m, the CoM goes down by this on the way; a finite number in [0, 0.15)
   step:
     enabled: true  # step when the ICP leaves the foot (false: balance alone)
     model: flip  # the placement model: lip (eq. 7, at the trigger) or flip (eq. 8, every tick); lip or flip

@@ -71,12 +71,15 @@ TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
 
 // Mirrored: standing on the right foot, the push toward the left: the left foot steps, and the
 // figures are the paper experiment's mirror image (sensor noise and the plant's small asymmetries
-// aside).
+// aside). Both sides with the CoM 3 cm down on the way to one foot: at the default 2 cm the swing
+// knee starts its lift within 0.02 rad of straight, and standing on the right foot it passes
+// straight into its stop (docs/decisions.md).
 TEST(PushExperiment, TheMirroredExperimentGivesTheSameFigures) {
-  const PushExperiment e = paper();
+  PushExperiment e = paper();
+  e.controller.sequence.com_lowering_m = 0.03;
   PushExperiment m = e;
   m.stance = model::Foot::kRight;
-  m.push_direction_xy = {e.push_direction_xy[0], -e.push_direction_xy[1]};
+  m.pushes[0].direction_xy = {e.pushes[0].direction_xy[0], -e.pushes[0].direction_xy[1]};
   const PushResult a = run_push_experiment(e, nullptr, nullptr);
   const PushResult b = run_push_experiment(m, nullptr, nullptr);
   expect_recovered_by_a_step(e, a);
@@ -429,17 +432,20 @@ TEST(PushExperiment, TheCsvColumnsAreTheRecordsOwnList) {
       "target_y_m,l_sole_x_m,l_sole_y_m,r_sole_x_m,r_sole_y_m,r_sole_z_m,swing_ref_x_m,"
       "swing_ref_y_m,swing_ref_z_m,l_foot_x_min_m,l_foot_x_max_m,l_foot_y_min_m,l_foot_y_max_m,"
       "r_foot_x_min_m,r_foot_x_max_m,r_foot_y_min_m,r_foot_y_max_m,l_fz_N,r_fz_N,push_fx_N,"
-      "push_fy_N,max_abs_tau_Nm";
+      "push_fy_N,max_abs_tau_Nm,stance,step_index";
   EXPECT_EQ(csv_header<PushCsvRecord>(), expected);
   PushCsvRecord r;
   r.time_s = 0.5;
   r.r_sole = model::Vec3(1.0, 2.0, 3.0);
   r.r_foot = {4.0, 5.0, 6.0, 7.0};
   r.max_abs_tau_Nm = 8.0;
+  r.stance = 1.0;
+  r.step_index = 2.0;
   CsvRow row(10);
   visit_columns(row, r);
-  EXPECT_EQ(row.text(),
-            "0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,2,3,0,0,0,0,0,0,0,4,5,6,7,0,0,0,0,8");
+  EXPECT_EQ(
+      row.text(),
+      "0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,2,3,0,0,0,0,0,0,0,4,5,6,7,0,0,0,0,8,1,2");
 }
 
 // The controller: section (the robot configuration file's reader): any controller field, the
