@@ -1,8 +1,8 @@
 // The paper's push-recovery experiment (Dafarra et al. 2016, section IV), in one process,
-// lockstep, no CAN (hil/sil/inprocess_loop.hpp): two feet -> one-foot balance on the left foot -> a
-// push on the chest, by default toward the right (the swing foot's side) 1.35 s after one-foot
-// balance is reached, strong enough to bring the ICP out of the foot -> the step (or, with
-// stepping disabled, the fall) -> rest on two feet. Read from an experiment file or defaults;
+// lockstep, no CAN (hil/sil/inprocess_loop.hpp): two feet -> one-foot balance on the stance foot
+// (the left by default) -> a push on the chest, by default toward the right (the swing foot's
+// side) 1.35 s after one-foot balance is reached, strong enough to bring the ICP out of the foot
+// -> the step (or, with stepping disabled, the fall) -> rest on two feet. Read from an experiment file or defaults;
 // judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil push-sweep` and
 // the tests. Configure-time code allocates and throws; the loop's ticks do not allocate.
 //
@@ -192,7 +192,7 @@ struct PushResult {
   Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // swing sole origin at the trigger
   Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // swing sole origin at touchdown
   Eigen::Vector2d final_target_W = Eigen::Vector2d::Zero();  // the target when it froze
-  double step_length_m = 0.0;    // |landed - left sole origin| (the stance foot), xy
+  double step_length_m = 0.0;    // |landed - stance sole origin|, xy
   double step_travel_m = 0.0;    // |landed - swing_start|, xy
   double landing_error_m = 0.0;  // |landed - final target|, xy
   bool target_clamped = false;   // the final target was clamped to the reachable set
