@@ -18,6 +18,7 @@
 
 #include "hil/experiments/recovery.hpp"
 #include "model/model.hpp"
+#include "tests/tools/temp_dir.hpp"
 
 namespace icub::hil {
 namespace {
@@ -25,33 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using control::Phase;
 
-// A fresh directory under the system's temporary folder, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("icub_balance_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const char* name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using testing::read_file;
+using testing::TempDir;
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -153,7 +129,7 @@ TEST(BalanceCommand, SameSeedSameCsvBytes) {
 }
 
 TEST(BalanceCommand, WritesTheCsvFileAndTheSummary) {
-  TempDir dir;
+  TempDir dir("icub_balance");
   BalanceOptions o = short_two_feet_run();
   o.csv_path = dir.file("run.csv");
   std::ostringstream out, err;
@@ -181,7 +157,7 @@ TEST(BalanceCommand, AFallExitsWithOneAndSaysSo) {
 }
 
 TEST(BalanceCommand, BadOptionsAndFilesAreNamed) {
-  TempDir dir;
+  TempDir dir("icub_balance");
   struct Case {
     const char* what;
     void (*edit)(BalanceOptions&);
@@ -211,7 +187,7 @@ TEST(BalanceCommand, BadOptionsAndFilesAreNamed) {
 }
 
 TEST(BalanceCommand, PlotsAPng) {
-  TempDir dir;
+  TempDir dir("icub_balance");
   BalanceOptions o = short_two_feet_run();
   o.plot_path = dir.file("run.png");  // no --csv: the command uses a temporary one
   std::ostringstream out, err;

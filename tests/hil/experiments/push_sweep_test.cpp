@@ -14,39 +14,15 @@
 #include <gtest/gtest.h>
 
 #include "hil/experiments/push_sweep_command.hpp"
+#include "tests/tools/temp_dir.hpp"
 
 namespace icub::hil {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh directory under the system's temporary folder, removed at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("icub_push_sweep_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const char* name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using testing::read_file;
+using testing::TempDir;
 
 std::vector<std::string> split(const std::string& text, char sep) {
   std::vector<std::string> parts;
@@ -89,7 +65,7 @@ PushSweepOptions tiny_sweep() {
 }
 
 TEST(PushSweep, TwoThreadsGiveTheSerialFilesWithSaneLimits) {
-  TempDir dir;
+  TempDir dir("icub_push_sweep");
   PushSweepOptions serial = tiny_sweep();
   serial.jobs = 1;
   serial.progress = false;
