@@ -3,6 +3,8 @@ icub_install_headers(EXCLUDE faults scenarios)
 icub_install_data(hil/experiments/scenarios hil/experiments/faults PATTERN "*.yaml")
 
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
+# The sweeps' worker pool (work_pool.hpp): results in index order, on every build.
+icub_add_library(icub_hil_work_pool SOURCES work_pool.cpp DEPS Threads::Threads)
 if(NOT ICUB_BUILD_APPS)
   return()
 endif()
@@ -24,9 +26,9 @@ icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
 
 # The sweep's cells run on a pool of threads (work_pool.hpp).
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
-                 push_recovery_command.cpp push_sweep_command.cpp work_pool.cpp
+                 push_recovery_command.cpp push_sweep_command.cpp
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
-                      icub_hil_recovery Threads::Threads)
+                      icub_hil_recovery icub_hil_work_pool)
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN, judged
 # after the stop (standing, fell, or not capturable: capturability.hpp).

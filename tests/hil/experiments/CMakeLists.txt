@@ -7,7 +7,7 @@ icub_add_test(balance_command_test SOURCES balance_command_test.cpp
 
 # The sweeps' worker pool: results in index order whatever the order items end in, exceptions
 # stop it and reach the caller, its threads joined.
-icub_add_test(work_pool_test SOURCES work_pool_test.cpp DEPS icub_hil_push_experiment LABELS unit)
+icub_add_test(work_pool_test SOURCES work_pool_test.cpp DEPS icub_hil_work_pool LABELS unit)
 
 # The paper's push experiment: FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
 # allocations, file errors; the experiment file is read from the source tree.
