@@ -39,6 +39,18 @@ const char* phase_name(Phase phase) noexcept {
   return "unknown";
 }
 
+const char* step_time_reason_name(StepTimeReason reason) noexcept {
+  switch (reason) {
+    case StepTimeReason::kNominal:
+      return "nominal";
+    case StepTimeReason::kShortened:
+      return "shortened";
+    case StepTimeReason::kShortest:
+      return "shortest";
+  }
+  return "unknown";
+}
+
 namespace {
 
 constexpr int kLeft = 0;
@@ -106,6 +118,11 @@ void validate(const ControllerConfig& c) {
   require(sw.freeze_before_landing_s < sw.step_time_s,
           "controller.step.swing.freeze_before_landing_s",
           "< controller.step.swing.step_time_s (s)");
+  require(!st.adaptive_step_time || (st.min_step_time_s <= sw.step_time_s &&
+                                     sw.freeze_before_landing_s < st.min_step_time_s),
+          "controller.step.min_step_time_s",
+          "in (controller.step.swing.freeze_before_landing_s, controller.step.swing.step_time_s] "
+          "(s)");
   const StepLimits& sl = st.limits;
   require(sl.min_step_length_m < sl.max_step_length_m, "controller.step.limits.min_step_length_m",
           "< controller.step.limits.max_step_length_m (m)");
@@ -258,14 +275,107 @@ void Controller::start_step() noexcept {
   trigger_.reset();
   support_trigger_.reset();
   enter(Phase::kStep);
+  choose_step_time();
   update_step_target(-1.0);  // the prediction at the trigger (t = 0), before the swing starts
-  step_swing_.start(X_WSw.p, step_target3_W_);
+  step_swing_.start(X_WSw.p, step_target3_W_, step_time_);
+}
+
+// The capture-point state of a prediction elapsed_s into a step of step_time_s (plus the lead).
+CapturePointInputs Controller::capture_inputs(double elapsed_s, double step_time_s) const noexcept {
+  const EstimatedState& est = estimator_.state();
+  CapturePointInputs in;
+  in.icp_W = est.icp_W;
+  in.cop_W = est.cop_W.head<2>();
+  in.omega0 = est.omega0;
+  in.elapsed_s = elapsed_s;
+  in.step_time_s = step_time_s + config_.step.capture_lead_s;
+  return in;
+}
+
+// The reachable set shrunk by StepConfig::step_time_margin_m: where a capture point is "inside".
+StepLimits Controller::shrunk_limits() const noexcept {
+  StepLimits l = config_.step.limits;
+  const double m = config_.step.step_time_margin_m;
+  l.max_step_length_m -= m;
+  l.max_forward_m -= m;
+  l.max_backward_m -= m;
+  l.min_step_length_m += m;
+  l.min_feet_distance_m += m;
+  l.min_lateral_offset_m += m;
+  return l;
+}
+
+// The swing, t into it: when the refined prediction (eq. 8) leaves the reachable set beyond the
+// largest step (a push still under way at the trigger), the step lands earlier: the longest time,
+// down to the shortest the swing can still make, whose capture point lies inside the shrunk set.
+void Controller::shorten_step(double t) noexcept {
+  const StepConfig& sc = config_.step;
+  const StepTarget& target = placement_.target;
+  if (!sc.adaptive_step_time || sc.model != PlacementModel::kFlip ||
+      (command_.degraded & kDegradedPlacementLip) != 0 || step_swing_.target_frozen() ||
+      !target.max_length_active) {
+    return;
+  }
+  const double T_lo = std::max(sc.min_step_time_s, t + sc.swing.freeze_before_landing_s + 0.01);
+  if (!(T_lo < step_time_ - 0.005)) return;
+  const StepLimits shrunk = shrunk_limits();
+  const model::FootRectangle rect = model::for_foot(config_.contact.cop_rectangle, stance_);
+  const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
+  CapturePointInputs in = capture_inputs(t, step_time_);
+  double chosen = T_lo;
+  const int n = static_cast<int>(std::ceil((step_time_ - T_lo) / 0.01 - 1e-9));
+  for (int k = 1; k <= n; ++k) {
+    const double T = std::max(step_time_ - 0.01 * k, T_lo);
+    in.step_time_s = T + sc.capture_lead_s;
+    const StepPlacement p =
+        predicted_step_target(PlacementModel::kFlip, in, rect, X_WS, stance_, shrunk);
+    if (p.target.valid && !p.target.clamped) {
+      chosen = T;
+      break;
+    }
+  }
+  step_time_ = chosen;
+  step_swing_.shorten(chosen);
+  diag_.step_time_s = chosen;
+  diag_.step_time_reason = StepTimeReason::kShortened;
+}
+
+// This step's T (StepConfig::adaptive_step_time), from the prediction at the trigger.
+void Controller::choose_step_time() noexcept {
+  const StepConfig& sc = config_.step;
+  const double T_nom = sc.swing.step_time_s;
+  step_time_ = T_nom;
+  diag_.step_time_reason = StepTimeReason::kNominal;
+  if (sc.adaptive_step_time) {
+    const StepLimits shrunk = shrunk_limits();
+    // The LIP about the stance CoP nearest the ICP, where the swing holds it (the measured CoP
+    // still lags at the trigger: eq. 8's first prediction is its shortest).
+    CapturePointInputs in = capture_inputs(0.0, T_nom);
+    in.cop_W = stance_cop_nearest_icp(false);
+    const model::FootRectangle rect = model::for_foot(config_.contact.cop_rectangle, stance_);
+    const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
+    // 10 ms steps from the nominal down: at most (T_nom - T_min) / 0.01 + 1 predictions.
+    const int n = static_cast<int>(std::ceil((T_nom - sc.min_step_time_s) / 0.01 - 1e-9));
+    diag_.step_time_reason = StepTimeReason::kShortest;
+    step_time_ = sc.min_step_time_s;
+    for (int k = 0; k <= n; ++k) {
+      const double T = std::max(T_nom - 0.01 * k, sc.min_step_time_s);
+      in.step_time_s = T + sc.capture_lead_s;
+      const StepPlacement p =
+          predicted_step_target(PlacementModel::kFlip, in, rect, X_WS, stance_, shrunk);
+      if (p.target.valid && !p.target.clamped) {
+        step_time_ = T;
+        diag_.step_time_reason = k == 0 ? StepTimeReason::kNominal : StepTimeReason::kShortened;
+        break;
+      }
+    }
+  }
+  diag_.step_time_s = step_time_;
 }
 
 // The capture point at touchdown, the clamped target and (t >= 0) the swing reference's next
 // sample. LIP: predicted once, at the trigger; FLIP: every tick with the measured CoP.
 void Controller::update_step_target(double t) noexcept {
-  const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
   const model::Se3& X_WS = model::frame_pose(data_, model::sole_frame(stance_));
   // Held once the swing reference has frozen its target: the diagnostics then report the
@@ -278,12 +388,7 @@ void Controller::update_step_target(double t) noexcept {
   const bool no_cop = (command_.degraded & kDegradedPlacementLip) != 0;
   const PlacementModel placement_model = no_cop ? PlacementModel::kLip : sc.model;
   if (t < 0.0 || ((sc.model == PlacementModel::kFlip || no_cop) && !frozen)) {
-    CapturePointInputs in;
-    in.icp_W = est.icp_W;
-    in.cop_W = est.cop_W.head<2>();
-    in.omega0 = est.omega0;
-    in.elapsed_s = std::max(t, 0.0);
-    in.step_time_s = sc.swing.step_time_s + sc.capture_lead_s;
+    const CapturePointInputs in = capture_inputs(std::max(t, 0.0), step_time_);
     const StepPlacement p = predicted_step_target(
         placement_model, in, model::for_foot(config_.contact.cop_rectangle, stance_),
         planar_pose_of(X_WS), stance_, sc.limits);
@@ -295,6 +400,7 @@ void Controller::update_step_target(double t) noexcept {
   diag_.capture_point_at_touchdown_W = placement_.capture_point_W;
   diag_.step_target_W = step_target3_W_.head<2>();
   diag_.step_clamped = placement_.target.clamped;
+  if (t > 0.0) shorten_step(t);
   if (t >= 0.0) step_swing_.advance(config_.period_s, step_target3_W_);
 }
 
@@ -464,7 +570,9 @@ StepPlanInputs Controller::plan_inputs(const std::array<bool, 2>& on_ground) con
   }
   in.on_ground = on_ground;
   in.limits = sc.limits;
-  in.step_time_s = sc.swing.step_time_s + sc.capture_lead_s;
+  // The plan asks whether any step helps: with the shortest step time it may take.
+  in.step_time_s =
+      (sc.adaptive_step_time ? sc.min_step_time_s : sc.swing.step_time_s) + sc.capture_lead_s;
   in.unload_s = sc.two_feet.unload_s;
   in.max_shift_s = sc.two_feet.max_shift_s;
   in.cop_margin_m = sc.cop_margin_m;
@@ -544,7 +652,7 @@ bool Controller::weight_shifted() const noexcept {
 void Controller::watch_touchdown(double t) noexcept {
   const EstimatedState& est = estimator_.state();
   const StepConfig& sc = config_.step;
-  const double T = sc.swing.step_time_s;
+  const double T = step_time_;
   // Contact from the estimator's F/T hysteresis; with the swing foot's F/T unusable (its contact
   // state frozen at the last good reading) from kinematics: the swing sole's estimated
   // height over the stance sole within kinematic_touchdown_height_m, from the planned step

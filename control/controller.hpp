@@ -24,6 +24,14 @@
 
 namespace icub::control {
 
+// Why a step has its step time (StepConfig::adaptive_step_time).
+enum class StepTimeReason : std::uint8_t {
+  kNominal,    // the nominal time's capture point lies inside the shrunk reachable set (or fixed)
+  kShortened,  // the longest shorter time whose capture point lies inside it
+  kShortest,   // none inside: the shortest time
+};
+const char* step_time_reason_name(StepTimeReason reason) noexcept;
+
 // What the tick computed, for logs and tests (world frame, SI).
 struct ControllerDiagnostics {
   double phase_time_s = 0.0;
@@ -50,6 +58,8 @@ struct ControllerDiagnostics {
   double step_trigger_time_s = -1.0;  // the last step's trigger (from two feet: its shift's start)
   double touchdown_time_s = -1.0;     // the last step's touchdown
   int step_index = 0;                 // steps triggered since activate()
+  double step_time_s = 0.0;           // the last step's T, s
+  StepTimeReason step_time_reason = StepTimeReason::kNominal;
   model::Foot stance = model::Foot::kLeft;  // Controller::stance()
   // The last stepping decision (control/step_plan.hpp): worth stepping, the capture point's
   // excess outside the support at touchdown with the step and balancing alone, m.
@@ -149,6 +159,10 @@ class Controller {
   void step_com_reference(double t) noexcept;
   void touchdown_com_reference(double t) noexcept;
   void start_step() noexcept;
+  void choose_step_time() noexcept;
+  void shorten_step(double t) noexcept;
+  StepLimits shrunk_limits() const noexcept;
+  CapturePointInputs capture_inputs(double elapsed_s, double step_time_s) const noexcept;
   void update_step_target(double t) noexcept;
   // X_WSole: the soles (left, right), the landed one lying flat where it is.
   void rest_posture(const std::array<model::Se3, 2>& X_WSole) noexcept;
@@ -202,6 +216,7 @@ class Controller {
   bool reactive_ = false;
   Eigen::Vector2d shift_cop_W_ = Eigen::Vector2d::Zero();
   SwingTrajectory step_swing_;
+  double step_time_ = 0.0;  // this step's T, s (choose_step_time)
   LegIk leg_ik_;
   MinJerkFilter<Eigen::Vector2d> com_filter_;
   Eigen::Vector2d com_filter_target_ = Eigen::Vector2d::Zero();

@@ -183,6 +183,13 @@ struct StepConfig {
   bool com_from_ik_filter = true;
   double com_filter_duration_s = 1.0;
   TwoFeetStepConfig two_feet;
+  // The step time chosen per step, at the trigger: the nominal swing.step_time_s unless the
+  // capture point it predicts (with capture_lead_s) lies outside the reachable set shrunk by
+  // step_time_margin_m, then the longest time in [min_step_time_s, nominal] whose capture point
+  // lies inside it (10 ms steps), else min_step_time_s. Off: always the nominal.
+  bool adaptive_step_time = false;
+  double min_step_time_s = 0.3;
+  double step_time_margin_m = 0.02;
 };
 
 // Safe stop: a joint position hold around the posture at entry, its feed-forward the static
@@ -354,6 +361,12 @@ void visit(V& v, StepConfig& c) {
   v.number("com_filter_duration_s", c.com_filter_duration_s, "s, that filter's 90% time",
            open_closed(0.0, 3600.0));
   v.section("two_feet", c.two_feet);
+  v.flag("adaptive_step_time", c.adaptive_step_time,
+         "the step time chosen per step in [min_step_time_s, swing.step_time_s]");
+  v.number("min_step_time_s", c.min_step_time_s, "s, the shortest step time (adaptive)",
+           closed(0.1, 2.0));
+  v.number("step_time_margin_m", c.step_time_margin_m,
+           "m, the reachable set shrinks by this for the step time's choice", closed(0.0, 0.1));
 }
 
 template <class V>

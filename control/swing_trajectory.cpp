@@ -30,8 +30,10 @@ void quintic_to_rest(const Eigen::Vector2d& p0, const Eigen::Vector2d& v0,
   a = 2.0 * c2 + 6.0 * c3 * t + 12.0 * c4 * t2 + 20.0 * c5 * t3;
 }
 
-void SwingTrajectory::start(const Eigen::Vector3d& p_start,
-                            const Eigen::Vector3d& target) noexcept {
+void SwingTrajectory::start(const Eigen::Vector3d& p_start, const Eigen::Vector3d& target,
+                            double step_time_s) noexcept {
+  T_ = step_time_s > config_.freeze_before_landing_s ? step_time_s : config_.step_time_s;
+  shortened_ = false;
   t_ = 0.0;
   start_ = p_start;
   target_ = target.allFinite() ? target : p_start;
@@ -44,7 +46,7 @@ void SwingTrajectory::start(const Eigen::Vector3d& p_start,
 }
 
 const SwingSample& SwingTrajectory::advance(double dt, const Eigen::Vector3d& target) noexcept {
-  const double T = config_.step_time_s;
+  const double T = T_;
   if (!target_frozen() && target.allFinite()) target_ = target;
   const double t_next = t_ + dt;
 
@@ -55,9 +57,18 @@ const SwingSample& SwingTrajectory::advance(double dt, const Eigen::Vector3d& ta
   xy_v_ = v;
   xy_a_ = a;
 
-  // Vertical: blend plus bump; after T a slow descent.
+  // Vertical: blend plus bump (after shorten(): the quintic to the target's height); after T a
+  // slow descent.
   const double z0 = start_.z(), zf = target_.z(), h = config_.swing_height_m;
-  if (t_next <= T) {
+  if (shortened_ && t_next <= T) {
+    Eigen::Vector2d pz, vz, az;
+    quintic_to_rest(Eigen::Vector2d(z_short_.x(), 0.0), Eigen::Vector2d(z_short_.y(), 0.0),
+                    Eigen::Vector2d(z_short_.z(), 0.0), Eigen::Vector2d(zf, 0.0), T - t_short_,
+                    t_next - t_short_, pz, vz, az);
+    s_.p.z() = pz.x();
+    s_.v.z() = vz.x();
+    s_.a.z() = az.x();
+  } else if (t_next <= T) {
     const MinJerkProfile m = min_jerk(t_next, T);
     const double u = t_next / T;
     const double w = 1.0 - u;
@@ -87,6 +98,14 @@ const SwingSample& SwingTrajectory::advance(double dt, const Eigen::Vector3d& ta
   s_.a.head<2>() = xy_a_;
   t_ = t_next;
   return s_;
+}
+
+void SwingTrajectory::shorten(double step_time_s) noexcept {
+  if (!(step_time_s < T_) || !(step_time_s > t_ + config_.freeze_before_landing_s)) return;
+  shortened_ = true;
+  t_short_ = t_;
+  z_short_ = Eigen::Vector3d(s_.p.z(), s_.v.z(), s_.a.z());
+  T_ = step_time_s;
 }
 
 }  // namespace icub::control

@@ -52,28 +52,36 @@ class SwingTrajectory {
   SwingTrajectory() noexcept = default;
   explicit SwingTrajectory(const SwingConfig& config) noexcept : config_(config) {}
 
-  // Starts a step from the sole's current position p_start (at rest) towards target.
-  void start(const Eigen::Vector3d& p_start, const Eigen::Vector3d& target) noexcept;
+  // Starts a step from the sole's current position p_start (at rest) towards target, landing
+  // after step_time_s (> freeze_before_landing_s; non-positive: the configured step time).
+  void start(const Eigen::Vector3d& p_start, const Eigen::Vector3d& target,
+             double step_time_s = 0.0) noexcept;
 
   // Advances by dt (s) with the latest target (ignored during the freeze) and returns the
   // reference at the new time. Non-finite targets are ignored (the last good one is kept).
   const SwingSample& advance(double dt, const Eigen::Vector3d& target) noexcept;
 
   double time_s() const noexcept { return t_; }
+  double step_time_s() const noexcept { return T_; }  // this step's
+  // Lands earlier, at step_time_s (> time_s() + freeze_before_landing_s, < the present one; else
+  // ignored): the height from then on the quintic from its own state to the target's at rest.
+  void shorten(double step_time_s) noexcept;
   const SwingSample& sample() const noexcept { return s_; }
   const Eigen::Vector3d& target() const noexcept { return target_; }
-  bool target_frozen() const noexcept {
-    return t_ >= config_.step_time_s - config_.freeze_before_landing_s;
-  }
+  bool target_frozen() const noexcept { return t_ >= T_ - config_.freeze_before_landing_s; }
   const SwingConfig& config() const noexcept { return config_; }
 
  private:
   SwingConfig config_;
+  double T_ = config_.step_time_s;
   double t_ = 0.0;
   Eigen::Vector3d start_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   Eigen::Vector2d xy_p_ = Eigen::Vector2d::Zero(), xy_v_ = Eigen::Vector2d::Zero(),
                   xy_a_ = Eigen::Vector2d::Zero();
+  bool shortened_ = false;  // the height from (z, vz, az) at t_short_
+  double t_short_ = 0.0;
+  Eigen::Vector3d z_short_ = Eigen::Vector3d::Zero();
   SwingSample s_;
 };
 

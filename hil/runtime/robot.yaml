@@ -103,6 +103,9 @@ controller:
       unload_s: 0.05  # s, the swing foot's load ramps to zero over this; a finite number in (0, 1]
       min_double_support_s: 0.1  # s, after a touchdown the next step waits this long; a finite number in [0, 3600]
       min_gain_m: 0.01  # m, a step must leave the capture point this much nearer than balancing alone; a finite number in [0, 1]
+    adaptive_step_time: false  # the step time chosen per step in [min_step_time_s, swing.step_time_s]
+    min_step_time_s: 0.3  # s, the shortest step time (adaptive); a finite number in [0.1, 2]
+    step_time_margin_m: 0.02  # m, the reachable set shrinks by this for the step time's choice; a finite number in [0, 0.1]
   safety:
     hold_kp_legs_torso_Nmprad: 400  # N m/rad, the safe stop's position hold of the legs and the torso; a finite number >= 0
     hold_kd_legs_torso_Nmsprad: 10  # N m s/rad, its damping; a finite number >= 0

@@ -52,6 +52,28 @@ TEST(SwingTrajectory, LiftsToTheApexAndLandsOnAFixedTarget) {
   EXPECT_LT(swing.sample().v.norm(), 1e-6);
 }
 
+// A step of its own time, then shortened mid-swing: it lands on the target at the new time, at
+// rest, its position and velocity continuous through the change.
+TEST(SwingTrajectory, LandsAtAShorterTimeWhenShortenedMidSwing) {
+  SwingConfig cfg;
+  SwingTrajectory swing(cfg);
+  const Eigen::Vector3d start(0.0, -0.1, 0.0105), target(0.0, -0.35, 0.0105);
+  swing.start(start, target, 0.5);
+  EXPECT_DOUBLE_EQ(swing.step_time_s(), 0.5);
+  SwingSample before;
+  for (int k = 0; k < 100; ++k) before = swing.advance(kDt, target);  // 0.1 s
+  swing.shorten(0.05);  // not after the freeze: ignored
+  EXPECT_DOUBLE_EQ(swing.step_time_s(), 0.5);
+  swing.shorten(0.3);
+  EXPECT_DOUBLE_EQ(swing.step_time_s(), 0.3);
+  const SwingSample& after = swing.advance(kDt, target);
+  EXPECT_LT((after.p - before.p).norm(), 2.0 * kDt * (before.v.norm() + 1.0));
+  EXPECT_LT((after.v - before.v).norm(), 2.0 * kDt * (before.a.norm() + 50.0));
+  while (swing.time_s() < 0.3 - 0.5 * kDt) swing.advance(kDt, target);
+  EXPECT_LT((swing.sample().p - target).norm(), 1e-9);
+  EXPECT_LT(swing.sample().v.norm(), 1e-6);
+}
+
 TEST(SwingTrajectory, StaysContinuousWhileTheTargetMoves) {
   SwingConfig cfg;
   SwingTrajectory swing(cfg);

@@ -78,3 +78,12 @@ if(TARGET icub_hil_push_experiment AND ICUB_BUILD_SIM_TESTS)
     set_tests_properties(hil.tick_instructions PROPERTIES LABELS sim TIMEOUT 120)
   endif()
 endif()
+
+# The step time chosen per step, closed loop in the paper's set-up: lateral and forward pushes the
+# nominal step falls at; no heap.
+icub_add_test(adaptive_step_time_test SOURCES adaptive_step_time_test.cpp
+              DEPS icub_hil_push_experiment LABELS sim)
+if(TARGET adaptive_step_time_test)
+  target_compile_definitions(adaptive_step_time_test PRIVATE
+    ICUB_HIL_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/hil/experiments/scenarios")
+endif()

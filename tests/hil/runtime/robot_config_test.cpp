@@ -343,7 +343,8 @@ TEST(RobotConfig, BadFilesNameTheFileTheLineAndTheField) {
                 "stance_outer_widen_m, steer_icp_to_swing_side, capture_lead_s, "
                 "trigger_angular_momentum_gain, max_late_s, kinematic_touchdown_height_m, "
                 "load_duration_s, recentre_duration_s, touchdown_capture_s, posture_from_ik, "
-                "com_from_ik_filter, com_filter_duration_s, two_feet, got [1, 2]");
+                "com_from_ik_filter, com_filter_duration_s, two_feet, adaptive_step_time, "
+                "min_step_time_s, step_time_margin_m, got [1, 2]");
   EXPECT_EQ(error_of("nan.yaml", "controller:\n  swing:\n    kp_1ps2: .nan\n"),
             dir +
                 "/nan.yaml:3: controller.swing.kp_1ps2: expected a finite number >= 0, got "
