@@ -179,7 +179,8 @@ ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycl
 void SupervisorHook::before_cycle(ControllerNode& node, double) noexcept {
   const std::uint32_t r = segment_->requests();
   if ((r & kRequestOneFoot) != 0 && !one_foot_sent_) {
-    node.controller().request_one_foot_balance();
+    node.controller().request_one_foot_balance((r & kRequestStanceRight) != 0 ? model::Foot::kRight
+                                                                              : model::Foot::kLeft);
     one_foot_sent_ = true;
   }
   // Supported only ever turns on: the run's own --supported stays, and a late bit still counts.

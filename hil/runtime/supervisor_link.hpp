@@ -44,6 +44,8 @@ ControllerStatus controller_status(const ControllerNode& node, std::int64_t cycl
 inline constexpr std::uint32_t kRequestOneFoot = 1u << 0;    // request one-foot balance
 inline constexpr std::uint32_t kRequestStop = 1u << 1;       // safe stop
 inline constexpr std::uint32_t kRequestSupported = 1u << 2;  // the shut-down may idle the boards
+// With kRequestOneFoot: stand on the right foot (without: the left).
+inline constexpr std::uint32_t kRequestStanceRight = 1u << 3;
 
 class SupervisorSegment {
  public:

@@ -394,7 +394,8 @@ void PlantRun::run() {
 
 void PlantRun::request_one_foot(double t_s) {
   if (!one_foot_requested && t_s + 0.5 * e.scenario.sim.period_s >= e.one_foot_at_s) {
-    status.request(kRequestOneFoot);
+    status.request(e.stance == model::Foot::kRight ? kRequestOneFoot | kRequestStanceRight
+                                                   : kRequestOneFoot);
     one_foot_requested = true;
   }
 }
