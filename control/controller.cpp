@@ -305,6 +305,29 @@ StepLimits Controller::shrunk_limits() const noexcept {
   return l;
 }
 
+// In 10 ms steps, T = max(T_hi - 0.01 k, T_lo) for k = k_first, k_first + 1, ...: the first (the
+// longest) whose capture point (in, at its elapsed time) lies inside the shrunk reachable set
+// goes to T_s, and its k is returned; -1 when none does (T_s unchanged). At most
+// (T_hi - T_lo) / 0.01 + 1 predictions.
+int Controller::longest_step_time_inside(CapturePointInputs in, double T_hi, double T_lo,
+                                         int k_first, double& T_s) const noexcept {
+  const StepLimits shrunk = shrunk_limits();
+  const model::FootRectangle rect = model::for_foot(config_.contact.cop_rectangle, stance_);
+  const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
+  const int n = static_cast<int>(std::ceil((T_hi - T_lo) / 0.01 - 1e-9));
+  for (int k = k_first; k <= n; ++k) {
+    const double T = std::max(T_hi - 0.01 * k, T_lo);
+    in.step_time_s = T + config_.step.capture_lead_s;
+    const StepPlacement p =
+        predicted_step_target(PlacementModel::kFlip, in, rect, X_WS, stance_, shrunk);
+    if (p.target.valid && !p.target.clamped) {
+      T_s = T;
+      return k;
+    }
+  }
+  return -1;
+}
+
 // The swing, t into it: when the refined prediction (eq. 8) leaves the reachable set beyond the
 // largest step (a push still under way at the trigger), the step lands earlier: the longest time,
 // down to the shortest the swing can still make, whose capture point lies inside the shrunk set.
@@ -318,22 +341,8 @@ void Controller::shorten_step(double t) noexcept {
   }
   const double T_lo = std::max(sc.min_step_time_s, t + sc.swing.freeze_before_landing_s + 0.01);
   if (!(T_lo < step_time_ - 0.005)) return;
-  const StepLimits shrunk = shrunk_limits();
-  const model::FootRectangle rect = model::for_foot(config_.contact.cop_rectangle, stance_);
-  const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
-  CapturePointInputs in = capture_inputs(t, step_time_);
   double chosen = T_lo;
-  const int n = static_cast<int>(std::ceil((step_time_ - T_lo) / 0.01 - 1e-9));
-  for (int k = 1; k <= n; ++k) {
-    const double T = std::max(step_time_ - 0.01 * k, T_lo);
-    in.step_time_s = T + sc.capture_lead_s;
-    const StepPlacement p =
-        predicted_step_target(PlacementModel::kFlip, in, rect, X_WS, stance_, shrunk);
-    if (p.target.valid && !p.target.clamped) {
-      chosen = T;
-      break;
-    }
-  }
+  longest_step_time_inside(capture_inputs(t, step_time_), step_time_, T_lo, 1, chosen);
   step_time_ = chosen;
   step_swing_.shorten(chosen);
   diag_.step_time_s = chosen;
@@ -347,28 +356,15 @@ void Controller::choose_step_time() noexcept {
   step_time_ = T_nom;
   diag_.step_time_reason = StepTimeReason::kNominal;
   if (sc.adaptive_step_time) {
-    const StepLimits shrunk = shrunk_limits();
     // The LIP about the stance CoP nearest the ICP, where the swing holds it (the measured CoP
     // still lags at the trigger: eq. 8's first prediction is its shortest).
     CapturePointInputs in = capture_inputs(0.0, T_nom);
     in.cop_W = stance_cop_nearest_icp(false);
-    const model::FootRectangle rect = model::for_foot(config_.contact.cop_rectangle, stance_);
-    const PlanarPose X_WS = planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_)));
-    // 10 ms steps from the nominal down: at most (T_nom - T_min) / 0.01 + 1 predictions.
-    const int n = static_cast<int>(std::ceil((T_nom - sc.min_step_time_s) / 0.01 - 1e-9));
-    diag_.step_time_reason = StepTimeReason::kShortest;
     step_time_ = sc.min_step_time_s;
-    for (int k = 0; k <= n; ++k) {
-      const double T = std::max(T_nom - 0.01 * k, sc.min_step_time_s);
-      in.step_time_s = T + sc.capture_lead_s;
-      const StepPlacement p =
-          predicted_step_target(PlacementModel::kFlip, in, rect, X_WS, stance_, shrunk);
-      if (p.target.valid && !p.target.clamped) {
-        step_time_ = T;
-        diag_.step_time_reason = k == 0 ? StepTimeReason::kNominal : StepTimeReason::kShortened;
-        break;
-      }
-    }
+    const int k = longest_step_time_inside(in, T_nom, sc.min_step_time_s, 0, step_time_);
+    diag_.step_time_reason = k < 0    ? StepTimeReason::kShortest
+                             : k == 0 ? StepTimeReason::kNominal
+                                      : StepTimeReason::kShortened;
   }
   diag_.step_time_s = step_time_;
 }

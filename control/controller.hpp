@@ -162,6 +162,8 @@ class Controller {
   void choose_step_time() noexcept;
   void shorten_step(double t) noexcept;
   StepLimits shrunk_limits() const noexcept;
+  int longest_step_time_inside(CapturePointInputs in, double T_hi, double T_lo, int k_first,
+                               double& T_s) const noexcept;
   CapturePointInputs capture_inputs(double elapsed_s, double step_time_s) const noexcept;
   void update_step_target(double t) noexcept;
   // X_WSole: the soles (left, right), the landed one lying flat where it is.
