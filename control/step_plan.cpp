@@ -39,13 +39,10 @@ StepPlan step_on(const StepPlanInputs& in, model::Foot stance, const Eigen::Vect
   return p;
 }
 
-// From two feet: the weight shift onto stance. The CoP on the swing foot's outer edge (the
-// ICP's x clamped into the rectangle) drives the ICP away from it; the shift ends when the ICP's
-// lateral coordinate in the stance sole frame reaches the stance rectangle's inner edge, or after
-// max_shift_s (the controller's timeout: the step goes then). false: the ICP lies beyond the
-// swing foot's CoP, and the shift would drive it away from the stance foot.
+}  // namespace
+
 bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
-                  Eigen::Vector2d& cop_W) {
+                  Eigen::Vector2d& cop_W) noexcept {
   const model::Foot swing = model::other(stance);
   const PlanarPose& X_S = in.soles[static_cast<std::size_t>(stance)];
   const PlanarPose& X_Sw = in.soles[static_cast<std::size_t>(swing)];
@@ -70,8 +67,6 @@ bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
       std::min(std::log((zeta_in - zeta_cop) / (zeta_icp - zeta_cop)) / in.omega0, in.max_shift_s);
   return true;
 }
-
-}  // namespace
 
 StepPlan plan_step(const StepPlanInputs& in) noexcept {
   StepPlan best;

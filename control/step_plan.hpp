@@ -49,6 +49,15 @@ struct StepPlan {
   double excess_now_m = 0.0;  // the ICP's outside the present support now, m
 };
 
+// From two feet: the weight shift onto stance. The CoP on the swing foot's outer edge (the ICP's
+// x clamped into the rectangle, cop_margin_m inside) drives the ICP away from it; the shift ends
+// when the ICP's lateral coordinate in the stance sole frame reaches the stance rectangle's inner
+// edge (t_s 0 when it is there already), or after max_shift_s (the controller's timeout: the step
+// goes then). false: the ICP lies beyond the swing foot's CoP, and the shift would drive it away
+// from the stance foot. t_s: s; cop_W: the shift's CoP, world xy, m.
+bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
+                  Eigen::Vector2d& cop_W) noexcept;
+
 // The best step from the present support: one foot on the ground (on_ground one true) steps with
 // the other; two feet try both feet as stance and keep the smaller excess at touchdown.
 StepPlan plan_step(const StepPlanInputs& in) noexcept;
