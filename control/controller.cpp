@@ -573,13 +573,17 @@ StepPlanInputs Controller::plan_inputs(const std::array<bool, 2>& on_ground) con
   in.max_shift_s = sc.two_feet.max_shift_s;
   in.cop_margin_m = sc.cop_margin_m;
   in.min_gain_m = sc.two_feet.min_gain_m;
+  in.min_double_support_s = sc.two_feet.min_double_support_s;
   return in;
 }
 
-void Controller::record_plan(const StepPlan& plan) noexcept {
+void Controller::record_plan(const StepPlanInputs& in, const StepPlan& plan) noexcept {
   diag_.plan_step = plan.step;
   diag_.plan_excess_step_m = plan.excess_step_m;
   diag_.plan_excess_balance_m = plan.excess_balance_m;
+  diag_.plan_excess_now_m = plan.excess_now_m;
+  diag_.plan_steps_to_capture = plan.steps_to_capture;
+  diag_.plan_inputs = in;
 }
 
 // No new step without its sources (an arm joint or the IMU lost) or while the gains ramp.
@@ -599,8 +603,9 @@ void Controller::watch_step_trigger() noexcept {
   if (!trigger_.stepping()) return;
   std::array<bool, 2> on_ground{};
   on_ground[static_cast<std::size_t>(stance_)] = true;
-  const StepPlan plan = plan_step(plan_inputs(on_ground));
-  record_plan(plan);
+  const StepPlanInputs in = plan_inputs(on_ground);
+  const StepPlan plan = plan_step(in);
+  record_plan(in, plan);
   if (plan.step) start_step();
 }
 
@@ -614,7 +619,7 @@ void Controller::watch_support_trigger() noexcept {
   support_trigger_.update(outside_distance(feet, in.icp_W));
   if (!support_trigger_.stepping()) return;
   const StepPlan plan = plan_step(in);
-  record_plan(plan);
+  record_plan(in, plan);
   if (plan.step) start_reactive_step(plan);
 }
 

@@ -62,10 +62,16 @@ struct ControllerDiagnostics {
   StepTimeReason step_time_reason = StepTimeReason::kNominal;
   model::Foot stance = model::Foot::kLeft;  // Controller::stance()
   // The last stepping decision (control/step_plan.hpp): worth stepping, the capture point's
-  // excess outside the support at touchdown with the step and balancing alone, m.
+  // excess outside the support at touchdown with the step and balancing alone, m; the ICP's
+  // excess outside the support when it was made, m; the N-step check's steps to capture (0: not
+  // capturable within kMaxPlanSteps, the step a best effort). plan_inputs: what it was made
+  // from (capturable_distance_m() reports the bound from them).
   bool plan_step = false;
   double plan_excess_step_m = 0.0;
   double plan_excess_balance_m = 0.0;
+  double plan_excess_now_m = 0.0;
+  int plan_steps_to_capture = 0;
+  StepPlanInputs plan_inputs;
   // The legs' IK for the postural references (StepConfig::posture_from_ik): the last solve's
   // statuses (swing: every tick of kStep; touchdown: the resting posture).
   LegsIkResult leg_ik;
@@ -147,7 +153,7 @@ class Controller {
   void watch_support_trigger() noexcept;
   bool may_step() const noexcept;
   void trigger_icp() noexcept;
-  void record_plan(const StepPlan& plan) noexcept;
+  void record_plan(const StepPlanInputs& in, const StepPlan& plan) noexcept;
   StepPlanInputs plan_inputs(const std::array<bool, 2>& on_ground) const noexcept;
   void start_reactive_step(const StepPlan& plan) noexcept;
   bool weight_shifted() const noexcept;

@@ -8,35 +8,48 @@ namespace icub::control {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The step standing on stance, the ICP starting at icp0_W after the shift: its placement and
-// the excess at touchdown. The LIP about the stance CoP nearest the ICP (cop_margin_m inside),
-// where the controller holds it during the swing: eq. 8 at t = 0.
+// the excess at touchdown. The LIP about a CoP held in the stance rectangle (cop_margin_m inside)
+// through the swing, eq. 8 at t = 0: the CoP nearest the ICP (where the controller holds it) and
+// the rectangle's four corners (the capture point is affine in the CoP, so the corners bound where
+// it can be brought), the smallest excess kept: a step is possible if any CoP makes it capture.
 StepPlan step_on(const StepPlanInputs& in, model::Foot stance, const Eigen::Vector2d& icp0_W,
                  double delay_s) {
-  StepPlan p;
-  p.stance = stance;
+  StepPlan best;
+  best.stance = stance;
+  best.excess_step_m = kInf;
   const auto s = static_cast<std::size_t>(stance);
   const model::FootRectangle rect = model::for_foot(in.rectangle_left_sole, stance);
   const double m = in.cop_margin_m;
   const Eigen::Vector2d icp_S = in.soles[s].to_sole(icp0_W);
+  const std::array<Eigen::Vector2d, 5> cops_S{
+      Eigen::Vector2d(std::clamp(icp_S.x(), rect.x_min + m, rect.x_max - m),
+                      std::clamp(icp_S.y(), rect.y_min + m, rect.y_max - m)),
+      Eigen::Vector2d(rect.x_min + m, rect.y_min + m),
+      Eigen::Vector2d(rect.x_max - m, rect.y_min + m),
+      Eigen::Vector2d(rect.x_max - m, rect.y_max - m),
+      Eigen::Vector2d(rect.x_min + m, rect.y_max - m)};
   CapturePointInputs cp;
   cp.icp_W = icp0_W;
-  cp.cop_W = in.soles[s].to_world({std::clamp(icp_S.x(), rect.x_min + m, rect.x_max - m),
-                                   std::clamp(icp_S.y(), rect.y_min + m, rect.y_max - m)});
   cp.omega0 = in.omega0;
   cp.step_time_s = delay_s + in.step_time_s;
-  p.placement =
-      predicted_step_target(PlacementModel::kFlip, cp, rect, in.soles[s], stance, in.limits);
-  if (!p.placement.target.valid) {
-    p.excess_step_m = kInf;
-    return p;
+  for (const Eigen::Vector2d& cop_S : cops_S) {
+    cp.cop_W = in.soles[s].to_world(cop_S);
+    const StepPlacement placement =
+        predicted_step_target(PlacementModel::kFlip, cp, rect, in.soles[s], stance, in.limits);
+    if (!placement.target.valid) continue;
+    const SupportPolygon after =
+        support_polygon_of(in.rectangle_left_sole, stance, in.soles[s],
+                           PlanarPose{placement.swing_sole_W, placement.target.yaw_rad});
+    const double excess = outside_distance(after, placement.capture_point_W);
+    if (excess < best.excess_step_m) {
+      best.excess_step_m = excess;
+      best.placement = placement;
+    }
   }
-  const SupportPolygon after =
-      support_polygon_of(in.rectangle_left_sole, stance, in.soles[s],
-                         PlanarPose{p.placement.swing_sole_W, p.placement.target.yaw_rad});
-  p.excess_step_m = outside_distance(after, p.placement.capture_point_W);
-  return p;
+  return best;
 }
 
 }  // namespace
@@ -68,37 +81,134 @@ bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
   return true;
 }
 
-StepPlan plan_step(const StepPlanInputs& in) noexcept {
-  StepPlan best;
-  const SupportPolygon now = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
-  best.excess_now_m = outside_distance(now, in.icp_W);
-  best.excess_step_m = kInf;
-  if (!(in.omega0 > 0.0) || !std::isfinite(best.excess_now_m)) return best;
-  const bool two_feet = in.on_ground[0] && in.on_ground[1];
+namespace {
+
+// The first step standing on `stance` (on the ground), from two feet after the weight shift onto
+// it; excess_step_m infinite when there is none (the shift would drive the ICP away).
+StepPlan step_standing_on(const StepPlanInputs& in, model::Foot stance,
+                          const StepPlan& now) noexcept {
+  double shift_s = 0.0;
+  Eigen::Vector2d cop_W = in.icp_W;
+  Eigen::Vector2d icp0 = in.icp_W;
+  double delay_s = 0.0;
+  if (in.on_ground[0] && in.on_ground[1]) {
+    if (!weight_shift(in, stance, shift_s, cop_W)) return now;
+    icp0 = cop_W + (in.icp_W - cop_W) * std::exp(in.omega0 * shift_s);
+    delay_s = in.unload_s;
+  }
+  StepPlan p = step_on(in, stance, icp0, delay_s);
+  p.shift_s = shift_s;
+  p.shift_cop_W = cop_W;
+  p.excess_now_m = now.excess_now_m;
+  return p;
+}
+
+// The first step with the smaller excess at touchdown, standing on either foot on the ground.
+StepPlan first_step(const StepPlanInputs& in, const StepPlan& now) noexcept {
+  StepPlan best = now;
   for (int i = 0; i < 2; ++i) {
-    const auto stance = static_cast<model::Foot>(i);
     if (!in.on_ground[static_cast<std::size_t>(i)]) continue;
-    double shift_s = 0.0;
-    Eigen::Vector2d cop_W = in.icp_W;
-    Eigen::Vector2d icp0 = in.icp_W;
-    double delay_s = 0.0;
-    if (two_feet) {
-      if (!weight_shift(in, stance, shift_s, cop_W)) continue;
-      icp0 = cop_W + (in.icp_W - cop_W) * std::exp(in.omega0 * shift_s);
-      delay_s = in.unload_s;
-    }
-    StepPlan p = step_on(in, stance, icp0, delay_s);
-    p.shift_s = shift_s;
-    p.shift_cop_W = cop_W;
-    p.excess_now_m = best.excess_now_m;
+    const StepPlan p = step_standing_on(in, static_cast<model::Foot>(i), now);
     if (p.excess_step_m < best.excess_step_m) best = p;
   }
+  return best;
+}
+
+// The N-step check after `first`: each next step from two feet (the foot that stood and the one
+// that landed), min_double_support_s after the touchdown with the CoP at the support's point
+// nearest the capture point.
+void roll_out(const StepPlanInputs& in, StepPlan& first) noexcept {
+  first.excess_after_m.fill(kNaN);
+  first.steps_to_capture = 0;
+  first.planned_steps = 0;
+  if (!std::isfinite(first.excess_step_m)) return;
+  first.excess_after_m[0] = first.excess_step_m;
+  first.planned_steps = 1;
+  if (first.excess_step_m <= 0.0) {
+    first.steps_to_capture = 1;
+    return;
+  }
+  const int steps = std::clamp(in.max_steps, 1, kMaxPlanSteps);
+  StepPlanInputs next = in;
+  next.on_ground = {true, true};
+  StepPlan k = first;
+  for (int step = 1; step < steps; ++step) {
+    next.soles[static_cast<std::size_t>(model::other(k.stance))] =
+        PlanarPose{k.placement.swing_sole_W, k.placement.target.yaw_rad};
+    const SupportPolygon support =
+        support_polygon(next.rectangle_left_sole, next.soles, next.on_ground);
+    const Eigen::Vector2d cp_W = k.placement.capture_point_W;
+    Eigen::Vector2d cop_W = cp_W;
+    if (!std::isfinite(outside_distance(support, cp_W, &cop_W))) return;
+    next.icp_W = cop_W + (cp_W - cop_W) * std::exp(in.omega0 * in.min_double_support_s);
+    StepPlan now;
+    now.excess_now_m = outside_distance(support, next.icp_W);
+    now.excess_step_m = kInf;
+    k = first_step(next, now);
+    if (!std::isfinite(k.excess_step_m)) return;
+    first.excess_after_m[static_cast<std::size_t>(step)] = k.excess_step_m;
+    first.planned_steps = step + 1;
+    if (k.excess_step_m <= 0.0) {
+      first.steps_to_capture = step + 1;
+      return;
+    }
+  }
+}
+
+// Fewer steps to capture first (0: never, last), then the smaller excess after the first step.
+bool better(const StepPlan& a, const StepPlan& b) noexcept {
+  const int na = a.steps_to_capture > 0 ? a.steps_to_capture : kMaxPlanSteps + 1;
+  const int nb = b.steps_to_capture > 0 ? b.steps_to_capture : kMaxPlanSteps + 1;
+  if (na != nb) return na < nb;
+  return a.excess_step_m < b.excess_step_m;
+}
+
+}  // namespace
+
+StepPlan plan_step(const StepPlanInputs& in) noexcept {
+  StepPlan none;
+  const SupportPolygon now = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
+  none.excess_now_m = outside_distance(now, in.icp_W);
+  none.excess_step_m = kInf;
+  none.excess_after_m.fill(kNaN);
+  if (!(in.omega0 > 0.0) || !std::isfinite(none.excess_now_m)) return none;
+  StepPlan best = none;
+  for (int i = 0; i < 2; ++i) {
+    if (!in.on_ground[static_cast<std::size_t>(i)]) continue;
+    StepPlan p = step_standing_on(in, static_cast<model::Foot>(i), none);
+    if (!std::isfinite(p.excess_step_m)) continue;
+    roll_out(in, p);
+    if (!std::isfinite(best.excess_step_m) || better(p, best)) best = p;
+  }
   // Balancing alone over the same time: the ICP's distance from the support grows as e^{w t}.
+  const bool two_feet = in.on_ground[0] && in.on_ground[1];
   const double horizon_s = best.shift_s + (two_feet ? in.unload_s : 0.0) + in.step_time_s;
   best.excess_balance_m = best.excess_now_m * std::exp(in.omega0 * horizon_s);
   best.step = std::isfinite(best.excess_step_m) &&
               best.excess_step_m < best.excess_balance_m - in.min_gain_m;
   return best;
+}
+
+double capturable_distance_m(const StepPlanInputs& in, const Eigen::Vector2d& origin_W,
+                             const Eigen::Vector2d& u_W, int steps) noexcept {
+  StepPlanInputs at = in;
+  at.max_steps = std::max(steps, 1);
+  const SupportPolygon support = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
+  auto captured = [&](double s) {
+    at.icp_W = origin_W + s * u_W;
+    if (outside_distance(support, at.icp_W) <= 0.0) return true;
+    if (steps <= 0) return false;
+    const StepPlan p = plan_step(at);
+    return p.steps_to_capture > 0 && p.steps_to_capture <= steps;
+  };
+  double lo = 0.0, hi = 2.0;
+  if (!origin_W.allFinite() || !u_W.allFinite() || !captured(lo)) return kNaN;
+  if (captured(hi)) return hi;
+  while (hi - lo > 1e-4) {
+    const double mid = 0.5 * (lo + hi);
+    (captured(mid) ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 }  // namespace icub::control

@@ -34,7 +34,13 @@ struct StepPlanInputs {
   double max_shift_s = 0.25;   // from two feet: the weight shift's longest time, s
   double cop_margin_m = 0.01;  // the shift's CoP this far inside the swing foot's edge, m
   double min_gain_m = 0.01;    // a step must leave the capture point this much nearer, m
+  // The N-step check: after a touchdown the next step waits this long, s, with the CoP at the
+  // support's point nearest the capture point; at most max_steps steps (1 to kMaxPlanSteps).
+  double min_double_support_s = 0.1;
+  int max_steps = 3;
 };
+
+inline constexpr int kMaxPlanSteps = 3;
 
 struct StepPlan {
   bool step = false;  // worth stepping (a feasible choice with the gain); else balance alone
@@ -47,6 +53,15 @@ struct StepPlan {
   double excess_step_m = 0.0;
   double excess_balance_m = 0.0;
   double excess_now_m = 0.0;  // the ICP's outside the present support now, m
+  // The N-step check: the first step above, then each next one from the support the one before
+  // made (the best of both feet as stance, as from two feet), until one captures or max_steps.
+  // steps_to_capture: the first step whose support holds its capture point at touchdown (1 to
+  // max_steps), 0 when none does: the first step is then a best effort (its capture point the
+  // nearest to its support). excess_after_m[k]: the capture point's excess after step k + 1, m
+  // (NaN beyond planned_steps).
+  int steps_to_capture = 0;
+  int planned_steps = 0;
+  std::array<double, kMaxPlanSteps> excess_after_m{};
 };
 
 // From two feet: the weight shift onto stance. The CoP on the swing foot's outer edge (the ICP's
@@ -59,7 +74,17 @@ bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
                   Eigen::Vector2d& cop_W) noexcept;
 
 // The best step from the present support: one foot on the ground (on_ground one true) steps with
-// the other; two feet try both feet as stance and keep the smaller excess at touchdown.
+// the other; two feet try both feet as stance and keep the one captured in the fewest steps (then
+// the smaller excess after the first). step: the first step leaves the capture point nearer than
+// balancing alone by min_gain_m (greedy: each step must help on its own).
 StepPlan plan_step(const StepPlanInputs& in) noexcept;
+
+// How far beyond the support the ICP may lie, along the ray from origin_W through direction u_W
+// (unit, world xy), and be captured within `steps` steps (0: balancing alone, the support's own
+// edge), m: bisection to 0.1 mm on the distance from origin_W (in [0, 2] m) with the ICP at
+// origin_W + s u_W; NaN when origin_W is not captured. For reports and bounds (16 plan_step
+// calls), not for every tick.
+double capturable_distance_m(const StepPlanInputs& in, const Eigen::Vector2d& origin_W,
+                             const Eigen::Vector2d& u_W, int steps) noexcept;
 
 }  // namespace icub::control

@@ -125,5 +125,85 @@ TEST(StepPlan, OneFootStepsTowardTheSwingSideOnlyOnTheStanceSide) {
   EXPECT_FALSE(plan_step(in).step);
 }
 
+StepPlanInputs on_left_foot(const Eigen::Vector2d& icp) {
+  StepPlanInputs in = two_feet(icp);
+  in.on_ground = {true, false};
+  in.step_time_s = 0.3;  // T 0.3 s, no lead: the second step worth a few millimetres
+  return in;
+}
+
+TEST(StepPlan, ForwardOneStepCapturesByMovingTheIcpTowardTheSwingFoot) {
+  // On the left foot the ICP ahead of the toes on the foot's line: the swing foot lands at least
+  // 0.1 m to the right, so the capture point must be brought toward it by the CoP on the outer
+  // edge through the swing (the nearest CoP would leave it on the line, outside the new support).
+  const StepPlan near = plan_step(on_left_foot({0.105, 0.07}));
+  EXPECT_TRUE(near.step);
+  EXPECT_EQ(near.steps_to_capture, 1);
+  EXPECT_EQ(near.planned_steps, 1);
+  EXPECT_LT(near.placement.capture_point_W.y(), 0.05);
+  const Eigen::Vector2d o(0.025, 0.07), u(1.0, 0.0);
+  const StepPlanInputs in = on_left_foot(o);
+  EXPECT_NEAR(capturable_distance_m(in, o, u, 0), 0.075, 1e-4);  // the rectangle's front edge
+  EXPECT_GT(capturable_distance_m(in, o, u, 1), 0.075 + 0.005);
+}
+
+TEST(StepPlan, ForwardFromTwoFeetASecondStepCapturesWhatOneCannot) {
+  // T 0.3 s, no lead: the second step lands 0.2 m further about 0.75 s later, worth a couple of
+  // millimetres of ICP now (Koolen's 0.2 e^{-4.2 x 0.75} = 8.6 mm, less the double support's
+  // and the weight shift's divergence).
+  StepPlanInputs in = two_feet({0.025, 0.0});
+  in.step_time_s = 0.3;
+  const Eigen::Vector2d o(0.025, 0.0), u(1.0, 0.0);
+  const double d0 = capturable_distance_m(in, o, u, 0);
+  const double d1 = capturable_distance_m(in, o, u, 1);
+  const double d2 = capturable_distance_m(in, o, u, 2);
+  const double d3 = capturable_distance_m(in, o, u, 3);
+  EXPECT_NEAR(d0, 0.075, 1e-4);
+  EXPECT_GT(d1, d0 + 0.015);
+  EXPECT_GT(d2, d1 + 0.001);
+  EXPECT_GE(d3, d2);
+  in.icp_W = o + 0.5 * (d1 + d2) * u;
+  const StepPlan two = plan_step(in);
+  EXPECT_TRUE(two.step);
+  EXPECT_EQ(two.steps_to_capture, 2);
+  EXPECT_GT(two.excess_after_m[0], 0.0);
+  EXPECT_LE(two.excess_after_m[1], 0.0);
+  // Beyond every plan of three: the best-effort first step still goes, nothing captures.
+  in.icp_W = o + (d3 + 0.01) * u;
+  const StepPlan none = plan_step(in);
+  EXPECT_TRUE(none.step);
+  EXPECT_EQ(none.steps_to_capture, 0);
+  EXPECT_EQ(none.planned_steps, 3);
+  EXPECT_GT(none.excess_after_m[2], 0.0);
+  // Sideways from two feet no step adds to the feet's own support.
+  const Eigen::Vector2d side(0.0, -1.0);
+  EXPECT_NEAR(capturable_distance_m(in, o, side, 3), capturable_distance_m(in, o, side, 0), 1e-4);
+}
+
+TEST(StepPlan, SidewaysTheSecondStepAddsNothing) {
+  // On the left foot, pushed toward the right: the left foot's second step cannot pass the right
+  // foot (no crossing), so two steps capture no more than one; the right foot's third lands
+  // more than a second after the push, worth less than 0.1 mm.
+  const Eigen::Vector2d o(0.025, 0.07), u(0.0, -1.0);
+  const StepPlanInputs in = on_left_foot(o);
+  const double d1 = capturable_distance_m(in, o, u, 1);
+  const double d2 = capturable_distance_m(in, o, u, 2);
+  const double d3 = capturable_distance_m(in, o, u, 3);
+  EXPECT_GT(d1, 0.02 + 0.04);  // the rectangle's inner edge, and the step
+  EXPECT_NEAR(d2, d1, 1e-4);
+  EXPECT_GE(d3, d2);
+  // Mirrored on the right foot, the same distances.
+  StepPlanInputs m = in;
+  m.on_ground = {false, true};
+  const Eigen::Vector2d om = mirrored(o), um = mirrored(u);
+  EXPECT_NEAR(capturable_distance_m(m, om, um, 1), d1, 1e-4);
+  EXPECT_NEAR(capturable_distance_m(m, om, um, 3), d3, 1e-4);
+}
+
+TEST(StepPlan, CapturableDistanceOfAnOriginOutsideTheSupportIsNaN) {
+  const StepPlanInputs in = on_left_foot({0.025, 0.07});
+  EXPECT_TRUE(std::isnan(capturable_distance_m(in, {1.0, 1.0}, {1.0, 0.0}, 3)));
+}
+
 }  // namespace
 }  // namespace icub::control
