@@ -696,6 +696,54 @@ std::string judgement_lines(const PushExperiment& e, const PushResult& r) {
   return out;
 }
 
+std::string step_plan_text(const StepRecord& s) {
+  char buf[192];
+  if (s.steps_to_capture > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "captured by step %d of the plan (ICP %.1f mm beyond the support)",
+                  s.steps_to_capture, 1e3 * s.icp_excess_m);
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "not capturable: ICP %.1f mm beyond the support, bound %.1f mm within %d steps "
+                  "(a best-effort step)",
+                  1e3 * s.icp_excess_m, 1e3 * s.capturable_m, control::kMaxPlanSteps);
+  }
+  return buf;
+}
+
+// Each step: its trigger, stance, target, touchdown and the plan's verdict.
+std::string step_lines(const PushResult& r) {
+  std::string out;
+  if (r.num_steps == 0) return out;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "  steps: %d\n", r.num_steps);
+  out += buf;
+  for (int i = 0; i < std::min(r.num_steps, kMaxRecordedSteps); ++i) {
+    const StepRecord& s = r.steps[static_cast<std::size_t>(i)];
+    std::snprintf(buf, sizeof buf,
+                  "    %d: trigger %.3f s on the %s foot, T %.2f s, target (%+.3f, %+.3f) m; ",
+                  i + 1, s.trigger_s, s.stance == model::Foot::kLeft ? "left" : "right",
+                  s.step_time_s, s.target_W.x(), s.target_W.y());
+    out += buf;
+    if (s.touchdown_s >= 0.0) {
+      std::snprintf(buf, sizeof buf,
+                    "touchdown %.3f s, %.1f mm from the target, ICP %.1f mm %s the feet; ",
+                    s.touchdown_s, 1e3 * s.landing_error_m, 1e3 * std::abs(s.icp_margin_m),
+                    s.icp_margin_m >= 0.0 ? "inside" : "outside");
+      out += buf;
+    } else {
+      out += "no touchdown; ";
+    }
+    out += step_plan_text(s) + "\n";
+  }
+  if (r.num_steps > kMaxRecordedSteps) {
+    std::snprintf(buf, sizeof buf, "    (the first %d of %d steps)\n", kMaxRecordedSteps,
+                  r.num_steps);
+    out += buf;
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string format_push_result(const PushExperiment& e, const PushResult& r) {
@@ -777,6 +825,7 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
   } else if (r.triggered) {
     add("  touchdown: never\n");
   }
+  out += step_lines(r);
   out += judgement_lines(e, r);
   return out;
 }

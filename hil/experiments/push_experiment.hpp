@@ -2,9 +2,10 @@
 // lockstep, no CAN (hil/sil/inprocess_loop.hpp): two feet -> one-foot balance on the stance foot
 // (the left by default) -> a push on the chest, by default toward the right (the swing foot's
 // side) 1.35 s after one-foot balance is reached, strong enough to bring the ICP out of the foot
-// -> the step (or, with stepping disabled, the fall) -> rest on two feet. Read from an experiment file or defaults;
-// judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil push-sweep` and
-// the tests. Configure-time code allocates and throws; the loop's ticks do not allocate.
+// -> the step (or, with stepping disabled, the fall) -> rest on two feet. Read from an experiment
+// file or defaults; judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil
+// push-sweep` and the tests. Configure-time code allocates and throws; the loop's ticks do not
+// allocate.
 //
 // Experiment file: a simulator scenario file (sim/scenario.hpp: sim, sensors, mismatch, fall;
 // its pushes, duration_s, initial and posture_hold are refused: the push, the length, the start
@@ -162,6 +163,27 @@ struct AppliedPush {
   double icp_margin_m = 0.0;
 };
 
+inline constexpr int kMaxRecordedSteps = 16;
+
+// One step of the run, as the controller planned and took it.
+struct StepRecord {
+  double trigger_s = -1.0;  // the controller's trigger (from two feet: the weight shift's start)
+  model::Foot stance = model::Foot::kLeft;  // the foot it stood on (the other stepped)
+  // The plan at the trigger (control/step_plan.hpp): the ICP's distance outside the support, m;
+  // the steps it needed to capture (0: not within control::kMaxPlanSteps, a best-effort step);
+  // how far outside the support, along the ICP's direction from it, the ICP could have been and
+  // still be captured within control::kMaxPlanSteps, m (control::capturable_distance_m).
+  double icp_excess_m = 0.0;
+  int steps_to_capture = 0;
+  double capturable_m = 0.0;
+  double step_time_s = 0.0;                            // T
+  Eigen::Vector2d target_W = Eigen::Vector2d::Zero();  // the swing sole's final target, xy
+  double touchdown_s = -1.0;                           // < 0: never
+  Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();  // the swing sole origin then, xy
+  double landing_error_m = 0.0;                        // |landed - target|
+  double icp_margin_m = 0.0;  // the true ICP's margin inside the feet's hull then (< 0: outside)
+};
+
 struct PushResult {
   double simulated_s = 0.0;
   double wall_s = 0.0;
@@ -192,10 +214,10 @@ struct PushResult {
   Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // swing sole origin at the trigger
   Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // swing sole origin at touchdown
   Eigen::Vector2d final_target_W = Eigen::Vector2d::Zero();  // the target when it froze
-  double step_length_m = 0.0;    // |landed - stance sole origin|, xy
-  double step_travel_m = 0.0;    // |landed - swing_start|, xy
-  double landing_error_m = 0.0;  // |landed - final target|, xy
-  bool target_clamped = false;   // the final target was clamped to the reachable set
+  double step_length_m = 0.0;                                // |landed - stance sole origin|, xy
+  double step_travel_m = 0.0;                                // |landed - swing_start|, xy
+  double landing_error_m = 0.0;                              // |landed - final target|, xy
+  bool target_clamped = false;  // the final target was clamped to the reachable set
   // The true ICP's margin inside the hull of both feet at touchdown (negative: outside), m.
   double icp_margin_at_touchdown_m = 0.0;
   // The predicted capture point at touchdown: at the trigger and at the last swing tick, and
@@ -203,6 +225,10 @@ struct PushResult {
   Eigen::Vector2d predicted_cp_at_trigger_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d predicted_cp_last_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d icp_at_touchdown_W = Eigen::Vector2d::Zero();
+
+  // Every step (the first kMaxRecordedSteps of num_steps).
+  std::array<StepRecord, kMaxRecordedSteps> steps{};
+  int num_steps = 0;
 
   double push_end_s = -1.0;        // the push's end (< 0: no push)
   double last_touchdown_s = -1.0;  // the last step's touchdown (touchdown_s for a single step)

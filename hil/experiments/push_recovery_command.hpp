@@ -3,8 +3,9 @@
 // simulator; the README's main job. Prints one progress line per simulated second on stderr and a
 // summary on stdout (trigger time, step length, touchdown time, recovered yes/no), writes the log
 // (CSV) and the paper's figures (PNG, hil/plots/plot_push_recovery.py): the ICP's y with the
-// support hull and the push, trigger and touchdown instants; the capture point at touchdown
-// predicted tick by tick against the actual; the CoM and the swing foot. Exit status 0 when the
+// support hull and the push, every trigger and touchdown; the capture point at touchdown
+// predicted tick by tick against the actual, each step; the CoM with every landed foot; the
+// swing foot of each step. Exit status 0 when the
 // robot recovered, 1 when not, 2 on bad options, bad files or I/O errors (the message names the
 // option or file and field).
 //
@@ -17,7 +18,8 @@
 //   r_sole_{x,y,z}_m, swing_ref_{x,y,z}_m (in the step phase; else nan),
 //   {l,r}_foot_{x,y}_{min,max}_m (the foot boxes' extent), {l,r}_fz_N (the feet's contact normal
 //   forces), push_f{x,y}_N, max_abs_tau_Nm, stance (the controller's stance foot: 0 left,
-//   1 right; the other swings), step_index (steps triggered so far, from 1 with the first).
+//   1 right; the other swings), step_index (steps triggered so far, from 1 with the first),
+//   l_sole_z_m.
 #pragma once
 
 #include <cstdint>

@@ -88,6 +88,36 @@ void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushRe
   r.landing_error_m = (r.landed_W - r.final_target_W).norm();
 }
 
+void record_step_trigger(const control::Controller& c, double t_s, PushResult& r) noexcept {
+  const control::ControllerDiagnostics& d = c.diagnostics();
+  ++r.num_steps;
+  if (r.num_steps > kMaxRecordedSteps) return;
+  StepRecord& step = r.steps[static_cast<std::size_t>(r.num_steps - 1)];
+  step.trigger_s = t_s;
+  step.stance = c.stance();
+  step.icp_excess_m = d.plan_excess_now_m;
+  step.steps_to_capture = d.plan_steps_to_capture;
+  // The bound along the ICP's direction from the support's nearest point.
+  const control::StepPlanInputs& in = d.plan_inputs;
+  const control::SupportPolygon support =
+      control::support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
+  Eigen::Vector2d near_W = in.icp_W;
+  const double out = control::outside_distance(support, in.icp_W, &near_W);
+  step.capturable_m = out > 0.0 ? control::capturable_distance_m(
+                                      in, near_W, (in.icp_W - near_W) / out, control::kMaxPlanSteps)
+                                : kNaN;
+}
+
+void record_step_touchdown(const Truth& truth, const control::Controller& c, double t_s,
+                           PushResult& r) noexcept {
+  if (r.num_steps < 1 || r.num_steps > kMaxRecordedSteps) return;
+  StepRecord& step = r.steps[static_cast<std::size_t>(r.num_steps - 1)];
+  step.touchdown_s = t_s;
+  step.landed_W = xy(model::frame_pose(truth.data, model::sole_frame(model::other(c.stance()))));
+  step.landing_error_m = (step.landed_W - step.target_W).norm();
+  step.icp_margin_m = icp_margin_two_feet(truth);
+}
+
 void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
                  PushResult& r) noexcept {
   if (r.fall.fallen) return;
@@ -361,10 +391,12 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   if (diag.step_trigger_time_s != trigger_time_s_) {
     trigger_time_s_ = diag.step_trigger_time_s;
     event(PushTiming::kAfterTrigger, ++triggers_, t);
+    record_step_trigger(controller, t, r_);
   }
   if (diag.touchdown_time_s != touchdown_time_s_) {
     touchdown_time_s_ = diag.touchdown_time_s;
     event(PushTiming::kAfterTouchdown, ++touchdowns_, t);
+    record_step_touchdown(truth_, controller, t, r_);
   }
   const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
   const model::Se3& X_WR = model::frame_pose(truth_.data, model::Frame::kRightSole);
@@ -380,6 +412,11 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
     r_.predicted_cp_last_W = diag.capture_point_at_touchdown_W;
     r_.final_target_W = diag.step_target_W;
     r_.target_clamped = diag.step_clamped;
+    if (r_.num_steps > 0 && r_.num_steps <= kMaxRecordedSteps) {
+      StepRecord& step = r_.steps[static_cast<std::size_t>(r_.num_steps - 1)];
+      step.target_W = diag.step_target_W;
+      step.step_time_s = diag.step_time_s;
+    }
   }
   if (cmd.phase == Phase::kTouchdown && last_phase_ != Phase::kTouchdown) {
     if (!r_.touched_down) {
@@ -424,6 +461,7 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
     rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
     rec.stance = static_cast<double>(static_cast<int>(controller.stance()));
     rec.step_index = static_cast<double>(diag.step_index);
+    rec.l_sole_z = X_WL.p.z();
     CsvRow& row = row_;
     row.clear();
     visit_columns(row, rec);

@@ -30,6 +30,11 @@ namespace icub::hil {
 // the standing monitor (sim/standing.hpp), and once it is due (hil/experiments/recovery.hpp: the
 // last touchdown or, without a step, the push's end, + e.settle_s) the judgement: recovered().
 void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushResult& r) noexcept;
+// A step's record (PushResult::steps): at its trigger, the plan from the controller's
+// diagnostics; at its touchdown, where the swing foot landed (t_s: the simulator's time).
+void record_step_trigger(const control::Controller& controller, double t_s, PushResult& r) noexcept;
+void record_step_touchdown(const Truth& truth, const control::Controller& controller, double t_s,
+                           PushResult& r) noexcept;
 void record_fall(const sim::Simulator& sim, const Truth& truth, const PushExperiment& e, double t_s,
                  PushResult& r) noexcept;
 // step_under_way: a step triggered and not landed (the judgement waits for its touchdown).
@@ -82,6 +87,7 @@ struct PushCsvRecord {
   double max_abs_tau_Nm = 0.0;  // the command's largest |torque|
   double stance = 0.0;          // the controller's stance foot: 0 left, 1 right
   double step_index = 0.0;      // steps triggered so far (the step under way: this one)
+  double l_sole_z = 0.0;        // the left sole's height (appended: the columns before keep)
 };
 
 template <class V>
@@ -114,6 +120,7 @@ void visit_columns(V& v, const PushCsvRecord& r) {
   v.column("max_abs_tau_Nm", r.max_abs_tau_Nm);
   v.column("stance", r.stance);
   v.column("step_index", r.step_index);
+  v.column("l_sole_z_m", r.l_sole_z);
 }
 
 template <class Loop>

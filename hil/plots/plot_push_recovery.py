@@ -5,12 +5,12 @@ the paper's figures.
     plot_push_recovery.py LOG.csv OUT.png
 
 Panels: (1) the ICP's y with the support hull's lateral extent (the feet in contact) and the
-push, trigger and touchdown instants; (2) the capture point at touchdown as predicted tick by
-tick during the swing (x and y; for the planned touchdown plus StepConfig::capture_lead_s, with
-the CoP held on the stance foot, so beyond the ICP the landed foot then stops) against the
-actual ICP at touchdown, with the step target;
-(3) the CoM and ICP seen from above with the feet before the push and after the landing;
-(4) the swing foot's y and height against its reference.
+push, every trigger and touchdown; (2) the capture point at touchdown as predicted tick by tick
+during each swing (x and y; for the planned touchdown plus StepConfig::capture_lead_s, with the
+CoP held on the stance foot, so beyond the ICP the landed foot then stops) against the actual
+ICP at each touchdown, with the step target; (3) the CoM and ICP seen from above with the feet
+before the push and each landed foot, numbered; (4) each step's swing foot (the one the stance
+column does not name): y and height against its reference.
 Exit status: 0 written, 3 matplotlib or numpy missing (icub-sil then warns and skips), 1 other
 errors.
 """
@@ -33,12 +33,18 @@ def first_time(t, mask):
     return t[idx[0]] if idx.size else None
 
 
+def starts(mask):
+    """Indices where mask turns true."""
+    m = mask.astype(int)
+    return np.flatnonzero(np.diff(np.concatenate(([0], m))) == 1)
+
+
 def mark_events(ax, ev):
     if ev["push"] is not None:
         ax.axvspan(ev["push"], ev["push_end"], color="#f4a6a6", alpha=0.5, lw=0, label="push")
-    for key, style, label in (("trigger", "--", "trigger"), ("touchdown", ":", "touchdown")):
-        if ev[key] is not None:
-            ax.axvline(ev[key], color="k", ls=style, lw=1.0, label=label)
+    for key, style, label in (("triggers", "--", "trigger"), ("touchdowns", ":", "touchdown")):
+        for n, tk in enumerate(ev[key]):
+            ax.axvline(tk, color="k", ls=style, lw=1.0, label=label if n == 0 else None)
 
 
 def foot_box(ax, d, i, prefix, **kw):
@@ -53,8 +59,9 @@ def main(argv):
         return 1
     t, phase = d["time_s"], d["phase"].astype(int)
     push_on = np.hypot(d["push_fx_N"], d["push_fy_N"]) > 0.0
-    ev = {"push": first_time(t, push_on), "trigger": first_time(t, phase == STEP),
-          "touchdown": first_time(t, phase == TOUCHDOWN)}
+    steps = starts(phase == STEP)          # each swing's first tick
+    landings = starts(phase == TOUCHDOWN)  # each touchdown's first tick
+    ev = {"push": first_time(t, push_on), "triggers": t[steps], "touchdowns": t[landings]}
     ev["push_end"] = t[np.flatnonzero(push_on)[-1]] if ev["push"] is not None else None
     t0 = (ev["push"] if ev["push"] is not None else t[0]) - 1.0
     win = t >= t0
@@ -82,20 +89,18 @@ def main(argv):
     a1.set_title("ICP y and the support polygon")
     a1.legend(fontsize=7, loc="lower left")
 
-    # (2) Predicted capture point at touchdown, tick by tick.
+    # (2) Predicted capture point at touchdown, tick by tick (NaN between swings).
     sw = phase == STEP
     if sw.any():
         ts = t[sw]
         for axis, colour in (("x", "C0"), ("y", "C1")):
-            a2.plot(ts, d["cp_pred_" + axis + "_m"][sw], color=colour,
+            a2.plot(t, d["cp_pred_" + axis + "_m"], color=colour,
                     label=f"predicted CP (touchdown + lead, stance CoP), {axis}")
-            a2.plot(ts, d["target_" + axis + "_m"][sw], color=colour, ls=":",
-                    label=f"step target (right sole), {axis}")
-            if ev["touchdown"] is not None:
-                k = np.flatnonzero(phase == TOUCHDOWN)[0]
-                a2.axhline(d["icp_" + axis + "_m"][k], color=colour, ls="--", lw=1.0,
-                           label=f"actual ICP at touchdown, {axis}")
-        a2.set_xlim(ts[0], ts[-1] + 0.05)
+            a2.plot(t, np.where(sw, d["target_" + axis + "_m"], np.nan), color=colour, ls=":",
+                    label=f"step target (swing sole), {axis}")
+            a2.plot(t[landings], d["icp_" + axis + "_m"][landings], "o", color=colour, ms=5,
+                    mfc="none", label=f"actual ICP at each touchdown, {axis}")
+        a2.set_xlim(ts[0] - 0.05, ts[-1] + 0.1)
     else:
         a2.text(0.5, 0.5, "no step taken", ha="center", va="center", transform=a2.transAxes)
     a2.set_xlabel("time (s)")
@@ -107,8 +112,12 @@ def main(argv):
     i_push = np.flatnonzero(win)[0]
     foot_box(a3, d, i_push, "l_foot", ec="k", lw=1.2)
     foot_box(a3, d, i_push, "r_foot", ec="0.6", lw=1.0, ls="--")
-    if ev["touchdown"] is not None:
-        foot_box(a3, d, len(t) - 1, "r_foot", ec="C2", lw=1.2)
+    for n, k in enumerate(landings):
+        swing = "l_foot" if d["stance"][k] == 1 else "r_foot"
+        foot_box(a3, d, k, swing, ec="C2", lw=1.2)
+        a3.annotate(str(n + 1), (0.5 * (d[swing + "_x_min_m"][k] + d[swing + "_x_max_m"][k]),
+                                 0.5 * (d[swing + "_y_min_m"][k] + d[swing + "_y_max_m"][k])),
+                    color="C2", ha="center", va="center", fontsize=8)
     a3.plot(d["com_x_m"][win], d["com_y_m"][win], color="C0", label="CoM (true)")
     a3.plot(d["com_ref_x_m"][win], d["com_ref_y_m"][win], color="C0", ls=":", lw=0.8,
             label="CoM reference")
@@ -117,20 +126,23 @@ def main(argv):
     a3.set_aspect("equal", adjustable="datalim")
     a3.set_xlabel("x (m)")
     a3.set_ylabel("y (m)")
-    a3.set_title("CoM from above (left foot; right foot before and after)")
+    a3.set_title("CoM from above (feet at the push; each landed foot, numbered)")
     a3.legend(fontsize=7)
 
-    # (4) Swing foot.
-    a4.plot(t[win], d["r_sole_y_m"][win], color="C1", label="right sole y")
+    # (4) Each step's swing foot: the sole the stance column does not name.
+    left_swings = d["stance"] == 1
+    swing_y = np.where(left_swings, d["l_sole_y_m"], d["r_sole_y_m"])
+    swing_z = np.where(left_swings, d["l_sole_z_m"], d["r_sole_z_m"])
+    a4.plot(t[win], swing_y[win], color="C1", label="swing sole y")
     a4.plot(t[win], d["swing_ref_y_m"][win], color="C1", ls=":", label="swing reference y")
     a4.set_ylabel("y (m)")
     a4b = a4.twinx()
-    a4b.plot(t[win], d["r_sole_z_m"][win], color="C2", label="right sole z")
+    a4b.plot(t[win], swing_z[win], color="C2", label="swing sole z")
     a4b.plot(t[win], d["swing_ref_z_m"][win], color="C2", ls=":", label="swing reference z")
     a4b.set_ylabel("z (m)")
     mark_events(a4, ev)
     a4.set_xlabel("time (s)")
-    a4.set_title("swing foot")
+    a4.set_title("swing foot (the stance column's other foot)")
     h1, l1 = a4.get_legend_handles_labels()
     h2, l2 = a4b.get_legend_handles_labels()
     a4.legend(h1 + h2, l1 + l2, fontsize=7, loc="upper right")

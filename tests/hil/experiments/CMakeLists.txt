@@ -11,6 +11,9 @@ icub_add_test(work_pool_test SOURCES work_pool_test.cpp DEPS icub_hil_work_pool 
 
 # The paper's push experiment: FLIP, LIP, mismatch, stepping disabled, the 2x ratio,
 # allocations, file errors; the experiment file is read from the source tree.
+# Several steps in closed loop: a second step recovers what one cannot, each step recorded; a
+# push beyond every plan of three steps stepped as a best effort and reported not capturable.
+icub_add_test(multi_step_test SOURCES multi_step_test.cpp DEPS icub_hil_push_experiment LABELS sim)
 icub_add_test(push_experiment_test SOURCES push_experiment_test.cpp
               DEPS icub_hil_push_experiment LABELS sim)
 if(TARGET push_experiment_test)

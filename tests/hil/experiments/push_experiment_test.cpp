@@ -432,7 +432,7 @@ TEST(PushExperiment, TheCsvColumnsAreTheRecordsOwnList) {
       "target_y_m,l_sole_x_m,l_sole_y_m,r_sole_x_m,r_sole_y_m,r_sole_z_m,swing_ref_x_m,"
       "swing_ref_y_m,swing_ref_z_m,l_foot_x_min_m,l_foot_x_max_m,l_foot_y_min_m,l_foot_y_max_m,"
       "r_foot_x_min_m,r_foot_x_max_m,r_foot_y_min_m,r_foot_y_max_m,l_fz_N,r_fz_N,push_fx_N,"
-      "push_fy_N,max_abs_tau_Nm,stance,step_index";
+      "push_fy_N,max_abs_tau_Nm,stance,step_index,l_sole_z_m";
   EXPECT_EQ(csv_header<PushCsvRecord>(), expected);
   PushCsvRecord r;
   r.time_s = 0.5;
@@ -441,11 +441,12 @@ TEST(PushExperiment, TheCsvColumnsAreTheRecordsOwnList) {
   r.max_abs_tau_Nm = 8.0;
   r.stance = 1.0;
   r.step_index = 2.0;
+  r.l_sole_z = 9.0;
   CsvRow row(10);
   visit_columns(row, r);
   EXPECT_EQ(
       row.text(),
-      "0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,2,3,0,0,0,0,0,0,0,4,5,6,7,0,0,0,0,8,1,2");
+      "0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,1,2,3,0,0,0,0,0,0,0,4,5,6,7,0,0,0,0,8,1,2,9");
 }
 
 // The controller: section (the robot configuration file's reader): any controller field, the
