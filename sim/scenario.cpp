@@ -54,7 +54,8 @@ void read_contact(const Reader& r, const YAML::Node& n, const std::string& path,
 void read_joints(const Reader& r, const YAML::Node& n, const std::string& path, JointParams& j) {
   r.check_map(n, path,
               {"damping_from_urdf", "damping_Nmsprad", "coulomb_Nm", "coulomb_width_radps",
-               "stop_stiffness_Nmprad", "stop_damping_Nmsprad", "actuator_time_constant_s"});
+               "stop_stiffness_Nmprad", "stop_damping_Nmsprad", "actuator_time_constant_s",
+               "velocity_limits", "velocity_limit_damping_Nmsprad"});
   auto p = [&](const char* k) { return Reader::child(path, k); };
   optional(n, "damping_from_urdf",
            [&](auto& x) { j.damping_from_urdf = r.boolean(x, p("damping_from_urdf")); });
@@ -74,6 +75,12 @@ void read_joints(const Reader& r, const YAML::Node& n, const std::string& path, 
   });
   optional(n, "actuator_time_constant_s", [&](auto& x) {
     j.actuator_time_constant_s = r.non_negative(x, p("actuator_time_constant_s"), 1.0, "s");
+  });
+  optional(n, "velocity_limits",
+           [&](auto& x) { j.velocity_limits = r.boolean(x, p("velocity_limits")); });
+  optional(n, "velocity_limit_damping_Nmsprad", [&](auto& x) {
+    j.velocity_limit_damping_Nmsprad =
+        r.non_negative(x, p("velocity_limit_damping_Nmsprad"), 1e5, "N m s/rad");
   });
 }
 

@@ -18,7 +18,9 @@
 //               friction_coefficient: 1.0}
 //     joints: {damping_from_urdf: true, damping_Nmsprad: 0.0, coulomb_Nm: 0.0,
 //              coulomb_width_radps: 0.01, stop_stiffness_Nmprad: 500.0,
-//              stop_damping_Nmsprad: 5.0, actuator_time_constant_s: 0.002}
+//              stop_damping_Nmsprad: 5.0, actuator_time_constant_s: 0.002,
+//              velocity_limits: true, velocity_limit_damping_Nmsprad: 50.0}
+//                                   # velocity_limits: the URDF's, enforced (sim/sim_config.hpp)
 //   initial:
 //     joints_deg: {l_knee: -20.0}    # joint name -> deg; unlisted joints take the home posture
 //     standing: true                 # feet on the ground (see below); false: base pose below

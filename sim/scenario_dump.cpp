@@ -59,6 +59,8 @@ void sim_section(Lines& l, const SimConfig& c) {
   l.number(4, "stop_stiffness_Nmprad", c.joints.stop_stiffness_Nmprad);
   l.number(4, "stop_damping_Nmsprad", c.joints.stop_damping_Nmsprad);
   l.number(4, "actuator_time_constant_s", c.joints.actuator_time_constant_s);
+  l.flag(4, "velocity_limits", c.joints.velocity_limits);
+  l.number(4, "velocity_limit_damping_Nmsprad", c.joints.velocity_limit_damping_Nmsprad);
 }
 
 void sensors_section(Lines& l, const SensorConfig& s) {

@@ -26,6 +26,11 @@ struct JointParams {
   double stop_stiffness_Nmprad = 500.0;  // position limits as one-sided spring-dampers
   double stop_damping_Nmsprad = 5.0;
   double actuator_time_constant_s = 0.002;  // first-order lag from command to joint torque
+  // The URDF's velocity limits (<limit velocity>): past them a motor cannot drive its joint
+  // faster (its back EMF), so the actuator's torque along the motion is not applied and a
+  // brake acts on the excess speed (what gravity or the other joints still drive it by).
+  bool velocity_limits = true;
+  double velocity_limit_damping_Nmsprad = 50.0;
 };
 
 // The start-up crane (sim/crane.hpp): a rope from a hook to a harness point on the chest, tension

@@ -199,7 +199,8 @@ void Simulator::physics_step(double dt) noexcept {
   const double alpha = T > 0.0 ? 1.0 - std::exp(-dt / T) : 1.0;
   state_.tau_actuator_Nm += alpha * (state_.tau_command_Nm - state_.tau_actuator_Nm);
 
-  // Joint friction and stops, then the dynamics.
+  // Joint friction, stops and velocity limits, then the dynamics.
+  state_.velocity_limited_joints = 0;
   for (int j = 0; j < model::kNumJoints; ++j) {
     const double qj = q[7 + j];
     const double qd = v[6 + j];
@@ -211,6 +212,13 @@ void Simulator::physics_step(double dt) noexcept {
     } else if (qj < model_.q_lower_rad[j]) {
       tau += jp.stop_stiffness_Nmprad * (model_.q_lower_rad[j] - qj) -
              jp.stop_damping_Nmsprad * std::min(0.0, qd);
+    }
+    const double limit = model_.velocity_limit_radps[j];
+    if (jp.velocity_limits && std::abs(qd) > limit) {
+      const double s = qd > 0.0 ? 1.0 : -1.0;
+      if (state_.tau_actuator_Nm[j] * s > 0.0) tau -= state_.tau_actuator_Nm[j];
+      tau -= jp.velocity_limit_damping_Nmsprad * (qd - s * limit);
+      ++state_.velocity_limited_joints;
     }
     state_.tau_friction_Nm[j] = tau;
   }

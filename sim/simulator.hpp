@@ -41,8 +41,11 @@ struct SimState {
   model::VelocityVector vdot = model::VelocityVector::Zero();       // mixed, last physics step
   model::JointVector tau_command_Nm = model::JointVector::Zero();   // saturated command
   model::JointVector tau_actuator_Nm = model::JointVector::Zero();  // torque the actuators apply
-  model::JointVector tau_friction_Nm = model::JointVector::Zero();  // damping + Coulomb + stops
-  std::array<ContactPoint, kNumContacts> contacts{};                // left corners 0-3, right 4-7
+  // Damping + Coulomb + stops + the velocity limits (their brake, and minus the actuator torque
+  // they withhold): the actuators and these are the joint torques of the dynamics.
+  model::JointVector tau_friction_Nm = model::JointVector::Zero();
+  int velocity_limited_joints = 0;  // joints past their velocity limit in the last physics step
+  std::array<ContactPoint, kNumContacts> contacts{};  // left corners 0-3, right 4-7
   model::Vec3 push_force_W = model::Vec3::Zero();   // pushes' mean force over the last sub-step, N
   model::Vec3 crane_force_W = model::Vec3::Zero();  // rope + harness on the chest, last sub-step, N
 };

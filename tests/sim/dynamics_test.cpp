@@ -489,5 +489,45 @@ TEST(SimPush, KnownImpulseChangesTheLinearMomentumByIt) {
   }
 }
 
+// The URDF's velocity limits, enforced: a knee driven by a constant torque (no gravity, no
+// contact, floating) stops accelerating at its limit; without them it passes it far.
+double fastest_knee_radps(bool velocity_limits, int& limited_steps) {
+  SimConfig cfg = one_physics_step_per_call(0.25e-3);
+  cfg.gravity = false;
+  cfg.contact_enabled = false;
+  cfg.joints.velocity_limits = velocity_limits;
+  auto sim = std::make_unique<Simulator>(model::icub_model(), cfg);
+  ConfigVector q0;
+  VelocityVector v0;
+  floating_start(q0, v0, 3, 0.0);
+  sim->reset(q0, v0);
+  const int knee = model::joint_index("r_knee");
+  model::JointVector tau = model::JointVector::Zero();
+  tau[knee] = -0.5 * sim->model().torque_limit_Nm[knee];  // flexing, away from the stop
+  double fastest = 0.0;
+  limited_steps = 0;
+  for (int k = 0; k < 600; ++k) {  // 0.15 s
+    sim->set_torque_command(tau);
+    sim->step();
+    fastest = std::max(fastest, std::abs(sim->state().v[6 + knee]));
+    if (sim->state().velocity_limited_joints > 0) ++limited_steps;
+  }
+  return fastest;
+}
+
+TEST(SimJoints, TheVelocityLimitsHoldAJointDrivenPastThem) {
+  const int knee = model::joint_index("r_knee");
+  const double limit = model::icub_model().velocity_limit_radps[knee];
+  EXPECT_NEAR(limit, 7.64, 0.01);  // the URDF's
+  int limited = 0;
+  const double free_speed = fastest_knee_radps(false, limited);
+  EXPECT_EQ(limited, 0);
+  EXPECT_GT(free_speed, 1.5 * limit);
+  const double held = fastest_knee_radps(true, limited);
+  EXPECT_GT(limited, 100);
+  EXPECT_LT(held, 1.02 * limit);
+  EXPECT_GT(held, 0.99 * limit);
+}
+
 }  // namespace
 }  // namespace icub::sim

@@ -1,7 +1,8 @@
-// Several steps in closed loop (in process, sensor noise on; judged from the simulator's truth): a
-// forward push after whose first step the ICP leaves the feet again is recovered by a second step
-// with the other foot, each step recorded (trigger, stance, target, touchdown, the plan's verdict)
-// and listed in the summary, without heap allocation; a push no plan of three steps captures is
+// Several steps in closed loop (in process, sensor noise on, the joints' velocity limits enforced;
+// judged from the simulator's truth): a forward push 1 s after the paper experiment's touchdown is
+// recovered by a step with the other foot (balancing alone falls), each step recorded (trigger,
+// stance, target, touchdown, the plan's verdict) and listed in the summary, without heap
+// allocation; a push no plan of three steps captures is
 // stepped as a best effort and reported not capturable, its bound below the ICP's excess.
 #include <cstdio>
 #include <memory>
@@ -28,19 +29,37 @@ PushExperiment forward_push(double impulse_Ns) {
   return e;
 }
 
-TEST(MultiStep, AForwardPushOneStepDoesNotHoldIsRecoveredByASecondStep) {
-  const PushExperiment e = forward_push(15.0);
+// The paper's push, then 1 s after its touchdown a forward one on two feet, T 0.3 s.
+PushExperiment second_push_forward(double impulse_Ns) {
+  PushExperiment e;
+  e.push_list = true;
+  ExperimentPush second;
+  second.timing = PushTiming::kAfterTouchdown;
+  second.event = 1;
+  second.delay_s = 1.0;
+  second.j0_fraction = 0.0;
+  second.impulse_Ns = impulse_Ns;
+  second.direction_xy = {1.0, 0.0};
+  e.pushes.push_back(second);
+  e.step_time_s = 0.3;
+  e.max_duration_s = 20.0;
+  return e;
+}
+
+TEST(MultiStep, ASecondPushAfterATouchdownIsRecoveredByAStepWithTheOtherFoot) {
+  const PushExperiment e = second_push_forward(11.0);
   auto runner = std::make_unique<PushRunner>(e);
   PushResult r;
   std::size_t allocations = 0;
   {
     const testing::AllocationGuard guard;
     ASSERT_TRUE(runner->run_setup(nullptr, nullptr));
-    r = runner->run_push(e.pushes[0].impulse_Ns, e.pushes[0].direction_xy, nullptr, nullptr);
+    r = runner->run_push(runner->default_impulse_Ns(), e.pushes[0].direction_xy, nullptr, nullptr);
     allocations = guard.count();
   }
   const std::string summary = format_push_result(e, r);
   std::printf("%s", summary.c_str());
+  ASSERT_EQ(r.pushes_applied, 2);
   ASSERT_EQ(r.num_steps, 2);
   const StepRecord& first = r.steps[0];
   const StepRecord& second = r.steps[1];
@@ -48,9 +67,11 @@ TEST(MultiStep, AForwardPushOneStepDoesNotHoldIsRecoveredByASecondStep) {
   EXPECT_EQ(second.stance, model::Foot::kRight);  // the other foot steps
   ASSERT_GE(first.touchdown_s, 0.0);
   ASSERT_GE(second.touchdown_s, 0.0);
-  EXPECT_GE(second.trigger_s,
-            first.touchdown_s + control::StepConfig{}.two_feet.min_double_support_s - 1e-9);
-  EXPECT_GT(second.target_W.x(), first.target_W.x() + 0.1);  // further forward
+  EXPECT_GT(second.trigger_s, r.pushes[1].start_s);  // the second push made the second step
+  EXPECT_GT(second.icp_excess_m, 0.0);
+  EXPECT_GE(second.steps_to_capture, 1);
+  EXPECT_GT(second.target_W.x(), first.target_W.x() + 0.1);  // forward
+  EXPECT_LT(second.landing_error_m, 0.01);
   EXPECT_GT(second.icp_margin_m, 0.0);
   EXPECT_DOUBLE_EQ(r.last_touchdown_s, second.touchdown_s);
   EXPECT_TRUE(r.recovered) << recovery_failure_names(r.recovery_failures);
@@ -59,10 +80,11 @@ TEST(MultiStep, AForwardPushOneStepDoesNotHoldIsRecoveredByASecondStep) {
   if (testing::kAllocationCountingAvailable) {
     EXPECT_EQ(allocations, 0u);
   }
-  // Without steps from two feet (after a touchdown) the same push falls after the first step.
+  // Without steps from two feet the second push is left to balancing alone: it falls.
   PushExperiment one = e;
   one.controller.step.two_feet.enabled = false;
   const PushResult o = run_push_experiment(one, nullptr, nullptr);
+  EXPECT_EQ(o.pushes_applied, 2);
   EXPECT_EQ(o.num_steps, 1);
   EXPECT_FALSE(o.recovered);
 }

@@ -154,9 +154,14 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   };
   EXPECT_TRUE(trial(0.95, false, e.step_time_s).recovered);
   for (double f : {1.1, 2.2}) {
-    const PushResult off = trial(f, false, e.step_time_s);
+    auto run = std::make_unique<PushRunner>(*setup);
+    run->set_stepping(false, e.placement_model, e.step_time_s);
+    const PushResult off = run->run_push(f * j0, e.pushes[0].direction_xy, nullptr, nullptr);
     EXPECT_FALSE(off.recovered) << f;
-    EXPECT_TRUE(off.fall.fallen || (off.faults & control::kFaultFall) != 0) << f;
+    // Judged not standing; followed on, it falls (the joints' velocity limits slow the fall).
+    run->run_on(off.simulated_s + 3.0, nullptr, nullptr);
+    const PushResult& later = run->result();
+    EXPECT_TRUE(later.fall.fallen || (later.faults & control::kFaultFall) != 0) << f;
   }
   for (double f : {1.1, 1.6, 2.0}) {
     const PushResult on = trial(f, true, e.step_time_s);
