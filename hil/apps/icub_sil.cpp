@@ -11,8 +11,9 @@
 //        [--mass-spread S] [--mass-seed N] [--transport can|direct] [--startup standing|crane]
 //        [--candump FILE] [--csv FILE] [--plot FILE.png] [--quiet]
 //                                                        (hil/experiments/push_recovery_command.hpp)
-//   push-sweep [EXPERIMENT.yaml] [--directions ...|all] [--step-times ...] [--resolution NS]
-//        [--jobs N] [--csv FILE] [--plot FILE.png] [--quiet]
+//   push-sweep [EXPERIMENT.yaml] [--stance ...|all] [--directions ...|all]
+//        [--step-times ...|adaptive] [--resolution NS] [--jobs N] [--csv FILE] [--plot FILE.png]
+//        [--quiet]
 //                                                        (hil/experiments/push_sweep_command.hpp)
 //   balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F] [--push-at S]
 //        [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE] [--every N]
@@ -144,17 +145,28 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
 void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool& quiet) {
   app.add_option("experiment", o.experiment_path,
                  "Experiment file for the set-up (default: the built-in paper experiment)");
+  std::vector<std::string> stances = icub::hil::push_sweep_stance_names();
+  stances.emplace_back("all");
+  app.add_option("--stance", o.stances,
+                 "Stances, each once (comma- or space-separated), or all: left, right (one-foot "
+                 "balance on that foot), two-feet (the push at 2 s on two feet). Default: left")
+      ->delimiter(',')
+      ->check(CLI::IsMember(stances));
   std::vector<std::string> names = icub::hil::push_sweep_direction_names();
   names.emplace_back("all");
   app.add_option("--directions", o.directions,
-                 "Push directions, each once, or all (the eight). On the left foot: lateral "
-                 "toward the swing foot (-y), inward toward the stance foot (+y), diagonal "
-                 "forward-lateral (hil/experiments/push_sweep_command.hpp). Default: lateral "
-                 "forward backward diagonal")
+                 "Push directions, each once, or all (the eight). Relative to the swing foot: "
+                 "lateral toward its side (-y on the left foot, +y on the right; -y on two feet), "
+                 "inward toward the stance foot's, diagonal forward-lateral "
+                 "(hil/experiments/push_sweep_command.hpp). Default: lateral forward backward "
+                 "diagonal")
+      ->delimiter(',')
       ->check(CLI::IsMember(names));
-  app.add_option("--step-times", o.step_times_s,
-                 "Step times, s, distinct (default 0.3 0.4 0.5 0.6)")
-      ->check(cli::number_in(0.2, 2.0, "s"));
+  app.add_option("--step-times", o.step_times,
+                 "Step times, s, distinct, and adaptive (the step time chosen per step, nominal "
+                 "0.55 s). Default: 0.3 0.4 0.5 0.55 0.6 adaptive")
+      ->delimiter(',')
+      ->check(cli::number_in(0.2, 2.0, "s") | CLI::IsMember({"adaptive"}));
   app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
       ->check(cli::positive(100.0, "N s"));
   app.add_option("--jobs", o.jobs,

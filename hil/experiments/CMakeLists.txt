@@ -24,9 +24,9 @@ icub_add_library(icub_hil_recovery SOURCES recovery.cpp)
 icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
                  DEPS icub_hil_inprocess icub_hil_run_files icub_hil_recovery)
 
-# The sweep's cells run on a pool of threads (work_pool.hpp).
-icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
-                 push_recovery_command.cpp push_sweep_command.cpp
+# The sweep's cells run on a pool of threads (work_pool.hpp); the push bounds (push_bounds.hpp).
+icub_add_library(icub_hil_push_experiment SOURCES push_bounds.cpp push_experiment.cpp
+                 push_runner.cpp push_recovery_command.cpp push_sweep_command.cpp
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
                       icub_hil_recovery icub_hil_work_pool)
 

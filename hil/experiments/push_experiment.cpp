@@ -77,10 +77,17 @@ void read_push(const Reader& r, const YAML::Node& n, const std::string& path, bo
     read_timing(r, n, path, p);
   } else {
     r.check_map(n, path,
-                {"after_one_foot_s", "j0_fraction", "impulse_Ns", "duration_s", "direction", "link",
-                 "point_m"});
+                {"after_one_foot_s", "at_s", "j0_fraction", "impulse_Ns", "duration_s", "direction",
+                 "link", "point_m"});
+    if (n["after_one_foot_s"].IsDefined() && n["at_s"].IsDefined()) {
+      r.fail(n["at_s"], path + ".at_s", "both after_one_foot_s and at_s", "one timing");
+    }
     optional(n, "after_one_foot_s", [&](auto& x) {
       p.delay_s = r.non_negative(x, path + ".after_one_foot_s", 60.0, "s");
+    });
+    optional(n, "at_s", [&](auto& x) {
+      p.timing = PushTiming::kAt;
+      p.delay_s = r.non_negative(x, path + ".at_s", 3600.0, "s");
     });
   }
   const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
@@ -167,8 +174,10 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
       e.stance = model::Foot::kLeft;
     } else if (s == "right") {
       e.stance = model::Foot::kRight;
+    } else if (s == "two_feet") {
+      e.two_feet = true;
     } else {
-      r.fail(x, path + ".stance", Reader::describe(x), "left or right");
+      r.fail(x, path + ".stance", Reader::describe(x), "left, right or two_feet");
     }
   });
   optional(n, "rate_hz", [&](const YAML::Node& x) {
@@ -210,6 +219,39 @@ void read_experiment(const Reader& r, const YAML::Node& n, PushExperiment& e) {
   optional(n, "max_duration_s", [&](auto& x) {
     e.max_duration_s = r.positive(x, path + ".max_duration_s", 3600.0, "s");
   });
+}
+
+// Two feet: no one-foot balance, so no push after it and no one_foot_at_s; on one foot a single
+// push: is timed after one-foot balance (a pushes: list may time one at_s).
+void check_stance(const Reader& r, const YAML::Node& n, const PushExperiment& e) {
+  const std::string path = "experiment";
+  if (!e.two_feet) {
+    const YAML::Node push = n["push"];
+    if (push.IsDefined() && push.IsMap() && push["at_s"].IsDefined()) {
+      r.fail(push["at_s"], path + ".push.at_s", "at_s on one foot",
+             "after_one_foot_s (at_s with stance two_feet; a pushes: list times a push at_s on "
+             "one foot)");
+    }
+    return;
+  }
+  if (n["one_foot_at_s"].IsDefined()) {
+    r.fail(n["one_foot_at_s"], path + ".one_foot_at_s", "one_foot_at_s with stance two_feet",
+           "no one_foot_at_s (two feet: no one-foot balance)");
+  }
+  for (std::size_t i = 0; i < e.pushes.size(); ++i) {
+    if (e.pushes[i].timing != PushTiming::kAfterOneFoot) continue;
+    const std::string at =
+        e.push_list ? path + ".pushes[" + std::to_string(i) + "]" : path + ".push";
+    const YAML::Node p = e.push_list ? YAML::Node(n["pushes"][i]) : YAML::Node(n["push"]);
+    const bool given = p.IsDefined() && p.IsMap() && p["after_one_foot_s"].IsDefined();
+    r.fail(given ? p["after_one_foot_s"] : (p.IsDefined() ? p : n["stance"]),
+           given ? at + ".after_one_foot_s" : at,
+           given ? std::string("a push after one-foot balance with stance two_feet")
+                 : std::string("the default push (after one-foot balance) with stance two_feet"),
+           e.push_list ? "at_s, after_trigger_s or after_touchdown_s (two feet: no one-foot "
+                         "balance)"
+                       : "a push timed at_s (two feet: no one-foot balance)");
+  }
 }
 
 }  // namespace
@@ -371,7 +413,10 @@ PushExperiment parse_push_experiment(const std::string& yaml_text, const std::st
   e.scenario = sim::parse_scenario(yaml_text, source, {"experiment", "controller"});
   e.source = source;
   if (!e.scenario.description.empty()) e.description = e.scenario.description;
-  if (root["experiment"].IsDefined()) read_experiment(r, root["experiment"], e);
+  if (root["experiment"].IsDefined()) {
+    read_experiment(r, root["experiment"], e);
+    check_stance(r, root["experiment"], e);
+  }
   if (root["controller"].IsDefined()) read_controller(source, root, e);
   plant_period(r, root, e);
   check_push_applies(r, root, e);
@@ -390,8 +435,8 @@ std::string experiment_yaml(const PushExperiment& e) {
   auto line = [&out](const char* indent, const char* key, const std::string& value) {
     out += std::string(indent) + key + ": " + value + "\n";
   };
-  line("  ", "one_foot_at_s", format_number(e.one_foot_at_s));
-  line("  ", "stance", e.stance == model::Foot::kLeft ? "left" : "right");
+  if (!e.two_feet) line("  ", "one_foot_at_s", format_number(e.one_foot_at_s));
+  line("  ", "stance", e.two_feet ? "two_feet" : e.stance == model::Foot::kLeft ? "left" : "right");
   line("  ", "rate_hz", std::to_string(e.rate_hz));
   // A push's keys, one per line below `indent`; a list entry's first line after "- ".
   auto push = [&](const ExperimentPush& p, const char* first, const char* indent) {
@@ -602,10 +647,12 @@ namespace {
 
 // A pushes list: one-foot balance, then a line per push (push 1 with the bounds J0 and J1 toward
 // it; the later ones with the ICP's margin in the support at their start).
-std::string push_lines(const PushResult& r) {
+std::string push_lines(const PushExperiment& e, const PushResult& r) {
   std::string out;
   char buf[512];
-  if (r.one_foot_reached_s < 0.0) {
+  if (e.two_feet) {
+    out += "  on two feet (no one-foot balance)\n";
+  } else if (r.one_foot_reached_s < 0.0) {
     out += "  one-foot balance never reached\n";
   } else {
     std::snprintf(buf, sizeof buf, "  one-foot balance at %.3f s\n", r.one_foot_reached_s);
@@ -745,7 +792,14 @@ std::string format_push_result(const PushExperiment& e, const PushResult& r) {
     add("  in process (no CAN): the controller reads the simulator's sensor models directly\n");
   }
   if (e.push_list) {
-    out += push_lines(r);
+    out += push_lines(e, r);
+  } else if (e.two_feet && r.push_start_s < 0.0) {
+    add("  on two feet: the set-up ended before the push\n");
+  } else if (e.two_feet) {
+    add("  on two feet; push %.3f N s (%.2f J0; J0 %.3f, J1 %.3f N s) toward (%+.2f, %+.2f) at "
+        "%.3f s for %.2f s\n",
+        r.impulse_Ns, r.impulse_Ns / r.j0_Ns, r.j0_Ns, r.j1_Ns, e.pushes[0].direction_xy[0],
+        e.pushes[0].direction_xy[1], r.push_start_s, e.pushes[0].duration_s);
   } else if (r.one_foot_reached_s < 0.0) {
     add("  one-foot balance never reached: no push\n");
   } else {

@@ -2,9 +2,10 @@
 // lockstep, no CAN (hil/sil/inprocess_loop.hpp): two feet -> one-foot balance on the stance foot
 // (the left by default) -> a push on the chest, by default toward the right (the swing foot's
 // side) 1.35 s after one-foot balance is reached, strong enough to bring the ICP out of the foot
-// -> the step (or, with stepping disabled, the fall) -> rest on two feet. Read from an experiment file or defaults;
-// judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil push-sweep` and
-// the tests. Configure-time code allocates and throws; the loop's ticks do not allocate.
+// -> the step (or, with stepping disabled, the fall) -> rest on two feet. Read from an experiment
+// file or defaults; judged from the simulator's truth. Used by `icub-sil push-recovery`, `icub-sil
+// push-sweep` and the tests. Configure-time code allocates and throws; the loop's ticks do not
+// allocate.
 //
 // Experiment file: a simulator scenario file (sim/scenario.hpp: sim, sensors, mismatch, fall;
 // its pushes, duration_s, initial and posture_hold are refused: the push, the length, the start
@@ -13,10 +14,14 @@
 //
 //   experiment:
 //     one_foot_at_s: 0.5            # request one-foot balance at this time, s (>= 0)
-//     stance: left                  # the foot it stands on, left or right (the other steps)
+//     stance: left                  # the foot it stands on, left or right (the other steps),
+//                                   # or two_feet: no one-foot balance, the push comes on two
+//                                   # feet (push: timed at_s, the run's time; a pushes: entry
+//                                   # any timing but after_one_foot_s; one_foot_at_s refused)
 //     rate_hz: 1000                 # the controller's profile, 1000 or 100
 //     push:                         # one push, or a pushes: list (not both)
 //       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
+//       at_s: 2.0                   # instead, with stance two_feet only: the run's time, s
 //       j0_fraction: 1.8            # impulse as a fraction of J0 = m w0 r_max, or ...
 //       impulse_Ns: 4.4             # ... an impulse in N s (give one of them)
 //       duration_s: 0.1             # rectangular force profile, s (0, 10], >= a sub-step
@@ -54,8 +59,11 @@
 // event that has not happened: a push whose event does not come before the run ends (judged,
 // fallen, out of time), or comes too late for the push to end by max_duration_s, is never applied
 // and the run is an error, never a recovery (push_missed()). A list push's j0_fraction is of J0
-// toward its own direction at its start. push-sweep and the SIL processes (icub-sil sil) take
-// one push after one-foot balance; push-recovery's --push-j0 and --push-impulse one push.
+// toward its own direction at its start. push-sweep takes one push: after one-foot balance, or at_s
+// with stance two_feet (its stances replace the file's, push_sweep_command.hpp); the SIL
+// processes (icub-sil sil) one push after one-foot balance; push-recovery's --push-j0 and
+// --push-impulse one push. From two feet J0 is the CoP's reach in the hull of both feet's control
+// rectangles from the CoM at the run's start (hil/experiments/push_bounds.hpp).
 // Errors name the file, line, field and what was expected (firmware_if/yaml_reader.hpp).
 #pragma once
 
@@ -108,6 +116,8 @@ struct PushExperiment {
   std::string description = "the paper's push experiment";
   double one_foot_at_s = 0.5;
   model::Foot stance = model::Foot::kLeft;
+  // stance: two_feet: no one-foot request, the pushes on two feet (stance unused).
+  bool two_feet = false;
   int rate_hz = 1000;
   // push: is pushes[0]; a pushes: list, every entry (1 to kMaxExperimentPushes).
   std::vector<ExperimentPush> pushes{ExperimentPush{}};
@@ -167,13 +177,16 @@ struct PushResult {
   double wall_s = 0.0;
   std::int64_t rows = 0;  // CSV rows written
 
-  // The bounds (docs/design.md, targets) at the start of the run, toward the push: r_max the CoP's
-  // reach in the control rectangle along the push direction, l_max the largest step.
+  // The bounds (hil/experiments/push_bounds.hpp) at the start of the run, toward the push: r_max
+  // the CoP's reach in the support along the push direction; J0, J1, J2 balancing alone, one and
+  // two steps.
   double omega0 = 0.0;
   double r_max_m = 0.0;
   double j0_Ns = 0.0;
   double j1_Ns = 0.0;
+  double j2_Ns = 0.0;
   double impulse_Ns = 0.0;
+  int steps = 0;  // the controller's step_index at the run's end: the steps taken
 
   double one_foot_reached_s = -1.0;  // < 0: never (then no push)
   // push_start_s, push_applied, impulse_Ns above and push_end_s below: push 1's (pushes[0]).
@@ -192,10 +205,10 @@ struct PushResult {
   Eigen::Vector2d swing_start_W = Eigen::Vector2d::Zero();   // swing sole origin at the trigger
   Eigen::Vector2d landed_W = Eigen::Vector2d::Zero();        // swing sole origin at touchdown
   Eigen::Vector2d final_target_W = Eigen::Vector2d::Zero();  // the target when it froze
-  double step_length_m = 0.0;    // |landed - stance sole origin|, xy
-  double step_travel_m = 0.0;    // |landed - swing_start|, xy
-  double landing_error_m = 0.0;  // |landed - final target|, xy
-  bool target_clamped = false;   // the final target was clamped to the reachable set
+  double step_length_m = 0.0;                                // |landed - stance sole origin|, xy
+  double step_travel_m = 0.0;                                // |landed - swing_start|, xy
+  double landing_error_m = 0.0;                              // |landed - final target|, xy
+  bool target_clamped = false;  // the final target was clamped to the reachable set
   // The true ICP's margin inside the hull of both feet at touchdown (negative: outside), m.
   double icp_margin_at_touchdown_m = 0.0;
   // The predicted capture point at touchdown: at the trigger and at the last swing tick, and

@@ -140,38 +140,12 @@ void judge_tick(const sim::Simulator& sim, const Truth& truth, const PushExperim
   r.settle_speed_mps = truth.data.v_WCom.head<2>().norm();
   r.base_tilt_deg = sim::detect_fall(sim.model(), truth.data, e.scenario.fall).tilt_deg;
   const Eigen::Vector2d com = truth.data.p_WCom.head<2>();
-  r.com_margin_m =
-      r.touched_down ? margin_two_feet(truth, com) : margin_one_foot(truth, e.stance, com);
+  r.com_margin_m = r.touched_down || e.two_feet ? margin_two_feet(truth, com)
+                                                : margin_one_foot(truth, e.stance, com);
   ev.judged_at_s = t_s;
   ev.standing = r.standing.standing;
   r.recovery_failures = recovery_failures(ev, e.settle_s);
   r.recovered = r.recovery_failures == 0;
-}
-
-void push_bounds(const control::ControllerConfig& c, const Truth& truth, model::Foot stance,
-                 double mass_kg, double omega0, std::array<double, 2> d, double& r_max_m,
-                 double& j0_Ns, double& j1_Ns) noexcept {
-  const model::FootRectangle rect = model::for_foot(c.contact.cop_rectangle, stance);
-  // The CoP's reach from the one-foot CoM target along d, in the stance sole's frame.
-  const model::Se3& X_WS = model::frame_pose(truth.data, model::sole_frame(stance));
-  const double n = std::hypot(d[0], d[1]);
-  const Eigen::Vector2d d_L =
-      (X_WS.R.transpose() * model::Vec3(d[0] / n, d[1] / n, 0.0)).head<2>().normalized();
-  const Eigen::Vector2d o(c.sequence.com_target_x_m,
-                          model::outer_side(stance) * c.sequence.com_target_y_m);
-  double s = std::numeric_limits<double>::infinity();
-  if (d_L.x() > 1e-12) s = std::min(s, (rect.x_max - o.x()) / d_L.x());
-  if (d_L.x() < -1e-12) s = std::min(s, (rect.x_min - o.x()) / d_L.x());
-  if (d_L.y() > 1e-12) s = std::min(s, (rect.y_max - o.y()) / d_L.y());
-  if (d_L.y() < -1e-12) s = std::min(s, (rect.y_min - o.y()) / d_L.y());
-  r_max_m = s;
-  // l_max toward d: the largest step, within the leg's forward / backward reach.
-  const control::StepLimits& lim = c.step.limits;
-  double l_max = lim.max_step_length_m;
-  if (d_L.x() > 1e-12) l_max = std::min(l_max, lim.max_forward_m / d_L.x());
-  if (d_L.x() < -1e-12) l_max = std::min(l_max, lim.max_backward_m / -d_L.x());
-  j0_Ns = control::j0_balance_bound(mass_kg, omega0, r_max_m);
-  j1_Ns = control::j1_one_step_bound(mass_kg, omega0, r_max_m, l_max, c.step.swing.step_time_s);
 }
 
 template <class Loop>
@@ -190,6 +164,7 @@ BasicPushRunner<Loop>::BasicPushRunner(const PushExperiment& e, const PushLoopOp
   update_truth(loop_.sim(), truth_);
   omega0_start_ = truth_.omega0;
   com_height_start_m_ = truth_.data.p_WCom.z();
+  com_start_W_ = truth_.data.p_WCom.head<2>();
   const control::ControllerDiagnostics& diag = loop_.controller().diagnostics();
   trigger_time_s_ = diag.step_trigger_time_s;
   touchdown_time_s_ = diag.touchdown_time_s;
@@ -220,26 +195,33 @@ void BasicPushRunner<Loop>::set_stepping(bool enabled, control::PlacementModel m
 }
 
 template <class Loop>
-void BasicPushRunner<Loop>::bounds(std::array<double, 2> d, double& r_max_m, double& j0_Ns,
-                                   double& j1_Ns) const noexcept {
-  push_bounds(loop_.controller().config(), truth_, e_.stance, loop_.sim().model().total_mass_kg,
-              omega0_start_, d, r_max_m, j0_Ns, j1_Ns);
+PushBounds BasicPushRunner<Loop>::bounds(std::array<double, 2> d) const noexcept {
+  return push_bounds(loop_.controller().config(),
+                     bounds_support(truth_, e_.two_feet, e_.stance, com_start_W_),
+                     loop_.sim().model().total_mass_kg, omega0_start_, d);
+}
+
+template <class Loop>
+void BasicPushRunner<Loop>::set_adaptive_step_time(bool on) {
+  control::StepConfig s = loop_.controller().config().step;
+  s.adaptive_step_time = on;
+  if (!loop_.controller().set_step_config(s)) {
+    throw std::logic_error(
+        "set_adaptive_step_time: refused while a step is under way (before run_push())");
+  }
 }
 
 template <class Loop>
 double BasicPushRunner<Loop>::impulse_Ns(int push) const noexcept {
   const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(push)];
-  if (p.j0_fraction > 0.0) {
-    double r = 0.0, j0 = 0.0, j1 = 0.0;
-    bounds(p.direction_xy, r, j0, j1);
-    return p.j0_fraction * j0;
-  }
+  if (p.j0_fraction > 0.0) return p.j0_fraction * bounds(p.direction_xy).j0_Ns;
   return p.impulse_Ns;
 }
 
 template <class Loop>
 void BasicPushRunner<Loop>::request_one_foot() noexcept {
   const double period = loop_.controller().config().period_s;
+  if (e_.two_feet) return;
   if (one_foot_requested_s_ < 0.0 && time_s() + 0.5 * period >= e_.one_foot_at_s) {
     loop_.controller().request_one_foot_balance(e_.stance);
     one_foot_requested_s_ = time_s();
@@ -462,7 +444,11 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
                                            std::ostream* csv, std::ostream* progress) {
   const double n = std::hypot(d[0], d[1]);
   d = {d[0] / n, d[1] / n};
-  bounds(d, r_.r_max_m, r_.j0_Ns, r_.j1_Ns);
+  const PushBounds b = bounds(d);
+  r_.r_max_m = b.r_max_m;
+  r_.j0_Ns = b.j0_Ns;
+  r_.j1_Ns = b.j1_Ns;
+  r_.j2_Ns = b.j2_Ns;
   r_.omega0 = omega0_start_;
   r_.impulse_Ns = impulse_Ns;
   const double period = loop_.controller().config().period_s;
@@ -495,6 +481,7 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
       }
     }
   }
+  r_.steps = loop_.controller().diagnostics().step_index;
   if (csv != nullptr) csv->flush();
   return r_;
 }

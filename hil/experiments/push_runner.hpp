@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "hil/experiments/csv_row.hpp"
+#include "hil/experiments/push_bounds.hpp"
 #include "hil/experiments/push_experiment.hpp"
 #include "hil/experiments/recovery.hpp"
 #include "hil/sil/can_loop.hpp"
@@ -52,13 +53,6 @@ struct PushLoopOptions {
   bool crane_startup = false;
   double crane_gain_ramp_s = 2.0;
 };
-
-// J0 and J1 toward a direction (docs/design.md, targets): the CoP's reach r_max in the control
-// rectangle from the one-foot CoM target (the stance sole's pose from truth), the largest step
-// toward d, omega0 at the start of the run.
-void push_bounds(const control::ControllerConfig& config, const Truth& truth, model::Foot stance,
-                 double mass_kg, double omega0, std::array<double, 2> direction_xy, double& r_max_m,
-                 double& j0_Ns, double& j1_Ns) noexcept;
 
 // One row of the push experiment's CSV (NaN where a value does not apply in the phase).
 struct PushCsvRecord {
@@ -148,9 +142,12 @@ class BasicPushRunner {
   // The experiment's own impulse for push 1: j0_fraction x J0 toward its direction, or
   // impulse_Ns.
   double default_impulse_Ns() const noexcept { return impulse_Ns(0); }
-  // J0 and J1 toward a direction (docs/design.md, targets) with the current step time.
-  void bounds(std::array<double, 2> direction_xy, double& r_max_m, double& j0_Ns,
-              double& j1_Ns) const noexcept;
+  // The bounds toward a direction (hil/experiments/push_bounds.hpp) with the current step
+  // configuration, from the support at the snapshot (on two feet from the CoM at the start).
+  PushBounds bounds(std::array<double, 2> direction_xy) const noexcept;
+  // The step time chosen per step (StepConfig::adaptive_step_time) on or off, before run_push();
+  // throws std::logic_error during a step.
+  void set_adaptive_step_time(bool on);
 
   void write_csv_header(std::ostream& csv) const;
   const Loop& loop() const noexcept { return loop_; }
@@ -177,6 +174,7 @@ class BasicPushRunner {
   Truth truth_;
   double omega0_start_ = 0.0;
   double com_height_start_m_ = 0.0;
+  Eigen::Vector2d com_start_W_ = Eigen::Vector2d::Zero();  // two feet: the CoM target
   PushResult r_;
   sim::StandingMonitor standing_;
   control::Phase last_phase_ = control::Phase::kStartup;

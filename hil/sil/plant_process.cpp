@@ -85,8 +85,13 @@ class PlantJudge {
       push_start_s_ = t;
       const double n = std::hypot(p.direction_xy[0], p.direction_xy[1]);
       const std::array<double, 2> d = {p.direction_xy[0] / n, p.direction_xy[1] / n};
-      push_bounds(config_, truth_, e_.stance, plant_->model().total_mass_kg, omega0_start_, d,
-                  r_.r_max_m, r_.j0_Ns, r_.j1_Ns);
+      const PushBounds b =
+          push_bounds(config_, bounds_support(truth_, false, e_.stance, Eigen::Vector2d::Zero()),
+                      plant_->model().total_mass_kg, omega0_start_, d);
+      r_.r_max_m = b.r_max_m;
+      r_.j0_Ns = b.j0_Ns;
+      r_.j1_Ns = b.j1_Ns;
+      r_.j2_Ns = b.j2_Ns;
       r_.omega0 = omega0_start_;
       r_.impulse_Ns = p.j0_fraction > 0.0 ? p.j0_fraction * r_.j0_Ns : p.impulse_Ns;
       if (r_.impulse_Ns > 0.0) {

@@ -24,6 +24,12 @@ inline PushExperiment experiment(const SilOptions& o) {
         ", expected 1000 (the topology's rates are for a 1 kHz controller over CAN)");
   }
   // The plant applies one push, after one-foot balance (hil/sil/plant_process.cpp).
+  if (e.two_feet) {
+    throw std::runtime_error(o.experiment_path +
+                             ": experiment.stance: found two_feet, expected left or right for "
+                             "the SIL processes (one push after one-foot balance; pushes on two "
+                             "feet run in icub-sil push-recovery)");
+  }
   if (e.push_list && (e.pushes.size() != 1 || e.pushes[0].timing != PushTiming::kAfterOneFoot)) {
     throw std::runtime_error(o.experiment_path +
                              ": experiment.pushes: found a pushes list, expected one push after "

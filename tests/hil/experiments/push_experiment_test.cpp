@@ -139,9 +139,9 @@ TEST(PushExperiment, SteppingRecoversTwiceWhatBalancingAloneFallsAt) {
   const PushExperiment e = paper();
   auto setup = std::make_unique<PushRunner>(e);
   ASSERT_TRUE(setup->run_setup(nullptr, nullptr));
-  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
-  setup->bounds(e.pushes[0].direction_xy, r_max, j0, j1);
-  EXPECT_NEAR(r_max, 0.02, 1e-9);
+  const PushBounds b = setup->bounds(e.pushes[0].direction_xy);
+  const double j0 = b.j0_Ns;
+  EXPECT_NEAR(b.r_max_m, 0.02, 1e-9);
   auto trial = [&](double j0_fraction, bool stepping, double step_time_s) {
     auto run = std::make_unique<PushRunner>(*setup);
     run->set_stepping(stepping, e.placement_model, step_time_s);
@@ -203,8 +203,7 @@ TEST(PushExperiment, ForwardStepRecoversThreeQuartersOfJ1AndCapturesEightyPercen
   e.pushes[0].j0_fraction = 0.0;
   e.step_time_s = 0.4;
   PushRunner probe(e);
-  double r_max = 0.0, j0 = 0.0, j1 = 0.0;
-  probe.bounds(e.pushes[0].direction_xy, r_max, j0, j1);
+  const double j1 = probe.bounds(e.pushes[0].direction_xy).j1_Ns;
   EXPECT_NEAR(j1, 15.56, 0.01);
   e.pushes[0].impulse_Ns = 0.75 * j1;
   const PushResult three_quarters = run_push_experiment(e, nullptr, nullptr);
@@ -341,7 +340,8 @@ TEST(PushExperiment, FileErrorsNameTheField) {
       message_of("experiment:\n  push: {direction: [0, 0]}\n").find("experiment.push.direction"),
       std::string::npos);
   EXPECT_NE(message_of("experiment:\n  stance: middle\n")
-                .find("e.yaml:2:11: experiment.stance: found 'middle', expected left or right"),
+                .find("e.yaml:2:11: experiment.stance: found 'middle', expected left, right or "
+                      "two_feet"),
             std::string::npos);
   EXPECT_NE(message_of("experiment:\n  push: {link: nose}\n").find("experiment.push.link"),
             std::string::npos);

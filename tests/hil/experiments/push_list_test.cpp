@@ -179,6 +179,66 @@ TEST(PushList, TheDumpReadsBackAsItself) {
   }
 }
 
+// stance: two_feet: no one-foot balance, the push timed at_s on two feet; the dump reads back as
+// itself; a push after one-foot balance (given or the default), one_foot_at_s and at_s on one
+// foot are refused; closed loop, 14 N s forward at 2 s (about balancing alone's limit on two
+// feet) is recovered by one step after the weight shift.
+TEST(PushList, TheTwoFeetStance) {
+  const std::string text =
+      "experiment:\n  stance: two_feet\n  push: {at_s: 2, impulse_Ns: 14, direction: [1, 0]}\n"
+      "  step_time_s: 0.3\n  max_duration_s: 12\n";
+  const PushExperiment e = parse_push_experiment(text, "e.yaml");
+  EXPECT_TRUE(e.two_feet);
+  EXPECT_FALSE(e.push_list);
+  EXPECT_EQ(e.pushes.at(0).timing, PushTiming::kAt);
+  EXPECT_DOUBLE_EQ(e.pushes.at(0).delay_s, 2.0);
+  const std::string dump = experiment_yaml(e);
+  EXPECT_NE(dump.find("\n  stance: two_feet\n"), std::string::npos) << dump;
+  EXPECT_NE(dump.find("\n  push:\n    at_s: 2\n"), std::string::npos) << dump;
+  EXPECT_EQ(dump.find("one_foot_at_s"), std::string::npos) << dump;
+  const std::size_t from = dump.find("\ncontroller:\n"), to = dump.find("\nsim:\n");
+  ASSERT_TRUE(from != std::string::npos && to != std::string::npos && from < to) << dump;
+  const std::string without_controller = dump.substr(0, from + 1) + dump.substr(to + 1);
+  const PushExperiment back = parse_push_experiment(without_controller, "dump.yaml");
+  EXPECT_TRUE(back.two_feet);
+  EXPECT_EQ(experiment_yaml(back), dump);
+
+  EXPECT_NE(message_of("experiment:\n  stance: two_feet\n  push: {after_one_foot_s: 1}\n")
+                .find("e.yaml:3:28: experiment.push.after_one_foot_s: found a push after one-foot "
+                      "balance with stance two_feet, expected a push timed at_s"),
+            std::string::npos)
+      << message_of("experiment:\n  stance: two_feet\n  push: {after_one_foot_s: 1}\n");
+  EXPECT_NE(message_of("experiment:\n  stance: two_feet\n")
+                .find("experiment.push: found the default push (after one-foot balance) with "
+                      "stance two_feet"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  stance: two_feet\n  pushes:\n    - {at_s: 1}\n"
+                       "    - {after_one_foot_s: 1}\n")
+                .find("e.yaml:5:26: experiment.pushes[1].after_one_foot_s: found a push after "
+                      "one-foot balance with stance two_feet"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  stance: two_feet\n  one_foot_at_s: 1\n"
+                       "  push: {at_s: 1}\n")
+                .find("e.yaml:3:18: experiment.one_foot_at_s"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  push: {at_s: 1}\n")
+                .find("e.yaml:2:16: experiment.push.at_s: found at_s on one foot"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  stance: two_feet\n  push: {at_s: 1, after_one_foot_s: 1}\n")
+                .find("experiment.push.at_s: found both after_one_foot_s and at_s"),
+            std::string::npos);
+
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, r).c_str());
+  EXPECT_TRUE(r.push_applied);
+  EXPECT_NEAR(r.push_start_s, 2.0, 1e-9);
+  EXPECT_LT(r.one_foot_reached_s, 0.0);
+  EXPECT_EQ(r.steps, 1);
+  EXPECT_TRUE(r.recovered);
+  EXPECT_GT(r.j1_Ns, r.j0_Ns);
+  EXPECT_GT(r.j2_Ns, r.j1_Ns);
+}
+
 // The paper's push, then 1 N s forward 0.2 s into the swing and 3 N s forward 1 s after the
 // touchdown (on two feet the controller takes 11 N s there and falls at 12 N s; the swing's push
 // is recovered up to 9 N s at least): each applied at its time, the run judged 3 s after the last.

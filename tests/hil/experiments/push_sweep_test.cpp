@@ -37,21 +37,27 @@ std::string table_of(const std::string& out) { return out.substr(0, out.find("  
 struct Row {
   std::string direction;
   int stepping = -1;
+  double step_time_s = NAN;
   double recovered_Ns = NAN, failed_Ns = NAN;
+  double j0_Ns = NAN, j1_Ns = NAN, j2_Ns = NAN;
+  std::string stance;
+  int adaptive = -1;
+  int steps = -1;
 };
 
 std::vector<Row> rows_of(const std::string& csv) {
   const std::vector<std::string> lines = split(csv, '\n');
   EXPECT_EQ(lines.at(0),
             "direction,dx,dy,step_time_s,stepping,largest_recovered_Ns,first_failed_Ns,j0_Ns,"
-            "j1_Ns,trials");
+            "j1_Ns,trials,stance,adaptive,j2_Ns,steps");
   std::vector<Row> rows;
+  auto number = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> f = split(lines[i], ',');
-    EXPECT_EQ(f.size(), 10u) << lines[i];
-    if (f.size() != 10u) continue;
-    rows.push_back({f[0], std::stoi(f[4]), std::strtod(f[5].c_str(), nullptr),
-                    std::strtod(f[6].c_str(), nullptr)});
+    EXPECT_EQ(f.size(), 14u) << lines[i];
+    if (f.size() != 14u) continue;
+    rows.push_back({f[0], std::stoi(f[4]), number(f[3]), number(f[5]), number(f[6]), number(f[7]),
+                    number(f[8]), number(f[12]), f[10], std::stoi(f[11]), std::stoi(f[13])});
   }
   return rows;
 }
@@ -59,7 +65,7 @@ std::vector<Row> rows_of(const std::string& csv) {
 PushSweepOptions tiny_sweep() {
   PushSweepOptions o;
   o.directions = {"lateral", "forward"};
-  o.step_times_s = {0.5};
+  o.step_times = {"0.5"};
   o.resolution_Ns = 2.0;  // 6 trials a cell
   return o;
 }
@@ -109,10 +115,10 @@ TEST(PushSweep, OptionErrorsNameTheOption) {
   };
   std::vector<Case> cases;
   PushSweepOptions o;
-  o.step_times_s = {0.3, 0.4, 0.5, 0.55, 0.6, 0.5};
+  o.step_times = {"0.3", "0.4", "0.5", "0.55", "0.6", "0.5"};
   cases.push_back({"--step-times", o});
   o = {};
-  o.step_times_s = {0.1};
+  o.step_times = {"0.1"};
   cases.push_back({"--step-times", o});
   o = {};
   o.directions = {"all", "inward"};

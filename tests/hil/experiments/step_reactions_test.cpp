@@ -118,11 +118,7 @@ class StepReactions : public ::testing::Test {
   static const control::StepConfig& step_config() {
     return setup_->loop().controller().config().step;
   }
-  static double j0_Ns() {
-    double r = 0.0, j0 = 0.0, j1 = 0.0;
-    setup_->bounds(experiment_->pushes[0].direction_xy, r, j0, j1);
-    return j0;
-  }
+  static double j0_Ns() { return setup_->bounds(experiment_->pushes[0].direction_xy).j0_Ns; }
 
   // From a copy of the snapshot: pushes now with impulse_Ns and runs (tamper(state, now, truth)
   // each tick) until touchdown + 2 s, a fall or the safe stop (+ 0.5 s), or 8 s.
