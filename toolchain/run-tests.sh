@@ -3,7 +3,8 @@
 # The project's test command (what CI runs through .ci/run).
 #
 # Stages, each timed, run in this order; a failing stage does not stop the later ones:
-#   release  configure + build the `release` preset, run its ctest suite (every label but paced)
+#   release  configure + build the `release` preset, run its ctest suite (every label but paced
+#            and sweep)
 #   asan     configure + build `asan-ubsan`, run the tests labelled "unit" under ASan/UBSan
 #   cross    configure + build `aarch64` (model/ and control/ cross-compiled), check the
 #            archives and objects are AArch64 ELF

@@ -141,6 +141,20 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
+// A sweep's step time: a number in [0.2, 2] s or `adaptive`.
+CLI::Validator step_time_or_adaptive() {
+  const CLI::Validator number = cli::number_in(0.2, 2.0, "s");
+  return CLI::Validator(
+      [number](std::string& text) -> std::string {
+        if (text == "adaptive") return std::string();
+        std::string copy = text;
+        return number(copy).empty()
+                   ? std::string()
+                   : "expected a number in [0.2, 2] s or adaptive, got '" + text + "'";
+      },
+      "in [0.2, 2] s, or adaptive");
+}
+
 // The push-sweep options on app.
 void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool& quiet) {
   app.add_option("experiment", o.experiment_path,
@@ -166,7 +180,7 @@ void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool&
                  "Step times, s, distinct, and adaptive (the step time chosen per step, nominal "
                  "0.55 s). Default: 0.3 0.4 0.5 0.55 0.6 adaptive")
       ->delimiter(',')
-      ->check(cli::number_in(0.2, 2.0, "s") | CLI::IsMember({"adaptive"}));
+      ->check(step_time_or_adaptive());
   app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
       ->check(cli::positive(100.0, "N s"));
   app.add_option("--jobs", o.jobs,
@@ -301,7 +315,8 @@ int main(int argc, char** argv) {
   bool sweep_quiet = false;
   auto* sweep = app.add_subcommand(
       "push-sweep",
-      "The largest push recovered per direction and step time, stepping on and off (bisection)");
+      "The largest push recovered per stance, direction and step time, stepping on and off "
+      "(bisection)");
   add_push_sweep_options(*sweep, sweep_options, sweep_quiet);
 
   icub::hil::BalanceOptions balance_options;

@@ -250,7 +250,7 @@ SweepPlan make_plan(std::vector<StanceSetup> stances, const PushSweepOptions& o,
   for (const StanceSetup& s : p.stances) {
     for (const std::string& n : p.names) {
       std::array<double, 2> d = direction_of(n);
-      d[1] *= s.y_sign;
+      if (d[1] != 0.0) d[1] *= s.y_sign;  // no -0 in the CSV
       const PushBounds b = s.snapshot->bounds(d);
       p.dirs.push_back(d);
       p.j0_Ns.push_back(b.j0_Ns);

@@ -1768,6 +1768,7 @@ def commands(ctx):
             needs="push-print-config", sentinel=csv_sentinel, sentinel_text=missing + ".csv",
             outputs=("--csv", "--candump", "--plot"), inputs=(("experiment", ("{EXP}",)),)),
         Cmd(sil, "push-sweep", [
+            Opt("--stance", Choice(("left", "right", "two-feet", "all"))),
             Opt("--directions", Choice(("lateral", "forward", "backward", "diagonal", "inward",
                                         "backward-lateral", "forward-inward", "backward-inward",
                                         "all"))),
@@ -1890,7 +1891,8 @@ def cli_cases(ctx):
                 good = str(opt.rule.values[0])
             if isinstance(opt.rule, Num) and not opt.rule.contains(1.0):
                 good = fmt(opt.rule.lo if opt.rule.integer else opt.rule.hi)
-            if opt.nargs == 1 and opt.name not in ("--directions", "--step-times") and not opt.spot:
+            if opt.nargs == 1 and opt.name not in ("--stance", "--directions", "--step-times") \
+                    and not opt.spot:
                 add(f"{opt.name}:twice", base + [opt.name, good, opt.name, good] + list(opt.extra)
                     + tail, Error([], [opt.name]))
         add("unknown-option", base + ["--bogus-option"] + tail, Error([], ["--bogus-option"]))

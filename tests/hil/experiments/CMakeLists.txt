@@ -28,6 +28,18 @@ icub_add_test(push_bounds_test SOURCES push_bounds_test.cpp DEPS icub_hil_push_e
 icub_add_test(push_sweep_test SOURCES push_sweep_test.cpp DEPS icub_hil_push_experiment
               LABELS sim)
 
+# The full sweep: every stance, direction and step time (push_sweep_full_test.cpp, a few minutes
+# on two cores). Label sweep, which the release test preset excludes: `ctest --preset sweep`.
+if(TARGET icub_hil_push_experiment AND ICUB_BUILD_SIM_TESTS)
+  add_executable(push_sweep_full_test push_sweep_full_test.cpp)
+  target_link_libraries(push_sweep_full_test PRIVATE icub_test_support GTest::gtest_main icub_flags
+                                                     icub_hil_push_experiment)
+  target_compile_definitions(push_sweep_full_test PRIVATE
+    ICUB_SWEEP_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  gtest_discover_tests(push_sweep_full_test PROPERTIES LABELS sweep TIMEOUT 3600
+                       DISCOVERY_TIMEOUT 60)
+endif()
+
 # Several pushes in one experiment file: each timing, errors, the dump, closed-loop runs (a push
 # in the swing and after the touchdown, an event that never comes, overlap, a push on a frame).
 icub_add_test(push_list_test SOURCES push_list_test.cpp

@@ -1,8 +1,12 @@
 // `icub-sil push-sweep` through its library function (hil/experiments/push_sweep_command.hpp): a
 // tiny sweep (lateral and forward, T 0.5 s, bisection to 2 N s: four cells) serial and on two
 // threads gives the same table and a byte-identical CSV, with sane limits; the progress lines;
-// option errors naming the option, before any simulation.
+// a smoke sweep of the other stances and the adaptive step time (lateral and forward, from the
+// right foot and two feet, T 0.3 s and adaptive, bisection to 1 N s: twelve cells) with the
+// checks of push_sweep_checks.hpp; option errors naming the option, before any simulation. The
+// full sweep (every stance, direction and step time) is push_sweep_full_test.cpp, label sweep.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "hil/experiments/push_sweep_command.hpp"
+#include "tests/hil/experiments/push_sweep_checks.hpp"
 #include "tests/tools/temp_dir.hpp"
 
 namespace icub::hil {
@@ -24,43 +29,12 @@ namespace fs = std::filesystem;
 using testing::read_file;
 using testing::TempDir;
 
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> parts;
-  std::istringstream in(text);
-  for (std::string p; std::getline(in, p, sep);) parts.push_back(p);
-  return parts;
-}
-
 // The table without its last line (the CSV's path).
 std::string table_of(const std::string& out) { return out.substr(0, out.find("  CSV: ")); }
 
-struct Row {
-  std::string direction;
-  int stepping = -1;
-  double step_time_s = NAN;
-  double recovered_Ns = NAN, failed_Ns = NAN;
-  double j0_Ns = NAN, j1_Ns = NAN, j2_Ns = NAN;
-  std::string stance;
-  int adaptive = -1;
-  int steps = -1;
-};
+using Row = sweep_checks::SweepRow;
 
-std::vector<Row> rows_of(const std::string& csv) {
-  const std::vector<std::string> lines = split(csv, '\n');
-  EXPECT_EQ(lines.at(0),
-            "direction,dx,dy,step_time_s,stepping,largest_recovered_Ns,first_failed_Ns,j0_Ns,"
-            "j1_Ns,trials,stance,adaptive,j2_Ns,steps");
-  std::vector<Row> rows;
-  auto number = [](const std::string& s) { return std::strtod(s.c_str(), nullptr); };
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> f = split(lines[i], ',');
-    EXPECT_EQ(f.size(), 14u) << lines[i];
-    if (f.size() != 14u) continue;
-    rows.push_back({f[0], std::stoi(f[4]), number(f[3]), number(f[5]), number(f[6]), number(f[7]),
-                    number(f[8]), number(f[12]), f[10], std::stoi(f[11]), std::stoi(f[13])});
-  }
-  return rows;
-}
+std::vector<Row> rows_of(const std::string& csv) { return sweep_checks::sweep_rows(csv); }
 
 PushSweepOptions tiny_sweep() {
   PushSweepOptions o;
@@ -108,6 +82,41 @@ TEST(PushSweep, TwoThreadsGiveTheSerialFilesWithSaneLimits) {
   EXPECT_NE(e.find("lateral, stepping on, T 0.50 s: "), std::string::npos) << e;
 }
 
+TEST(PushSweep, TheOtherStancesAndTheAdaptiveStepTime) {
+  TempDir dir("icub_push_sweep_smoke");
+  PushSweepOptions o;
+  o.stances = {"right", "two-feet"};
+  o.directions = {"lateral", "forward"};
+  o.step_times = {"0.3", "adaptive"};
+  o.resolution_Ns = 1.0;  // 7 trials a cell
+  o.jobs = 2;
+  o.progress = false;
+  o.csv_path = dir.file("smoke.csv");
+  std::ostringstream out, err;
+  ASSERT_EQ(push_sweep_command(o, out, err), 0) << err.str();
+  std::printf("%s", out.str().c_str());
+  const std::vector<Row> rows = rows_of(read_file(o.csv_path));
+  ASSERT_EQ(rows.size(), 12u);
+  EXPECT_EQ(sweep_checks::expect_sane_sweep(rows), 8);
+  const char* stance[] = {"right",    "right",    "right",    "right",    "right",    "right",
+                          "two-feet", "two-feet", "two-feet", "two-feet", "two-feet", "two-feet"};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].stance, stance[i]) << i;
+    EXPECT_EQ(rows[i].adaptive, i % 3 == 2 ? 1 : 0) << i;
+  }
+  EXPECT_DOUBLE_EQ(rows[2].step_time_s, 0.55);  // the adaptive cell's nominal
+  // From the right foot, lateral is toward the left foot (+y), and a step recovers more than
+  // balancing alone there, as forward from two feet.
+  EXPECT_GT(rows[1].recovered_Ns, rows[0].recovered_Ns);
+  EXPECT_GT(rows[10].recovered_Ns, rows[9].recovered_Ns);
+  EXPECT_GE(rows[10].steps, 1);
+  const std::string table = out.str();
+  EXPECT_NE(table.find("stance    direction  T (s)"), std::string::npos) << table;
+  EXPECT_NE(table.find("two-feet  lateral    adapt"), std::string::npos) << table;
+  const std::string csv = read_file(o.csv_path);
+  EXPECT_NE(csv.find("\nlateral,0.000000,1.000000,0.300,1,"), std::string::npos) << csv;
+}
+
 TEST(PushSweep, OptionErrorsNameTheOption) {
   struct Case {
     const char* option;
@@ -120,6 +129,18 @@ TEST(PushSweep, OptionErrorsNameTheOption) {
   o = {};
   o.step_times = {"0.1"};
   cases.push_back({"--step-times", o});
+  o = {};
+  o.step_times = {"adaptive", "0.3", "adaptive"};
+  cases.push_back({"--step-times", o});
+  o = {};
+  o.step_times = {"fast"};
+  cases.push_back({"--step-times", o});
+  o = {};
+  o.stances = {"all", "left"};
+  cases.push_back({"--stance", o});
+  o = {};
+  o.stances = {"one-foot"};
+  cases.push_back({"--stance", o});
   o = {};
   o.directions = {"all", "inward"};
   cases.push_back({"--directions", o});
@@ -147,6 +168,7 @@ TEST(PushSweep, TheEightDirections) {
   EXPECT_EQ(names[0], "lateral");
   EXPECT_EQ(names[3], "diagonal");
   EXPECT_EQ(names[4], "inward");
+  EXPECT_EQ(push_sweep_stance_names(), (std::vector<std::string>{"left", "right", "two-feet"}));
 }
 
 }  // namespace
