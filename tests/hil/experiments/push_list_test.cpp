@@ -139,9 +139,14 @@ TEST(PushList, ErrorsNameTheFileLineAndField) {
                        "    - {after_touchdown_s: 3}\n"),
             "e.yaml:2:19: experiment.max_duration_s: found 3 s, expected a run long enough for "
             "push 1 to end, > 3.1 s (pushes[0].after_touchdown_s + pushes[0].duration_s)");
-  // push: keeps its keys: the new timings are the list's.
+  // push: keeps its keys: the event timings are the list's, at_s is the two-feet stance's.
+  EXPECT_EQ(message_of("experiment:\n  push: {after_trigger_s: 1}\n")
+                .rfind("e.yaml:2:10: experiment.push.after_trigger_s: found unknown key "
+                       "'after_trigger_s'",
+                       0),
+            0u);
   EXPECT_EQ(message_of("experiment:\n  push: {at_s: 1}\n")
-                .rfind("e.yaml:2:10: experiment.push.at_s: found unknown key 'at_s'", 0),
+                .rfind("e.yaml:2:16: experiment.push.at_s: found at_s on one foot", 0),
             0u);
 }
 
