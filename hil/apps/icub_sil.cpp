@@ -315,8 +315,7 @@ int main(int argc, char** argv) {
   bool sweep_quiet = false;
   auto* sweep = app.add_subcommand(
       "push-sweep",
-      "The largest push recovered per stance, direction and step time, stepping on and off "
-      "(bisection)");
+      "The largest push recovered per stance, direction and step time, stepping on and off");
   add_push_sweep_options(*sweep, sweep_options, sweep_quiet);
 
   icub::hil::BalanceOptions balance_options;

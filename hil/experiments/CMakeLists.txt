@@ -5,6 +5,9 @@ icub_install_data(hil/experiments/scenarios hil/experiments/faults PATTERN "*.ya
 icub_add_library(icub_hil_sim_command SOURCES sim_command.cpp DEPS icub_sim icub_sim_scenario)
 # The sweeps' worker pool (work_pool.hpp): results in index order, on every build.
 icub_add_library(icub_hil_work_pool SOURCES work_pool.cpp DEPS Threads::Threads)
+# The bounds J0, J1, J2 of a push (push_bounds.hpp): pure, on every build (its unit test runs
+# under the sanitizers too).
+icub_add_library(icub_hil_push_bounds SOURCES push_bounds.cpp DEPS icub_control icub_sim)
 if(NOT ICUB_BUILD_APPS)
   return()
 endif()
@@ -24,11 +27,11 @@ icub_add_library(icub_hil_recovery SOURCES recovery.cpp)
 icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
                  DEPS icub_hil_inprocess icub_hil_run_files icub_hil_recovery)
 
-# The sweep's cells run on a pool of threads (work_pool.hpp); the push bounds (push_bounds.hpp).
-icub_add_library(icub_hil_push_experiment SOURCES push_bounds.cpp push_experiment.cpp
-                 push_runner.cpp push_recovery_command.cpp push_sweep_command.cpp
+# The sweep's cells run on a pool of threads (work_pool.hpp).
+icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
+                 push_recovery_command.cpp push_sweep_command.cpp
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
-                      icub_hil_recovery icub_hil_work_pool)
+                      icub_hil_recovery icub_hil_work_pool icub_hil_push_bounds)
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN, judged
 # after the stop (standing, fell, or not capturable: capturability.hpp).

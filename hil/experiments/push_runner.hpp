@@ -1,8 +1,8 @@
 // The engine of the push experiments (hil/experiments/push_experiment.hpp): the set-up (two feet ->
-// one foot
-// -> the wait before the push) and the push with its judgement, split so that a sweep runs the
-// set-up once and copies the runner (a snapshot of the simulator, the sensors' noise state and
-// the controller) for every trial. Configure time allocates; the ticks do not.
+// one foot -> the wait before the push; with stance two_feet, two feet until the push's time) and
+// the push with its judgement, split so that a sweep runs the set-up once and copies the runner (a
+// snapshot of the simulator, the sensors' noise state and the controller) for every trial.
+// Configure time allocates; the ticks do not.
 //
 // Loop is the closed loop it runs: InProcessLoop (the controller on the simulator's readings,
 // no CAN; the sweeps and most tests: PushRunner) or CanLoop (SIL mode 1: the same controller

@@ -20,8 +20,7 @@ endif()
 
 # The bounds J0, J1, J2 of a push (push_bounds.hpp) against hand values: one foot, two feet,
 # forward, sideways, the adaptive step time.
-icub_add_test(push_bounds_test SOURCES push_bounds_test.cpp DEPS icub_hil_push_experiment
-              LABELS unit)
+icub_add_test(push_bounds_test SOURCES push_bounds_test.cpp DEPS icub_hil_push_bounds LABELS unit)
 
 # `icub-sil push-sweep` through its library function: a four-cell sweep serial and on two threads
 # gives byte-identical CSVs and sane limits (about 5 s); option errors.
