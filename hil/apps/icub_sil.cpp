@@ -11,8 +11,9 @@
 //        [--mass-spread S] [--mass-seed N] [--transport can|direct] [--startup standing|crane]
 //        [--candump FILE] [--csv FILE] [--plot FILE.png] [--quiet]
 //                                                        (hil/experiments/push_recovery_command.hpp)
-//   push-sweep [EXPERIMENT.yaml] [--directions ...|all] [--step-times ...] [--resolution NS]
-//        [--jobs N] [--csv FILE] [--plot FILE.png] [--quiet]
+//   push-sweep [EXPERIMENT.yaml] [--stance ...|all] [--directions ...|all]
+//        [--step-times ...|adaptive] [--resolution NS] [--jobs N] [--csv FILE] [--plot FILE.png]
+//        [--quiet]
 //                                                        (hil/experiments/push_sweep_command.hpp)
 //   balance [--duration S] [--one-foot-at S] [--push-impulse NS | --push-j0 F] [--push-at S]
 //        [--push-direction X Y] [--seed N] [--rate 1000|100] [--csv FILE] [--every N]
@@ -140,21 +141,46 @@ void add_push_recovery_options(CLI::App& app, icub::hil::PushRecoveryOptions& o,
   app.add_flag("--quiet", quiet, "No progress lines on stderr");
 }
 
+// A sweep's step time: a number in [0.2, 2] s or `adaptive`.
+CLI::Validator step_time_or_adaptive() {
+  const CLI::Validator number = cli::number_in(0.2, 2.0, "s");
+  return CLI::Validator(
+      [number](std::string& text) -> std::string {
+        if (text == "adaptive") return std::string();
+        std::string copy = text;
+        return number(copy).empty()
+                   ? std::string()
+                   : "expected a number in [0.2, 2] s or adaptive, got '" + text + "'";
+      },
+      "in [0.2, 2] s, or adaptive");
+}
+
 // The push-sweep options on app.
 void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool& quiet) {
   app.add_option("experiment", o.experiment_path,
                  "Experiment file for the set-up (default: the built-in paper experiment)");
+  std::vector<std::string> stances = icub::hil::push_sweep_stance_names();
+  stances.emplace_back("all");
+  app.add_option("--stance", o.stances,
+                 "Stances, each once (comma- or space-separated), or all: left, right (one-foot "
+                 "balance on that foot), two-feet (the push at 2 s on two feet). Default: left")
+      ->delimiter(',')
+      ->check(CLI::IsMember(stances));
   std::vector<std::string> names = icub::hil::push_sweep_direction_names();
   names.emplace_back("all");
   app.add_option("--directions", o.directions,
-                 "Push directions, each once, or all (the eight). On the left foot: lateral "
-                 "toward the swing foot (-y), inward toward the stance foot (+y), diagonal "
-                 "forward-lateral (hil/experiments/push_sweep_command.hpp). Default: lateral "
-                 "forward backward diagonal")
+                 "Push directions, each once, or all (the eight). Relative to the swing foot: "
+                 "lateral toward its side (-y on the left foot, +y on the right; -y on two feet), "
+                 "inward toward the stance foot's, diagonal forward-lateral "
+                 "(hil/experiments/push_sweep_command.hpp). Default: lateral forward backward "
+                 "diagonal")
+      ->delimiter(',')
       ->check(CLI::IsMember(names));
-  app.add_option("--step-times", o.step_times_s,
-                 "Step times, s, distinct (default 0.3 0.4 0.5 0.6)")
-      ->check(cli::number_in(0.2, 2.0, "s"));
+  app.add_option("--step-times", o.step_times,
+                 "Step times, s, distinct, and adaptive (the step time chosen per step, nominal "
+                 "0.55 s). Default: 0.3 0.4 0.5 0.55 0.6 adaptive")
+      ->delimiter(',')
+      ->check(step_time_or_adaptive());
   app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
       ->check(cli::positive(100.0, "N s"));
   app.add_option("--jobs", o.jobs,
@@ -289,7 +315,7 @@ int main(int argc, char** argv) {
   bool sweep_quiet = false;
   auto* sweep = app.add_subcommand(
       "push-sweep",
-      "The largest push recovered per direction and step time, stepping on and off (bisection)");
+      "The largest push recovered per stance, direction and step time, stepping on and off");
   add_push_sweep_options(*sweep, sweep_options, sweep_quiet);
 
   icub::hil::BalanceOptions balance_options;
