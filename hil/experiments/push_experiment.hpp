@@ -207,7 +207,6 @@ struct PushResult {
   double j1_Ns = 0.0;
   double j2_Ns = 0.0;
   double impulse_Ns = 0.0;
-  int steps = 0;  // the controller's step_index at the run's end: the steps taken
 
   double one_foot_reached_s = -1.0;  // < 0: never (then no push)
   // push_start_s, push_applied, impulse_Ns above and push_end_s below: push 1's (pushes[0]).

@@ -519,7 +519,6 @@ PushResult BasicPushRunner<Loop>::run_push(double impulse_Ns, std::array<double,
       }
     }
   }
-  r_.steps = loop_.controller().diagnostics().step_index;
   if (csv != nullptr) csv->flush();
   return r_;
 }

@@ -173,7 +173,7 @@ Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std:
     auto run = std::make_unique<PushRunner>(snapshot);
     run->set_stepping(stepping, control::PlacementModel::kFlip, step_time_s);
     const PushResult r = run->run_push(impulse, d, nullptr, nullptr);
-    steps = r.steps;
+    steps = r.num_steps;
     return r.recovered;
   };
   Limit l;

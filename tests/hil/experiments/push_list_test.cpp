@@ -238,7 +238,7 @@ TEST(PushList, TheTwoFeetStance) {
   EXPECT_TRUE(r.push_applied);
   EXPECT_NEAR(r.push_start_s, 2.0, 1e-9);
   EXPECT_LT(r.one_foot_reached_s, 0.0);
-  EXPECT_EQ(r.steps, 1);
+  EXPECT_EQ(r.num_steps, 1);
   EXPECT_TRUE(r.recovered);
   EXPECT_GT(r.j1_Ns, r.j0_Ns);
   EXPECT_GT(r.j2_Ns, r.j1_Ns);
