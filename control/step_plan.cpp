@@ -103,20 +103,9 @@ StepPlan step_standing_on(const StepPlanInputs& in, model::Foot stance,
   return p;
 }
 
-// The first step with the smaller excess at touchdown, standing on either foot on the ground.
-StepPlan first_step(const StepPlanInputs& in, const StepPlan& now) noexcept {
-  StepPlan best = now;
-  for (int i = 0; i < 2; ++i) {
-    if (!in.on_ground[static_cast<std::size_t>(i)]) continue;
-    const StepPlan p = step_standing_on(in, static_cast<model::Foot>(i), now);
-    if (p.excess_step_m < best.excess_step_m) best = p;
-  }
-  return best;
-}
-
-// The N-step check after `first`: each next step from two feet (the foot that stood and the one
-// that landed), min_double_support_s after the touchdown with the CoP at the support's point
-// nearest the capture point.
+// The N-step check after `first`: each next step with the other foot (feet alternate), from two
+// feet min_double_support_s after the touchdown with the CoP at the support's point nearest the
+// capture point, then the weight shift onto the foot that landed.
 void roll_out(const StepPlanInputs& in, StepPlan& first) noexcept {
   first.excess_after_m.fill(kNaN);
   first.steps_to_capture = 0;
@@ -144,7 +133,7 @@ void roll_out(const StepPlanInputs& in, StepPlan& first) noexcept {
     StepPlan now;
     now.excess_now_m = outside_distance(support, next.icp_W);
     now.excess_step_m = kInf;
-    k = first_step(next, now);
+    k = step_standing_on(next, model::other(k.stance), now);
     if (!std::isfinite(k.excess_step_m)) return;
     first.excess_after_m[static_cast<std::size_t>(step)] = k.excess_step_m;
     first.planned_steps = step + 1;
@@ -153,14 +142,6 @@ void roll_out(const StepPlanInputs& in, StepPlan& first) noexcept {
       return;
     }
   }
-}
-
-// Fewer steps to capture first (0: never, last), then the smaller excess after the first step.
-bool better(const StepPlan& a, const StepPlan& b) noexcept {
-  const int na = a.steps_to_capture > 0 ? a.steps_to_capture : kMaxPlanSteps + 1;
-  const int nb = b.steps_to_capture > 0 ? b.steps_to_capture : kMaxPlanSteps + 1;
-  if (na != nb) return na < nb;
-  return a.excess_step_m < b.excess_step_m;
 }
 
 }  // namespace
@@ -172,14 +153,15 @@ StepPlan plan_step(const StepPlanInputs& in) noexcept {
   none.excess_step_m = kInf;
   none.excess_after_m.fill(kNaN);
   if (!(in.omega0 > 0.0) || !std::isfinite(none.excess_now_m)) return none;
+  // The first step that brings the capture point nearest its support (a best effort where
+  // none captures), then the N-step check after it.
   StepPlan best = none;
   for (int i = 0; i < 2; ++i) {
     if (!in.on_ground[static_cast<std::size_t>(i)]) continue;
-    StepPlan p = step_standing_on(in, static_cast<model::Foot>(i), none);
-    if (!std::isfinite(p.excess_step_m)) continue;
-    roll_out(in, p);
-    if (!std::isfinite(best.excess_step_m) || better(p, best)) best = p;
+    const StepPlan p = step_standing_on(in, static_cast<model::Foot>(i), none);
+    if (p.excess_step_m < best.excess_step_m) best = p;
   }
+  roll_out(in, best);
   // Balancing alone over the same time: the ICP's distance from the support grows as e^{w t}.
   const bool two_feet = in.on_ground[0] && in.on_ground[1];
   const double horizon_s = best.shift_s + (two_feet ? in.unload_s : 0.0) + in.step_time_s;

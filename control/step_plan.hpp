@@ -53,8 +53,9 @@ struct StepPlan {
   double excess_step_m = 0.0;
   double excess_balance_m = 0.0;
   double excess_now_m = 0.0;  // the ICP's outside the present support now, m
-  // The N-step check: the first step above, then each next one from the support the one before
-  // made (the best of both feet as stance, as from two feet), until one captures or max_steps.
+  // The N-step check: the first step above, then each next one with the other foot from the
+  // support the one before made (a double support, a weight shift, an unload), until one
+  // captures or max_steps.
   // steps_to_capture: the first step whose support holds its capture point at touchdown (1 to
   // max_steps), 0 when none does: the first step is then a best effort (its capture point the
   // nearest to its support). excess_after_m[k]: the capture point's excess after step k + 1, m
@@ -74,9 +75,10 @@ bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
                   Eigen::Vector2d& cop_W) noexcept;
 
 // The best step from the present support: one foot on the ground (on_ground one true) steps with
-// the other; two feet try both feet as stance and keep the one captured in the fewest steps (then
-// the smaller excess after the first). step: the first step leaves the capture point nearer than
-// balancing alone by min_gain_m (greedy: each step must help on its own).
+// the other; two feet try both feet as stance and keep the smaller excess at touchdown (the
+// best effort where none captures), then check the steps after it. step: the first step leaves
+// the capture point nearer than balancing alone by min_gain_m (greedy: each step must help on
+// its own). At most 2 + (max_steps - 1) steps evaluated.
 StepPlan plan_step(const StepPlanInputs& in) noexcept;
 
 // How far beyond the support the ICP may lie, along the ray from origin_W through direction u_W
