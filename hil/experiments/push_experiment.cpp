@@ -70,15 +70,15 @@ void read_timing(const Reader& r, const YAML::Node& n, const std::string& path, 
 void read_push(const Reader& r, const YAML::Node& n, const std::string& path, bool list_entry,
                ExperimentPush& p) {
   if (list_entry) {
-    r.check_map(
-        n, path,
-        {"at_s", "after_one_foot_s", "after_trigger_s", "trigger", "after_touchdown_s", "touchdown",
-         "j0_fraction", "impulse_Ns", "duration_s", "direction", "link", "point_m"});
+    r.check_map(n, path,
+                {"at_s", "after_one_foot_s", "after_trigger_s", "trigger", "after_touchdown_s",
+                 "touchdown", "j0_fraction", "bound_fraction", "impulse_Ns", "duration_s",
+                 "direction", "link", "point_m"});
     read_timing(r, n, path, p);
   } else {
     r.check_map(n, path,
-                {"after_one_foot_s", "at_s", "j0_fraction", "impulse_Ns", "duration_s", "direction",
-                 "link", "point_m"});
+                {"after_one_foot_s", "at_s", "j0_fraction", "bound_fraction", "impulse_Ns",
+                 "duration_s", "direction", "link", "point_m"});
     if (n["after_one_foot_s"].IsDefined() && n["at_s"].IsDefined()) {
       r.fail(n["at_s"], path + ".at_s", "both after_one_foot_s and at_s", "one timing");
     }
@@ -90,12 +90,19 @@ void read_push(const Reader& r, const YAML::Node& n, const std::string& path, bo
       p.delay_s = r.non_negative(x, path + ".at_s", 3600.0, "s");
     });
   }
-  const bool j0 = n["j0_fraction"].IsDefined(), ns = n["impulse_Ns"].IsDefined();
-  if (j0 && ns) {
-    r.fail(n["impulse_Ns"], path, "both j0_fraction and impulse_Ns", "one of them");
+  const int given = (n["j0_fraction"].IsDefined() ? 1 : 0) +
+                    (n["bound_fraction"].IsDefined() ? 1 : 0) +
+                    (n["impulse_Ns"].IsDefined() ? 1 : 0);
+  if (given > 1) {
+    r.fail(n, path, "more than one of j0_fraction, bound_fraction and impulse_Ns", "one of them");
   }
   optional(n, "j0_fraction", [&](auto& x) {
     p.j0_fraction = r.non_negative(x, path + ".j0_fraction", 100.0);
+    p.impulse_Ns = 0.0;
+  });
+  optional(n, "bound_fraction", [&](auto& x) {
+    p.bound_fraction = r.positive(x, path + ".bound_fraction", 10.0);
+    p.j0_fraction = 0.0;
     p.impulse_Ns = 0.0;
   });
   optional(n, "impulse_Ns", [&](auto& x) {
@@ -136,6 +143,7 @@ void read_push(const Reader& r, const YAML::Node& n, const std::string& path, bo
   }
   // The run's force, impulse over duration (1e308 N s over the default 0.1 s is not).
   if (!std::isfinite(p.impulse_Ns / p.duration_s)) {
+    const bool ns = n["impulse_Ns"].IsDefined();
     const YAML::Node x = ns ? n["impulse_Ns"] : n["duration_s"];
     r.fail(x, path + (ns ? ".impulse_Ns" : ".duration_s"), Reader::describe(x),
            "an impulse whose force over duration_s is finite");
@@ -459,7 +467,9 @@ std::string experiment_yaml(const PushExperiment& e) {
     }
     line(first, key, format_number(p.delay_s));
     if (!event.empty()) line(indent, event.c_str(), std::to_string(p.event));
-    if (p.j0_fraction > 0.0) {
+    if (p.bound_fraction > 0.0) {
+      line(indent, "bound_fraction", format_number(p.bound_fraction));
+    } else if (p.j0_fraction > 0.0) {
       line(indent, "j0_fraction", format_number(p.j0_fraction));
     } else {
       line(indent, "impulse_Ns", format_number(p.impulse_Ns));
@@ -683,11 +693,15 @@ std::string push_lines(const PushExperiment& e, const PushResult& r) {
     if (i > 0 && p.feet == 0) {
       std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "; no foot on the ground");
     } else if (i > 0) {
-      std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "; ICP %.1f mm %s %s",
+      std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n),
+                    "; ICP %.1f mm %s %s; that support's J0 %.2f, J1 %.2f N s (the strategy's "
+                    "bound %.2f, this push %.2f of it)",
                     1e3 * std::abs(p.icp_margin_m), p.icp_margin_m >= 0.0 ? "inside" : "outside",
                     p.feet == 3   ? "both feet"
                     : p.feet == 1 ? "the left foot"
-                                  : "the right foot");
+                                  : "the right foot",
+                    p.support_j0_Ns, p.support_j1_Ns, p.strategy_bound_Ns,
+                    p.strategy_bound_Ns > 0.0 ? p.impulse_Ns / p.strategy_bound_Ns : 0.0);
     }
     out += buf;
     out += '\n';

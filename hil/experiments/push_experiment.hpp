@@ -23,6 +23,8 @@
 //       after_one_foot_s: 1.35      # push start, counted from one-foot balance reached, s
 //       at_s: 2.0                   # instead, with stance two_feet only: the run's time, s
 //       j0_fraction: 1.8            # impulse as a fraction of J0 = m w0 r_max, or ...
+//       bound_fraction: 0.8         # ... of the strategy's bound for the support at its start
+//                                   # (J1 where a step gains, else J0; feet loaded then), or ...
 //       impulse_Ns: 4.4             # ... an impulse in N s (give one of them)
 //       duration_s: 0.1             # rectangular force profile, s (0, 10], >= a sub-step
 //       direction: [0, -1]          # world xy, normalised, non-zero
@@ -99,6 +101,9 @@ struct ExperimentPush {
   double delay_s = 1.35;
   int event = 1;             // kAfterTrigger, kAfterTouchdown: which one, from 1
   double j0_fraction = 1.8;  // > 0: the impulse is this times J0 (impulse_Ns unused)
+  // > 0: the impulse is this times the strategy's bound for the support at the push's start
+  // (AppliedPush::strategy_bound_Ns; j0_fraction and impulse_Ns unused).
+  double bound_fraction = 0.0;
   double impulse_Ns = 0.0;
   double duration_s = 0.1;
   std::array<double, 2> direction_xy{0.0, -1.0};  // unit
@@ -170,6 +175,11 @@ struct AppliedPush {
   // of both), m; negative: outside.
   std::uint8_t feet = 0;
   double icp_margin_m = 0.0;
+  // The bounds toward the push for that support (hil/experiments/push_bounds.hpp; on two feet
+  // about the CoM then), N s: J0, J1, and the strategy's, J1 where a first step gains, else J0.
+  double support_j0_Ns = 0.0;
+  double support_j1_Ns = 0.0;
+  double strategy_bound_Ns = 0.0;
 };
 
 inline constexpr int kMaxRecordedSteps = 16;

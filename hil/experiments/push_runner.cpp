@@ -88,6 +88,8 @@ void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushRe
   r.landing_error_m = (r.landed_W - r.final_target_W).norm();
 }
 
+double strategy_bound(const PushBounds& b) noexcept { return b.steps ? b.j1_Ns : b.j0_Ns; }
+
 void record_step_trigger(const control::Controller& c, double t_s, PushResult& r) noexcept {
   const control::ControllerDiagnostics& d = c.diagnostics();
   ++r.num_steps;
@@ -244,8 +246,29 @@ void BasicPushRunner<Loop>::set_adaptive_step_time(bool on) {
 template <class Loop>
 double BasicPushRunner<Loop>::impulse_Ns(int push) const noexcept {
   const ExperimentPush& p = e_.pushes[static_cast<std::size_t>(push)];
+  if (p.bound_fraction > 0.0) {
+    std::uint8_t feet = 0;
+    return p.bound_fraction * strategy_bound(support_bounds(p.direction_xy, feet));
+  }
   if (p.j0_fraction > 0.0) return p.j0_fraction * bounds(p.direction_xy).j0_Ns;
   return p.impulse_Ns;
+}
+
+template <class Loop>
+PushBounds BasicPushRunner<Loop>::support_bounds(std::array<double, 2> d,
+                                                 std::uint8_t& feet) const noexcept {
+  const sim::Simulator& sim = loop_.sim();
+  const double weight_N = sim.model().total_mass_kg * -sim.model().gravity_W.z();
+  double fz[2] = {0.0, 0.0};
+  for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
+  feet = static_cast<std::uint8_t>((fz[0] > 0.01 * weight_N ? 1 : 0) |
+                                   (fz[1] > 0.01 * weight_N ? 2 : 0));
+  if (feet == 0) return PushBounds{};
+  const bool two_feet = feet == 3;
+  const model::Foot stance = feet == 2 ? model::Foot::kRight : model::Foot::kLeft;
+  return push_bounds(loop_.controller().config(),
+                     bounds_support(truth_, two_feet, stance, truth_.data.p_WCom.head<2>()),
+                     sim.model().total_mass_kg, truth_.omega0, d);
 }
 
 template <class Loop>
@@ -308,13 +331,11 @@ void BasicPushRunner<Loop>::apply_push(int i, double impulse, std::array<double,
     r_.push_applied = true;
     r_.push_end_s = a.end_s;
   }
-  // The support at the start: the feet carrying more than 1% of the weight.
-  const sim::Simulator& sim = loop_.sim();
-  const double weight_N = sim.model().total_mass_kg * -sim.model().gravity_W.z();
-  double fz[2] = {0.0, 0.0};
-  for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
-  a.feet = static_cast<std::uint8_t>((fz[0] > 0.01 * weight_N ? 1 : 0) |
-                                     (fz[1] > 0.01 * weight_N ? 2 : 0));
+  // The support at the start: the feet carrying more than 1% of the weight, and its bounds.
+  const PushBounds b = support_bounds(d, a.feet);
+  a.support_j0_Ns = b.j0_Ns;
+  a.support_j1_Ns = b.j1_Ns;
+  a.strategy_bound_Ns = strategy_bound(b);
   a.icp_margin_m = a.feet == 3   ? icp_margin_two_feet(truth_)
                    : a.feet == 1 ? icp_margin_one_foot(truth_, model::Foot::kLeft)
                    : a.feet == 2 ? icp_margin_one_foot(truth_, model::Foot::kRight)

@@ -31,6 +31,8 @@ namespace icub::hil {
 // the standing monitor (sim/standing.hpp), and once it is due (hil/experiments/recovery.hpp: the
 // last touchdown or, without a step, the push's end, + e.settle_s) the judgement: recovered().
 void record_touchdown(const Truth& truth, model::Foot stance, double t_s, PushResult& r) noexcept;
+// The strategy's bound: J1 where a first step gains, else J0 (no step is taken there).
+double strategy_bound(const PushBounds& b) noexcept;
 // A step's record (PushResult::steps): at its trigger, the plan from the controller's
 // diagnostics; at its touchdown, where the swing foot landed (t_s: the simulator's time).
 void record_step_trigger(const control::Controller& controller, double t_s, PushResult& r) noexcept;
@@ -164,6 +166,9 @@ class BasicPushRunner {
   void tick(std::ostream* csv, std::ostream* progress) noexcept;
   double time_s() const noexcept { return loop_.sim().state().time_s; }
   double impulse_Ns(int push) const noexcept;
+  // The bounds toward d for the support now (the feet carrying more than 1% of the weight, bit 0
+  // the left, 1 the right, into feet; on two feet about the CoM now); zero without a foot.
+  PushBounds support_bounds(std::array<double, 2> d, std::uint8_t& feet) const noexcept;
   // The one-foot request when its time has come.
   void request_one_foot() noexcept;
   // Push i's start has come (its event happened, delay_s ago).

@@ -4,6 +4,7 @@
 // stance, target, touchdown, the plan's verdict) and listed in the summary, without heap
 // allocation; a push no plan of three steps captures is
 // stepped as a best effort and reported not capturable, its bound below the ICP's excess.
+#include <array>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -87,6 +88,43 @@ TEST(MultiStep, ASecondPushAfterATouchdownIsRecoveredByAStepWithTheOtherFoot) {
   EXPECT_EQ(o.pushes_applied, 2);
   EXPECT_EQ(o.num_steps, 1);
   EXPECT_FALSE(o.recovered);
+}
+
+// 1 s after the paper experiment's touchdown, on its wide stance, a push of 0.8 of the strategy's
+// bound for that support (`bound_fraction`, J1 where a step gains, else J0) in each of four
+// directions: recovered, a step only where the plan takes one. At T 0.55 s 0.8 J1 lies within
+// balancing alone's bound, and no step is taken; at T 0.3 s forward it does not, and a step goes.
+PushExperiment second_push_of_the_bound(std::array<double, 2> d, double step_time_s) {
+  PushExperiment e = second_push_forward(0.0);
+  e.pushes[1].impulse_Ns = 0.0;
+  e.pushes[1].bound_fraction = 0.8;
+  e.pushes[1].direction_xy = d;
+  e.step_time_s = step_time_s;
+  return e;
+}
+
+TEST(MultiStep, SecondPushesOfEightTenthsOfTheSupportsBoundAreRecovered) {
+  for (const std::array<double, 2> d :
+       {std::array<double, 2>{1.0, 0.0}, {-1.0, 0.0}, {0.0, -1.0}, {0.0, 1.0}}) {
+    const PushExperiment e = second_push_of_the_bound(d, 0.55);
+    const PushResult r = run_push_experiment(e, nullptr, nullptr);
+    const std::string summary = format_push_result(e, r);
+    SCOPED_TRACE(summary);
+    const AppliedPush& p = r.pushes[1];
+    ASSERT_TRUE(p.applied);
+    EXPECT_EQ(p.feet, 3);  // on both feet
+    EXPECT_GT(p.strategy_bound_Ns, p.support_j0_Ns - 1e-9);
+    EXPECT_NEAR(p.impulse_Ns, 0.8 * p.strategy_bound_Ns, 1e-9);
+    EXPECT_NE(summary.find("the strategy's bound"), std::string::npos);
+    EXPECT_TRUE(r.recovered) << recovery_failure_names(r.recovery_failures);
+    EXPECT_EQ(r.num_steps, 1);  // within balancing alone's bound: no second step
+  }
+  const PushExperiment fast = second_push_of_the_bound({1.0, 0.0}, 0.3);
+  const PushResult r = run_push_experiment(fast, nullptr, nullptr);
+  std::printf("%s", format_push_result(fast, r).c_str());
+  EXPECT_GT(r.pushes[1].impulse_Ns, r.pushes[1].support_j0_Ns);  // beyond balancing alone
+  EXPECT_GE(r.num_steps, 2);
+  EXPECT_TRUE(r.recovered) << recovery_failure_names(r.recovery_failures);
 }
 
 TEST(MultiStep, APushNoPlanCapturesIsSteppedAsABestEffortAndReported) {

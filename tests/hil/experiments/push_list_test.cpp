@@ -90,6 +90,14 @@ TEST(PushList, ErrorsNameTheFileLineAndField) {
   const std::string head = "experiment:\n  pushes:\n";
   EXPECT_EQ(message_of("experiment:\n  push: {}\n  pushes: [{at_s: 1}]\n"),
             "e.yaml:3:11: experiment.pushes: found both push and pushes, expected one of them");
+  EXPECT_NE(message_of("experiment:\n  pushes:\n    - {at_s: 1, bound_fraction: 0.8, "
+                       "impulse_Ns: 2}\n")
+                .find("experiment.pushes[0]: found more than one of j0_fraction, bound_fraction "
+                      "and impulse_Ns, expected one of them"),
+            std::string::npos);
+  EXPECT_NE(message_of("experiment:\n  pushes:\n    - {at_s: 1, bound_fraction: 0}\n")
+                .find("experiment.pushes[0].bound_fraction"),
+            std::string::npos);
   EXPECT_EQ(message_of("experiment:\n  pushes: []\n"),
             "e.yaml:2:11: experiment.pushes: found a list of 0 items, expected a list of 1 to 16 "
             "push maps");
@@ -110,7 +118,8 @@ TEST(PushList, ErrorsNameTheFileLineAndField) {
   EXPECT_EQ(message_of(head + "    - {at_s: 1, fource_N: 2}\n"),
             "e.yaml:3:17: experiment.pushes[0].fource_N: found unknown key 'fource_N', expected "
             "one of at_s, after_one_foot_s, after_trigger_s, trigger, after_touchdown_s, "
-            "touchdown, j0_fraction, impulse_Ns, duration_s, direction, link, point_m");
+            "touchdown, j0_fraction, bound_fraction, impulse_Ns, duration_s, direction, link, "
+            "point_m");
   EXPECT_EQ(message_of(head + "    - {after_touchdown_s: -1}\n"),
             "e.yaml:3:27: experiment.pushes[0].after_touchdown_s: found '-1', expected a number "
             "in [0, 3600] s");
@@ -158,6 +167,7 @@ TEST(PushList, TheDumpReadsBackAsItself) {
         with_pushes(std::string(kPaperPush) +
                     "    - {at_s: 0.25, impulse_Ns: 2.5, direction: [3, 4], duration_s: 0.2}\n"
                     "    - {after_trigger_s: 0.1, trigger: 3, j0_fraction: 0.3}\n"
+                    "    - {after_touchdown_s: 1, bound_fraction: 0.8}\n"
                     "    - {after_touchdown_s: 1, touchdown: 2, impulse_Ns: 3, link: imu_frame, "
                     "point_m: [0.01, 0.02, 0.03]}\n")}) {
     const PushExperiment e = parse_push_experiment(text, "e.yaml");
@@ -177,6 +187,7 @@ TEST(PushList, TheDumpReadsBackAsItself) {
          {"\n    - at_s: 0.25\n      impulse_Ns: 2.5\n      duration_s: 0.2\n"
           "      direction: [0.6, 0.8]\n",
           "\n    - after_trigger_s: 0.1\n      trigger: 3\n      j0_fraction: 0.3\n",
+          "\n    - after_touchdown_s: 1\n      touchdown: 1\n      bound_fraction: 0.8\n",
           "\n    - after_touchdown_s: 1\n      touchdown: 2\n      impulse_Ns: 3\n",
           "\n      link: \"imu_frame\"\n      point_m: [0.01, 0.02, 0.03]\n"}) {
       EXPECT_NE(dump.find(part), std::string::npos) << part << " not in\n" << dump;
@@ -281,10 +292,10 @@ TEST(PushList, PushesDuringTheSwingAndAfterTheTouchdownAreRecovered) {
   EXPECT_TRUE(r.recovered) << recovery_failure_names(r.recovery_failures);
   EXPECT_EQ(push_missed(e, r), -1);
   for (const char* line : {"\n  push 1: ", " (1.80 J0; J0 ", "(1.350 s after one-foot balance)\n",
-                           "\n  push 2: ", "(0.200 s after trigger 1); ICP ", " the left foot\n",
+                           "\n  push 2: ", "(0.200 s after trigger 1); ICP ", " the left foot; that support's J0 ",
                            "\n  push 3: 3.000 N s toward "
                            "(+1.00, +0.00) at ",
-                           "(1.000 s after touchdown 1); ICP ", "inside both feet\n",
+                           "(1.000 s after touchdown 1); ICP ", "inside both feet; that support's J0 ",
                            "3.0 s after the last push's end"}) {
     EXPECT_NE(summary.find(line), std::string::npos) << line;
   }
