@@ -1,6 +1,7 @@
 // The step time chosen per step (control::StepConfig::adaptive_step_time) in the paper's set-up:
 // a lateral push the nominal 0.55 s step falls at is recovered with a shorter step (shortened in
-// the swing, the push still under way at the trigger), a forward one too; no heap over the run.
+// the swing, the push still under way at the trigger), a forward one too, and a second push of
+// 1 J0 as the swing starts; no heap over the run.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -76,6 +77,47 @@ TEST(AdaptiveStepTime, RecoversAForwardPushTheNominalStepFallsAt) {
   EXPECT_TRUE(adaptive.result.recovered)
       << recovery_failure_names(adaptive.result.recovery_failures);
   EXPECT_LT(adaptive.step_time_s, 0.55);
+}
+
+}  // namespace
+}  // namespace icub::hil
+
+namespace icub::hil {
+namespace {
+
+// The paper's push, and 1 J0 more toward the swing foot as the swing starts: the refined
+// prediction leaves the reachable set, the swing shortens and lands with the ICP well inside the
+// feet; at the fixed 0.55 s the foot lands at its largest step with the ICP on the hull's edge and
+// the robot falls after the touchdown.
+PushExperiment with_a_push_at_the_swings_start(bool adaptive) {
+  PushExperiment e =
+      load_push_experiment(std::string(ICUB_HIL_SCENARIO_DIR) + "/paper_push_recovery.yaml");
+  e.push_list = true;
+  ExperimentPush more = e.pushes[0];
+  more.timing = PushTiming::kAfterTrigger;
+  more.event = 1;
+  more.delay_s = 0.0;
+  more.j0_fraction = 1.0;
+  e.pushes.push_back(more);
+  e.controller.step.adaptive_step_time = adaptive;
+  return e;
+}
+
+TEST(AdaptiveStepTime, APushAtTheSwingsStartIsCapturedByTheShortenedStep) {
+  const PushExperiment e = with_a_push_at_the_swings_start(true);
+  const PushResult r = run_push_experiment(e, nullptr, nullptr);
+  std::printf("%s", format_push_result(e, r).c_str());
+  ASSERT_EQ(r.pushes_applied, 2);
+  EXPECT_NEAR(r.pushes[1].start_s, r.trigger_s, 2e-3);
+  ASSERT_EQ(r.num_steps, 1);
+  EXPECT_LT(r.steps[0].step_time_s, 0.5);
+  EXPECT_GT(r.icp_margin_at_touchdown_m, 0.02);
+  EXPECT_FALSE(r.fall.fallen);
+  EXPECT_TRUE(r.recovered) << recovery_failure_names(r.recovery_failures);
+  const PushResult fixed =
+      run_push_experiment(with_a_push_at_the_swings_start(false), nullptr, nullptr);
+  EXPECT_LT(fixed.icp_margin_at_touchdown_m, 0.01);
+  EXPECT_FALSE(fixed.recovered);
 }
 
 }  // namespace
