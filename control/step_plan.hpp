@@ -7,9 +7,11 @@
 // The prediction is the LIP's (control/capture_point.hpp). From two feet, before the swing foot
 // can lift, a weight shift with the CoP on the swing foot's outer edge moves the ICP over the
 // stance foot (t_shift, at most max_shift_s), then the swing foot unloads (unload_s); the step's
-// capture point is predicted over unload_s + T + lead with the CoP at the stance CoP nearest the
-// ICP (where the controller holds it). Balancing alone: the ICP's distance outside the present
-// support grows as e^{omega0 t} over the same time.
+// capture point is predicted over unload_s + T + lead with the CoP held in the stance rectangle
+// (at the point nearest the ICP, where the controller holds it, or at a corner: the smallest
+// excess). Balancing alone: the ICP's distance outside the present support grows as
+// e^{omega0 t} over the same time. Then the N-step check: up to max_steps steps, feet
+// alternating, each after a double support on the support the last one made.
 //
 // Frames and units: world W, z up; ground-plane points world xy, m. Pure, noexcept, no heap.
 #pragma once
