@@ -123,6 +123,9 @@ void validate(const ControllerConfig& c) {
           "controller.step.min_step_time_s",
           "in (controller.step.swing.freeze_before_landing_s, controller.step.swing.step_time_s] "
           "(s)");
+  require(c.knee_guard.full_flexion_rad < c.knee_guard.free_flexion_rad,
+          "controller.knee_guard.full_flexion_rad",
+          "< controller.knee_guard.free_flexion_rad (rad)");
   const StepLimits& sl = st.limits;
   require(sl.min_step_length_m < sl.max_step_length_m, "controller.step.limits.min_step_length_m",
           "< controller.step.limits.max_step_length_m (m)");
@@ -988,6 +991,41 @@ void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X
       sg.kp_1ps2 * rotation_error(R_ref, X_WSole[swi].R) - sg.kd_1ps * v_Sole[swi].tail<3>();
 }
 
+// The swinging leg's length handed to its knee near straight (KneeGuardConfig): the weight from
+// the knee's flexion (smooth), in a step faded out over 40-60% of T.
+void Controller::knee_guard(double t, SoleRowToJoint& out) const noexcept {
+  const KneeGuardConfig& g = config_.knee_guard;
+  out.weight = 0.0;
+  if (!g.enabled) return;
+  const EstimatedState& est = estimator_.state();
+  const model::Foot leg = model::other(stance_);
+  const std::array<int, kLegJoints>& j = leg_ik_.leg_joints(leg);
+  const int knee = j[3];
+  const double flexion = -est.q[7 + knee];
+  auto smoothstep = [](double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x * x * (3.0 - 2.0 * x);
+  };
+  double w =
+      1.0 - smoothstep((flexion - g.full_flexion_rad) / (g.free_flexion_rad - g.full_flexion_rad));
+  if (command_.phase == Phase::kStep) {
+    w *= 1.0 - smoothstep((t / step_swing_.step_time_s() - 0.4) / 0.2);
+  }
+  if (!(w > 0.0)) return;
+  // The hip (the hip pitch body's origin) to the ankle (the ankle pitch body's).
+  const model::Vec3 d = data_.X_WB[static_cast<std::size_t>(j[0] + 1)].p -
+                        data_.X_WB[static_cast<std::size_t>(j[4] + 1)].p;
+  const double length = d.norm();
+  if (!(length > 0.0)) return;
+  out.sole = static_cast<int>(leg);
+  out.direction_W = d / length;
+  out.joint = knee;
+  out.weight = w;
+  out.joint_acceleration_radps2 =
+      g.kp_1ps2 * (flexion - g.free_flexion_rad) - g.kd_1ps * est.v[6 + knee];
+  out.scale_m = -0.5 * length;  // flexion (q down) brings the sole toward the hip (+u)
+}
+
 bool Controller::balance() noexcept {
   const EstimatedState& est = estimator_.state();
   const double t = diag_.phase_time_s;
@@ -1031,7 +1069,10 @@ bool Controller::balance() noexcept {
   tau0.noalias() += M.bottomRightCorner<nj, nj>() * qddot_posture;
   diag_.tau_posture_Nm = tau0;
   model::JointVector tau;
-  if (!torques_.compute(M, h, J, Jdot_v, f_W, a_des, tau0, tau)) return false;
+  SoleRowToJoint to_joint;
+  if (swinging) knee_guard(t, to_joint);
+  diag_.knee_guard_weight = to_joint.weight;
+  if (!torques_.compute(M, h, J, Jdot_v, f_W, a_des, tau0, tau, &to_joint)) return false;
   // Viscous friction compensation on the legs only (see FrictionCompensation).
   tau.tail<12>() += (gs * config_.friction.viscous_fraction) *
                     model_.damping_Nmsprad.tail<12>().cwiseProduct(vj.tail<12>());

@@ -72,6 +72,8 @@ struct ControllerDiagnostics {
   BaseForComResult rest_posture;
   model::JointVector tau_unsaturated_Nm = model::JointVector::Zero();
   model::JointVector tau_posture_Nm = model::JointVector::Zero();  // tau_0 of the torque problem
+  // The swinging knee's share of its leg's length (KneeGuardConfig), 0..1.
+  double knee_guard_weight = 0.0;
   int consecutive_failures = 0;
   // The worst leg or torso joint's consecutive bad (invalid or stale) ticks: the safe stop once
   // above SafetyConfig::max_invalid_input_ticks (an arm joint or the IMU lost is not a stop).
@@ -177,6 +179,7 @@ class Controller {
   void sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
                           const std::array<model::Vec6, 2>& v_Sole, bool swinging,
                           SoleVector& a_des) noexcept;
+  void knee_guard(double t, SoleRowToJoint& out) const noexcept;
   void safe_stop_torques(const SensorState& sensors) noexcept;
   void hold_feedforward_at_entry() noexcept;
   void return_to_two_feet() noexcept;

@@ -72,6 +72,21 @@ struct SwingGains {
   double kd_1ps = 80.0;
 };
 
+// A swinging leg's knee near straight (iCub's knee bends negative; it extends 4 deg past
+// straight): the leg's length along the hip-ankle line is then the sole task's singular direction,
+// and the torque problem hands that direction to a knee flexion task instead (SoleRowToJoint,
+// control/whole_body_torques.hpp), fully below full_flexion_rad of flexion, blended out by
+// free_flexion_rad; the knee's PD aims at free_flexion_rad. In a step only up to mid-swing: the
+// landing leg may need its full reach. Without it, a lift that starts within 0.01 rad of straight
+// drove the knee through straight into its stop (docs/decisions.md).
+struct KneeGuardConfig {
+  bool enabled = true;
+  double full_flexion_rad = 0.05;
+  double free_flexion_rad = 0.2;
+  double kp_1ps2 = 1600.0;
+  double kd_1ps = 80.0;
+};
+
 // The paper's set-up sequence: two feet -> CoM over the stance foot -> unload -> lift -> one foot.
 struct SequenceConfig {
   double shift_duration_s = 2.0;   // CoM moves over the stance foot (minimum jerk)
@@ -236,6 +251,7 @@ struct ControllerConfig {
   PosturalGains postural;
   ContactFeedbackGains contact_feedback;
   SwingGains swing;
+  KneeGuardConfig knee_guard;
   FrictionCompensation friction;
   SequenceConfig sequence;
   StepConfig step;
@@ -294,6 +310,20 @@ template <class V>
 void visit(V& v, SwingGains& c) {
   using namespace config;
   v.number("kp_1ps2", c.kp_1ps2, "1/s^2, the swing sole's stiffness", non_negative());
+  v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
+}
+
+template <class V>
+void visit(V& v, KneeGuardConfig& c) {
+  using namespace config;
+  v.flag("enabled", c.enabled,
+         "a swinging knee near straight: its flexion task takes the leg's length");
+  v.number("full_flexion_rad", c.full_flexion_rad,
+           "rad, bent less than this the knee task alone takes the leg's length", non_negative());
+  v.number("free_flexion_rad", c.free_flexion_rad,
+           "rad, bent more the sole task alone (> full_flexion_rad); the knee task's aim",
+           open(0.0, 1.5));
+  v.number("kp_1ps2", c.kp_1ps2, "1/s^2, the knee task's stiffness", non_negative());
   v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
 }
 
@@ -403,6 +433,7 @@ void visit(V& v, ControllerConfig& c) {
   v.section("postural", c.postural);
   v.section("contact_feedback", c.contact_feedback);
   v.section("swing", c.swing);
+  v.section("knee_guard", c.knee_guard);
   v.section("friction", c.friction);
   v.section("sequence", c.sequence);
   v.section("step", c.step);

@@ -1,12 +1,14 @@
 #include "control/whole_body_torques.hpp"
 
+#include <algorithm>
+
 namespace icub::control {
 
 bool WholeBodyTorques::compute(const model::MassMatrix& M, const model::VelocityVector& h,
                                const SoleJacobians& J, const SoleVector& Jdot_v,
                                const SoleVector& f_W, const SoleVector& a_des,
-                               const model::JointVector& tau_posture,
-                               model::JointVector& tau) noexcept {
+                               const model::JointVector& tau_posture, model::JointVector& tau,
+                               const SoleRowToJoint* to_joint) noexcept {
   constexpr int nj = model::kNumJoints;
   M_llt_.compute(M);
   if (M_llt_.info() != Eigen::Success) return false;
@@ -20,6 +22,27 @@ bool WholeBodyTorques::compute(const model::MassMatrix& M, const model::Velocity
   h_minus_Jtf.noalias() -= J.transpose() * f_W;
   SoleVector rhs = a_des - Jdot_v;
   rhs.noalias() += MinvJt_.transpose() * h_minus_Jtf;
+
+  if (to_joint != nullptr && to_joint->weight > 0.0 && to_joint->sole >= 0 && to_joint->sole < 2) {
+    // The joint's row: qddot_j = e_j^T M^-1 (B tau + J^T f - h). The sole's three linear rows
+    // become P rows + u row', P = I - u u^T (an orthogonal change of the rows' basis away from
+    // replacing the row along u).
+    Minv_joint_.setZero();
+    Minv_joint_(6 + to_joint->joint) = 1.0;
+    M_llt_.solveInPlace(Minv_joint_);
+    const double w = std::min(to_joint->weight, 1.0);
+    const double s = w * to_joint->scale_m;
+    const model::Vec3& u = to_joint->direction_W;
+    const int r = 6 * to_joint->sole;
+    const Eigen::Matrix<double, 1, nj> row =
+        (1.0 - w) * (u.transpose() * Lambda_.middleRows<3>(r)) +
+        s * Minv_joint_.tail<nj>().transpose();
+    const double row_rhs = (1.0 - w) * u.dot(rhs.segment<3>(r)) +
+                           s * (to_joint->joint_acceleration_radps2 + Minv_joint_.dot(h_minus_Jtf));
+    const model::Mat3 P = model::Mat3::Identity() - u * u.transpose();
+    Lambda_.middleRows<3>(r) = P * Lambda_.middleRows<3>(r) + u * row;
+    rhs.segment<3>(r) = P * rhs.segment<3>(r) + u * row_rhs;
+  }
 
   // Weighted minimum: tau = tau_0 + W^-1 Lambda^T (Lambda W^-1 Lambda^T)^-1 (rhs - Lambda tau_0).
   const SoleJointMap LWinv = Lambda_ * inv_weight_.asDiagonal();

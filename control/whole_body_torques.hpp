@@ -24,6 +24,23 @@ using SoleJacobians = Eigen::Matrix<double, kNumSoleRows, model::kNv>;
 using SoleVector = Eigen::Matrix<double, kNumSoleRows, 1>;
 using SoleJointMap = Eigen::Matrix<double, kNumSoleRows, model::kNumJoints>;
 
+// One direction of a swinging sole's linear task handed to a joint's acceleration: near a
+// straight knee the leg's length along the hip-ankle line is the Jacobian's singular direction,
+// where any demand (the base moving off, the lift) becomes an unbounded knee acceleration whose
+// sign the knee's side of straight decides (docs/decisions.md). The sole's row along direction_W
+// becomes (1 - weight) of itself plus weight x scale_m x the joint's row, asking
+// qddot_joint = joint_acceleration_radps2; the other five rows stay. weight 0: unchanged.
+struct SoleRowToJoint {
+  int sole = -1;  // 0 left, 1 right (the rows 6 sole ..); < 0: none
+  model::Vec3 direction_W = model::Vec3::UnitZ();  // unit, world
+  int joint = 0;                                   // model::kJointNames index
+  double weight = 0.0;                             // in [0, 1]
+  double joint_acceleration_radps2 = 0.0;
+  // m per rad, signed: the joint row's units against the sole's, and its sense (the sole's
+  // motion along direction_W per joint rad, far from the singularity), so the two agree.
+  double scale_m = 0.1;
+};
+
 class WholeBodyTorques {
  public:
   // weight: W's diagonal (23, > 0); damping: relative damping of Lambda W^-1 Lambda^T
@@ -38,15 +55,16 @@ class WholeBodyTorques {
   // J: sole Jacobians (12 x kNv); Jdot_v: (12) sole classical accelerations at zero vdot;
   // f_W: sole wrenches (12; force N and moment N m about each sole origin, world axes), applied on
   // the robot; a_des: desired sole accelerations (12; linear m/s^2, angular rad/s^2, world);
-  // tau_posture: postural torques tau_0 (23, N m). Writes tau (23, N m), unsaturated. Returns
-  // false (and tau unchanged) when a factorisation fails or the result is not finite.
+  // tau_posture: postural torques tau_0 (23, N m); to_joint: a sole direction handed to a joint
+  // (nullptr or weight 0: none). Writes tau (23, N m), unsaturated. Returns false (and tau
+  // unchanged) when a factorisation fails or the result is not finite.
   [[nodiscard]] bool compute(const model::MassMatrix& M, const model::VelocityVector& h,
                              const SoleJacobians& J, const SoleVector& Jdot_v,
                              const SoleVector& f_W, const SoleVector& a_des,
-                             const model::JointVector& tau_posture,
-                             model::JointVector& tau) noexcept;
+                             const model::JointVector& tau_posture, model::JointVector& tau,
+                             const SoleRowToJoint* to_joint = nullptr) noexcept;
 
-  // Lambda (12 x 23) of the last compute().
+  // Lambda (12 x 23) of the last compute() (with a sole row handed to a joint: as changed).
   const SoleJointMap& lambda() const noexcept { return Lambda_; }
 
  private:
@@ -54,6 +72,7 @@ class WholeBodyTorques {
   double damping_;
   Eigen::LLT<model::MassMatrix> M_llt_;
   Eigen::Matrix<double, model::kNv, kNumSoleRows> MinvJt_;
+  model::VelocityVector Minv_joint_;
   SoleJointMap Lambda_;
   Eigen::LLT<Eigen::Matrix<double, kNumSoleRows, kNumSoleRows>> LLt_llt_;
 };
