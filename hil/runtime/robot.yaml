@@ -52,6 +52,12 @@ controller:
   swing:
     kp_1ps2: 1600  # 1/s^2, the swing sole's stiffness; a finite number >= 0
     kd_1ps: 80  # 1/s, its damping; a finite number >= 0
+  knee_guard:
+    enabled: true  # a swinging knee near straight: its flexion task takes the leg's length
+    full_flexion_rad: 0.05  # rad, bent less than this the knee task alone takes the leg's length; a finite number >= 0
+    free_flexion_rad: 0.2  # rad, bent more the sole task alone (> full_flexion_rad); the knee task's aim; a finite number in (0, 1.5)
+    kp_1ps2: 1600  # 1/s^2, the knee task's stiffness; a finite number >= 0
+    kd_1ps: 80  # 1/s, its damping; a finite number >= 0
   friction:
     viscous_fraction: 0  # the fraction of the legs' viscous friction fed forward; a finite number in [0, 1]
   sequence:

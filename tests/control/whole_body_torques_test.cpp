@@ -93,6 +93,54 @@ TEST(WholeBodyTorques, AbaWithTheTorquesGivesTheDesiredSoleAccelerations) {
   std::printf("max sole acceleration error %.3g m/s^2 (rad/s^2)\n", worst);
 }
 
+// A sole direction handed to a joint (the knee guard): the joint gets its acceleration, the sole
+// its other five; at a partial weight the blended row holds; at weight 0 nothing changes.
+TEST(WholeBodyTorques, ASoleDirectionHandedToAJointGivesTheJointItsAcceleration) {
+  const model::Model& m = model::icub_model();
+  model::Data d;
+  testing::RandomState rs(11);
+  WholeBodyTorques solver;
+  const int knee = model::joint_index("r_knee");
+  for (int n = 0; n < 50; ++n) {
+    const Problem p = random_problem(rs, d);
+    const model::MassMatrix M = model::crba(m, d, p.q);
+    const model::VelocityVector h = model::nonlinear_effects(m, d, p.q, p.v);
+    SoleRowToJoint to;
+    to.sole = 1;
+    to.direction_W = model::Vec3(rs.uniform(-1, 1), rs.uniform(-1, 1), 1.0).normalized();
+    to.joint = knee;
+    to.joint_acceleration_radps2 = rs.uniform(-20.0, 20.0);
+    to.scale_m = -0.2;
+    to.weight = n % 2 == 0 ? 1.0 : 0.5;
+    model::JointVector tau;
+    ASSERT_TRUE(solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau, &to));
+    model::forward_kinematics(m, d, p.q, p.v);
+    model::VelocityVector tau_full = model::VelocityVector::Zero();
+    tau_full.tail<model::kNumJoints>() = tau;
+    const model::VelocityVector vdot = model::aba(m, d, p.q, p.v, tau_full, body_forces(d, p.f_W));
+    const SoleVector a = p.J * vdot + p.Jdot_v;
+    const model::Vec3& u = to.direction_W;
+    const model::Mat3 P = model::Mat3::Identity() - u * u.transpose();
+    EXPECT_LT((a.head<6>() - p.a_des.head<6>()).cwiseAbs().maxCoeff(), 1e-6) << "the other sole";
+    EXPECT_LT((P * (a.segment<3>(6) - p.a_des.segment<3>(6))).cwiseAbs().maxCoeff(), 1e-6);
+    EXPECT_LT((a.tail<3>() - p.a_des.tail<3>()).cwiseAbs().maxCoeff(), 1e-6);
+    const double w = to.weight;
+    const double lhs = (1.0 - w) * u.dot(a.segment<3>(6)) + w * to.scale_m * vdot[6 + knee];
+    const double rhs =
+        (1.0 - w) * u.dot(p.a_des.segment<3>(6)) + w * to.scale_m * to.joint_acceleration_radps2;
+    EXPECT_NEAR(lhs, rhs, 1e-6) << "sample " << n;
+    if (w == 1.0) {
+      EXPECT_NEAR(vdot[6 + knee], to.joint_acceleration_radps2, 1e-5);
+    }
+    // Weight 0: the plain problem, bit for bit.
+    to.weight = 0.0;
+    model::JointVector tau_off, tau_plain;
+    ASSERT_TRUE(solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau_off, &to));
+    ASSERT_TRUE(solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau_plain));
+    EXPECT_TRUE((tau_off.array() == tau_plain.array()).all());
+  }
+}
+
 TEST(WholeBodyTorques, TorquesAreTheClosestToThePosturalOnes) {
   // tau - tau_0 lies in the row space of Lambda: orthogonal to its null space.
   const model::Model& m = model::icub_model();
@@ -143,10 +191,15 @@ TEST(WholeBodyTorques, DoesNotAllocate) {
   const model::VelocityVector h = model::nonlinear_effects(m, d, p.q, p.v);
   WholeBodyTorques solver;
   model::JointVector tau;
+  SoleRowToJoint to;
+  to.sole = 0;
+  to.joint = model::joint_index("l_knee");
+  to.weight = 0.5;
   testing::AllocationGuard guard;
   int solved = 0;
   for (int n = 0; n < 1000; ++n)
-    solved += solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau);
+    solved +=
+        solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau, n % 2 ? &to : nullptr);
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_EQ(solved, 1000);
 }

@@ -1183,6 +1183,8 @@ def controller_relations(c):
     need(v["step.touchdown_capture_s"] < v["step.recentre_duration_s"], "step.touchdown_capture_s")
     need(v["step.swing.freeze_before_landing_s"] < v["step.swing.step_time_s"],
          "step.swing.freeze_before_landing_s")
+    need(v["knee_guard.full_flexion_rad"] < v["knee_guard.free_flexion_rad"],
+         "knee_guard.full_flexion_rad")
     top = v["step.limits.max_step_length_m"]
     need(v["step.limits.min_step_length_m"] < top, "step.limits.min_step_length_m")
     need(v["step.limits.min_feet_distance_m"] < top, "step.limits.min_feet_distance_m")

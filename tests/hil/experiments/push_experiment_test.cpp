@@ -9,8 +9,11 @@
 // field.
 #include "hil/experiments/push_experiment.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -91,6 +94,64 @@ TEST(PushExperiment, TheMirroredExperimentGivesTheSameFigures) {
   EXPECT_LT((b.icp_at_touchdown_W - icp_a).norm(), 0.005);
   EXPECT_NEAR(b.j0_Ns, a.j0_Ns, 1e-3 * a.j0_Ns);
   EXPECT_LT(b.settle_speed_mps, 0.003);
+}
+
+// The swing knee through the lift (kLiftSwing), true angles: at lift-off, the most extended, and
+// the knee guard's largest weight.
+struct SwingKneeThroughTheLift final : control::TickObserver {
+  const PushRunner* runner = nullptr;
+  int knee = 0;
+  double at_liftoff_rad = std::numeric_limits<double>::quiet_NaN();
+  double most_extended_rad = -std::numeric_limits<double>::infinity();
+  double largest_weight = 0.0;
+  void mark(control::TickPhase p) noexcept override {
+    if (p != control::TickPhase::kEnd) return;
+    const control::Controller& c = runner->loop().controller();
+    if (c.command().phase != control::Phase::kLiftSwing) return;
+    const double q = runner->loop().sim().state().q[7 + knee];
+    if (std::isnan(at_liftoff_rad)) at_liftoff_rad = q;
+    most_extended_rad = std::max(most_extended_rad, q);
+    largest_weight = std::max(largest_weight, c.diagnostics().knee_guard_weight);
+  }
+};
+
+SwingKneeThroughTheLift lift_on(model::Foot stance, bool knee_guard, bool& set_up) {
+  PushExperiment e = paper();
+  e.stance = stance;
+  e.controller.knee_guard.enabled = knee_guard;
+  auto runner = std::make_unique<PushRunner>(e);
+  SwingKneeThroughTheLift knee;
+  knee.runner = runner.get();
+  knee.knee = model::joint_index(stance == model::Foot::kLeft ? "r_knee" : "l_knee");
+  runner->loop().controller().set_tick_observer(&knee);
+  set_up = runner->run_setup(nullptr, nullptr);
+  runner->loop().controller().set_tick_observer(nullptr);
+  return knee;
+}
+
+// The knee guard (docs/decisions.md): at the default 2 cm lowering the swing knee lifts off
+// within 0.02 rad of straight on either foot; the guard takes it off straight at once, at least
+// 0.07 rad from its extension stop all through the lift. Without it, standing on the right foot,
+// the knee passes straight into the stop and the set-up ends in the safe stop.
+TEST(PushExperiment, TheSwingKneeLiftsOffNearlyStraightAndStaysOffItsStop) {
+  const double stop_rad = model::icub_model().q_upper_rad[model::joint_index("l_knee")];
+  for (model::Foot stance : {model::Foot::kLeft, model::Foot::kRight}) {
+    SCOPED_TRACE(stance == model::Foot::kLeft ? "on the left foot" : "on the right foot");
+    bool set_up = false;
+    const SwingKneeThroughTheLift k = lift_on(stance, true, set_up);
+    std::printf("knee at lift-off %.4f rad, most extended %.4f rad (stop %.4f), guard %.2f\n",
+                k.at_liftoff_rad, k.most_extended_rad, stop_rad, k.largest_weight);
+    EXPECT_TRUE(set_up);
+    EXPECT_GT(k.at_liftoff_rad, -0.02);
+    EXPECT_DOUBLE_EQ(k.largest_weight, 1.0);
+    EXPECT_LE(k.most_extended_rad, k.at_liftoff_rad + 0.001);
+    EXPECT_GE(stop_rad - k.most_extended_rad, 0.07);
+  }
+  bool set_up = true;
+  const SwingKneeThroughTheLift off = lift_on(model::Foot::kRight, false, set_up);
+  std::printf("without the guard: most extended %.4f rad\n", off.most_extended_rad);
+  EXPECT_GT(off.most_extended_rad, stop_rad - 0.01);
+  EXPECT_FALSE(set_up);
 }
 
 TEST(PushExperiment, ThePaperExperimentRecoversWithLip) {
