@@ -170,7 +170,8 @@ Controller::Controller(const model::Model& model, const ControllerConfig& config
       support_trigger_(config.step.trigger),
       step_swing_(config.step.swing),
       leg_ik_(model),
-      com_filter_(config.step.com_filter_duration_s, config.period_s) {
+      com_filter_(config.step.com_filter_duration_s, config.period_s),
+      knee_filter_(config.knee_guard.flexion_time_s, config.period_s) {
   if (config.gain_ramp_s > 0.0) {
     gain_ramp_ticks_ = std::max(1L, std::lround(config.gain_ramp_s / config.period_s));
   }
@@ -208,6 +209,7 @@ void Controller::activate() noexcept {
   requested_stance_ = model::Foot::kLeft;
   stance_ = model::Foot::kLeft;
   safe_stop_requested_ = false;
+  knee_guard_engaged_ = false;
   initialised_ = false;
   com_offset_p_.setZero();
   com_offset_v_.setZero();
@@ -992,16 +994,16 @@ void Controller::sole_accelerations(double t, const std::array<model::Se3, 2>& X
 }
 
 // The swinging leg's length handed to its knee near straight (KneeGuardConfig): the weight from
-// the knee's flexion (smooth), in a step faded out over 40-60% of T.
-void Controller::knee_guard(double t, SoleRowToJoint& out) const noexcept {
+// the knee's flexion (smooth), in a step faded out over 40-60% of T; the knee's PD tracks the
+// flexion reference, started from the knee's own state when the guard engages.
+void Controller::knee_guard(double t, SoleRowToJoint& out) noexcept {
   const KneeGuardConfig& g = config_.knee_guard;
   out.weight = 0.0;
-  if (!g.enabled) return;
   const EstimatedState& est = estimator_.state();
   const model::Foot leg = model::other(stance_);
   const std::array<int, kLegJoints>& j = leg_ik_.leg_joints(leg);
   const int knee = j[3];
-  const double flexion = -est.q[7 + knee];
+  const double flexion = -est.q[7 + knee], flexion_rate = -est.v[6 + knee];
   auto smoothstep = [](double x) {
     x = std::clamp(x, 0.0, 1.0);
     return x * x * (3.0 - 2.0 * x);
@@ -1011,18 +1013,25 @@ void Controller::knee_guard(double t, SoleRowToJoint& out) const noexcept {
   if (command_.phase == Phase::kStep) {
     w *= 1.0 - smoothstep((t / step_swing_.step_time_s() - 0.4) / 0.2);
   }
-  if (!(w > 0.0)) return;
   // The hip (the hip pitch body's origin) to the ankle (the ankle pitch body's).
   const model::Vec3 d = data_.X_WB[static_cast<std::size_t>(j[0] + 1)].p -
                         data_.X_WB[static_cast<std::size_t>(j[4] + 1)].p;
   const double length = d.norm();
-  if (!(length > 0.0)) return;
+  if (!g.enabled || !(w > 0.0) || !(length > 0.0)) {
+    knee_guard_engaged_ = false;
+    return;
+  }
+  using Scalar1 = Eigen::Matrix<double, 1, 1>;
+  if (!knee_guard_engaged_) knee_filter_.reset(Scalar1(flexion), Scalar1(flexion_rate));
+  knee_guard_engaged_ = true;
+  const MinJerkFilterOutput<Scalar1>& r = knee_filter_.step(Scalar1(g.free_flexion_rad));
+  const double flexion_acceleration =
+      r.a[0] + g.kd_1ps * (r.v[0] - flexion_rate) + g.kp_1ps2 * (r.p[0] - flexion);
   out.sole = static_cast<int>(leg);
   out.direction_W = d / length;
   out.joint = knee;
   out.weight = w;
-  out.joint_acceleration_radps2 =
-      g.kp_1ps2 * (flexion - g.free_flexion_rad) - g.kd_1ps * est.v[6 + knee];
+  out.joint_acceleration_radps2 = -flexion_acceleration;  // iCub's knee bends negative
   out.scale_m = -0.5 * length;  // flexion (q down) brings the sole toward the hip (+u)
 }
 
@@ -1070,7 +1079,11 @@ bool Controller::balance() noexcept {
   diag_.tau_posture_Nm = tau0;
   model::JointVector tau;
   SoleRowToJoint to_joint;
-  if (swinging) knee_guard(t, to_joint);
+  if (swinging) {
+    knee_guard(t, to_joint);
+  } else {
+    knee_guard_engaged_ = false;
+  }
   diag_.knee_guard_weight = to_joint.weight;
   if (!torques_.compute(M, h, J, Jdot_v, f_W, a_des, tau0, tau, &to_joint)) return false;
   // Viscous friction compensation on the legs only (see FrictionCompensation).

@@ -179,7 +179,7 @@ class Controller {
   void sole_accelerations(double t, const std::array<model::Se3, 2>& X_WSole,
                           const std::array<model::Vec6, 2>& v_Sole, bool swinging,
                           SoleVector& a_des) noexcept;
-  void knee_guard(double t, SoleRowToJoint& out) const noexcept;
+  void knee_guard(double t, SoleRowToJoint& out) noexcept;
   void safe_stop_torques(const SensorState& sensors) noexcept;
   void hold_feedforward_at_entry() noexcept;
   void return_to_two_feet() noexcept;
@@ -224,6 +224,9 @@ class Controller {
   double step_time_ = 0.0;  // this step's T, s (choose_step_time)
   LegIk leg_ik_;
   MinJerkFilter<Eigen::Vector2d> com_filter_;
+  // The knee guard's flexion reference (rad) and whether it is engaged (weight > 0 last tick).
+  MinJerkFilter<Eigen::Matrix<double, 1, 1>> knee_filter_;
+  bool knee_guard_engaged_ = false;
   Eigen::Vector2d com_filter_target_ = Eigen::Vector2d::Zero();
   StepPlacement placement_;
   model::Vec3 step_target3_W_ = model::Vec3::Zero();

@@ -76,13 +76,16 @@ struct SwingGains {
 // straight): the leg's length along the hip-ankle line is then the sole task's singular direction,
 // and the torque problem hands that direction to a knee flexion task instead (SoleRowToJoint,
 // control/whole_body_torques.hpp), fully below full_flexion_rad of flexion, blended out by
-// free_flexion_rad; the knee's PD aims at free_flexion_rad. In a step only up to mid-swing: the
+// free_flexion_rad. The knee's PD tracks a reference from its own state at engagement to
+// free_flexion_rad (the minimum-jerk filter, flexion_time_s), so the torques do not jump when
+// the task takes over. In a step only up to mid-swing: the
 // landing leg may need its full reach. Without it, a lift that starts within 0.01 rad of straight
 // drove the knee through straight into its stop (docs/decisions.md).
 struct KneeGuardConfig {
   bool enabled = true;
   double full_flexion_rad = 0.05;
-  double free_flexion_rad = 0.2;
+  double free_flexion_rad = 0.15;
+  double flexion_time_s = 0.25;
   double kp_1ps2 = 1600.0;
   double kd_1ps = 80.0;
 };
@@ -323,6 +326,9 @@ void visit(V& v, KneeGuardConfig& c) {
   v.number("free_flexion_rad", c.free_flexion_rad,
            "rad, bent more the sole task alone (> full_flexion_rad); the knee task's aim",
            open(0.0, 1.5));
+  v.number("flexion_time_s", c.flexion_time_s,
+           "s, the knee's reference reaches free_flexion_rad over this (minimum jerk)",
+           open_closed(0.0, 10.0));
   v.number("kp_1ps2", c.kp_1ps2, "1/s^2, the knee task's stiffness", non_negative());
   v.number("kd_1ps", c.kd_1ps, "1/s, its damping", non_negative());
 }
