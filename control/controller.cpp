@@ -1022,8 +1022,15 @@ void Controller::knee_guard(double t, SoleRowToJoint& out) noexcept {
     return;
   }
   using Scalar1 = Eigen::Matrix<double, 1, 1>;
-  if (!knee_guard_engaged_) knee_filter_.reset(Scalar1(flexion), Scalar1(flexion_rate));
+  if (!knee_guard_engaged_) {
+    knee_filter_.reset(Scalar1(flexion), Scalar1(flexion_rate));
+    knee_guard_since_tick_ = tick_;
+  }
   knee_guard_engaged_ = true;
+  // Engaging ramps the weight in over kEngage_s: the row's switch would step the torques.
+  constexpr double kEngage_s = 0.02;
+  w *= smoothstep(static_cast<double>(tick_ - knee_guard_since_tick_ + 1) * config_.period_s /
+                  kEngage_s);
   const MinJerkFilterOutput<Scalar1>& r = knee_filter_.step(Scalar1(g.free_flexion_rad));
   const double flexion_acceleration =
       r.a[0] + g.kd_1ps * (r.v[0] - flexion_rate) + g.kp_1ps2 * (r.p[0] - flexion);
@@ -1032,7 +1039,7 @@ void Controller::knee_guard(double t, SoleRowToJoint& out) noexcept {
   out.joint = knee;
   out.weight = w;
   out.joint_acceleration_radps2 = -flexion_acceleration;  // iCub's knee bends negative
-  out.scale_m = -0.5 * length;  // flexion (q down) brings the sole toward the hip (+u)
+  out.sense = -1.0;  // flexion (q down) brings the sole toward the hip (+u)
 }
 
 bool Controller::balance() noexcept {

@@ -227,6 +227,7 @@ class Controller {
   // The knee guard's flexion reference (rad) and whether it is engaged (weight > 0 last tick).
   MinJerkFilter<Eigen::Matrix<double, 1, 1>> knee_filter_;
   bool knee_guard_engaged_ = false;
+  long knee_guard_since_tick_ = 0;
   Eigen::Vector2d com_filter_target_ = Eigen::Vector2d::Zero();
   StepPlacement placement_;
   model::Vec3 step_target3_W_ = model::Vec3::Zero();

@@ -78,9 +78,9 @@ struct SwingGains {
 // control/whole_body_torques.hpp), fully below full_flexion_rad of flexion, blended out by
 // free_flexion_rad. The knee's PD tracks a reference from its own state at engagement to
 // free_flexion_rad (the minimum-jerk filter, flexion_time_s), so the torques do not jump when
-// the task takes over. In a step only up to mid-swing: the
-// landing leg may need its full reach. Without it, a lift that starts within 0.01 rad of straight
-// drove the knee through straight into its stop (docs/decisions.md).
+// the task takes over. In a step only up to mid-swing: the landing leg may need its full reach.
+// Without it, a lift that starts within 0.01 rad of straight drove the knee through straight into
+// its stop (docs/decisions.md).
 struct KneeGuardConfig {
   bool enabled = true;
   double full_flexion_rad = 0.05;
@@ -103,7 +103,8 @@ struct SequenceConfig {
   // The CoM goes down by this much on the way: moving the pelvis over the stance foot stretches
   // the other leg by about d^2 / 2L (11 mm for d = 0.1 m), more than the home posture's bent knee
   // allows (iCub's knee extends 4 deg past straight); without it the swing knee hits its stop.
-  // 0.02 leaves the swing knee within 0.02 rad of straight at lift-off (docs/decisions.md).
+  // 0.02 leaves the swing knee within 0.02 rad of straight at lift-off, where the knee guard
+  // takes it (docs/decisions.md).
   double com_lowering_m = 0.02;
 };
 

@@ -1,6 +1,7 @@
 #include "control/whole_body_torques.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace icub::control {
 
@@ -31,14 +32,19 @@ bool WholeBodyTorques::compute(const model::MassMatrix& M, const model::Velocity
     Minv_joint_(6 + to_joint->joint) = 1.0;
     M_llt_.solveInPlace(Minv_joint_);
     const double w = std::min(to_joint->weight, 1.0);
-    const double s = w * to_joint->scale_m;
     const model::Vec3& u = to_joint->direction_W;
     const int r = 6 * to_joint->sole;
-    const Eigen::Matrix<double, 1, nj> row =
-        (1.0 - w) * (u.transpose() * Lambda_.middleRows<3>(r)) +
-        s * Minv_joint_.tail<nj>().transpose();
-    const double row_rhs = (1.0 - w) * u.dot(rhs.segment<3>(r)) +
-                           s * (to_joint->joint_acceleration_radps2 + Minv_joint_.dot(h_minus_Jtf));
+    const Eigen::Matrix<double, 1, nj> sole_row = u.transpose() * Lambda_.middleRows<3>(r);
+    const Eigen::Matrix<double, 1, nj> joint_row = Minv_joint_.tail<nj>().transpose();
+    const double n_sole = std::sqrt(sole_row.cwiseAbs2().dot(inv_weight_.transpose()));
+    const double n_joint = std::sqrt(joint_row.cwiseAbs2().dot(inv_weight_.transpose()));
+    if (!(n_sole > 0.0) || !(n_joint > 0.0)) return false;
+    const double a_sole = (1.0 - w) / n_sole,
+                 a_joint = w * (to_joint->sense < 0.0 ? -1.0 : 1.0) / n_joint;
+    const Eigen::Matrix<double, 1, nj> row = a_sole * sole_row + a_joint * joint_row;
+    const double row_rhs =
+        a_sole * u.dot(rhs.segment<3>(r)) +
+        a_joint * (to_joint->joint_acceleration_radps2 + Minv_joint_.dot(h_minus_Jtf));
     const model::Mat3 P = model::Mat3::Identity() - u * u.transpose();
     Lambda_.middleRows<3>(r) = P * Lambda_.middleRows<3>(r) + u * row;
     rhs.segment<3>(r) = P * rhs.segment<3>(r) + u * row_rhs;

@@ -28,17 +28,18 @@ using SoleJointMap = Eigen::Matrix<double, kNumSoleRows, model::kNumJoints>;
 // straight knee the leg's length along the hip-ankle line is the Jacobian's singular direction,
 // where any demand (the base moving off, the lift) becomes an unbounded knee acceleration whose
 // sign the knee's side of straight decides (docs/decisions.md). The sole's row along direction_W
-// becomes (1 - weight) of itself plus weight x scale_m x the joint's row, asking
-// qddot_joint = joint_acceleration_radps2; the other five rows stay. weight 0: unchanged.
+// becomes (1 - weight) of itself plus weight x sense x the joint's row, both rows scaled to unit
+// norm in the metric W^-1 first (so the weight shares the row evenly), asking qddot_joint =
+// joint_acceleration_radps2; the other five rows stay. weight 0: unchanged.
 struct SoleRowToJoint {
   int sole = -1;  // 0 left, 1 right (the rows 6 sole ..); < 0: none
   model::Vec3 direction_W = model::Vec3::UnitZ();  // unit, world
   int joint = 0;                                   // model::kJointNames index
   double weight = 0.0;                             // in [0, 1]
   double joint_acceleration_radps2 = 0.0;
-  // m per rad, signed: the joint row's units against the sole's, and its sense (the sole's
-  // motion along direction_W per joint rad, far from the singularity), so the two agree.
-  double scale_m = 0.1;
+  // +1 or -1: the sign of the sole's motion along direction_W per joint radian (far from the
+  // singularity), so that the two rows' demands agree.
+  double sense = 1.0;
 };
 
 class WholeBodyTorques {

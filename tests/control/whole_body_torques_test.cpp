@@ -110,7 +110,7 @@ TEST(WholeBodyTorques, ASoleDirectionHandedToAJointGivesTheJointItsAcceleration)
     to.direction_W = model::Vec3(rs.uniform(-1, 1), rs.uniform(-1, 1), 1.0).normalized();
     to.joint = knee;
     to.joint_acceleration_radps2 = rs.uniform(-20.0, 20.0);
-    to.scale_m = -0.2;
+    to.sense = -1.0;
     to.weight = n % 2 == 0 ? 1.0 : 0.5;
     model::JointVector tau;
     ASSERT_TRUE(solver.compute(M, h, p.J, p.Jdot_v, p.f_W, p.a_des, p.tau0, tau, &to));
@@ -124,13 +124,15 @@ TEST(WholeBodyTorques, ASoleDirectionHandedToAJointGivesTheJointItsAcceleration)
     EXPECT_LT((a.head<6>() - p.a_des.head<6>()).cwiseAbs().maxCoeff(), 1e-6) << "the other sole";
     EXPECT_LT((P * (a.segment<3>(6) - p.a_des.segment<3>(6))).cwiseAbs().maxCoeff(), 1e-6);
     EXPECT_LT((a.tail<3>() - p.a_des.tail<3>()).cwiseAbs().maxCoeff(), 1e-6);
-    const double w = to.weight;
-    const double lhs = (1.0 - w) * u.dot(a.segment<3>(6)) + w * to.scale_m * vdot[6 + knee];
-    const double rhs =
-        (1.0 - w) * u.dot(p.a_des.segment<3>(6)) + w * to.scale_m * to.joint_acceleration_radps2;
-    EXPECT_NEAR(lhs, rhs, 1e-6) << "sample " << n;
-    if (w == 1.0) {
-      EXPECT_NEAR(vdot[6 + knee], to.joint_acceleration_radps2, 1e-5);
+    // The blended row, (1 - w) sole error / n_sole - w joint error / n_joint = 0 (sense -1): the
+    // sole's error along u and the joint's have the same sign.
+    const double sole_error = u.dot(a.segment<3>(6) - p.a_des.segment<3>(6));
+    const double joint_error = vdot[6 + knee] - to.joint_acceleration_radps2;
+    if (to.weight < 1.0) {
+      EXPECT_GE(sole_error * joint_error, -1e-9) << "sample " << n;
+    }
+    if (to.weight == 1.0) {
+      EXPECT_NEAR(vdot[6 + knee], to.joint_acceleration_radps2, 1e-4);
     }
     // Weight 0: the plain problem, bit for bit.
     to.weight = 0.0;

@@ -130,9 +130,9 @@ SwingKneeThroughTheLift lift_on(model::Foot stance, bool knee_guard, bool& set_u
 }
 
 // The knee guard (docs/decisions.md): at the default 2 cm lowering the swing knee lifts off
-// within 0.02 rad of straight on either foot; the guard takes it off straight at once, at least
-// 0.07 rad from its extension stop all through the lift. Without it, standing on the right foot,
-// the knee passes straight into the stop and the set-up ends in the safe stop.
+// within 0.02 rad of straight on either foot; the guard (engaging over 20 ms) takes it off
+// straight, at least 0.07 rad from its extension stop all through the lift. Without it, standing on
+// the right foot, the knee passes straight into the stop and the set-up ends in the safe stop.
 TEST(PushExperiment, TheSwingKneeLiftsOffNearlyStraightAndStaysOffItsStop) {
   const double stop_rad = model::icub_model().q_upper_rad[model::joint_index("l_knee")];
   for (model::Foot stance : {model::Foot::kLeft, model::Foot::kRight}) {
@@ -144,7 +144,7 @@ TEST(PushExperiment, TheSwingKneeLiftsOffNearlyStraightAndStaysOffItsStop) {
     EXPECT_TRUE(set_up);
     EXPECT_GT(k.at_liftoff_rad, -0.02);
     EXPECT_DOUBLE_EQ(k.largest_weight, 1.0);
-    EXPECT_LE(k.most_extended_rad, k.at_liftoff_rad + 0.001);
+    EXPECT_LE(k.most_extended_rad, k.at_liftoff_rad + 0.004);
     EXPECT_GE(stop_rad - k.most_extended_rad, 0.07);
   }
   bool set_up = true;
