@@ -374,6 +374,53 @@ void BasicPushRunner<Loop>::write_csv_header(std::ostream& csv) const {
   csv << csv_header<PushCsvRecord>() << '\n';
 }
 
+// One row of the CSV: this tick's record (PushCsvRecord), from the truth and the controller.
+template <class Loop>
+void BasicPushRunner<Loop>::write_csv_row(std::ostream& csv, const control::Command& cmd) noexcept {
+  const sim::Simulator& sim = loop_.sim();
+  const double t = sim.state().time_s;
+  const control::Controller& controller = loop_.controller();
+  const control::ControllerDiagnostics& diag = controller.diagnostics();
+  const model::Se3& X_WL = model::frame_pose(truth_.data, model::Frame::kLeftSole);
+  const model::Se3& X_WR = model::frame_pose(truth_.data, model::Frame::kRightSole);
+  const control::EstimatedState& est = controller.estimate();
+  const bool stepping = cmd.phase == Phase::kStep || cmd.phase == Phase::kTouchdown;
+  PushCsvRecord& rec = record_;
+  rec.time_s = t;
+  rec.phase = static_cast<double>(static_cast<int>(cmd.phase));
+  rec.faults = static_cast<double>(cmd.faults);
+  rec.com = truth_.data.p_WCom;
+  rec.com_ref = diag.p_WCom_ref;
+  rec.icp = truth_.icp;
+  rec.icp_est = est.icp_W;
+  rec.cop_est = est.cop_W.head<2>();
+  const Eigen::Vector2d nan2(kNaN, kNaN);
+  rec.cp_pred = cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2;
+  rec.target = stepping ? diag.step_target_W : nan2;
+  rec.l_sole = xy(X_WL);
+  rec.r_sole = X_WR.p;
+  rec.swing_ref = cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN);
+  box_extent(truth_, model::Foot::kLeft, rec.l_foot[0], rec.l_foot[1], rec.l_foot[2],
+             rec.l_foot[3]);
+  box_extent(truth_, model::Foot::kRight, rec.r_foot[0], rec.r_foot[1], rec.r_foot[2],
+             rec.r_foot[3]);
+  double fz[2] = {0.0, 0.0};
+  for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
+  rec.l_fz_N = fz[0];
+  rec.r_fz_N = fz[1];
+  rec.push_fx_N = sim.state().push_force_W.x();
+  rec.push_fy_N = sim.state().push_force_W.y();
+  rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
+  rec.stance = static_cast<double>(static_cast<int>(controller.stance()));
+  rec.step_index = static_cast<double>(diag.step_index);
+  rec.l_sole_z = X_WL.p.z();
+  CsvRow& row = row_;
+  row.clear();
+  visit_columns(row, rec);
+  csv << row.text() << '\n';
+  ++r_.rows;
+}
+
 template <class Loop>
 void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noexcept {
   const control::Command& cmd = loop_.step();
@@ -433,44 +480,7 @@ void BasicPushRunner<Loop>::tick(std::ostream* csv, std::ostream* progress) noex
   judge_tick(sim, truth_, e_, t, controller.config().period_s, step_under_way || push_under_way(),
              standing_, r_);
 
-  if (csv != nullptr) {
-    const control::EstimatedState& est = controller.estimate();
-    const bool stepping = cmd.phase == Phase::kStep || cmd.phase == Phase::kTouchdown;
-    PushCsvRecord& rec = record_;
-    rec.time_s = t;
-    rec.phase = static_cast<double>(static_cast<int>(cmd.phase));
-    rec.faults = static_cast<double>(cmd.faults);
-    rec.com = truth_.data.p_WCom;
-    rec.com_ref = diag.p_WCom_ref;
-    rec.icp = truth_.icp;
-    rec.icp_est = est.icp_W;
-    rec.cop_est = est.cop_W.head<2>();
-    const Eigen::Vector2d nan2(kNaN, kNaN);
-    rec.cp_pred = cmd.phase == Phase::kStep ? diag.capture_point_at_touchdown_W : nan2;
-    rec.target = stepping ? diag.step_target_W : nan2;
-    rec.l_sole = xy(X_WL);
-    rec.r_sole = X_WR.p;
-    rec.swing_ref = cmd.phase == Phase::kStep ? diag.p_WSwing_ref : model::Vec3::Constant(kNaN);
-    box_extent(truth_, model::Foot::kLeft, rec.l_foot[0], rec.l_foot[1], rec.l_foot[2],
-               rec.l_foot[3]);
-    box_extent(truth_, model::Foot::kRight, rec.r_foot[0], rec.r_foot[1], rec.r_foot[2],
-               rec.r_foot[3]);
-    double fz[2] = {0.0, 0.0};
-    for (int k = 0; k < sim::kNumContacts; ++k) fz[k / 4] += sim.state().contacts[k].force_W.z();
-    rec.l_fz_N = fz[0];
-    rec.r_fz_N = fz[1];
-    rec.push_fx_N = sim.state().push_force_W.x();
-    rec.push_fy_N = sim.state().push_force_W.y();
-    rec.max_abs_tau_Nm = cmd.tau_Nm.cwiseAbs().maxCoeff();
-    rec.stance = static_cast<double>(static_cast<int>(controller.stance()));
-    rec.step_index = static_cast<double>(diag.step_index);
-    rec.l_sole_z = X_WL.p.z();
-    CsvRow& row = row_;
-    row.clear();
-    visit_columns(row, rec);
-    *csv << row.text() << '\n';
-    ++r_.rows;
-  }
+  if (csv != nullptr) write_csv_row(*csv, cmd);
 
   if (progress != nullptr && t + 1e-9 >= next_progress_s_) {
     char line[256];

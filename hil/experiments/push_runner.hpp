@@ -164,6 +164,7 @@ class BasicPushRunner {
 
  private:
   void tick(std::ostream* csv, std::ostream* progress) noexcept;
+  void write_csv_row(std::ostream& csv, const control::Command& cmd) noexcept;
   double time_s() const noexcept { return loop_.sim().state().time_s; }
   double impulse_Ns(int push) const noexcept;
   // The bounds toward d for the support now (the feet carrying more than 1% of the weight, bit 0
