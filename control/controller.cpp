@@ -47,6 +47,8 @@ const char* step_time_reason_name(StepTimeReason reason) noexcept {
       return "shortened";
     case StepTimeReason::kShortest:
       return "shortest";
+    case StepTimeReason::kPutDown:
+      return "put down";
   }
   return "unknown";
 }
@@ -277,12 +279,64 @@ void Controller::start_step() noexcept {
     ++diag_.step_index;
   }
   reactive_ = false;
+  put_down_ = false;
   trigger_.reset();
   support_trigger_.reset();
   enter(Phase::kStep);
   choose_step_time();
   update_step_target(-1.0);  // the prediction at the trigger (t = 0), before the swing starts
   step_swing_.start(X_WSw.p, step_target3_W_, step_time_);
+}
+
+// A source lost on one foot: the lifted foot goes straight back down where it lifted off, in
+// SequenceConfig::put_down_s (the sooner on two feet the better), while the support it makes
+// there holds the capture point predicted for its touchdown; otherwise (a push, an arm falling)
+// a step to the capture point's placement, which the put-down turns into when that prediction
+// leaves the support during it (update_step_target()). Without the IMU the ICP comes from the
+// fixed-foot assumption, whose error on one foot is centimetres: the foot then goes straight
+// down whatever the prediction says.
+void Controller::put_down() noexcept {
+  put_down_outside_ticks_ = 0;
+  const bool needs_step = put_down_needs_step(0.0, config_.sequence.put_down_s);
+  start_step();
+  if (needs_step) return;
+  put_down_ = true;
+  const model::Se3& X_WS = model::frame_pose(data_, model::sole_frame(stance_));
+  const model::Se3& X_WSw = model::frame_pose(data_, model::sole_frame(model::other(stance_)));
+  step_time_ = config_.sequence.put_down_s;
+  diag_.step_time_s = step_time_;
+  diag_.step_time_reason = StepTimeReason::kPutDown;
+  step_target3_W_ = model::Vec3(swing_start_W_.p.x(), swing_start_W_.p.y(), X_WS.p.z());
+  step_swing_.start(X_WSw.p, step_target3_W_, step_time_, 0.0);
+}
+
+// Whether the put-down's support (the stance foot and the lifted one back at its lift-off pose)
+// misses the capture point predicted for its touchdown (FLIP, with the trigger's angular
+// momentum term and the capture lead), for StepTriggerConfig::min_ticks ticks in a row; t: the
+// put-down's time so far, T its duration, s.
+bool Controller::put_down_needs_step(double t, double T) noexcept {
+  if (estimator_.state().base_from_feet) return false;
+  const EstimatedState& est = estimator_.state();
+  trigger_icp();
+  const Eigen::Vector2d cp_W = flip_capture_point_at(
+      diag_.trigger_icp_W, est.cop_W.head<2>(), est.omega0, T + config_.step.capture_lead_s, t);
+  const SupportPolygon support =
+      support_polygon_of(config_.contact.cop_rectangle, stance_,
+                         planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_))),
+                         planar_pose_of(swing_start_W_));
+  const bool outside = !(outside_distance(support, cp_W) <= config_.step.trigger.margin_m);
+  put_down_outside_ticks_ = outside ? put_down_outside_ticks_ + 1 : 0;
+  return put_down_outside_ticks_ >= config_.step.trigger.min_ticks;
+}
+
+// The step trigger on the stance foot, one tick (StepTrigger: debounced, hysteretic).
+bool Controller::stance_trigger_fires() noexcept {
+  trigger_icp();
+  trigger_.update(model::for_foot(config_.contact.cop_rectangle, stance_),
+                  planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_))),
+                  diag_.trigger_icp_W);
+  diag_.support = trigger_.geometry();
+  return trigger_.stepping();
 }
 
 // The capture-point state of a prediction elapsed_s into a step of step_time_s (plus the lead).
@@ -382,6 +436,14 @@ void Controller::update_step_target(double t) noexcept {
   // Held once the swing reference has frozen its target: the diagnostics then report the
   // target the foot lands on.
   const bool frozen = t >= 0.0 && step_swing_.target_frozen();
+  if (put_down_ && t >= 0.0) {
+    if (frozen || !put_down_needs_step(t, step_time_)) {
+      diag_.step_target_W = step_target3_W_.head<2>();
+      step_swing_.advance(config_.period_s, step_target3_W_);
+      return;
+    }
+    put_down_ = false;  // a push: from here on a step to the capture point
+  }
   // Without a usable F/T there is no measured CoP: the LIP (eq. 7, the CoP assumed at the stance
   // foot's centre) instead of the FLIP, predicted every tick from the ICP over the time left
   // (Command::degraded). Holding the last target instead stepped too short in simulation when
@@ -510,7 +572,7 @@ void Controller::advance_phase(double t) noexcept {
       break;
     case Phase::kLiftSwing:
       if (two_feet_only_) {
-        start_step();  // put the foot down
+        put_down();
       } else if (t >= seq.lift_duration_s) {
         enter(Phase::kOneFootBalance);
       } else if (config_.step.enabled) {
@@ -519,7 +581,7 @@ void Controller::advance_phase(double t) noexcept {
       break;
     case Phase::kOneFootBalance:
       if (two_feet_only_) {
-        start_step();  // put the foot down where the capture point says
+        put_down();
       } else if (config_.step.enabled) {
         watch_step_trigger();
       }
@@ -600,12 +662,7 @@ bool Controller::may_step() const noexcept {
 // would help (control/step_plan.hpp: not toward the stance foot's outer side, where the other
 // foot cannot go).
 void Controller::watch_step_trigger() noexcept {
-  trigger_icp();
-  trigger_.update(model::for_foot(config_.contact.cop_rectangle, stance_),
-                  planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_))),
-                  diag_.trigger_icp_W);
-  diag_.support = trigger_.geometry();
-  if (!trigger_.stepping()) return;
+  if (!stance_trigger_fires()) return;
   std::array<bool, 2> on_ground{};
   on_ground[static_cast<std::size_t>(stance_)] = true;
   const StepPlanInputs in = plan_inputs(on_ground);
@@ -706,7 +763,9 @@ void Controller::touch_down() noexcept {
     X_WSole[sw].R = flat(X_WSole[sw].R);
     rest_posture(X_WSole);
   }
-  capture_W_ = est.icp_W;
+  // A put-down's ICP is the stance foot's (it never fired the trigger): nothing to capture, the
+  // CoM held where its reference was; without the IMU the ICP estimate is too rough to aim at.
+  capture_W_ = put_down_ ? Eigen::Vector2d(diag_.p_WCom_ref.head<2>()) : est.icp_W;
   recentre_started_ = false;
   diag_.touchdown_time_s = static_cast<double>(tick_) * config_.period_s;
   load_from_ = 0.0;

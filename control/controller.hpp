@@ -29,6 +29,7 @@ enum class StepTimeReason : std::uint8_t {
   kNominal,    // the nominal time's capture point lies inside the shrunk reachable set (or fixed)
   kShortened,  // the longest shorter time whose capture point lies inside it
   kShortest,   // none inside: the shortest time
+  kPutDown,    // a source lost on one foot: the foot back down (SequenceConfig::put_down_s)
 };
 const char* step_time_reason_name(StepTimeReason reason) noexcept;
 
@@ -152,6 +153,9 @@ class Controller {
   void update_references() noexcept;
   void advance_phase(double t) noexcept;
   void watch_step_trigger() noexcept;
+  bool stance_trigger_fires() noexcept;
+  void put_down() noexcept;
+  bool put_down_needs_step(double t, double T) noexcept;
   void watch_support_trigger() noexcept;
   bool may_step() const noexcept;
   void trigger_icp() noexcept;
@@ -225,6 +229,8 @@ class Controller {
   // The step from two feet under way (kShiftCom, kUnloadSwing of a step, not the operator's
   // sequence) and its weight shift's CoP, world xy.
   bool reactive_ = false;
+  bool put_down_ = false;  // this step is a put-down (put_down()) until it needs a step
+  int put_down_outside_ticks_ = 0;
   Eigen::Vector2d shift_cop_W_ = Eigen::Vector2d::Zero();
   SwingTrajectory step_swing_;
   double step_time_ = 0.0;  // this step's T, s (choose_step_time)

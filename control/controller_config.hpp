@@ -107,6 +107,11 @@ struct SequenceConfig {
   // 0.02 leaves the swing knee within 0.02 rad of straight at lift-off, where the knee guard
   // takes it (docs/decisions.md).
   double com_lowering_m = 0.02;
+  // A source lost on one foot (SafetyConfig::max_invalid_input_ticks): the lifted foot goes
+  // straight back down where it lifted off over this, s, while the support it makes there holds
+  // the capture point predicted for its touchdown; a step to the capture point where it does
+  // not (Controller::put_down()).
+  double put_down_s = 0.3;
 };
 
 // Stepping from two feet and after a touchdown (control/step_plan.hpp): when the ICP leaves the
@@ -352,6 +357,9 @@ void visit(V& v, SequenceConfig& c) {
            "m, y toward the stance foot's outer side (inside contact.cop_rectangle)", finite());
   v.number("com_lowering_m", c.com_lowering_m, "m, the CoM goes down by this on the way",
            closed_open(0.0, 0.15));
+  v.number("put_down_s", c.put_down_s,
+           "s, a source lost on one foot: the lifted foot straight back down over this",
+           closed(0.1, 2.0));
 }
 
 template <class V>

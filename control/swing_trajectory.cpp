@@ -31,8 +31,9 @@ void quintic_to_rest(const Eigen::Vector2d& p0, const Eigen::Vector2d& v0,
 }
 
 void SwingTrajectory::start(const Eigen::Vector3d& p_start, const Eigen::Vector3d& target,
-                            double step_time_s) noexcept {
+                            double step_time_s, double swing_height_m) noexcept {
   T_ = step_time_s > config_.freeze_before_landing_s ? step_time_s : config_.step_time_s;
+  h_ = swing_height_m < 0.0 ? config_.swing_height_m : swing_height_m;
   shortened_ = false;
   t_ = 0.0;
   start_ = p_start;
@@ -59,7 +60,7 @@ const SwingSample& SwingTrajectory::advance(double dt, const Eigen::Vector3d& ta
 
   // Vertical: blend plus bump (after shorten(): the quintic to the target's height); after T a
   // slow descent.
-  const double z0 = start_.z(), zf = target_.z(), h = config_.swing_height_m;
+  const double z0 = start_.z(), zf = target_.z(), h = h_;
   if (shortened_ && t_next <= T) {
     Eigen::Vector2d pz, vz, az;
     quintic_to_rest(Eigen::Vector2d(z_short_.x(), 0.0), Eigen::Vector2d(z_short_.y(), 0.0),

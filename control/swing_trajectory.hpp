@@ -53,9 +53,10 @@ class SwingTrajectory {
   explicit SwingTrajectory(const SwingConfig& config) noexcept : config_(config) {}
 
   // Starts a step from the sole's current position p_start (at rest) towards target, landing
-  // after step_time_s (> freeze_before_landing_s; non-positive: the configured step time).
+  // after step_time_s (> freeze_before_landing_s; non-positive: the configured step time), its
+  // apex swing_height_m (negative: the configured one; 0: the straight line).
   void start(const Eigen::Vector3d& p_start, const Eigen::Vector3d& target,
-             double step_time_s = 0.0) noexcept;
+             double step_time_s = 0.0, double swing_height_m = -1.0) noexcept;
 
   // Advances by dt (s) with the latest target (ignored during the freeze) and returns the
   // reference at the new time. Non-finite targets are ignored (the last good one is kept).
@@ -74,6 +75,7 @@ class SwingTrajectory {
  private:
   SwingConfig config_;
   double T_ = config_.step_time_s;
+  double h_ = config_.swing_height_m;  // this step's apex
   double t_ = 0.0;
   Eigen::Vector3d start_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();

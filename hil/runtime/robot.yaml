@@ -69,6 +69,7 @@ controller:
     com_target_x_m: 0.025  # m, the CoM's target in the stance sole frame, x (inside contact.cop_rectangle); a finite number
     com_target_y_m: 0  # m, y toward the stance foot's outer side (inside contact.cop_rectangle); a finite number
     com_lowering_m: 0.02  # m, the CoM goes down by this on the way; a finite number in [0, 0.15)
+    put_down_s: 0.3  # s, a source lost on one foot: the lifted foot straight back down over this; a finite number in [0.1, 2]
   step:
     enabled: true  # step when the ICP leaves the foot (false: balance alone)
     model: flip  # the placement model: lip (eq. 7, at the trigger) or flip (eq. 8, every tick); lip or flip

@@ -41,6 +41,9 @@ struct Outcome {
   std::uint32_t degraded_seen = 0, faults = 0;
   Phase final_phase = Phase::kStartup;
   int bad_torque_ticks = 0;
+  // The right (swing) sole's xy when the run starts and at the first touchdown, world, m.
+  Eigen::Vector2d swing_xy_start = Eigen::Vector2d::Zero(),
+                  swing_xy_touchdown = Eigen::Vector2d::Zero();
   bool standing() const { return fall_s < 0.0 && end_s - still_since_s >= 1.0; }
 };
 
@@ -60,10 +63,10 @@ class LostSources : public ::testing::Test {
   }
   void SetUp() override { ASSERT_TRUE(one_foot_ok_) << "the set-up to one-foot balance failed"; }
 
-  // From `from`'s snapshot: the experiment's push when `push`, the tamper every tick, for
-  // duration_s.
+  // From `from`'s snapshot: the experiment's push when `push` (push_delay_s later), the tamper
+  // every tick, for duration_s.
   static Outcome run(const hil::PushRunner& from, bool push, double duration_s,
-                     const Tamper& tamper, const char* what) {
+                     const Tamper& tamper, const char* what, double push_delay_s = 0.0) {
     const hil::PushExperiment& e = *experiment_;
     auto loop = std::make_unique<hil::InProcessLoop>(from.loop());
     if (!tamper) loop->controller().request_safe_stop();
@@ -76,12 +79,17 @@ class LostSources : public ::testing::Test {
                         .p_BPoint = e.pushes[0].point_m,
                         .direction_W = d.normalized(),
                         .force_N = from.default_impulse_Ns() / e.pushes[0].duration_s,
-                        .start_s = t0,
+                        .start_s = t0 + push_delay_s,
                         .duration_s = e.pushes[0].duration_s};
       EXPECT_TRUE(loop->sim().add_push(p));
     }
     Outcome o;
     o.still_since_s = t0;
+    auto right_sole_xy = [&] {
+      return model::frame_pose(truth->data, model::Frame::kRightSole).p.head<2>().eval();
+    };
+    hil::update_truth(loop->sim(), *truth);
+    o.swing_xy_start = right_sole_xy();
     for (;;) {
       const double t = loop->sim().state().time_s;
       o.end_s = t;
@@ -107,7 +115,10 @@ class LostSources : public ::testing::Test {
         o.worst_base_error_rad = std::max(o.worst_base_error_rad, q_est.angularDistance(q_sim));
       }
       if (cmd.phase == Phase::kStep && o.step_s < 0.0) o.step_s = t - t0;
-      if (cmd.phase == Phase::kTouchdown && o.touchdown_s < 0.0) o.touchdown_s = t - t0;
+      if (cmd.phase == Phase::kTouchdown && o.touchdown_s < 0.0) {
+        o.touchdown_s = t - t0;
+        o.swing_xy_touchdown = right_sole_xy();
+      }
       if (cmd.phase == Phase::kSafeStop && o.safe_stop_s < 0.0) o.safe_stop_s = t - t0;
       o.degraded_seen |= cmd.degraded;
       o.faults = cmd.faults;
@@ -185,6 +196,55 @@ TEST_F(LostSources, TheImuLostOnOneFootPutsTheFootDown) {
   EXPECT_GE(o.touchdown_s, 0.0);
   EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
   EXPECT_LT(o.worst_base_error_rad, 0.05);
+}
+
+// With nothing to capture a lost source's put-down goes straight back down where the foot lifted
+// off (SequenceConfig::put_down_s): the foot hovers above that spot on one foot.
+TEST_F(LostSources, APutDownGoesStraightBackWhereTheFootLiftedOff) {
+  const ControllerConfig& c = one_foot_->loop().controller().config();
+  const double detection_s = (c.safety.max_invalid_input_ticks + 1) * c.period_s;
+  const struct {
+    const char* what;
+    Tamper tamper;
+  } cases[] = {{"IMU, put down", imu_lost(0.0)},
+               {"r_elbow, put down", joint_lost(joint("r_elbow"), 0.0)}};
+  for (const auto& k : cases) {
+    SCOPED_TRACE(k.what);
+    const Outcome o = run(*one_foot_, false, 6.0, k.tamper, k.what);
+    EXPECT_TRUE(o.standing());
+    EXPECT_LT(o.safe_stop_s, 0.0);
+    ASSERT_GE(o.touchdown_s, 0.0);
+    // Without the IMU the base's tilt error (about 12 mrad) puts the ground a few millimetres
+    // off: the reference's late descent (5 cm/s) finds it within 60 ms.
+    EXPECT_LE(o.touchdown_s, detection_s + c.sequence.put_down_s + 0.06);
+    const double moved_m = (o.swing_xy_touchdown - o.swing_xy_start).norm();
+    std::printf("[lost-sources] %s: landed %.1f mm from where it hovered\n", k.what, 1e3 * moved_m);
+    EXPECT_LT(moved_m, 0.005);
+  }
+}
+
+// A source lost on one foot shortly before the paper's push (1.8 J0 toward the lifted foot), at
+// onsets a few milliseconds apart (states that differ as runs do) and the push 0.3 to 0.6 s
+// later: the foot is down before the push or steps for it, and the robot stands. Before the
+// straight put-down the IMU's case stood or fell with 10 ms of onset.
+TEST_F(LostSources, ASourceLostBeforeThePushStandsAtEveryOnset) {
+  for (const bool imu : {true, false}) {
+    for (const double onset_s : {0.0, 0.027}) {
+      for (const double before_s : {0.6, 0.45, 0.3}) {
+        char what[96];
+        std::snprintf(what, sizeof what, "%s lost at +%.3f s, %.2f s before the push",
+                      imu ? "IMU" : "r_elbow", onset_s, before_s);
+        SCOPED_TRACE(what);
+        const Outcome o = run(*one_foot_, true, 8.0,
+                              imu ? imu_lost(onset_s) : joint_lost(joint("r_elbow"), onset_s), what,
+                              onset_s + before_s);
+        EXPECT_TRUE(o.standing());
+        EXPECT_LT(o.safe_stop_s, 0.0);
+        EXPECT_GE(o.touchdown_s, 0.0);
+        EXPECT_EQ(o.final_phase, Phase::kTwoFeetBalance);
+      }
+    }
+  }
 }
 
 TEST_F(LostSources, TheImuLostInTheSwingFinishesTheStep) {
