@@ -80,10 +80,9 @@ struct SwingGains {
 // free_flexion_rad (the minimum-jerk filter, flexion_time_s), so the torques do not jump when
 // the task takes over. In a step only up to mid-swing: the landing leg may need its full reach.
 // Without it, a lift that starts within 0.01 rad of straight drove the knee through straight into
-// its stop (docs/decisions.md). Off by default until the IMU-loss fault row, which it tips, is
-// robust (docs/decisions.md, open points).
+// its stop (docs/decisions.md).
 struct KneeGuardConfig {
-  bool enabled = false;
+  bool enabled = true;
   double full_flexion_rad = 0.05;
   double free_flexion_rad = 0.15;
   double flexion_time_s = 0.25;

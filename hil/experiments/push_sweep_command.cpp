@@ -26,9 +26,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxJobs = 1024;
 constexpr double kTwoFeetPushAt_s = 2.0;     // the two-feet set-up's push, for a one-foot file
 constexpr double kAdaptiveNominal_s = 0.55;  // the adaptive cells' nominal step time
-// On the right foot the CoM goes down at least this far on the way to one foot: at the default
-// 2 cm the swing knee lifts from nearly straight into its stop there (docs/decisions.md).
-constexpr double kRightComLowering_m = 0.03;
 
 enum class SweepStance { kLeft, kRight, kTwoFeet };
 struct NamedStance {
@@ -357,10 +354,6 @@ class SweepWriter {
          << " N s; J0, J1, J2: docs/design.md, targets; adapt: the adaptive step time, nominal "
          << kAdaptiveNominal_s << " s, bounds at its shortest)\n";
     for (const StanceSetup& s : p_.stances) {
-      if (s.stance == SweepStance::kRight) {
-        out_ << "right: the CoM lowered " << 100.0 * kRightComLowering_m
-             << " cm on the way to one foot (at 2 cm the swing knee lifts into its stop)\n";
-      }
       if (s.stance == SweepStance::kTwoFeet) {
         out_ << "two-feet: the push at " << p_.two_feet_push_at_s
              << " s on two feet; directions as on the left foot\n";
@@ -476,8 +469,6 @@ PushExperiment stance_experiment(const PushExperiment& base, SweepStance stance)
   } else {
     e.two_feet = false;
     e.stance = stance == SweepStance::kLeft ? model::Foot::kLeft : model::Foot::kRight;
-    double& lowering = e.controller.sequence.com_lowering_m;
-    if (stance == SweepStance::kRight) lowering = std::max(lowering, kRightComLowering_m);
     if (base.two_feet) {
       push.timing = PushTiming::kAfterOneFoot;
       push.delay_s = ExperimentPush{}.delay_s;

@@ -53,7 +53,7 @@ controller:
     kp_1ps2: 1600  # 1/s^2, the swing sole's stiffness; a finite number >= 0
     kd_1ps: 80  # 1/s, its damping; a finite number >= 0
   knee_guard:
-    enabled: false  # a swinging knee near straight: its flexion task takes the leg's length
+    enabled: true  # a swinging knee near straight: its flexion task takes the leg's length
     full_flexion_rad: 0.05  # rad, bent less than this the knee task alone takes the leg's length; a finite number >= 0
     free_flexion_rad: 0.15  # rad, bent more the sole task alone (> full_flexion_rad); the knee task's aim; a finite number in (0, 1.5)
     flexion_time_s: 0.25  # s, the knee's reference reaches free_flexion_rad over this (minimum jerk); a finite number in (0, 10]

@@ -214,9 +214,12 @@ TEST_F(LostSources, APutDownGoesStraightBackWhereTheFootLiftedOff) {
     EXPECT_TRUE(o.standing());
     EXPECT_LT(o.safe_stop_s, 0.0);
     ASSERT_GE(o.touchdown_s, 0.0);
-    // Without the IMU the base's tilt error (about 12 mrad) puts the ground a few millimetres
-    // off: the reference's late descent (5 cm/s) finds it within 60 ms.
-    EXPECT_LE(o.touchdown_s, detection_s + c.sequence.put_down_s + 0.06);
+    // Without the IMU the base's tilt error (12-20 mrad) puts the ground some millimetres off the
+    // reference: after put_down_s it descends on, at late_descent_mps within 50 ms, and finds a
+    // ground up to 5 mm lower within the bound. Either way well before the nominal step's end.
+    const double late_s = 0.05 + 0.005 / c.step.swing.late_descent_mps;
+    EXPECT_LE(o.touchdown_s, detection_s + c.sequence.put_down_s + late_s);
+    EXPECT_LT(o.touchdown_s, detection_s + c.step.swing.step_time_s);
     const double moved_m = (o.swing_xy_touchdown - o.swing_xy_start).norm();
     std::printf("[lost-sources] %s: landed %.1f mm from where it hovered\n", k.what, 1e3 * moved_m);
     EXPECT_LT(moved_m, 0.005);

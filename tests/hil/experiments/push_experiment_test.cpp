@@ -75,10 +75,9 @@ TEST(PushExperiment, ThePaperExperimentRecoversWithFlip) {
 // Mirrored: standing on the right foot, the push toward the left: the left foot steps, and the
 // figures are the paper experiment's mirror image (sensor noise and the plant's small asymmetries
 // aside). At the default 2 cm lowering the swing knee starts its lift within 0.02 rad of straight
-// on both sides: the knee guard (off by default) takes it off straight, docs/decisions.md.
+// on both sides: the knee guard takes it off straight, docs/decisions.md.
 TEST(PushExperiment, TheMirroredExperimentGivesTheSameFigures) {
-  PushExperiment e = paper();
-  e.controller.knee_guard.enabled = true;
+  const PushExperiment e = paper();
   PushExperiment m = e;
   m.stance = model::Foot::kRight;
   m.pushes[0].direction_xy = {e.pushes[0].direction_xy[0], -e.pushes[0].direction_xy[1]};
