@@ -198,8 +198,14 @@ bool Controller::set_step_config(const StepConfig& step) {
   return true;
 }
 
+namespace {
+bool single_support(Phase p) noexcept {
+  return p == Phase::kLiftSwing || p == Phase::kOneFootBalance || p == Phase::kStep;
+}
+}  // namespace
+
 void Controller::activate() noexcept {
-  if (command_.phase == Phase::kStep) wrench_problem_.set_parameters(contact_before_step_);
+  if (single_support(command_.phase)) wrench_problem_.set_parameters(contact_before_step_);
   estimator_.reset();
   wrench_problem_.reset_warm_start();
   command_ = Command{};
@@ -236,15 +242,17 @@ void Controller::set_com_offset(const model::Vec3& p, const model::Vec3& v,
 }
 
 void Controller::enter(Phase phase) noexcept {
-  // The stance sole's CoP bounds of the swing (StepConfig::stance_toe_inset_m, _outer_widen_m).
-  // The rectangle is the left sole's (model::for_foot): its y_max is either foot's outer side.
-  if (phase == Phase::kStep && command_.phase != Phase::kStep) {
-    contact_before_step_ = wrench_problem_.parameters();
+  // On one foot the stance sole's outer CoP bound goes StepConfig::stance_outer_widen_m further
+  // out, in the swing its toe bound stance_toe_inset_m in. The rectangle is the left sole's
+  // (model::for_foot): its y_max is either foot's outer side.
+  const bool was_single = single_support(command_.phase), single = single_support(phase);
+  if (single && !was_single) contact_before_step_ = wrench_problem_.parameters();
+  if (single && (!was_single || (phase == Phase::kStep) != (command_.phase == Phase::kStep))) {
     ContactParameters p = contact_before_step_;
-    p.cop_rectangle.x_max -= config_.step.stance_toe_inset_m;
-    p.cop_rectangle.y_max += config_.step.stance_outer_widen_m;
+    p.cop_rectangle.y_max += config_.step.stance_outer_widen_m;  // one_foot_rectangle()
+    if (phase == Phase::kStep) p.cop_rectangle.x_max -= config_.step.stance_toe_inset_m;
     wrench_problem_.set_parameters(p);
-  } else if (phase != Phase::kStep && command_.phase == Phase::kStep) {
+  } else if (!single && was_single) {
     wrench_problem_.set_parameters(contact_before_step_);
   }
   command_.phase = phase;
@@ -332,7 +340,7 @@ bool Controller::put_down_needs_step(double t, double T) noexcept {
 // The step trigger on the stance foot, one tick (StepTrigger: debounced, hysteretic).
 bool Controller::stance_trigger_fires() noexcept {
   trigger_icp();
-  trigger_.update(model::for_foot(config_.contact.cop_rectangle, stance_),
+  trigger_.update(model::for_foot(one_foot_rectangle(config_), stance_),
                   planar_pose_of(model::frame_pose(data_, model::sole_frame(stance_))),
                   diag_.trigger_icp_W);
   diag_.support = trigger_.geometry();
@@ -627,6 +635,7 @@ StepPlanInputs Controller::plan_inputs(const std::array<bool, 2>& on_ground) con
   in.icp_W = diag_.trigger_icp_W;
   in.omega0 = estimator_.state().omega0;
   in.rectangle_left_sole = config_.contact.cop_rectangle;
+  in.outer_widen_m = sc.stance_outer_widen_m;
   for (int i = 0; i < 2; ++i) {
     in.soles[static_cast<std::size_t>(i)] =
         planar_pose_of(model::frame_pose(data_, model::sole_frame(static_cast<model::Foot>(i))));

@@ -159,12 +159,14 @@ struct StepConfig {
   // During the swing the CoM falls about the stance CoP nearest the ICP, this far inside the
   // control rectangle (the QP's CoP bound), m.
   double cop_margin_m = 0.01;
-  // The stance sole's CoP bounds during the swing, m: the toe bound this far further in
+  // The stance sole's CoP bounds, m: during the swing the toe bound this far further in
   // (with the QP's CoP at contact.cop_rectangle's x_max, 6.5 mm from the physical toe, the heel
   // unloaded within 0.1 s of a forward push and the foot rolled onto its toe: the swing sole then
-  // hung 1 cm above the ground), the outer side (away from the swing foot; the physical box
-  // reaches 0.041 m there) this far further out. 0.02 leaves 1 mm to the simulator's box edge:
-  // on a real sole leave several (at 0.015, forward at T 0.3 s falls from 14.8 to 14.2 N s).
+  // hung 1 cm above the ground); on one foot (lift, balance, swing) the outer side (away from
+  // the other foot; the physical box reaches 0.041 m there) this far further out, for the QP,
+  // the trigger and the plan alike (one_foot_rectangle()). 0.02 leaves 1 mm to the simulator's
+  // box edge: on a real sole leave several (at 0.015, forward at T 0.3 s falls from 14.8 to
+  // 14.2 N s).
   double stance_toe_inset_m = 0.01;
   double stance_outer_widen_m = 0.02;
   // While the target is clamped by the no-crossing line (a forward push: the capture point lies
@@ -266,6 +268,14 @@ struct ControllerConfig {
   StepConfig step;
   SafetyConfig safety;
 };
+
+// The control rectangle on one foot, the left sole's (model::for_foot mirrors it): the contact
+// rectangle with its outer side StepConfig::stance_outer_widen_m further out.
+inline model::FootRectangle one_foot_rectangle(const ControllerConfig& c) noexcept {
+  model::FootRectangle r = c.contact.cop_rectangle;
+  r.y_max += c.step.stance_outer_widen_m;
+  return r;
+}
 
 // The field lists (control/config_fields.hpp). Rules relating fields stay in Controller's
 // constructor (control/controller.cpp), which names them the same way.
@@ -378,7 +388,7 @@ void visit(V& v, StepConfig& c) {
   v.number("stance_toe_inset_m", c.stance_toe_inset_m,
            "m, the stance sole's toe bound this far further in during the swing", non_negative());
   v.number("stance_outer_widen_m", c.stance_outer_widen_m,
-           "m, its outer bound this far further out", non_negative());
+           "m, on one foot its outer bound this far further out", non_negative());
   v.flag("steer_icp_to_swing_side", c.steer_icp_to_swing_side,
          "the CoP on the outer edge while the no-crossing line clamps the target");
   v.number("capture_lead_s", c.capture_lead_s,

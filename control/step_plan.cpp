@@ -9,6 +9,38 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kFar_m = 100.0;  // a target this far: the reachable set's far end that way
+
+// The present support: one foot's widened rectangle (StepPlanInputs::outer_widen_m), or both.
+SupportPolygon present_support(const StepPlanInputs& in) noexcept {
+  model::FootRectangle r = in.rectangle_left_sole;
+  if (in.on_ground[0] != in.on_ground[1]) r.y_max += in.outer_widen_m;
+  return support_polygon(r, in.soles, in.on_ground);
+}
+
+double extent(const SupportPolygon& p, const Eigen::Vector2d& u) noexcept {
+  double e = -kInf;
+  for (int i = 0; i < p.size; ++i)
+    e = std::max(e, u.dot(p.vertices_W[static_cast<std::size_t>(i)]));
+  return e;
+}
+
+// Whether a step standing on `stance` can move the support's edge out along u (unit, world xy)
+// by gain_m: the swing foot at the reachable point farthest along u.
+bool step_extends_support(const StepPlanInputs& in, model::Foot stance, const SupportPolygon& now,
+                          const Eigen::Vector2d& u, double gain_m) noexcept {
+  const PlanarPose& X_S = in.soles[static_cast<std::size_t>(stance)];
+  CapturePointInputs far;
+  far.icp_W = far.cop_W = X_S.p_W + kFar_m * u;
+  far.omega0 = in.omega0;
+  const StepPlacement p = predicted_step_target(PlacementModel::kFlip, far,
+                                                model::for_foot(in.rectangle_left_sole, stance),
+                                                X_S, stance, in.limits);
+  if (!p.target.valid) return false;
+  const SupportPolygon after = support_polygon_of(in.rectangle_left_sole, stance, X_S,
+                                                  PlanarPose{p.swing_sole_W, p.target.yaw_rad});
+  return extent(after, u) >= extent(now, u) + gain_m;
+}
 
 // The step standing on stance, the ICP starting at icp0_W after the shift: its placement and
 // the excess at touchdown. The LIP about a CoP held in the stance rectangle (cop_margin_m inside)
@@ -24,13 +56,16 @@ StepPlan step_on(const StepPlanInputs& in, model::Foot stance, const Eigen::Vect
   const model::FootRectangle rect = model::for_foot(in.rectangle_left_sole, stance);
   const double m = in.cop_margin_m;
   const Eigen::Vector2d icp_S = in.soles[s].to_sole(icp0_W);
+  // The CoP's reach through the swing: the widened outer side (the QP's on one foot).
+  model::FootRectangle cop_rect = in.rectangle_left_sole;
+  cop_rect.y_max += in.outer_widen_m;
+  cop_rect = model::for_foot(cop_rect, stance);
+  const model::FootRectangle& c = cop_rect;
   const std::array<Eigen::Vector2d, 5> cops_S{
-      Eigen::Vector2d(std::clamp(icp_S.x(), rect.x_min + m, rect.x_max - m),
-                      std::clamp(icp_S.y(), rect.y_min + m, rect.y_max - m)),
-      Eigen::Vector2d(rect.x_min + m, rect.y_min + m),
-      Eigen::Vector2d(rect.x_max - m, rect.y_min + m),
-      Eigen::Vector2d(rect.x_max - m, rect.y_max - m),
-      Eigen::Vector2d(rect.x_min + m, rect.y_max - m)};
+      Eigen::Vector2d(std::clamp(icp_S.x(), c.x_min + m, c.x_max - m),
+                      std::clamp(icp_S.y(), c.y_min + m, c.y_max - m)),
+      Eigen::Vector2d(c.x_min + m, c.y_min + m), Eigen::Vector2d(c.x_max - m, c.y_min + m),
+      Eigen::Vector2d(c.x_max - m, c.y_max - m), Eigen::Vector2d(c.x_min + m, c.y_max - m)};
   CapturePointInputs cp;
   cp.icp_W = icp0_W;
   cp.omega0 = in.omega0;
@@ -148,8 +183,9 @@ void roll_out(const StepPlanInputs& in, StepPlan& first) noexcept {
 
 StepPlan plan_step(const StepPlanInputs& in) noexcept {
   StepPlan none;
-  const SupportPolygon now = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
-  none.excess_now_m = outside_distance(now, in.icp_W);
+  const SupportPolygon now = present_support(in);
+  Eigen::Vector2d nearest_W = in.icp_W;
+  none.excess_now_m = outside_distance(now, in.icp_W, &nearest_W);
   none.excess_step_m = kInf;
   none.excess_after_m.fill(kNaN);
   if (!(in.omega0 > 0.0) || !std::isfinite(none.excess_now_m)) return none;
@@ -166,8 +202,10 @@ StepPlan plan_step(const StepPlanInputs& in) noexcept {
   const bool two_feet = in.on_ground[0] && in.on_ground[1];
   const double horizon_s = best.shift_s + (two_feet ? in.unload_s : 0.0) + in.step_time_s;
   best.excess_balance_m = best.excess_now_m * std::exp(in.omega0 * horizon_s);
+  const Eigen::Vector2d out_W = in.icp_W - nearest_W;
   best.step = std::isfinite(best.excess_step_m) &&
-              best.excess_step_m < best.excess_balance_m - in.min_gain_m;
+              best.excess_step_m < best.excess_balance_m - in.min_gain_m && out_W.norm() > 0.0 &&
+              step_extends_support(in, best.stance, now, out_W.normalized(), in.min_gain_m);
   return best;
 }
 
@@ -175,7 +213,7 @@ double capturable_distance_m(const StepPlanInputs& in, const Eigen::Vector2d& or
                              const Eigen::Vector2d& u_W, int steps) noexcept {
   StepPlanInputs at = in;
   at.max_steps = std::max(steps, 1);
-  const SupportPolygon support = support_polygon(in.rectangle_left_sole, in.soles, in.on_ground);
+  const SupportPolygon support = present_support(in);
   auto captured = [&](double s) {
     at.icp_W = origin_W + s * u_W;
     if (outside_distance(support, at.icp_W) <= 0.0) return true;

@@ -28,8 +28,11 @@ struct StepPlanInputs {
   Eigen::Vector2d icp_W = Eigen::Vector2d::Zero();  // the ICP the trigger watches, world xy, m
   double omega0 = 0.0;                              // 1/s (> 0)
   model::FootRectangle rectangle_left_sole{};       // the control rectangle (model::for_foot)
-  std::array<PlanarPose, 2> soles{};                // left, right
-  std::array<bool, 2> on_ground{true, true};        // the feet carrying the robot now
+  // On one foot the stance rectangle's outer side this much further out, m (the QP's on one
+  // foot: ControllerConfig's one_foot_rectangle()); two feet use rectangle_left_sole.
+  double outer_widen_m = 0.0;
+  std::array<PlanarPose, 2> soles{};          // left, right
+  std::array<bool, 2> on_ground{true, true};  // the feet carrying the robot now
   StepLimits limits;
   double step_time_s = 0.55;   // T plus the capture lead, s
   double unload_s = 0.05;      // from two feet: the swing foot's unload, s
@@ -80,7 +83,11 @@ bool weight_shift(const StepPlanInputs& in, model::Foot stance, double& t_s,
 // the other; two feet try both feet as stance and keep the smaller excess at touchdown (the
 // best effort where none captures), then check the steps after it. step: the first step leaves
 // the capture point nearer than balancing alone by min_gain_m (greedy: each step must help on
-// its own). At most 2 + (max_steps - 1) steps evaluated.
+// its own), and a step can move the support's edge out by min_gain_m toward the ICP (from the
+// present support's point nearest it): the swing foot at the reachable point farthest that way.
+// Toward the stance foot's outer side no step can (the swing foot cannot cross): none is
+// taken there, however the prediction's corners fall. At most 2 + (max_steps - 1) steps
+// evaluated.
 StepPlan plan_step(const StepPlanInputs& in) noexcept;
 
 // How far beyond the support the ICP may lie, along the ray from origin_W through direction u_W

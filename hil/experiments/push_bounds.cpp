@@ -16,10 +16,10 @@ namespace {
 constexpr double kFar_m = 100.0;  // a step target this far along d: the reachable set's far end
 
 // On one foot: the CoP's reach from the one-foot CoM target along d inside the stance foot's
-// control rectangle, in the stance sole's frame.
+// control rectangle on one foot (its outer side widened), in the stance sole's frame.
 double reach_one_foot(const control::ControllerConfig& c, const BoundsSupport& s,
                       const Eigen::Vector2d& d) noexcept {
-  const model::FootRectangle rect = model::for_foot(c.contact.cop_rectangle, s.stance);
+  const model::FootRectangle rect = model::for_foot(control::one_foot_rectangle(c), s.stance);
   const Eigen::Vector2d d_L =
       (s.R_WStance.transpose() * model::Vec3(d.x(), d.y(), 0.0)).head<2>().normalized();
   const Eigen::Vector2d o(c.sequence.com_target_x_m,
@@ -98,6 +98,7 @@ PushBounds push_bounds(const control::ControllerConfig& c, const BoundsSupport& 
     in.icp_W = s.com_target_W + b.r_max_m * d;
     in.omega0 = omega0;
     in.rectangle_left_sole = c.contact.cop_rectangle;
+    in.outer_widen_m = sc.stance_outer_widen_m;
     in.soles = s.soles;
     in.on_ground = {true, true};
     in.limits = sc.limits;

@@ -93,7 +93,7 @@ controller:
     min_swing_fraction: 0.4  # contact before this fraction of the step time is a stumble; a finite number in (0, 1)
     cop_margin_m: 0.01  # m, the stance CoP this far inside the control rectangle during the swing; a finite number >= 0
     stance_toe_inset_m: 0.01  # m, the stance sole's toe bound this far further in during the swing; a finite number >= 0
-    stance_outer_widen_m: 0.02  # m, its outer bound this far further out; a finite number >= 0
+    stance_outer_widen_m: 0.02  # m, on one foot its outer bound this far further out; a finite number >= 0
     steer_icp_to_swing_side: true  # the CoP on the outer edge while the no-crossing line clamps the target
     capture_lead_s: 0.1  # s, the capture point is predicted this long after the planned touchdown; a finite number in [0, 3600]
     trigger_angular_momentum_gain: 1  # the trigger watches the ICP plus this times the angular momentum's equivalent (0: the ICP alone); a finite number >= 0

@@ -132,6 +132,34 @@ StepPlanInputs on_left_foot(const Eigen::Vector2d& icp) {
   return in;
 }
 
+// On one foot the QP's outer CoP bound lies further out (outer_widen_m): the one-foot support and
+// the swing's CoP use it, two feet do not. Toward a foot's outer side no step moves the support's
+// edge out (the other foot cannot cross), so none is taken from one foot or two, though standing
+// on the outer foot alone would reach 2 cm further; ahead of the toes, 1 cm to the outer side, a
+// forward step does move it, and the plan steps.
+TEST(StepPlan, NoStepWhereNoStepMovesTheSupportTowardTheIcp) {
+  for (const double T : {0.3, 0.55}) {
+    SCOPED_TRACE(T);
+    StepPlanInputs in = two_feet({0.025, 0.07 + 0.02 + 0.008});
+    in.outer_widen_m = 0.02;
+    in.step_time_s = T + 0.1;
+    EXPECT_NEAR(plan_step(in).excess_now_m, 0.008, 1e-12);
+    EXPECT_FALSE(plan_step(in).step);
+    in.icp_W = mirrored(in.icp_W);
+    EXPECT_FALSE(plan_step(in).step);
+    in = on_left_foot({0.025, 0.07 + 0.04 + 0.008});
+    in.outer_widen_m = 0.02;
+    in.step_time_s = T;
+    EXPECT_NEAR(plan_step(in).excess_now_m, 0.008, 1e-12);
+    EXPECT_FALSE(plan_step(in).step);
+  }
+  StepPlanInputs in = on_left_foot({0.105, 0.07 + 0.01});
+  in.outer_widen_m = 0.02;
+  const StepPlan p = plan_step(in);
+  EXPECT_TRUE(p.step);
+  EXPECT_GT(p.placement.target.p_W.x(), 0.1);
+}
+
 TEST(StepPlan, ForwardOneStepCapturesByMovingTheIcpTowardTheSwingFoot) {
   // On the left foot the ICP ahead of the toes on the foot's line: the swing foot lands at least
   // 0.1 m to the right, so the capture point must be brought toward it by the CoP on the outer
