@@ -8,6 +8,11 @@ icub_add_library(icub_hil_work_pool SOURCES work_pool.cpp DEPS Threads::Threads)
 # The bounds J0, J1, J2 of a push (push_bounds.hpp): pure, on every build (its unit test runs
 # under the sanitizers too).
 icub_add_library(icub_hil_push_bounds SOURCES push_bounds.cpp DEPS icub_control icub_sim)
+# How far a crossing step could reach with the legs clear of each other (crossing_reach.hpp):
+# analysis on the model and the leg IK, on every build (its unit test runs under the sanitizers
+# too).
+icub_add_library(icub_hil_crossing_reach SOURCES segment_distance.cpp crossing_reach.cpp
+                 DEPS icub_control)
 if(NOT ICUB_BUILD_APPS)
   return()
 endif()

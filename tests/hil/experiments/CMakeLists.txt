@@ -25,6 +25,14 @@ endif()
 # forward, sideways, the adaptive step time.
 icub_add_test(push_bounds_test SOURCES push_bounds_test.cpp DEPS icub_hil_push_bounds LABELS unit)
 
+# The clearance check's distances (segments, boxes) against hand values and a dense sampling;
+# a crossing step's reach (crossing_reach.hpp): both stances agree, the reported pose is the
+# edge of 1 cm between the legs, the sweep's line.
+icub_add_test(segment_distance_test SOURCES segment_distance_test.cpp
+              DEPS icub_hil_crossing_reach LABELS unit)
+icub_add_test(crossing_reach_test SOURCES crossing_reach_test.cpp
+              DEPS icub_hil_crossing_reach LABELS unit)
+
 # `icub-sil push-sweep` through its library function: a four-cell sweep serial and on two threads
 # gives byte-identical CSVs and sane limits (about 5 s); option errors.
 icub_add_test(push_sweep_test SOURCES push_sweep_test.cpp DEPS icub_hil_push_experiment
