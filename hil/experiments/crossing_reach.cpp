@@ -59,6 +59,14 @@ Se3 flat(const Se3& X) {
   return {Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(), X.p};
 }
 
+// The tick's IK caps its iterations for time; from the lifted foot to a far target it may need
+// more, and the analysis has the time.
+control::LegIkConfig analysis_ik() {
+  control::LegIkConfig c;
+  c.max_iterations = 100;
+  return c;
+}
+
 }  // namespace
 
 std::string body_name(BodyRef b) {
@@ -150,7 +158,7 @@ OneFootPosture one_foot_posture(const model::Model& model, const control::Sequen
 CrossingReachAnalysis::CrossingReachAnalysis(const model::Model& model,
                                              const OneFootPosture& posture,
                                              const CrossingReachConfig& config)
-    : model_(model), posture_(posture), config_(config), ik_(model) {}
+    : model_(model), posture_(posture), config_(config), ik_(model, analysis_ik()) {}
 
 Se3 CrossingReachAnalysis::swing_target(double x_m, double across_m) const noexcept {
   return {model::Mat3::Identity(), Vec3(x_m, model::outer_side(posture_.stance) * across_m, 0.0)};
