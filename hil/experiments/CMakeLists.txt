@@ -36,7 +36,8 @@ icub_add_library(icub_hil_balance_command SOURCES balance_command.cpp
 icub_add_library(icub_hil_push_experiment SOURCES push_experiment.cpp push_runner.cpp
                  push_recovery_command.cpp push_sweep_command.cpp
                  DEPS icub_hil_inprocess icub_hil_can_loop icub_hil_run_files icub_config_yaml
-                      icub_hil_recovery icub_hil_work_pool icub_hil_push_bounds)
+                      icub_hil_recovery icub_hil_work_pool icub_hil_push_bounds
+                      icub_hil_crossing_reach)
 
 # The fault matrix: the scenarios of faults/ injected into the push experiment over CAN, judged
 # after the stop (standing, fell, or not capturable: capturability.hpp).

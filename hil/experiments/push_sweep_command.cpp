@@ -14,6 +14,7 @@
 #include <string>
 #include <utility>
 
+#include "hil/experiments/crossing_reach.hpp"
 #include "hil/experiments/push_runner.hpp"
 #include "hil/experiments/run_files.hpp"
 #include "hil/experiments/work_pool.hpp"
@@ -214,6 +215,8 @@ struct SweepPlan {
   double off_step_time_s = 0.0;  // the experiment's: the stepping-off cells' rows
   double resolution_Ns = 0.0;
   double two_feet_push_at_s = 0.0;  // the two-feet set-up's push time
+  // Per one-foot stance: how far a crossing step could reach (crossing_reach.hpp).
+  std::vector<std::string> crossing_lines;
 
   // Per stance, per direction: stepping off, then stepping on at each step time.
   std::size_t per_direction() const noexcept { return 1 + step_times.size(); }
@@ -255,6 +258,12 @@ SweepPlan make_plan(std::vector<StanceSetup> stances, const PushSweepOptions& o,
       // anything the steps take (a reach of 0, never on a support holding the CoM: 1 N s).
       const double l = s.snapshot->loop().controller().config().step.limits.max_step_length_m;
       p.hi_Ns.push_back(b.r_max_m > 0.0 ? b.j0_Ns / b.r_max_m * (b.r_max_m + l) : 1.0);
+    }
+    if (s.stance != SweepStance::kTwoFeet) {
+      const model::Foot foot =
+          s.stance == SweepStance::kLeft ? model::Foot::kLeft : model::Foot::kRight;
+      p.crossing_lines.push_back(crossing_reach_summary(
+          model::icub_model(), s.snapshot->loop().controller().config(), foot));
     }
   }
   return p;
@@ -359,6 +368,7 @@ class SweepWriter {
              << " s on two feet; directions as on the left foot\n";
       }
     }
+    for (const std::string& line : p_.crossing_lines) out_ << line << '\n';
     out_ << buf
          << "  T (s)  balancing alone (N s)  stepping (N s)  steps    J0     J1     J2   "
             "step/alone  step/J1\n";

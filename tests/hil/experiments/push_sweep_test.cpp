@@ -113,6 +113,10 @@ TEST(PushSweep, TheOtherStancesAndTheAdaptiveStepTime) {
   const std::string table = out.str();
   EXPECT_NE(table.find("stance    direction  T (s)"), std::string::npos) << table;
   EXPECT_NE(table.find("two-feet  lateral    adapt"), std::string::npos) << table;
+  // A crossing step's reach for the one-foot stance only.
+  EXPECT_NE(table.find("\nright: crossing reach -0.1"), std::string::npos) << table;
+  EXPECT_EQ(table.find("left: crossing reach"), std::string::npos) << table;
+  EXPECT_EQ(table.find("two-feet: crossing reach"), std::string::npos) << table;
   const std::string csv = read_file(o.csv_path);
   EXPECT_NE(csv.find("\nlateral,0.000000,1.000000,0.300,1,"), std::string::npos) << csv;
 }
