@@ -60,18 +60,28 @@ StepPlan step_on(const StepPlanInputs& in, model::Foot stance, const Eigen::Vect
   model::FootRectangle cop_rect = in.rectangle_left_sole;
   cop_rect.y_max += in.outer_widen_m;
   cop_rect = model::for_foot(cop_rect, stance);
+  // The nearest CoP (in the widened rectangle), the control rectangle's corners and, where the
+  // swing widens it, the widened one's: the corners alone of the widened rectangle missed
+  // captures the narrower one's outer corners gave (the excess is not affine in the CoP).
   const model::FootRectangle& c = cop_rect;
-  const std::array<Eigen::Vector2d, 5> cops_S{
-      Eigen::Vector2d(std::clamp(icp_S.x(), c.x_min + m, c.x_max - m),
-                      std::clamp(icp_S.y(), c.y_min + m, c.y_max - m)),
-      Eigen::Vector2d(c.x_min + m, c.y_min + m), Eigen::Vector2d(c.x_max - m, c.y_min + m),
-      Eigen::Vector2d(c.x_max - m, c.y_max - m), Eigen::Vector2d(c.x_min + m, c.y_max - m)};
+  std::array<Eigen::Vector2d, 9> cops_S{};
+  int n = 0;
+  cops_S[n++] = {std::clamp(icp_S.x(), c.x_min + m, c.x_max - m),
+                 std::clamp(icp_S.y(), c.y_min + m, c.y_max - m)};
+  const std::array<const model::FootRectangle*, 2> corner_rects{&rect, &cop_rect};
+  for (const model::FootRectangle* r : corner_rects) {
+    if (r == &cop_rect && !(in.outer_widen_m > 0.0)) break;
+    cops_S[n++] = {r->x_min + m, r->y_min + m};
+    cops_S[n++] = {r->x_max - m, r->y_min + m};
+    cops_S[n++] = {r->x_max - m, r->y_max - m};
+    cops_S[n++] = {r->x_min + m, r->y_max - m};
+  }
   CapturePointInputs cp;
   cp.icp_W = icp0_W;
   cp.omega0 = in.omega0;
   cp.step_time_s = delay_s + in.step_time_s;
-  for (const Eigen::Vector2d& cop_S : cops_S) {
-    cp.cop_W = in.soles[s].to_world(cop_S);
+  for (int k = 0; k < n; ++k) {
+    cp.cop_W = in.soles[s].to_world(cops_S[static_cast<std::size_t>(k)]);
     const StepPlacement placement =
         predicted_step_target(PlacementModel::kFlip, cp, rect, in.soles[s], stance, in.limits);
     if (!placement.target.valid) continue;
