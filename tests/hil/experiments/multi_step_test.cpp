@@ -3,7 +3,10 @@
 // recovered by a step with the other foot (balancing alone falls), each step recorded (trigger,
 // stance, target, touchdown, the plan's verdict) and listed in the summary, without heap
 // allocation; a push no plan of three steps captures is
-// stepped as a best effort and reported not capturable, its bound below the ICP's excess.
+// stepped as a best effort and reported not capturable, its bound below the ICP's excess; a push
+// toward the stance foot's outer side, where no step moves the support, is balanced without a
+// step up to 4.5 N s (1.6x the narrow rectangle's J0), and beyond what balancing takes no step
+// is tried either.
 #include <array>
 #include <cstdio>
 #include <memory>
@@ -145,6 +148,32 @@ TEST(MultiStep, APushNoPlanCapturesIsSteppedAsABestEffortAndReported) {
   EXPECT_GT(beyond->capturable_m, 0.0);
   EXPECT_NE(summary.find("not capturable: ICP"), std::string::npos);
   EXPECT_FALSE(r.recovered);
+}
+
+TEST(MultiStep, TowardTheStanceFootsOuterSideNoStepAndBalancingAloneTakesFourAndAHalfNs) {
+  for (const model::Foot stance : {model::Foot::kLeft, model::Foot::kRight}) {
+    SCOPED_TRACE(stance == model::Foot::kLeft ? "on the left foot" : "on the right foot");
+    const double outward = stance == model::Foot::kLeft ? 1.0 : -1.0;
+    for (const double impulse_Ns : {4.5, 6.5}) {
+      SCOPED_TRACE(impulse_Ns);
+      PushExperiment e;
+      e.stance = stance;
+      e.pushes[0].j0_fraction = 0.0;
+      e.pushes[0].impulse_Ns = impulse_Ns;
+      e.pushes[0].direction_xy = {0.0, outward};
+      const PushResult r = run_push_experiment(e, nullptr, nullptr);
+      ASSERT_TRUE(r.push_applied);
+      EXPECT_FALSE(r.triggered) << "a step toward the stance foot's outer side";
+      EXPECT_EQ(r.num_steps, 0);
+      // The bound with the one-foot rectangle's widened outer side.
+      EXPECT_GT(r.j0_Ns, 5.0);
+      if (impulse_Ns < r.j0_Ns) {
+        EXPECT_TRUE(r.recovered);
+      } else {
+        EXPECT_FALSE(r.recovered);  // beyond balancing alone: it falls, and no step was tried
+      }
+    }
+  }
 }
 
 }  // namespace
