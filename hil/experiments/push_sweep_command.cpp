@@ -25,6 +25,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxJobs = 1024;
+constexpr double kScanGrid_Ns = 0.5;  // the sweep's scan: every push on this grid up to its figure
 constexpr double kTwoFeetPushAt_s = 2.0;     // the two-feet set-up's push, for a one-foot file
 constexpr double kAdaptiveNominal_s = 0.55;  // the adaptive cells' nominal step time
 
@@ -162,10 +163,13 @@ struct Limit {
   int steps = 0;  // the steps taken at recovered_Ns (0 without a push)
 };
 
-// Bisection on [0, hi]: recovered(lo) holds (0: no push), recovered(hi) is tested first. Every
-// trial runs on a copy of snapshot, which is only read.
-Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std::array<double, 2> d,
-             double hi, double resolution) {
+// The largest push recovered with every push below it recovered: pushes of grid, 2 grid, ... up
+// to the first that is not (recovery is not monotone in the impulse: a bisection alone reported
+// 17.0 N s where 15 N s fell), then a bisection between the last recovered and that one to
+// `resolution`. hi: the largest impulse tried. Every trial runs on a copy of snapshot, which is
+// only read.
+Limit largest_recovered(const PushRunner& snapshot, bool stepping, double step_time_s,
+                        std::array<double, 2> d, double hi, double resolution) {
   int steps = 0;
   auto recovered = [&](double impulse) {
     auto run = std::make_unique<PushRunner>(snapshot);
@@ -176,12 +180,21 @@ Limit bisect(const PushRunner& snapshot, bool stepping, double step_time_s, std:
   };
   Limit l;
   double lo = 0.0;
-  ++l.trials;
-  if (recovered(hi)) {
-    l.recovered_Ns = hi;
-    l.failed_Ns = kNaN;
+  const double grid = std::max(kScanGrid_Ns, resolution);
+  for (int k = 1;; ++k) {
+    const double J = std::min(k * grid, hi);
+    ++l.trials;
+    if (!recovered(J)) {
+      hi = J;
+      break;
+    }
+    lo = J;
     l.steps = steps;
-    return l;
+    if (J >= hi) {
+      l.recovered_Ns = hi;
+      l.failed_Ns = kNaN;
+      return l;
+    }
   }
   while (hi - lo > resolution) {
     const double mid = 0.5 * (lo + hi);
@@ -254,7 +267,7 @@ SweepPlan make_plan(std::vector<StanceSetup> stances, const PushSweepOptions& o,
       const PushBounds b = s.snapshot->bounds(d);
       p.dirs.push_back(d);
       p.j0_Ns.push_back(b.j0_Ns);
-      // The bisection's upper end: J1 for an instantaneous step of the largest length, above
+      // The scan's upper end: J1 for an instantaneous step of the largest length, above
       // anything the steps take (a reach of 0, never on a support holding the CoM: 1 N s).
       const double l = s.snapshot->loop().controller().config().step.limits.max_step_length_m;
       p.hi_Ns.push_back(b.r_max_m > 0.0 ? b.j0_Ns / b.r_max_m * (b.r_max_m + l) : 1.0);
@@ -283,7 +296,8 @@ CellResult run_cell(const SweepPlan& p, std::size_t cell) {
   const long t = p.step_time(cell);
   CellResult r;
   if (t < 0) {
-    r.limit = bisect(snapshot, false, p.off_step_time_s, p.dirs[k], p.hi_Ns[k], p.resolution_Ns);
+    r.limit = largest_recovered(snapshot, false, p.off_step_time_s, p.dirs[k], p.hi_Ns[k],
+                                p.resolution_Ns);
     r.j0_Ns = p.j0_Ns[k];
   } else {
     const StepTimeCell& T = p.step_times[static_cast<std::size_t>(t)];
@@ -296,7 +310,7 @@ CellResult run_cell(const SweepPlan& p, std::size_t cell) {
     r.j0_Ns = b.j0_Ns;
     r.j1_Ns = b.j1_Ns;
     r.j2_Ns = b.j2_Ns;
-    r.limit = bisect(*at_T, true, T.T_s, p.dirs[k], p.hi_Ns[k], p.resolution_Ns);
+    r.limit = largest_recovered(*at_T, true, T.T_s, p.dirs[k], p.hi_Ns[k], p.resolution_Ns);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -359,7 +373,8 @@ class SweepWriter {
   void header(double resolution_Ns) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%-8s  %-*s", "stance", width_, "direction");
-    out_ << "push sweep (FLIP, bisection to " << resolution_Ns
+    out_ << "push sweep (FLIP, every push recovered in " << kScanGrid_Ns
+         << " N s steps up to the figure, bisection to " << resolution_Ns
          << " N s; J0, J1, J2: docs/design.md, targets; adapt: the adaptive step time, nominal "
          << kAdaptiveNominal_s << " s, bounds at its shortest)\n";
     for (const StanceSetup& s : p_.stances) {

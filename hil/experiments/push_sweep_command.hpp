@@ -1,5 +1,6 @@
 // `icub-sil push-sweep`: the largest push recovered per stance, direction and step time, with
-// stepping on and off, by bisection on the impulse (rectangular 0.1 s profiles on the chest,
+// stepping on and off, every push below it recovered: pushes in 0.5 N s steps up to the first
+// that is not, then a bisection to the resolution (rectangular 0.1 s profiles on the chest,
 // fixed seeds), beside the bounds J0 (balancing alone), J1 (one step) and J2 (two steps) of the
 // cell's stance and step time (hil/experiments/push_bounds.hpp; docs/design.md, targets). Each
 // stance's set-up runs once: on one foot (left, right) the experiment with that stance, two feet
@@ -13,7 +14,7 @@
 //
 // Cells: per stance and direction, one with stepping off (at the experiment's step time) and one
 // per step time with stepping on: a fixed T (StepConfig::adaptive_step_time off), or `adaptive`
-// (on, nominal T 0.55 s; its bounds at min_step_time_s). Each is a bisection of its own on its
+// (on, nominal T 0.55 s; its bounds at min_step_time_s). Each is a scan of its own on its
 // own copies of the snapshot (the snapshots themselves are only read), so the cells run
 // concurrently on `jobs` threads (hil/experiments/work_pool.hpp). The table, the CSV and the plot
 // are written in the cells' order (stance, direction, then stepping off and the step times as

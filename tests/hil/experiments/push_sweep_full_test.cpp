@@ -1,9 +1,9 @@
 // The full push sweep (hil/experiments/push_sweep_command.hpp): every stance, the eight
-// directions, every step time and the adaptive one, bisection to 0.1 N s, one thread per core
-// (168 cells, a few minutes). Label sweep: not in `ctest --preset release`; run it with
-// `ctest --preset sweep`. Checks every row as the smoke sweep does (push_sweep_checks.hpp) and
-// writes the table and the CSV beside the test binary (push_sweep_full.txt, push_sweep_full.csv),
-// the figures of docs/results.md.
+// directions, every step time and the adaptive one, pushes in 0.5 N s steps and a bisection to
+// 0.1 N s, one thread per core (168 cells, a few minutes). Label sweep: not in `ctest --preset
+// release`; run it with `ctest --preset sweep`. Checks every row as the smoke sweep does
+// (push_sweep_checks.hpp) and writes the table and the CSV beside the test binary
+// (push_sweep_full.txt, push_sweep_full.csv), the figures of docs/results.md.
 #include <cstdio>
 #include <fstream>
 #include <iostream>

@@ -1,8 +1,8 @@
 // `icub-sil push-sweep` through its library function (hil/experiments/push_sweep_command.hpp): a
-// tiny sweep (lateral and forward, T 0.5 s, bisection to 2 N s: four cells) serial and on two
+// tiny sweep (lateral and forward, T 0.5 s, in 2 N s steps: four cells) serial and on two
 // threads gives the same table and a byte-identical CSV, with sane limits; the progress lines;
 // a smoke sweep of the other stances and the adaptive step time (lateral and forward, from the
-// right foot and two feet, T 0.3 s and adaptive, bisection to 1 N s: twelve cells) with the
+// right foot and two feet, T 0.3 s and adaptive, in 1 N s steps: twelve cells) with the
 // checks of push_sweep_checks.hpp; option errors naming the option, before any simulation. The
 // full sweep (every stance, direction and step time) is push_sweep_full_test.cpp, label sweep.
 #include <cmath>
@@ -40,7 +40,7 @@ PushSweepOptions tiny_sweep() {
   PushSweepOptions o;
   o.directions = {"lateral", "forward"};
   o.step_times = {"0.5"};
-  o.resolution_Ns = 2.0;  // 6 trials a cell
+  o.resolution_Ns = 2.0;  // the scan in 2 N s steps
   return o;
 }
 
@@ -88,7 +88,7 @@ TEST(PushSweep, TheOtherStancesAndTheAdaptiveStepTime) {
   o.stances = {"right", "two-feet"};
   o.directions = {"lateral", "forward"};
   o.step_times = {"0.3", "adaptive"};
-  o.resolution_Ns = 1.0;  // 7 trials a cell
+  o.resolution_Ns = 1.0;  // the scan in 1 N s steps
   o.jobs = 2;
   o.progress = false;
   o.csv_path = dir.file("smoke.csv");
