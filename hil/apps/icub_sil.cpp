@@ -181,7 +181,9 @@ void add_push_sweep_options(CLI::App& app, icub::hil::PushSweepOptions& o, bool&
                  "0.55 s). Default: 0.3 0.4 0.5 0.55 0.6 adaptive")
       ->delimiter(',')
       ->check(step_time_or_adaptive());
-  app.add_option("--resolution", o.resolution_Ns, "Bisection resolution, N s (default 0.1)")
+  app.add_option("--resolution", o.resolution_Ns,
+                 "Resolution, N s (default 0.1): pushes in max(0.5, this) N s steps up to the "
+                 "first not recovered, then a bisection to this")
       ->check(cli::positive(100.0, "N s"));
   app.add_option("--jobs", o.jobs,
                  "Cells run at once, on as many threads (default: one per core; 1: serial); the "
